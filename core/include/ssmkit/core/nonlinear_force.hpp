@@ -11,12 +11,15 @@
 // compose_force_order() (force_composition.hpp) does it for a whole order of a PolynomialMap.
 #pragma once
 
+#include <ssmkit/core/force_composer.hpp>
+
 #include <Eigen/Core>
 #include <Eigen/SparseCore>
 
 #include <array>
 #include <complex>
 #include <cstddef>
+#include <memory>
 #include <span>
 #include <vector>
 
@@ -38,6 +41,11 @@ class NonlinearForce {
                      const Eigen::Ref<const Eigen::VectorXcd>& c, Eigen::Ref<Eigen::VectorXcd> out) const = 0;
   /// Bytes held by the representation (for the "memory per DOF" figures).
   virtual std::size_t memory_bytes() const = 0;
+  /// A composer of f with a polynomial displacement field, order by order (force_composer.hpp).
+  /// The default calls quadratic() and cubic() once per pair and triple; a force with a cheaper
+  /// structure (fem::VonKarmanForce: quadrature-point products) overrides it. The composer
+  /// refers to this force, which must outlive it.
+  virtual std::unique_ptr<ForceComposer> make_composer() const;
 
   Eigen::VectorXd operator()(const Eigen::Ref<const Eigen::VectorXd>& x) const {
     Eigen::VectorXd f(dof());
