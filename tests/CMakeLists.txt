@@ -18,7 +18,7 @@ endfunction()
 
 ssmkit_add_test_suite(core ssmkit::core)
 ssmkit_add_test_suite(fem ssmkit::fem)
-ssmkit_add_test_suite(ssm ssmkit::ssm)
+ssmkit_add_test_suite(ssm ssmkit::ssm ssmkit::fem)
 ssmkit_add_test_suite(control ssmkit::control ssmkit::ssm)
 
 # End-to-end tests of the command-line tool (tests/apps/*.sh) and the downstream package test.

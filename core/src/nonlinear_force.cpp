@@ -22,6 +22,11 @@ class GenericComposer final : public ForceComposer {
     x_[static_cast<std::size_t>(m)] = x;
   }
 
+  void add_conjugate(Eigen::Index m, Eigen::Index, const Eigen::Ref<const Eigen::VectorXcd>& x,
+                     std::span<const std::array<Eigen::Index, 2>>, std::span<const std::array<Eigen::Index, 3>>) override {
+    add(m, x);  // nothing but x is kept
+  }
+
   void compose(Eigen::Index, std::span<const std::array<Eigen::Index, 2>> pairs,
                std::span<const std::array<Eigen::Index, 3>> triples, Eigen::Ref<Eigen::VectorXcd> out) override {
     out.setZero();

@@ -118,7 +118,8 @@ ModelConfig read(const YAML::Node& root, const std::string& source) {
   Reader r(source);
   ModelConfig c;
   c.source = source;
-  r.require_map(root, "", {"element", "geometry", "material", "mesh", "boundary", "damping", "actuators", "outputs"});
+  // "ssm" is the section of the `ssmkit ssm` command (apps/ssmkit/ssm_config.cpp), read there.
+  r.require_map(root, "", {"element", "geometry", "material", "mesh", "boundary", "damping", "actuators", "outputs", "ssm"});
   c.element = r.text(root["element"], "element", c.element);
   if (!contains(element_names(), c.element))
     r.fail("element", c.element, "unknown element; expected one of {" + join(element_names()) + "}");
@@ -254,7 +255,8 @@ void ModelConfig::validate() const {
   v.throw_if_any("model configuration");
 }
 
-ModelConfig parse_model_config(const std::string& yaml_text, const std::string& source, const std::vector<std::string>& overrides) {
+namespace {
+YAML::Node load_with_overrides(const std::string& yaml_text, const std::string& source, const std::vector<std::string>& overrides) {
   YAML::Node root;
   try {
     root = YAML::Load(yaml_text);
@@ -263,15 +265,30 @@ ModelConfig parse_model_config(const std::string& yaml_text, const std::string& 
   }
   if (root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
   for (const auto& o : overrides) apply_override(root, source, o);
-  return read(root, source);
+  return root;
+}
+}  // namespace
+
+ModelConfig parse_model_config(const std::string& yaml_text, const std::string& source, const std::vector<std::string>& overrides) {
+  return read(load_with_overrides(yaml_text, source, overrides), source);
 }
 
-ModelConfig load_model_config(const std::string& path, const std::vector<std::string>& overrides) {
+std::string apply_config_overrides(const std::string& yaml_text, const std::string& source, const std::vector<std::string>& overrides) {
+  YAML::Emitter out;
+  out << load_with_overrides(yaml_text, source, overrides);
+  return out.c_str();
+}
+
+std::string read_config_text(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw Error("model file", path, "need a readable YAML file");
   std::stringstream buffer;
   buffer << in.rdbuf();
-  return parse_model_config(buffer.str(), path, overrides);
+  return buffer.str();
+}
+
+ModelConfig load_model_config(const std::string& path, const std::vector<std::string>& overrides) {
+  return parse_model_config(read_config_text(path), path, overrides);
 }
 
 }  // namespace ssmkit::fem

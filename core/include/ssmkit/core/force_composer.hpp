@@ -36,6 +36,18 @@ class ForceComposer {
   /// out (length N, overwritten) = [f∘x]_m from the added coefficients.
   virtual void compose(Eigen::Index m, std::span<const std::array<Eigen::Index, 2>> pairs,
                        std::span<const std::array<Eigen::Index, 3>> triples, Eigen::Ref<Eigen::VectorXcd> out) = 0;
+  /// Registers index m whose coefficient is the complex conjugate of the one of `source` (already
+  /// added): x_m = conj(x_source), and m's splittings are the conjugates of source's (real f2,
+  /// f3). A composer whose per-index data is real-linear in x can conjugate it instead of
+  /// composing; the default composes m and adds x, which is always right.
+  virtual void add_conjugate(Eigen::Index m, Eigen::Index source, const Eigen::Ref<const Eigen::VectorXcd>& x,
+                             std::span<const std::array<Eigen::Index, 2>> pairs,
+                             std::span<const std::array<Eigen::Index, 3>> triples) {
+    (void)source;
+    Eigen::VectorXcd unused(x.size());
+    compose(m, pairs, triples, unused);
+    add(m, x);
+  }
   /// Bytes the composer keeps per added index (for the memory estimate of an order).
   virtual std::size_t bytes_per_index() const = 0;
   /// Bytes held now.

@@ -69,6 +69,13 @@ ModelConfig load_model_config(const std::string& path, const std::vector<std::st
 ModelConfig parse_model_config(const std::string& yaml_text, const std::string& source,
                                const std::vector<std::string>& overrides = {});
 
+/// The YAML text after the "key.path=value" overrides (same rules as load_model_config), for
+/// readers of other sections of the same file (the `ssm` section of `ssmkit ssm`).
+std::string apply_config_overrides(const std::string& yaml_text, const std::string& source,
+                                   const std::vector<std::string>& overrides);
+/// The whole text of a config file; throws ssmkit::Error naming the path when it cannot be read.
+std::string read_config_text(const std::string& path);
+
 /// Known element and boundary names (for messages and --help).
 std::vector<std::string> element_names();
 std::vector<std::string> boundary_names(const std::string& element);

@@ -1,0 +1,190 @@
+// Spectral submanifolds of large second-order systems M x'' + C x' + K x + f(x) = eps g(Omega t)
+// (DESIGN.md "Autonomous SSM", "N x N reduction", "Large-scale SSM"). The SSM is
+//     x = W(p) = sum_m w_m p^m,   x' = V(p) = sum_m u_m p^m,   p' = R(p) = sum_m R_m p^m,
+// over the d master coordinates p (a complex-conjugate pair gives (q, conj q)). At each
+// multi-index m, with L = Lambda_m = sum_j m_j lambda_j and the kept set J of master directions,
+//     (K + L C + L^2 M) w_m + sum_{j in J} (C + (lambda_j + L) M) phi_j R_mj = -[f∘W]_m - C mu_x - (M mu_v + L M mu_x)
+//     phi_j^T (C + (lambda_j + L) M) w_m + sum_{i in J} (phi_j^T M phi_i) R_mi = -phi_j^T M mu_x       (j in J)
+//     u_m = L w_m + sum_j phi_j R_mj + mu_x
+// where mu = [DW R]_m without the terms L W_m and V_E R_m (lower orders only). The second line is
+// the gauge v_j^T B W_m = 0 (v_j = (phi_j, lambda_j phi_j) is its own left eigenvector): the
+// bordered system stays regular at an exact inner resonance. Every shift L is factorised once
+// (ShiftedSolver: one symbolic analysis, conj(L) reuses the factor of L) and all right-hand sides
+// of a shift are solved in one block; every bordered solve is refined and its backward error checked.
+// Coefficients come in conjugate pairs: w_{conj m} = conj(w_m), so only one of each is solved.
+//
+// Storage: w_m and u_m (2 N complex each) for every multi-index, plus the force composer's data:
+// N x C(d + k, k) x 32 B up to order k; nothing of size N^2 or 2N x 2N.
+#pragma once
+
+#include <ssmkit/core/mechanical_system.hpp>
+#include <ssmkit/core/multi_index_set.hpp>
+#include <ssmkit/core/shifted_solver.hpp>
+#include <ssmkit/ssm/mechanical_spectrum.hpp>
+#include <ssmkit/ssm/spectrum.hpp>
+#include <ssmkit/ssm/ssm_expansion.hpp>
+
+#include <Eigen/Core>
+
+#include <complex>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace ssmkit::ssm {
+
+struct MechanicalSsmOptions {
+  int order = 5;                                               ///< Taylor order in p, 1..25
+  ParametrizationStyle style = ParametrizationStyle::normal_form;
+  double normal_form_tolerance = 0.1;                          ///< keep (m, j) in R when |L - lambda_j| <= tol |lambda_j|, [0, 1)
+  ResonanceOptions resonance;                                  ///< outer (near-)resonance reporting; a violation throws
+  double memory_budget_mb = 16384;                             ///< coefficients + composer + cached factors, checked before each order
+  double solve_tolerance = 1e-10;                              ///< backward error of every bordered solve after refinement, (0, 1)
+  int refinement_steps = 3;                                    ///< iterative refinement steps at most, 0..10
+  ShiftedSolverOptions solver;                                 ///< backend and factor cache (its budget is capped by the one above)
+  std::function<void(const std::string&)> progress;            ///< called with one line per stage and order (may be empty)
+  void validate() const;
+};
+
+/// The cost and accuracy of one order of the expansion.
+struct OrderStatistics {
+  int order = 0;
+  long coefficients = 0;          ///< multi-indices of this order
+  long solved = 0;                ///< of them solved (the others are conjugates)
+  long shifts = 0;                ///< distinct shifts L (up to conjugation)
+  long factorizations = 0, solves = 0, rhs_columns = 0;
+  double factor_seconds = 0, solve_seconds = 0, nonlinearity_seconds = 0, seconds = 0;
+  double max_backward_error = 0;  ///< worst bordered-solve backward error after refinement
+  int refinement_steps = 0;       ///< most refinement steps one solve needed
+  double memory_mb = 0;           ///< coefficients + composer data held after the order
+  /// seconds / (factor_seconds + solve_seconds): how close the order is to its physical limit.
+  [[nodiscard]] double overhead_ratio() const;
+};
+
+/// One bordered solve's worst outcome, kept for the report.
+struct ShiftReport {
+  std::complex<double> shift;
+  std::vector<int> multi_index;
+  std::vector<int> kept;          ///< master directions in R
+  double backward_error = 0;
+  double schur_rcond = 1;         ///< reciprocal condition of the border's Schur complement (1 without border)
+};
+
+class MechanicalSsm {
+ public:
+  [[nodiscard]] Eigen::Index dof() const { return n_; }
+  [[nodiscard]] int dimension() const { return d_; }
+  [[nodiscard]] int order() const { return order_; }
+  [[nodiscard]] ParametrizationStyle style() const { return style_; }
+  [[nodiscard]] const MultiIndexSet& index_set() const { return set_; }
+  [[nodiscard]] const Eigen::VectorXcd& master_eigenvalues() const { return lambda_; }
+  [[nodiscard]] const Eigen::MatrixXcd& master_vectors() const { return phi_; }  ///< N x d, phi_j
+  [[nodiscard]] const std::vector<int>& master_indices() const { return master_; }  ///< into the spectrum
+  /// conj_[j]: the master coordinate conjugate to j (j itself for a real eigenvalue).
+  [[nodiscard]] const std::vector<int>& conjugate_coordinate() const { return conj_; }
+  [[nodiscard]] const Eigen::MatrixXcd& displacement() const { return w_; }  ///< N x |set|, w_m
+  [[nodiscard]] const Eigen::MatrixXcd& velocity() const { return u_; }      ///< N x |set|, u_m
+  [[nodiscard]] const Eigen::MatrixXcd& reduced() const { return R_; }       ///< d x |set|, R_m
+  [[nodiscard]] const std::vector<OrderStatistics>& statistics() const { return stats_; }
+  [[nodiscard]] const ResonanceReport& resonance() const { return resonance_; }
+  [[nodiscard]] const std::vector<ShiftReport>& worst_solves() const { return worst_; }
+  [[nodiscard]] int spectral_quotient() const { return spectral_quotient_; }
+  [[nodiscard]] double quotient_ratio() const { return quotient_ratio_; }
+
+  /// p^m for every multi-index of order <= max_order (0: all), others 0.
+  [[nodiscard]] Eigen::VectorXcd monomials(const Eigen::VectorXcd& p, int max_order = 0) const;
+  /// W(p), V(p) and R(p) truncated at max_order (0: the whole expansion). Real for conjugate p.
+  [[nodiscard]] Eigen::VectorXcd displacement_at(const Eigen::VectorXcd& p, int max_order = 0) const;
+  [[nodiscard]] Eigen::VectorXcd velocity_at(const Eigen::VectorXcd& p, int max_order = 0) const;
+  [[nodiscard]] Eigen::VectorXcd reduced_at(const Eigen::VectorXcd& p, int max_order = 0) const;
+  /// Relative invariance residual of the truncation at max_order at p, on the full model:
+  ///   max(||M DV R + C V + K W + f(W)|| / ||M DV R||,  ||DW R - V|| / ||V||),
+  /// the force residual relative to the inertia force on the manifold (K W and f(W) are no scale:
+  /// slaved membrane DOF sit in a static balance K W + f ~ 0 far above the dynamic forces), with f
+  /// the system's own force (not a Taylor expansion of it).
+  [[nodiscard]] double invariance_residual(const MechanicalSystem& system, const Eigen::VectorXcd& p, int max_order = 0) const;
+
+ private:
+  friend class MechanicalSsmBuilder;
+  Eigen::Index n_ = 0;
+  int d_ = 0, order_ = 0;
+  ParametrizationStyle style_ = ParametrizationStyle::normal_form;
+  MultiIndexSet set_{1, 0};
+  Eigen::VectorXcd lambda_;
+  Eigen::MatrixXcd phi_;
+  std::vector<int> master_, conj_;
+  Eigen::MatrixXcd w_, u_, R_;
+  std::vector<OrderStatistics> stats_;
+  ResonanceReport resonance_;
+  std::vector<ShiftReport> worst_;
+  int spectral_quotient_ = 0;
+  double quotient_ratio_ = 0;
+};
+
+/// The outer and inner (near-)resonances of the master set up to `order` against every eigenvalue
+/// of `spectrum` (inner: other master eigenvalues, reported but kept in R in normal form; outer:
+/// the others). The spectrum must cover |Im L| <= order * max |Im lambda_master| to make the outer check
+/// complete; `complete` in the result says whether it does.
+struct MechanicalResonanceReport {
+  ResonanceReport outer;
+  std::vector<ResonanceItem> inner;  ///< near-resonances Lambda_m ~ lambda_j with j a master (kept in R)
+  bool complete = false;             ///< the computed spectrum covers the frequencies the order reaches
+  double covered_frequency = 0, needed_frequency = 0;
+  [[nodiscard]] std::string summary() const;
+};
+MechanicalResonanceReport check_mechanical_resonance(const MechanicalSpectrum& spectrum, const std::vector<int>& master,
+                                                     int order, const ResonanceOptions& options = {});
+
+/// A time-periodic load eps g(Omega t): g = sum_{k >= 1} (c_k e^{i k Omega t} + conj(c_k) e^{-i k Omega t}) + c_0
+/// (c_0 real). f0 cos(k Omega t) is c_k = f0 / 2; f0 sin(k Omega t) is c_k = -i f0 / 2.
+struct PeriodicLoad {
+  std::vector<int> harmonics;       ///< k >= 0, distinct
+  Eigen::MatrixXcd coefficients;    ///< N x harmonics, c_k
+  double eps = 1;                   ///< the amplitude factor eps
+  static PeriodicLoad cosine(const Eigen::VectorXd& shape, double eps, int harmonic = 1);
+  void validate(Eigen::Index n) const;
+};
+
+/// The leading-order (p^0) eps-part of the SSM for a periodic load at forcing frequency Omega:
+///   x = W(p) + eps sum_k (w1_k e^{i k Omega t} + c.c.),   R = R0(p) + eps sum_k (R1_k e^{i k Omega t} + c.c.),
+/// with shifts i k Omega; the (k, j) with |i k Omega_ref - lambda_j| <= tol |lambda_j| kept in R1
+/// (normal form: near-resonant forcing; graph: all). Omega_ref fixes the kept set for a whole
+/// frequency sweep (the FRC stays continuous in Omega).
+struct ForcedPart {
+  double omega = 0, eps = 1;
+  std::vector<int> harmonics;
+  Eigen::MatrixXcd w, u;     ///< N x harmonics
+  Eigen::MatrixXcd R;        ///< d x harmonics
+  std::vector<ShiftReport> solves;
+};
+
+/// The builder keeps the system, spectrum, master set and the ShiftedSolver (its symbolic analysis
+/// and factor cache) so that the autonomous expansion and any number of forced parts share them.
+class MechanicalSsmBuilder {
+ public:
+  /// master: eigenvalue indices into spectrum (closed under conjugation). Throws ssmkit::Error on
+  /// bad input (unknown index, a pair split, unstable master, a force of the wrong size).
+  MechanicalSsmBuilder(const MechanicalSystem& system, const MechanicalSpectrum& spectrum, std::vector<int> master,
+                       MechanicalSsmOptions options = {});
+  ~MechanicalSsmBuilder();
+  MechanicalSsmBuilder(MechanicalSsmBuilder&&) noexcept;
+  MechanicalSsmBuilder& operator=(MechanicalSsmBuilder&&) noexcept;
+
+  /// The resonance check that compute() runs first (throws there on a violation).
+  [[nodiscard]] MechanicalResonanceReport resonance_report() const;
+  /// Estimated peak memory (MB) of the expansion to options.order, without factors.
+  [[nodiscard]] double estimated_memory_mb() const;
+  /// The autonomous SSM to options.order. Throws ssmkit::Error for an outer resonance, a memory
+  /// budget the order does not fit, a singular or inaccurate shifted solve (naming the shift).
+  MechanicalSsm compute();
+  /// The eps-part at p^0 for `load` at Omega (kept set from omega_reference, 0: = omega).
+  ForcedPart forced(const PeriodicLoad& load, double omega, double omega_reference = 0);
+  [[nodiscard]] const ShiftedSolverStats& solver_stats() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace ssmkit::ssm

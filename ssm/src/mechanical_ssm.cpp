@@ -1,0 +1,537 @@
+// The large-scale SSM recursion (mechanical_ssm.hpp): order by order, each order's
+// representatives (one multi-index of each conjugate pair) get their right-hand sides from lower
+// orders (force composition, mixed DW R terms), are grouped by shift and kept set, and solved by
+// one bordered block solve per group through the shared ShiftedSolver.
+#include <ssmkit/ssm/mechanical_ssm.hpp>
+
+#include <ssmkit/core/error.hpp>
+
+#include "bordered_solver.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <numeric>
+#include <optional>
+#include <sstream>
+
+namespace ssmkit::ssm {
+
+using cd = std::complex<double>;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+std::string multi_index_text(std::span<const int> m) {
+  std::string s = "(";
+  for (std::size_t j = 0; j < m.size(); ++j) {
+    if (j) s += ',';
+    s += std::to_string(m[j]);
+  }
+  return s + ")";
+}
+
+constexpr double kMb = 1024.0 * 1024.0;
+}  // namespace
+
+void MechanicalSsmOptions::validate() const {
+  Violations v;
+  v.require(order >= 1 && order <= 25, "MechanicalSsmOptions.order", order, "a Taylor order in 1..25");
+  v.require(std::isfinite(normal_form_tolerance) && normal_form_tolerance >= 0 && normal_form_tolerance < 1,
+            "MechanicalSsmOptions.normal_form_tolerance", normal_form_tolerance, "a relative distance in [0, 1)");
+  v.require(std::isfinite(memory_budget_mb) && memory_budget_mb > 0, "MechanicalSsmOptions.memory_budget_mb",
+            memory_budget_mb, "a positive number of MB");
+  v.require(solve_tolerance > 0 && solve_tolerance < 1, "MechanicalSsmOptions.solve_tolerance", solve_tolerance, "in (0, 1)");
+  v.require(refinement_steps >= 0 && refinement_steps <= 10, "MechanicalSsmOptions.refinement_steps", refinement_steps,
+            "0..10");
+  v.throw_if_any("MechanicalSsmOptions");
+  resonance.validate();
+  solver.validate();
+}
+
+double OrderStatistics::overhead_ratio() const {
+  const double limit = factor_seconds + solve_seconds;
+  return limit > 0 ? seconds / limit : 0;
+}
+
+PeriodicLoad PeriodicLoad::cosine(const Eigen::VectorXd& shape, double eps, int harmonic) {
+  PeriodicLoad load;
+  load.harmonics = {harmonic};
+  load.coefficients = (harmonic == 0 ? 1.0 : 0.5) * shape.cast<cd>();
+  load.eps = eps;
+  return load;
+}
+
+void PeriodicLoad::validate(Eigen::Index n) const {
+  Violations v;
+  v.require(!harmonics.empty(), "PeriodicLoad.harmonics", "none", "at least one harmonic");
+  v.require(coefficients.rows() == n && coefficients.cols() == static_cast<Eigen::Index>(harmonics.size()),
+            "PeriodicLoad.coefficients", std::to_string(coefficients.rows()) + "x" + std::to_string(coefficients.cols()),
+            "N x harmonics = " + std::to_string(n) + "x" + std::to_string(harmonics.size()));
+  for (std::size_t i = 0; i < harmonics.size(); ++i) {
+    v.require(harmonics[i] >= 0, "PeriodicLoad.harmonics", harmonics[i], "k >= 0");
+    for (std::size_t j = 0; j < i; ++j) v.require(harmonics[i] != harmonics[j], "PeriodicLoad.harmonics", harmonics[i], "distinct");
+  }
+  v.require(std::isfinite(eps), "PeriodicLoad.eps", eps, "finite");
+  v.require(coefficients.allFinite(), "PeriodicLoad.coefficients", "non-finite", "finite entries");
+  v.throw_if_any("PeriodicLoad");
+}
+
+// ---------------------------------------------------------------------------------------------
+// Resonances
+
+std::string MechanicalResonanceReport::summary() const {
+  std::ostringstream s;
+  s << outer.summary();
+  if (!inner.empty()) {
+    s << "\ninner near-resonances (kept in the reduced dynamics):";
+    for (const auto& i : inner) s << "\n  " << i.describe();
+  }
+  if (!complete)
+    s << "\nthe computed spectrum covers " << covered_frequency << " rad/s of the " << needed_frequency
+      << " rad/s the order reaches: the outer check is incomplete";
+  return s.str();
+}
+
+MechanicalResonanceReport check_mechanical_resonance(const MechanicalSpectrum& spectrum, const std::vector<int>& master,
+                                                     int order, const ResonanceOptions& options) {
+  options.validate();
+  require(order >= 1, "check_mechanical_resonance order", order, "at least 1");
+  MechanicalResonanceReport r;
+  r.outer.order = order;
+  r.outer.min_relative_distance = std::numeric_limits<double>::infinity();
+  const int d = static_cast<int>(master.size());
+  std::vector<bool> is_master(static_cast<std::size_t>(spectrum.eigenvalues.size()), false);
+  double fastest = 0;
+  for (int j : master) {
+    is_master[static_cast<std::size_t>(j)] = true;
+    fastest = std::max(fastest, std::abs(spectrum.eigenvalues(j).imag()));
+  }
+  r.needed_frequency = order * fastest;
+  r.covered_frequency = spectrum.frequencies(spectrum.mode_count() - 1);
+  r.complete = r.covered_frequency >= r.needed_frequency * (1 + options.near_resonance_tolerance);
+  const MultiIndexSet set(d, order);
+  for (Eigen::Index i = 0; i < set.size(); ++i) {
+    if (set.order(i) < 2) continue;
+    const std::vector<int> m = set.multi_index(i);
+    cd L = 0;
+    for (int j = 0; j < d; ++j) L += static_cast<double>(m[static_cast<std::size_t>(j)]) * spectrum.eigenvalues(master[static_cast<std::size_t>(j)]);
+    for (Eigen::Index l = 0; l < spectrum.eigenvalues.size(); ++l) {
+      const cd target = spectrum.eigenvalues(l);
+      const double dist = std::abs(L - target) / std::abs(target);
+      if (is_master[static_cast<std::size_t>(l)]) {
+        if (dist <= options.near_resonance_tolerance) r.inner.push_back({m, 0, static_cast<int>(l), L, target, dist, false, false});
+        continue;
+      }
+      r.outer.min_relative_distance = std::min(r.outer.min_relative_distance, dist);
+      if (dist <= options.near_resonance_tolerance)
+        r.outer.items.push_back({m, 0, static_cast<int>(l), L, target, dist, dist <= options.resonance_tolerance, false});
+    }
+  }
+  return r;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Evaluation of a computed SSM
+
+Eigen::VectorXcd MechanicalSsm::monomials(const Eigen::VectorXcd& p, int max_order) const {
+  require(p.size() == d_, "MechanicalSsm p.size", p.size(), "the SSM dimension " + std::to_string(d_));
+  const int top = max_order <= 0 ? order_ : std::min(max_order, order_);
+  Eigen::VectorXcd mono = Eigen::VectorXcd::Zero(set_.size());
+  mono(0) = 1.0;
+  for (Eigen::Index i = 1; i < set_.size(); ++i) {
+    if (set_.order(i) > top) break;
+    const auto [parent, j] = set_.parent(i);
+    mono(i) = mono(parent) * p(j);
+  }
+  return mono;
+}
+
+Eigen::VectorXcd MechanicalSsm::displacement_at(const Eigen::VectorXcd& p, int max_order) const { return w_ * monomials(p, max_order); }
+Eigen::VectorXcd MechanicalSsm::velocity_at(const Eigen::VectorXcd& p, int max_order) const { return u_ * monomials(p, max_order); }
+Eigen::VectorXcd MechanicalSsm::reduced_at(const Eigen::VectorXcd& p, int max_order) const { return R_ * monomials(p, max_order); }
+
+double MechanicalSsm::invariance_residual(const MechanicalSystem& system, const Eigen::VectorXcd& p, int max_order) const {
+  require(system.dof() == n_, "invariance_residual system.dof", system.dof(), "the SSM's N = " + std::to_string(n_));
+  const Eigen::VectorXcd mono = monomials(p, max_order);
+  const Eigen::VectorXcd R = R_ * mono;
+  // d/dt p^m = sum_j m_j p^{m - e_j} R_j(p).
+  Eigen::VectorXcd rate = Eigen::VectorXcd::Zero(set_.size());
+  for (Eigen::Index i = 1; i < set_.size(); ++i) {
+    if (mono(i) == 0.0 && set_.order(i) > 1) continue;
+    const auto m = set_.exponents(i);
+    for (int j = 0; j < d_; ++j) {
+      if (m[static_cast<std::size_t>(j)] == 0) continue;
+      rate(i) += static_cast<double>(m[static_cast<std::size_t>(j)]) * mono(set_.lowered(i, j)) * R(j);
+    }
+  }
+  const Eigen::VectorXd x = (w_ * mono).real(), v = (u_ * mono).real();
+  const Eigen::VectorXd xdot = (w_ * rate).real(), vdot = (u_ * rate).real();
+  Eigen::VectorXd f = Eigen::VectorXd::Zero(n_);
+  if (system.force) system.force->evaluate(x, f);
+  const Eigen::VectorXd Ma = system.M * vdot, Kx = system.K * x;
+  const Eigen::VectorXd Cv = system.C.rows() > 0 ? Eigen::VectorXd(system.C * v) : Eigen::VectorXd::Zero(n_);
+  // Relative to the inertia force: ||K x|| and ||f|| are no scale, since slaved membrane DOF sit in a
+  // static balance K x + f ~ 0 far larger than the dynamic forces (a thin beam at 1 mm tip deflection: 4000x).
+  const double r1 = (Ma + Cv + Kx + f).norm() / std::max(1e-300, Ma.norm());
+  const double r2 = (xdot - v).norm() / std::max(1e-300, v.norm());
+  return std::max(r1, r2);
+}
+
+// ---------------------------------------------------------------------------------------------
+// The builder
+
+struct MechanicalSsmBuilder::Impl {
+  const MechanicalSystem& sys;
+  const MechanicalSpectrum& spectrum;
+  std::vector<int> master, conj;
+  Eigen::VectorXcd lambda;
+  Eigen::MatrixXcd phi;
+  MechanicalSsmOptions options;
+  Eigen::SparseMatrix<double> C;
+  std::optional<ShiftedSolver> solver;
+  std::optional<detail::BorderedSolver> bordered;
+
+  Impl(const MechanicalSystem& s, const MechanicalSpectrum& sp, std::vector<int> m, MechanicalSsmOptions o)
+      : sys(s), spectrum(sp), master(std::move(m)), options(std::move(o)) {}
+
+  void progress(const std::string& line) const {
+    if (options.progress) options.progress(line);
+  }
+
+  /// The master directions kept in R at shift s.
+  std::vector<int> kept(cd s) const {
+    std::vector<int> J;
+    for (int j = 0; j < static_cast<int>(master.size()); ++j)
+      if (options.style == ParametrizationStyle::graph ||
+          std::abs(s - lambda(j)) <= options.normal_form_tolerance * std::abs(lambda(j)))
+        J.push_back(j);
+    return J;
+  }
+
+  double bytes_per_index() const {
+    const double composer = sys.force ? static_cast<double>(sys.force->make_composer()->bytes_per_index()) : 0.0;
+    return 2.0 * static_cast<double>(sys.dof()) * sizeof(cd) + composer;
+  }
+};
+
+MechanicalSsmBuilder::MechanicalSsmBuilder(const MechanicalSystem& system, const MechanicalSpectrum& spectrum,
+                                           std::vector<int> master, MechanicalSsmOptions options)
+    : impl_(std::make_unique<Impl>(system, spectrum, std::move(master), std::move(options))) {
+  Impl& d = *impl_;
+  d.options.validate();
+  system.validate();
+  const Eigen::Index n = system.dof();
+  require(spectrum.dof() == n, "MechanicalSsmBuilder spectrum", spectrum.dof(), "a spectrum of this system (N = " + std::to_string(n) + ")");
+  require(!d.master.empty() && d.master.size() <= 16, "master eigenvalues", d.master.size(), "1..16 of them");
+  std::sort(d.master.begin(), d.master.end());
+  const int dim = static_cast<int>(d.master.size());
+  d.lambda.resize(dim);
+  d.phi.resize(n, dim);
+  for (int j = 0; j < dim; ++j) {
+    const int e = d.master[static_cast<std::size_t>(j)];
+    require(e >= 0 && e < spectrum.eigenvalues.size(), "master eigenvalue index", e,
+            "0.." + std::to_string(spectrum.eigenvalues.size() - 1));
+    require(j == 0 || e != d.master[static_cast<std::size_t>(j) - 1], "master eigenvalue index", e, "each index once");
+    d.lambda(j) = spectrum.eigenvalues(e);
+    d.phi.col(j) = spectrum.vectors.col(e);
+    require(d.lambda(j).real() < 0, "master eigenvalue " + std::to_string(e), d.lambda(j),
+            "a decaying mode (Re lambda < 0): the SSM needs a stable, damped master subspace");
+  }
+  // Conjugate coordinates: a complex eigenvalue's partner must be in the set.
+  d.conj.assign(static_cast<std::size_t>(dim), -1);
+  for (int j = 0; j < dim; ++j) {
+    if (d.lambda(j).imag() == 0) {
+      d.conj[static_cast<std::size_t>(j)] = j;
+      continue;
+    }
+    for (int i = 0; i < dim; ++i)
+      if (i != j && std::abs(d.lambda(i) - std::conj(d.lambda(j))) <= 1e-12 * std::abs(d.lambda(j)))
+        d.conj[static_cast<std::size_t>(j)] = i;
+    require(d.conj[static_cast<std::size_t>(j)] >= 0, "master eigenvalue " + std::to_string(d.master[static_cast<std::size_t>(j)]),
+            d.lambda(j), "its complex conjugate in the master set too (a pair is split)");
+  }
+  if (system.force) require(system.force->dof() == n, "system.force dof", system.force->dof(), "N = " + std::to_string(n));
+  d.C = system.C.rows() == 0 ? Eigen::SparseMatrix<double>(n, n) : system.C;
+  ShiftedSolverOptions so = d.options.solver;
+  so.memory_budget_mb = std::min(so.memory_budget_mb, d.options.memory_budget_mb);
+  d.solver.emplace(system.K, d.C, system.M, so);
+  d.bordered.emplace(system.K, d.C, system.M, *d.solver, d.lambda, d.phi, d.options.solve_tolerance, d.options.refinement_steps);
+}
+
+MechanicalSsmBuilder::~MechanicalSsmBuilder() = default;
+MechanicalSsmBuilder::MechanicalSsmBuilder(MechanicalSsmBuilder&&) noexcept = default;
+MechanicalSsmBuilder& MechanicalSsmBuilder::operator=(MechanicalSsmBuilder&&) noexcept = default;
+
+const ShiftedSolverStats& MechanicalSsmBuilder::solver_stats() const { return impl_->solver->stats(); }
+
+MechanicalResonanceReport MechanicalSsmBuilder::resonance_report() const {
+  return check_mechanical_resonance(impl_->spectrum, impl_->master, impl_->options.order, impl_->options.resonance);
+}
+
+double MechanicalSsmBuilder::estimated_memory_mb() const {
+  const Impl& d = *impl_;
+  return static_cast<double>(MultiIndexSet::count(static_cast<int>(d.master.size()), d.options.order)) * d.bytes_per_index() / kMb;
+}
+
+MechanicalSsm MechanicalSsmBuilder::compute() {
+  Impl& d = *impl_;
+  const auto& opt = d.options;
+  const Eigen::Index n = d.sys.dof();
+  const int dim = static_cast<int>(d.master.size()), P = opt.order;
+
+  // 1. Resonances first: an outer violation stops here, before any factorisation.
+  MechanicalResonanceReport report = resonance_report();
+  if (!report.complete)
+    d.progress(fmt::format("warning: the computed spectrum reaches {:.6g} rad/s, the order reaches {:.6g} rad/s: "
+                           "outer resonances above are not checked (compute more modes)",
+                           report.covered_frequency, report.needed_frequency));
+  if (report.outer.resonant()) {
+    std::string msg = "outer resonance up to order " + std::to_string(P) + ":";
+    for (const auto& i : report.outer.items)
+      if (i.violation) msg += " " + i.describe() + ";";
+    throw Error(msg + " add the resonant mode to the master set, lower the order, or accept it by lowering "
+                      "resonance.resonance_tolerance");
+  }
+  for (const auto& i : report.outer.items)
+    d.progress("near outer resonance (solved, check accuracy): " + i.describe());
+
+  // 2. Memory: coefficients and composer data to order P, against the budget, before starting.
+  const double estimate = estimated_memory_mb();
+  if (estimate > opt.memory_budget_mb)
+    throw Error("MechanicalSsmOptions.order", std::to_string(P),
+                fmt::format("an order whose coefficients fit the memory budget: order {} needs about {:.0f} MB "
+                            "(N = {} x {} multi-indices x {:.0f} B), budget {:.0f} MB; lower the order or raise memory_budget_mb",
+                            P, estimate, n, MultiIndexSet::count(dim, P), d.bytes_per_index(), opt.memory_budget_mb));
+
+  MechanicalSsm e;
+  e.n_ = n;
+  e.d_ = dim;
+  e.order_ = P;
+  e.style_ = opt.style;
+  e.set_ = MultiIndexSet(dim, P);
+  e.lambda_ = d.lambda;
+  e.phi_ = d.phi;
+  e.master_ = d.master;
+  e.conj_ = d.conj;
+  e.resonance_ = report.outer;
+  // Spectral quotient from the fastest-decay bound.
+  double slowest = -std::numeric_limits<double>::infinity();
+  for (int j = 0; j < dim; ++j) slowest = std::max(slowest, d.lambda(j).real());
+  if (std::isfinite(d.spectrum.fastest_decay_bound) && slowest < 0) {
+    e.quotient_ratio_ = d.spectrum.fastest_decay_bound / slowest;
+    e.spectral_quotient_ = static_cast<int>(std::min(1e9, std::floor(e.quotient_ratio_)));
+  }
+  const MultiIndexSet& set = e.set_;
+  const Eigen::Index S = set.size();
+  e.w_ = Eigen::MatrixXcd::Zero(n, S);
+  e.u_ = Eigen::MatrixXcd::Zero(n, S);
+  e.R_ = Eigen::MatrixXcd::Zero(dim, S);
+
+  std::vector<std::pair<int, int>> conj_pairs;
+  for (int j = 0; j < dim; ++j)
+    if (d.conj[static_cast<std::size_t>(j)] > j) conj_pairs.emplace_back(j, d.conj[static_cast<std::size_t>(j)]);
+  const std::vector<Eigen::Index> cmap = set.conjugate_map(conj_pairs);
+
+  // Splittings: ordered pairs (a, b), a + b = m, both non-constant; ordered triples from them.
+  std::vector<std::vector<std::array<Eigen::Index, 2>>> pairs(static_cast<std::size_t>(S));
+  for (int k = 2; k <= P; ++k)
+    for (const auto& t : set.product_terms(k))
+      if (t.left > 0 && t.right > 0) pairs[static_cast<std::size_t>(t.product)].push_back({t.left, t.right});
+  const bool need_triples = d.sys.force != nullptr;
+  std::vector<std::vector<std::array<Eigen::Index, 3>>> triples(static_cast<std::size_t>(S));
+  if (need_triples)
+    for (Eigen::Index m = 0; m < S; ++m)
+      for (const auto& [a, bc] : pairs[static_cast<std::size_t>(m)])
+        for (const auto& [b, c] : pairs[static_cast<std::size_t>(bc)]) triples[static_cast<std::size_t>(m)].push_back({a, b, c});
+
+  std::unique_ptr<ForceComposer> composer = d.sys.force ? d.sys.force->make_composer() : nullptr;
+  // The linear part: w_{e_j} = phi_j, u = lambda_j phi_j, R_{e_j} = lambda_j e_j.
+  for (int j = 0; j < dim; ++j) {
+    const Eigen::Index i = 1 + j;
+    e.w_.col(i) = d.phi.col(j);
+    e.u_.col(i) = d.lambda(j) * d.phi.col(j);
+    e.R_(j, i) = d.lambda(j);
+    if (composer) composer->add(i, e.w_.col(i));
+  }
+  {
+    OrderStatistics first;
+    first.order = 1;
+    first.coefficients = dim;
+    first.memory_mb = (dim * 2.0 * static_cast<double>(n) * sizeof(cd) + (composer ? static_cast<double>(composer->bytes()) : 0.0)) / kMb;
+    e.stats_.push_back(first);
+  }
+
+  const auto& M = d.sys.M;
+  const auto& C = d.C;
+  for (int k = 2; k <= P; ++k) {
+    const auto t_order = Clock::now();
+    const ShiftedSolverStats before = d.solver->stats();
+    OrderStatistics st;
+    st.order = k;
+    // Representatives of this order and their right-hand sides.
+    struct Item {
+      Eigen::Index index;
+      cd shift;
+      std::vector<int> J;
+      Eigen::VectorXcd b, c, mu_x;
+    };
+    std::vector<Item> items;
+    for (const Eigen::Index i : set.of_order(k)) {
+      ++st.coefficients;
+      if (cmap[static_cast<std::size_t>(i)] < i) continue;  // the conjugate of an earlier one
+      Item it;
+      it.index = i;
+      const auto m = set.exponents(i);
+      for (int j = 0; j < dim; ++j) it.shift += static_cast<double>(m[static_cast<std::size_t>(j)]) * d.lambda(j);
+      it.J = d.kept(it.shift);
+      // Force composition [f∘W]_m.
+      Eigen::VectorXcd f = Eigen::VectorXcd::Zero(n);
+      if (composer) {
+        const auto t0 = Clock::now();
+        composer->compose(i, pairs[static_cast<std::size_t>(i)], triples[static_cast<std::size_t>(i)], f);
+        st.nonlinearity_seconds += seconds_since(t0);
+      }
+      // Mixed [DW R]_m terms: a = a' + e_j with |a| >= 2, R_b with |b| >= 2, a' + b = m.
+      Eigen::VectorXcd mu_x = Eigen::VectorXcd::Zero(n), mu_v = Eigen::VectorXcd::Zero(n);
+      for (const auto& [ap, b] : pairs[static_cast<std::size_t>(i)]) {
+        if (b <= dim) continue;  // R of order 1 belongs to the L W_m term
+        for (int j = 0; j < dim; ++j) {
+          const cd rb = e.R_(j, b);
+          if (rb == 0.0) continue;
+          const Eigen::Index a = set.raised(ap, j);
+          if (a < 0) continue;
+          const double factor = set.exponents(ap)[static_cast<std::size_t>(j)] + 1.0;
+          mu_x += (factor * rb) * e.w_.col(a);
+          mu_v += (factor * rb) * e.u_.col(a);
+        }
+      }
+      const cd L = it.shift;
+      const Eigen::VectorXcd Mmu_x = detail::multiply(M, mu_x);
+      it.b = -f - detail::multiply(C, mu_x) - detail::multiply(M, mu_v) - L * Mmu_x;
+      it.c.resize(static_cast<Eigen::Index>(it.J.size()));
+      for (std::size_t a = 0; a < it.J.size(); ++a) it.c(static_cast<Eigen::Index>(a)) = -(d.phi.col(it.J[a]).transpose() * Mmu_x)(0);
+      it.mu_x = std::move(mu_x);
+      items.push_back(std::move(it));
+    }
+    st.solved = static_cast<long>(items.size());
+    // Group by (shift, kept set): one factorisation and one block solve each.
+    std::vector<bool> done(items.size(), false);
+    for (std::size_t g = 0; g < items.size(); ++g) {
+      if (done[g]) continue;
+      std::vector<std::size_t> group;
+      for (std::size_t h = g; h < items.size(); ++h)
+        if (!done[h] && items[h].J == items[g].J && std::abs(items[h].shift - items[g].shift) <= 1e-13 * std::abs(items[g].shift)) {
+          group.push_back(h);
+          done[h] = true;
+        }
+      ++st.shifts;
+      const cd s = items[g].shift;
+      const auto kJ = static_cast<Eigen::Index>(items[g].J.size());
+      Eigen::MatrixXcd B(n, static_cast<Eigen::Index>(group.size())), Cb(kJ, static_cast<Eigen::Index>(group.size()));
+      for (std::size_t a = 0; a < group.size(); ++a) {
+        B.col(static_cast<Eigen::Index>(a)) = items[group[a]].b;
+        Cb.col(static_cast<Eigen::Index>(a)) = items[group[a]].c;
+      }
+      const std::string what = "SSM order " + std::to_string(k) + ", m = " + multi_index_text(set.exponents(items[g].index));
+      const auto result = d.bordered->solve(s, items[g].J, B, Cb, what);
+      st.max_backward_error = std::max(st.max_backward_error, result.backward_error);
+      st.refinement_steps = std::max(st.refinement_steps, result.steps);
+      ShiftReport sr{s, set.multi_index(items[g].index), items[g].J, result.backward_error, result.schur_rcond};
+      e.worst_.push_back(sr);
+      for (std::size_t a = 0; a < group.size(); ++a) {
+        const Item& it = items[group[a]];
+        const Eigen::Index i = it.index;
+        e.w_.col(i) = result.w.col(static_cast<Eigen::Index>(a));
+        Eigen::VectorXcd u = s * e.w_.col(i) + it.mu_x;
+        for (std::size_t q = 0; q < it.J.size(); ++q) {
+          const cd r = result.r(static_cast<Eigen::Index>(q), static_cast<Eigen::Index>(a));
+          e.R_(it.J[q], i) = r;
+          u += r * d.phi.col(it.J[q]);
+        }
+        e.u_.col(i) = u;
+        const Eigen::Index ci = cmap[static_cast<std::size_t>(i)];
+        if (ci != i) {
+          e.w_.col(ci) = e.w_.col(i).conjugate();
+          e.u_.col(ci) = e.u_.col(i).conjugate();
+          for (int j = 0; j < dim; ++j) e.R_(d.conj[static_cast<std::size_t>(j)], ci) = std::conj(e.R_(j, i));
+        }
+      }
+      d.solver->clear();  // each shift serves one group; keep only the symbolic analyses
+    }
+    // The new coefficients join the composition of later orders.
+    if (composer) {
+      const auto t0 = Clock::now();
+      for (const auto& it : items) {
+        composer->add(it.index, e.w_.col(it.index));
+        const Eigen::Index ci = cmap[static_cast<std::size_t>(it.index)];
+        if (ci != it.index)
+          composer->add_conjugate(ci, it.index, e.w_.col(ci), pairs[static_cast<std::size_t>(ci)], triples[static_cast<std::size_t>(ci)]);
+      }
+      st.nonlinearity_seconds += seconds_since(t0);
+    }
+    const ShiftedSolverStats& after = d.solver->stats();
+    st.factorizations = after.factorizations - before.factorizations;
+    st.solves = after.solves - before.solves;
+    st.rhs_columns = after.rhs_columns - before.rhs_columns;
+    st.factor_seconds = after.factor_seconds - before.factor_seconds;
+    st.solve_seconds = after.solve_seconds - before.solve_seconds;
+    st.seconds = seconds_since(t_order);
+    st.memory_mb = (static_cast<double>(set.up_to_order(k).size()) * 2.0 * static_cast<double>(n) * sizeof(cd) +
+                    (composer ? static_cast<double>(composer->bytes()) : 0.0)) / kMb;
+    d.progress(fmt::format("order {}: {} coefficients ({} solved), {} shifts, {} factorisations, {} solves, {:.2f} s "
+                           "(factor {:.0f}% / solve {:.0f}% / nonlinearity {:.0f}%, {:.2f}x the factor+solve limit), "
+                           "backward error {:.1e}, {:.0f} MB",
+                           k, st.coefficients, st.solved, st.shifts, st.factorizations, st.solves, st.seconds,
+                           100 * st.factor_seconds / st.seconds, 100 * st.solve_seconds / st.seconds,
+                           100 * st.nonlinearity_seconds / st.seconds, st.overhead_ratio(), st.max_backward_error, st.memory_mb));
+    e.stats_.push_back(st);
+  }
+  // Keep only the worst few solves for the report.
+  std::sort(e.worst_.begin(), e.worst_.end(), [](const ShiftReport& a, const ShiftReport& b) { return a.backward_error > b.backward_error; });
+  if (e.worst_.size() > 8) e.worst_.resize(8);
+  return e;
+}
+
+ForcedPart MechanicalSsmBuilder::forced(const PeriodicLoad& load, double omega, double omega_reference) {
+  Impl& d = *impl_;
+  const Eigen::Index n = d.sys.dof();
+  load.validate(n);
+  require(std::isfinite(omega) && omega > 0, "forcing frequency Omega", omega, "a positive frequency (rad/s)");
+  const double ref = omega_reference > 0 ? omega_reference : omega;
+  ForcedPart out;
+  out.omega = omega;
+  out.eps = load.eps;
+  out.harmonics = load.harmonics;
+  const auto nh = static_cast<Eigen::Index>(load.harmonics.size());
+  const int dim = static_cast<int>(d.master.size());
+  out.w.resize(n, nh);
+  out.u.resize(n, nh);
+  out.R = Eigen::MatrixXcd::Zero(dim, nh);
+  for (Eigen::Index h = 0; h < nh; ++h) {
+    const int k = load.harmonics[static_cast<std::size_t>(h)];
+    const cd s(0, k * omega);
+    // The kept set is decided at the reference frequency, so it is the same along a sweep.
+    const std::vector<int> J = k == 0 ? std::vector<int>{} : d.kept(cd(0, k * ref));
+    const Eigen::MatrixXcd b = load.coefficients.col(h);
+    const Eigen::MatrixXcd c = Eigen::MatrixXcd::Zero(static_cast<Eigen::Index>(J.size()), 1);
+    const auto result = d.bordered->solve(s, J, b, c, fmt::format("forced SSM part, harmonic {} at Omega = {:.6g} rad/s", k, omega));
+    out.w.col(h) = result.w.col(0);
+    Eigen::VectorXcd u = s * out.w.col(h);
+    for (std::size_t q = 0; q < J.size(); ++q) {
+      out.R(J[q], h) = result.r(static_cast<Eigen::Index>(q), 0);
+      u += result.r(static_cast<Eigen::Index>(q), 0) * d.phi.col(J[q]);
+    }
+    out.u.col(h) = u;
+    out.solves.push_back({s, {}, J, result.backward_error, result.schur_rcond});
+  }
+  d.solver->clear();
+  return out;
+}
+
+}  // namespace ssmkit::ssm

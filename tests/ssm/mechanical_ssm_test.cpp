@@ -1,0 +1,314 @@
+// The large-scale SSM path (mechanical_spectrum, MechanicalSsmBuilder) against independent
+// references: the dense first-order path on the same small FE model (same gauge, so the
+// coefficients agree after rescaling the master vectors), order-of-accuracy of the invariance
+// residual on the full model's own force, and the exact linear frequency response.
+#include <ssmkit/ssm/mechanical_ssm.hpp>
+#include <ssmkit/ssm/mechanical_spectrum.hpp>
+#include <ssmkit/ssm/spectrum.hpp>
+#include <ssmkit/ssm/ssm_expansion.hpp>
+
+#include <ssmkit/core/error.hpp>
+#include <ssmkit/core/tensor_force.hpp>
+#include <ssmkit/fem/model.hpp>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+
+#include <cmath>
+#include <memory>
+#include <random>
+
+namespace ssmkit::ssm {
+namespace {
+
+using ::testing::HasSubstr;
+using cd = std::complex<double>;
+
+fem::FemModel beam(int elements, double beta = 1.4285714285714286e-4) {
+  return fem::build_model(fem::parse_model_config(
+      "element: von_karman_beam\n"
+      "geometry: {length: 1.0, width: 1.0, thickness: 1.0e-3}\n"
+      "material: {youngs_modulus: 70.0e9, poisson_ratio: 0.3, density: 2700.0}\n"
+      "boundary: cantilever\n"
+      "damping: {type: rayleigh, alpha: 0.0, beta: " + to_display(beta) + "}\n"
+      "actuators:\n  - {name: load, type: uniform, magnitude: 1.0}\n"
+      "outputs:\n  - {name: tip_w, x: 1.0, direction: w}\n",
+      "test", {"mesh.elements=" + std::to_string(elements)}));
+}
+
+// A small, well-conditioned mechanical system with a polynomial force: a chain of 5 masses with
+// Rayleigh damping and random symmetric quadratic and cubic tensors (the dense path's 2N LU
+// must not lose the digits an FE model's condition number costs).
+MechanicalSystem chain(std::shared_ptr<const TensorForce>* tensor_out = nullptr) {
+  const int n = 5;
+  MechanicalSystem s;
+  std::vector<Eigen::Triplet<double>> k, m;
+  for (int i = 0; i < n; ++i) {
+    m.emplace_back(i, i, 1.0 + 0.1 * i);
+    k.emplace_back(i, i, i + 1 < n ? 2.0 : 1.0);
+    if (i + 1 < n) k.emplace_back(i, i + 1, -1.0), k.emplace_back(i + 1, i, -1.0);
+  }
+  s.M.resize(n, n);
+  s.K.resize(n, n);
+  s.M.setFromTriplets(m.begin(), m.end());
+  s.K.setFromTriplets(k.begin(), k.end());
+  s.K *= 100.0;
+  s.C = 0.02 * s.M + 1e-4 * s.K;
+  std::vector<QuadraticEntry> q;
+  std::vector<CubicEntry> c;
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j)
+      for (int l = j; l < n; ++l) {
+        q.push_back({i, j, l, 30 * u(rng)});
+        for (int r = l; r < n; ++r) c.push_back({i, j, l, r, 50 * u(rng)});
+      }
+  auto t = std::make_shared<TensorForce>(n, q, c);
+  s.force = t;
+  if (tensor_out) *tensor_out = t;
+  s.actuators = Eigen::MatrixXd::Ones(n, 1);
+  s.outputs.resize(1, n);
+  s.outputs.insert(0, n - 1) = 1.0;
+  return s;
+}
+
+// The same model as a dense first-order system B z' = A z + F(z), z = (x, v), F = (-f(x), 0),
+// with f written out as a polynomial from its coefficient tensors (checked against f itself).
+FirstOrderSystem dense_first_order(const MechanicalSystem& s, const TensorForce& t) {
+  const Eigen::Index n = s.dof();
+  const Eigen::MatrixXd M(s.M), C(s.C), K(s.K);
+  FirstOrderSystem f;
+  f.B = Eigen::MatrixXd::Zero(2 * n, 2 * n);
+  f.B << C, M, M, Eigen::MatrixXd::Zero(n, n);
+  f.A = Eigen::MatrixXd::Zero(2 * n, 2 * n);
+  f.A << -K, Eigen::MatrixXd::Zero(n, n), Eigen::MatrixXd::Zero(n, n), M;
+  f.F = PolynomialField(static_cast<int>(2 * n), static_cast<int>(2 * n));
+  for (const auto& e : t.quadratic_entries()) {
+    const double mult = e.j == e.k ? 1.0 : 2.0;
+    f.F.add(e.i, {{e.j, 1}, {e.k, 1}}, -mult * e.value);
+  }
+  for (const auto& e : t.cubic_entries()) {
+    const bool ab = e.j == e.k, bc = e.k == e.l;
+    const double mult = (ab && bc) ? 1.0 : (ab || bc) ? 3.0 : 6.0;
+    f.F.add(e.i, {{e.j, 1}, {e.k, 1}, {e.l, 1}}, -mult * e.value);
+  }
+  const Eigen::VectorXd x = Eigen::VectorXd::LinSpaced(n, -0.3, 0.4);
+  Eigen::VectorXd z = Eigen::VectorXd::Zero(2 * n);
+  z.head(n) = x;
+  EXPECT_LT((f.F(z).head(n) + t(x)).norm(), 1e-12 * t(x).norm()) << "the polynomial is not the tensor force";
+  f.H = Eigen::MatrixXd::Zero(1, 2 * n);
+  return f;
+}
+
+struct BeamCase {
+  fem::FemModel model = beam(4);
+  MechanicalSpectrum spectrum = [this] {
+    MechanicalSpectrumOptions o;
+    o.count = 6;
+    return mechanical_spectrum(model.system, o, model.strain_operator);
+  }();
+};
+
+TEST(MechanicalSpectrum, DampedEigenvaluesMatchTheDenseFirstOrderPencil) {
+  std::shared_ptr<const TensorForce> t;
+  const MechanicalSystem sys = chain(&t);
+  MechanicalSpectrumOptions so;
+  so.count = 4;
+  struct {
+    MechanicalSpectrum spectrum;
+  } b{mechanical_spectrum(sys, so)};
+  const FirstOrderSystem f = dense_first_order(sys, *t);
+  const Spectrum dense = dense_spectrum(f);
+  const Eigen::Index n = sys.dof();
+  for (Eigen::Index j = 0; j < b.spectrum.eigenvalues.size(); ++j) {
+    const cd lam = b.spectrum.eigenvalues(j);
+    double best = 1e300;
+    for (Eigen::Index i = 0; i < dense.eigenvalues.size(); ++i) best = std::min(best, std::abs(dense.eigenvalues(i) - lam));
+    // Lanczos to 1e-10 and a dense QR of the 2N pencil: agreement to ~1e-9 relative.
+    EXPECT_LT(best, 1e-8 * std::abs(lam)) << j;
+    // The first-order vector v = (phi, lambda phi) is its own left vector: v^T B v = 1, v^T A v = lambda.
+    Eigen::VectorXcd v(2 * n);
+    v << b.spectrum.vectors.col(j), lam * b.spectrum.vectors.col(j);
+    const Eigen::MatrixXcd B = f.B.cast<cd>();
+    EXPECT_NEAR(std::abs((v.transpose() * B * v)(0) - 1.0), 0.0, 1e-9);
+  }
+  // Rayleigh damping is proportional, and the decay bound is below every computed Re lambda.
+  EXPECT_LT(b.spectrum.proportional_defect, 1e-9);
+  for (Eigen::Index i = 0; i < dense.eigenvalues.size(); ++i) EXPECT_GE(dense.eigenvalues(i).real(), b.spectrum.fastest_decay_bound * (1 + 1e-9));
+  // ... and tight: twice the fastest Re lambda (a complex pair: Re lambda = -c/2) is near -lambda_max(C, M).
+  double fastest = 0;
+  for (Eigen::Index i = 0; i < dense.eigenvalues.size(); ++i) fastest = std::min(fastest, dense.eigenvalues(i).real());
+  EXPECT_NEAR(2 * fastest, b.spectrum.fastest_decay_bound, 1e-6 * std::abs(b.spectrum.fastest_decay_bound));
+}
+
+// The dense path and the sparse N x N path solve the same cohomological equations with the same
+// gauge; with master vectors v_dense = c v_ours the coefficients map as
+//   w_dense_m = c^m w_ours_m,   R_dense_{m,j} = c^m / c_j R_ours_{m,j}.
+void expect_same_expansion(ParametrizationStyle style) {
+  std::shared_ptr<const TensorForce> t;
+  const MechanicalSystem sys = chain(&t);
+  MechanicalSpectrumOptions spo;
+  spo.count = 4;
+  const MechanicalSpectrum spectrum = mechanical_spectrum(sys, spo);
+  const FirstOrderSystem f = dense_first_order(sys, *t);
+  const Spectrum dense = dense_spectrum(f);
+  const MasterSubspace ms = select_master(dense, {.count = 2});
+  MechanicalSsmOptions o;
+  o.order = 5;
+  o.style = style;
+  MechanicalSsmBuilder builder(sys, spectrum, {0, 1}, o);
+  const MechanicalSsm ours = builder.compute();
+  SsmOptions so;
+  so.order = 5;
+  so.style = style;
+  so.normal_form_tolerance = o.normal_form_tolerance;
+  const SsmExpansion theirs = autonomous_ssm(f, dense, ms, so);
+  const Eigen::Index n = sys.dof();
+  // Match master coordinates by eigenvalue and find the scale c_j.
+  Eigen::VectorXcd c(2);
+  std::vector<int> to_dense(2);
+  for (int j = 0; j < 2; ++j) {
+    const int k = std::abs(ms.eigenvalues(0) - ours.master_eigenvalues()(j)) < std::abs(ms.eigenvalues(1) - ours.master_eigenvalues()(j)) ? 0 : 1;
+    to_dense[static_cast<std::size_t>(j)] = k;
+    Eigen::Index row = 0;
+    ours.master_vectors().col(j).cwiseAbs().maxCoeff(&row);
+    c(j) = ms.right(row, k) / ours.master_vectors()(row, j);
+    EXPECT_LT((ms.right.col(k).head(n) - c(j) * ours.master_vectors().col(j)).norm(), 1e-9);
+  }
+  const auto& set = ours.index_set();
+  double worst_w = 0, worst_r = 0;
+  for (Eigen::Index i = 1; i < set.size(); ++i) {
+    const auto m = set.exponents(i);
+    std::vector<int> md(2);
+    cd scale = 1;
+    for (int j = 0; j < 2; ++j) {
+      md[static_cast<std::size_t>(to_dense[static_cast<std::size_t>(j)])] = m[static_cast<std::size_t>(j)];
+      scale *= std::pow(c(j), m[static_cast<std::size_t>(j)]);
+    }
+    Eigen::Index id = 0;
+    for (; id < theirs.monomial_count(); ++id) {
+      const auto ex = theirs.exponents(id);
+      if (ex[0] == md[0] && ex[1] == md[1]) break;
+    }
+    ASSERT_LT(id, theirs.monomial_count());
+    const Eigen::VectorXcd wd = theirs.W(0).col(id).head(n), ud = theirs.W(0).col(id).tail(n);
+    const double norm = std::max(wd.norm(), 1e-300);
+    worst_w = std::max(worst_w, (wd - scale * ours.displacement().col(i)).norm() / norm);
+    worst_w = std::max(worst_w, (ud - scale * ours.velocity().col(i)).norm() / std::max(ud.norm(), 1e-300));
+    for (int j = 0; j < 2; ++j) {
+      const cd rd = theirs.R(0)(to_dense[static_cast<std::size_t>(j)], id);
+      const cd ro = scale / c(j) * ours.reduced()(j, i);
+      if (std::abs(rd) + std::abs(ro) > 0) worst_r = std::max(worst_r, std::abs(rd - ro) / std::max(std::abs(rd), std::abs(ro)));
+    }
+  }
+  // Both are backward-stable direct solves of the same equations (condition ~1e3 here): they
+  // agree to ~1e-12 per coefficient, growing with the order through the recursion.
+  EXPECT_LT(worst_w, 1e-9);
+  EXPECT_LT(worst_r, 1e-9);
+}
+
+TEST(MechanicalSsm, NormalFormMatchesTheDensePath) { expect_same_expansion(ParametrizationStyle::normal_form); }
+TEST(MechanicalSsm, GraphStyleMatchesTheDensePath) { expect_same_expansion(ParametrizationStyle::graph); }
+
+TEST(MechanicalSsm, NormalFormKeepsOnlyTheResonantTerms) {
+  const BeamCase b;
+  MechanicalSsmOptions o;
+  o.order = 7;
+  MechanicalSsmBuilder builder(b.model.system, b.spectrum, {0, 1}, o);
+  const MechanicalSsm ssm = builder.compute();
+  const auto& set = ssm.index_set();
+  for (Eigen::Index i = set.of_order(2).front(); i < set.size(); ++i) {
+    const auto m = set.exponents(i);
+    const bool resonant_q = m[0] == m[1] + 1, resonant_qbar = m[1] == m[0] + 1;
+    EXPECT_EQ(ssm.reduced()(0, i) != 0.0, resonant_q) << m[0] << "," << m[1];
+    EXPECT_EQ(ssm.reduced()(1, i) != 0.0, resonant_qbar) << m[0] << "," << m[1];
+    // Conjugate symmetry: R_{(m2, m1), conj j} = conj R_{(m1, m2), j}.
+    const Eigen::Index ci = set.find({m[1], m[0]});
+    EXPECT_EQ(ssm.reduced()(1, ci), std::conj(ssm.reduced()(0, i)));
+  }
+  for (const auto& s : ssm.statistics()) EXPECT_LE(s.max_backward_error, o.solve_tolerance);
+  // Half the solves: order k has k + 1 multi-indices, floor(k / 2) + 1 of them solved.
+  for (const auto& s : ssm.statistics())
+    if (s.order >= 2) EXPECT_EQ(s.solved, s.order / 2 + 1) << s.order;
+}
+
+// A truncation at order k leaves an invariance residual O(|p|^{k+1}), relative to the inertia
+// force O(|p|^k): halving the amplitude divides it by 2^k (odd k; on the full model's own von
+// Kármán force). The cantilever's SSM converges for tip amplitudes below ~5 mm (gamma_{k+1} /
+// gamma_k ~ 1e4 in rho^2), so the check runs at 0.1 mm, where orders 3, 5, 7 are all above rounding.
+TEST(MechanicalSsm, InvarianceResidualHasTheOrderOfTheTruncation) {
+  const fem::FemModel model = beam(10);
+  MechanicalSpectrumOptions so;
+  so.count = 8;
+  so.rayleigh = RayleighDamping{0.0, 1.4285714285714286e-4};
+  const MechanicalSpectrum spectrum = mechanical_spectrum(model.system, so, model.strain_operator);
+  MechanicalSsmOptions o;
+  o.order = 7;
+  MechanicalSsmBuilder builder(model.system, spectrum, {0, 1}, o);
+  const MechanicalSsm ssm = builder.compute();
+  const double phi_max = ssm.master_vectors().col(0).cwiseAbs().maxCoeff();
+  auto at = [&](double amplitude, int k) {
+    const double r = amplitude / (2 * phi_max);  // largest linear displacement |2 q phi| = amplitude
+    Eigen::VectorXcd p(2);
+    p << std::polar(r, 0.3), std::polar(r, -0.3);
+    return ssm.invariance_residual(model.system, p, k);
+  };
+  for (int k : {1, 3, 5}) {
+    const double slope = std::log2(at(1e-4, k) / at(5e-5, k));
+    EXPECT_NEAR(slope, k, 0.25) << "order " << k;
+  }
+  EXPECT_LT(at(1e-4, 5), at(1e-4, 3) / 100);
+  EXPECT_LT(at(1e-4, 7), at(1e-4, 5) / 100);
+}
+
+// Linear theory: the forced response of the linear part, w1 + phi r / (i Omega - lambda) (kept
+// direction integrated exactly), is L(i Omega)^{-1} c whatever the kept set.
+TEST(MechanicalSsm, ForcedPartReconstructsTheLinearFrequencyResponse) {
+  const BeamCase b;
+  MechanicalSsmBuilder builder(b.model.system, b.spectrum, {0, 1});
+  const Eigen::VectorXd shape = b.model.system.actuators.col(0);
+  const PeriodicLoad load = PeriodicLoad::cosine(shape, 1.0);
+  const Eigen::MatrixXcd Kd = Eigen::MatrixXd(b.model.system.K).cast<cd>(), Cd = Eigen::MatrixXd(b.model.system.C).cast<cd>(),
+                         Md = Eigen::MatrixXd(b.model.system.M).cast<cd>();
+  const double w1 = b.spectrum.frequencies(0);
+  for (double ratio : {0.5, 0.98, 1.0, 1.03, 2.5}) {
+    const double omega = ratio * w1;
+    const ForcedPart part = builder.forced(load, omega, w1);
+    const cd s(0, omega);
+    const Eigen::VectorXcd exact = (Kd + s * Cd + s * s * Md).lu().solve(load.coefficients.col(0));
+    Eigen::VectorXcd total = part.w.col(0);
+    for (int j = 0; j < 2; ++j) total += b.spectrum.vectors.col(j) * part.R(j, 0) / (s - b.spectrum.eigenvalues(j));
+    EXPECT_LT((total - exact).norm(), 1e-8 * exact.norm()) << ratio;
+    // Near resonance only the q direction is kept (i Omega ~ lambda, far from conj lambda).
+    EXPECT_NE(part.R(0, 0), 0.0);
+    EXPECT_EQ(part.R(1, 0), 0.0);
+  }
+}
+
+TEST(MechanicalSsm, BadInputIsAClearError) {
+  const BeamCase b;
+  try {
+    MechanicalSsmBuilder builder(b.model.system, b.spectrum, {0});
+    ADD_FAILURE() << "a split pair was accepted";
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("pair is split"));
+  }
+  EXPECT_THROW(MechanicalSsmBuilder(b.model.system, b.spectrum, {0, 99}), Error);
+  EXPECT_THROW(eigenvalues_of_modes(b.spectrum, {7}), Error);
+  MechanicalSsmOptions o;
+  o.order = 7;
+  o.memory_budget_mb = 1e-3;
+  MechanicalSsmBuilder builder(b.model.system, b.spectrum, {0, 1}, o);
+  try {
+    (void)builder.compute();
+    ADD_FAILURE() << "a memory budget far too small was accepted";
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("lower the order or raise memory_budget_mb"));
+  }
+}
+
+}  // namespace
+}  // namespace ssmkit::ssm
