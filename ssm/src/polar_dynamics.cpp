@@ -378,7 +378,7 @@ ForcedResponse forced_response(const PolarNormalForm& form, const ForcedResponse
   constexpr int initial = 128;  // nodes per half before refinement
   for (std::size_t k = 0; k < intervals.size(); ++k) {
     const Interval& iv = intervals[k];
-    if (iv.left_root && iv.right_root) ++summary.isolas;
+    const std::size_t branches_before = result.branches.size();
     const CurveSampler sampler(form, level, iv, lo, hi);
     const double rho_scale = iv.r1 - (iv.left_root ? iv.r0 : 0.0);
     std::vector<Node> minus, plus;
@@ -463,6 +463,7 @@ ForcedResponse forced_response(const PolarNormalForm& form, const ForcedResponse
       branch.closed = whole;
       flush();
     }
+    if (iv.left_root && iv.right_root && result.branches.size() > branches_before) ++summary.isolas;
   }
 
   // 3. Summary.

@@ -425,6 +425,26 @@ TEST(PolarForcedResponse, IsolasAroundLimitCyclesAreFoundClosedAndApart) {
   EXPECT_GT(stable, 0);
   EXPECT_LT(stable, static_cast<int>(outer.size()));
   EXPECT_EQ(flips, 2);
+
+  // A range end through the inner isola's centre Omega = b(r1): one open piece, from omega_max
+  // round the far side back to omega_max (the walk starts outside, so no split at the parameter's
+  // origin), ordered with no step longer than the tolerance; the outer isola is out of range.
+  o.omega_max = form.b(r1);
+  const auto cut = ssmkit::ssm::forced_response(form, o);
+  EXPECT_EQ(cut.summary.isolas, 1);
+  ASSERT_EQ(cut.branches.size(), 2u);
+  const auto& piece = cut.branches[1];
+  EXPECT_FALSE(piece.closed);
+  EXPECT_EQ(piece.interval, 1);
+  EXPECT_NEAR(piece.points.front().omega, o.omega_max, 1e-13);
+  EXPECT_NEAR(piece.points.back().omega, o.omega_max, 1e-13);
+  EXPECT_LT(piece.points.front().rho, r1);  // Omega_- half first, round through the lower turning point ...
+  EXPECT_GT(piece.points.back().rho, r1);   // ... and back on the upper side
+  const double rho_extent = turning[2] - turning[1];
+  for (std::size_t i = 1; i < piece.points.size(); ++i)
+    EXPECT_LE(std::hypot((piece.points[i].omega - piece.points[i - 1].omega) / (o.omega_max - o.omega_min),
+                         (piece.points[i].rho - piece.points[i - 1].rho) / rho_extent),
+              o.tolerance * (1 + 1e-9));
 }
 
 TEST(PolarForcedResponse, RangeEndsAndRhoMaxSplitTheCurveAndAreReported) {

@@ -99,7 +99,7 @@ struct ForcedResponseBranch {
 struct ForcedResponseSummary {
   int level_set_intervals = 0;  ///< rho intervals where eps^2|f|^2 >= a^2 (each one curve: the first from rho -> 0 is
                                 ///< the main branch, any other an isola unless it reaches rho_max)
-  int isolas = 0;               ///< closed curves not connected to rho -> 0 (found whole or in pieces)
+  int isolas = 0;               ///< closed curves not connected to rho -> 0 with some point in the range (whole or in pieces)
   int folds = 0;                ///< stability changes along the branches (saddle-nodes, Hopf points); each is
                                 ///< bisected on the curve: two points ~1e-16 apart straddle it
   int points = 0;
