@@ -11,7 +11,8 @@
 //
 // Indices are opaque non-negative integers (a multi-index, or a (multi-index, harmonic) pair of
 // a Fourier-Taylor series): pairs(m) lists every ORDERED pair (a, b) of added indices whose
-// product is the monomial of m, triples(m) every ordered triple (a, b, c). With f = f2 + f3,
+// product is the monomial of m, triples(m) every ordered triple (a, b, c) (splittings.hpp lists
+// both for the indices of a MultiIndexSet). With f = f2 + f3,
 //   [f∘x]_m = sum_{(a,b)} f2(x_a, x_b) + sum_{(a,b,c)} f3(x_a, x_b, x_c).
 // A composer may ignore `triples` when it builds the cubic part from quantities of lower
 // indices (the von Kármán composer does); it must then be given, for each m, every pair whose
