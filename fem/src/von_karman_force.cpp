@@ -1,5 +1,7 @@
 #include <ssmkit/fem/von_karman_force.hpp>
 
+#include "von_karman_composer.hpp"
+
 #include <ssmkit/core/error.hpp>
 
 #include <algorithm>
@@ -238,6 +240,8 @@ double VonKarmanForce::energy(const Eigen::Ref<const Eigen::VectorXd>& x) const 
   }
   return e;
 }
+
+std::unique_ptr<ForceComposer> VonKarmanForce::make_composer() const { return make_von_karman_composer(*this); }
 
 std::size_t VonKarmanForce::memory_bytes() const {
   const auto bytes = [](const RowMatrix& a) {

@@ -37,6 +37,15 @@ class VonKarmanForce final : public NonlinearForce {
   void cubic(const Eigen::Ref<const Eigen::VectorXcd>& a, const Eigen::Ref<const Eigen::VectorXcd>& b,
              const Eigen::Ref<const Eigen::VectorXcd>& c, Eigen::Ref<Eigen::VectorXcd> out) const override;
   std::size_t memory_bytes() const override;
+  /// The quadrature-point composer (no global tensors, no quadratic()/cubic() calls): per added
+  /// index it keeps t_m = G x_m and N_m = W (Bm x_m + S_m/2) at the points, S_m = sum over the
+  /// pairs (a, b) of m of S(t_a, t_b), so that
+  ///     [f∘x]_m = Bm^T W S_m/2 + G^T sum_{(a,b)} J(t_a)^T N_b,
+  /// which holds the cubic part through the S_b of composed b: compose() ignores `triples`, and
+  /// its pairs must list (a, b) with (b, a). One scatter with Bm^T and G^T per m; each unordered
+  /// pair is one pass over the points. Memory per index 2 (r + s) P doubles: 4 P for the beam
+  /// (P = 5 per element), 10 P for the plate (P = triangles).
+  std::unique_ptr<ForceComposer> make_composer() const override;
 
   /// The nonlinear part of the membrane energy, sum_p [1/2 eps_p^T W_p eps_p - 1/2 a_p^T W_p a_p];
   /// its gradient is f(x).
@@ -48,6 +57,7 @@ class VonKarmanForce final : public NonlinearForce {
   Eigen::Index point_count() const { return static_cast<Eigen::Index>(W_.size()) / (r_ * r_); }
   const RowMatrix& membrane_operator() const { return Bm_; }
   const RowMatrix& slope_operator() const { return G_; }
+  const std::vector<double>& weighted_dm() const { return W_; }  ///< P r^2 values, W_p row-major
 
  private:
   VonKarmanKind kind_;
