@@ -25,6 +25,14 @@ namespace {
 using Index = Eigen::Index;
 using RowMatrix = VonKarmanForce::RowMatrix;
 
+// GCC does not vectorise the plate kernel on its own (too many streams for its alias analysis);
+// the __restrict pointers below make the promise that ivdep states.
+#if defined(__GNUC__) && !defined(__clang__)
+#define SSMKIT_IVDEP _Pragma("GCC ivdep")
+#else
+#define SSMKIT_IVDEP
+#endif
+
 constexpr Index kBlock = 256;  // points per block: plate accumulators 10 x 256 doubles = 20 KB
 
 // One unordered pair {a, b} of stored indices with the weight of its ordered pairs: 1 for
@@ -62,6 +70,7 @@ void beam_pair(const PairTerm& pair, Index points, Index p0, Index n, Accumulato
   double* __restrict gr = acc.g_re[0];
   double* __restrict gi = acc.g_im[0];
   const double w = pair.weight, w2 = 2 * pair.weight;
+  SSMKIT_IVDEP
   for (Index q = 0; q < n; ++q) {
     // S = t_a t_b; J(t)^T n = t n
     sr[q] += w2 * (ar[q] * br[q] - ai[q] * bi[q]);
@@ -105,6 +114,7 @@ void plate_pair(const PairTerm& pair, Index points, Index p0, Index n, Accumulat
   double* __restrict g0i = acc.g_im[0];
   double* __restrict g1i = acc.g_im[1];
   const double w = pair.weight, w2 = 2 * pair.weight;
+  SSMKIT_IVDEP
   for (Index q = 0; q < n; ++q) {
     s0r[q] += w2 * (a0r[q] * b0r[q] - a0i[q] * b0i[q]);
     s0i[q] += w2 * (a0r[q] * b0i[q] + a0i[q] * b0r[q]);
