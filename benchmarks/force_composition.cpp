@@ -4,8 +4,8 @@
 //   build/benchmarks/bench_force_composition [--beam-elements 35000] [--plate-cells 100]
 //       [--order-2d 7] [--order-4d 5] [--generic-max-order 99]
 // For each model and a 2-D (orders 2..order-2d) and a 4-D (orders 2..order-4d) field with random
-// complex coefficients, per order: seconds of compose() over the order's indices for both
-// composers and their ratio, seconds of the quadrature composer's add(), the largest relative
+// complex coefficients, per order: CPU (and wall) seconds of compose() over the order's indices
+// for both composers and their ratio, CPU seconds of the quadrature composer's add(), the largest relative
 // difference of the two results, and the splitting counts; per composer the bytes kept per index.
 // Orders above --generic-max-order skip the generic composer (it is the slow reference).
 #include <ssmkit/core/splittings.hpp>
@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include <sys/resource.h>
+#include <time.h>
 
 #include <algorithm>
 #include <chrono>
@@ -27,7 +28,25 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
+// The machine is shared: CPU seconds of this (single-threaded) process are the figure to
+// compare; wall seconds are reported beside them.
+double cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
+struct Stopwatch {
+  double wall = 0, cpu = 0;
+  template <class F>
+  void time(F&& f) {
+    const auto start = Clock::now();
+    const double cpu_start = cpu_seconds();
+    f();
+    cpu += cpu_seconds() - cpu_start;
+    wall += std::chrono::duration<double>(Clock::now() - start).count();
+  }
+};
 
 double peak_rss_mb() {
   rusage usage{};
@@ -45,10 +64,11 @@ nlohmann::json compose_field(const ssmkit::fem::VonKarmanForce& force, int varia
   Eigen::VectorXcd x(n), expected(n), got(n);
   ssmkit::Splittings s;
   nlohmann::json orders = nlohmann::json::array();
-  double generic_total = 0, quadrature_total = 0;
+  Stopwatch generic_total, quadrature_total;
   for (int k = 1; k <= max_order; ++k) {
     const bool with_generic = k <= generic_max_order;
-    double generic_s = 0, quadrature_s = 0, add_s = 0, difference = 0;
+    Stopwatch generic_s, quadrature_s, add_s;
+    double difference = 0;
     std::size_t pairs = 0, unordered_pairs = 0, triples = 0;
     for (const Eigen::Index m : set.of_order(k)) {
       if (k >= 2) {
@@ -56,35 +76,29 @@ nlohmann::json compose_field(const ssmkit::fem::VonKarmanForce& force, int varia
         pairs += s.pairs.size();
         triples += s.triples.size();
         for (const auto& [a, b] : s.pairs) unordered_pairs += a <= b;
-        if (with_generic) {
-          const auto start = Clock::now();
-          generic->compose(m, s.pairs, s.triples, expected);
-          generic_s += seconds_since(start);
-        }
-        const auto start = Clock::now();
-        quadrature->compose(m, s.pairs, {}, got);
-        quadrature_s += seconds_since(start);
+        if (with_generic) generic_s.time([&] { generic->compose(m, s.pairs, s.triples, expected); });
+        quadrature_s.time([&] { quadrature->compose(m, s.pairs, {}, got); });
         if (with_generic) difference = std::max(difference, (got - expected).norm() / expected.norm());
       }
       for (auto& v : x) v = {unit(rng), unit(rng)};
       if (k < generic_max_order) generic->add(m, x);  // used by the generic composes of later orders
-      const auto start = Clock::now();
-      quadrature->add(m, x);
-      add_s += seconds_since(start);
+      add_s.time([&] { quadrature->add(m, x); });
     }
     if (k < 2) continue;
-    generic_total += generic_s;
-    quadrature_total += quadrature_s;
+    generic_total.wall += generic_s.wall, generic_total.cpu += generic_s.cpu;
+    quadrature_total.wall += quadrature_s.wall, quadrature_total.cpu += quadrature_s.cpu;
     nlohmann::json o = {{"order", k},
                         {"indices", set.of_order(k).size()},
                         {"ordered_pairs", pairs},
                         {"unordered_pairs", unordered_pairs},
                         {"ordered_triples", triples},
-                        {"von_karman_compose_s", quadrature_s},
-                        {"von_karman_add_s", add_s}};
+                        {"von_karman_compose_cpu_s", quadrature_s.cpu},
+                        {"von_karman_compose_wall_s", quadrature_s.wall},
+                        {"von_karman_add_cpu_s", add_s.cpu}};
     if (with_generic) {
-      o["generic_compose_s"] = generic_s;
-      o["ratio_generic_over_von_karman"] = generic_s / quadrature_s;
+      o["generic_compose_cpu_s"] = generic_s.cpu;
+      o["generic_compose_wall_s"] = generic_s.wall;
+      o["ratio_generic_over_von_karman_cpu"] = generic_s.cpu / quadrature_s.cpu;
       o["max_relative_difference"] = difference;
     }
     orders.push_back(o);
@@ -93,8 +107,10 @@ nlohmann::json compose_field(const ssmkit::fem::VonKarmanForce& force, int varia
           {"max_order", max_order},
           {"indices", set.size() - 1},
           {"orders", orders},
-          {"generic_compose_total_s", generic_total},
-          {"von_karman_compose_total_s", quadrature_total},
+          {"generic_compose_total_cpu_s", generic_total.cpu},
+          {"von_karman_compose_total_cpu_s", quadrature_total.cpu},
+          {"generic_compose_total_wall_s", generic_total.wall},
+          {"von_karman_compose_total_wall_s", quadrature_total.wall},
           {"generic_bytes_per_index", generic->bytes_per_index()},
           {"von_karman_bytes_per_index", quadrature->bytes_per_index()},
           {"von_karman_bytes", quadrature->bytes()},
