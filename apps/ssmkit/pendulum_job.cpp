@@ -547,8 +547,8 @@ int run_process(std::vector<std::string> argv) {
 }
 }  // namespace
 
-bool run_plot_script(const std::vector<std::string>& args, std::ostream& log) {
-  const fs::path script = plot_script();
+bool run_plot_script(const std::vector<std::string>& args, std::ostream& log, const std::string& script_name) {
+  const fs::path script = fs::path(SSMKIT_SOURCE_DIR) / "scripts" / script_name;
   if (!fs::exists(script)) {
     log << "warning: " << script.string() << " not found; no plots (JSON and CSV are written)\n";
     return false;

@@ -45,8 +45,9 @@ struct RobustnessOptions {
 /// ROM-vs-FOM error of the forced periodic response against forcing amplitude, per damping.
 nlohmann::json run_robustness(const RobustnessOptions& options, std::ostream& log);
 
-/// Runs scripts/plot_pendulum.py with `args`; false (and a warning on log) if python3 or
-/// matplotlib is missing or the script fails.
-bool run_plot_script(const std::vector<std::string>& args, std::ostream& log);
+/// Runs scripts/<script_name> with `args` (no shell); false (and a warning on log) if python3 or
+/// matplotlib is missing or the script fails. `ssmkit ssm` uses it for plot_ssm.py.
+bool run_plot_script(const std::vector<std::string>& args, std::ostream& log,
+                     const std::string& script_name = "plot_pendulum.py");
 
 }  // namespace ssmkit::cli::pendulum

@@ -26,3 +26,15 @@ actuators:
   - {name: body_force, type: uniform, magnitude: 1.0}
 outputs:
   - {name: tip_w, x: 1.0, direction: w}
+# The `ssmkit ssm` section (apps/ssmkit/ssm_config.hpp documents every key). SSMTool's example:
+# first pair, eps = 5e-4 x the uniform unit transverse load, Omega in [0.9, 1.1] w_1, output tip w,
+# orders 3, 5, 7.
+#   Run:     ./ssmkit ssm data/configs/ssmtool-vonkarman-beam.yaml --out out/beam-ssm
+#   10^5 DOF: --set mesh.elements=35000 --set ssm.validation.frequencies=0
+ssm:
+  master_modes: [1]
+  orders: [3, 5, 7]
+  style: normal_form
+  output: tip_w
+  forcing: {load: body_force, eps: 5.0e-4, harmonic: 1, omega_range: [0.9, 1.1]}
+  validation: {frequencies: 3, periods: 10, free_decay: true}

@@ -27,3 +27,14 @@ actuators:
   - {name: uniform_pressure, type: uniform, magnitude: 1.0}
 outputs:
   - {name: centre_w, x: 0.5, y: 0.5, direction: w}
+# The `ssmkit ssm` section (apps/ssmkit/ssm_config.hpp documents every key). SSMTool's example:
+# first pair, uniform load, Omega in [0.9, 1.1] w_1, output centre w, orders 3, 5, 7.
+#   Run:     ./ssmkit ssm data/configs/ssmtool-vonkarman-plate.yaml --out out/plate-ssm
+#   4-D SSM of the first two pairs: --set ssm.master_modes=[1,2]
+ssm:
+  master_modes: [1]
+  orders: [3, 5, 7]
+  style: normal_form
+  output: centre_w
+  forcing: {load: uniform_pressure, eps: 1.0, harmonic: 1, omega_range: [0.9, 1.1]}
+  validation: {frequencies: 3, periods: 10, free_decay: true}

@@ -5,6 +5,7 @@
 #include <ssmkit/ssm/mechanical_ssm.hpp>
 
 #include <ssmkit/core/error.hpp>
+#include <ssmkit/core/splittings.hpp>
 
 #include "bordered_solver.hpp"
 
@@ -156,8 +157,10 @@ Eigen::VectorXcd MechanicalSsm::displacement_at(const Eigen::VectorXcd& p, int m
 Eigen::VectorXcd MechanicalSsm::velocity_at(const Eigen::VectorXcd& p, int max_order) const { return u_ * monomials(p, max_order); }
 Eigen::VectorXcd MechanicalSsm::reduced_at(const Eigen::VectorXcd& p, int max_order) const { return R_ * monomials(p, max_order); }
 
-double MechanicalSsm::invariance_residual(const MechanicalSystem& system, const Eigen::VectorXcd& p, int max_order) const {
+double MechanicalSsm::invariance_residual(const MechanicalSystem& system, ShiftedSolver& solver, const Eigen::VectorXcd& p,
+                                          int max_order) const {
   require(system.dof() == n_, "invariance_residual system.dof", system.dof(), "the SSM's N = " + std::to_string(n_));
+  require(solver.size() == n_, "invariance_residual solver size", solver.size(), "the SSM's N = " + std::to_string(n_));
   const Eigen::VectorXcd mono = monomials(p, max_order);
   const Eigen::VectorXcd R = R_ * mono;
   // d/dt p^m = sum_j m_j p^{m - e_j} R_j(p).
@@ -176,9 +179,8 @@ double MechanicalSsm::invariance_residual(const MechanicalSystem& system, const 
   if (system.force) system.force->evaluate(x, f);
   const Eigen::VectorXd Ma = system.M * vdot, Kx = system.K * x;
   const Eigen::VectorXd Cv = system.C.rows() > 0 ? Eigen::VectorXd(system.C * v) : Eigen::VectorXd::Zero(n_);
-  // Relative to the inertia force: ||K x|| and ||f|| are no scale, since slaved membrane DOF sit in a
-  // static balance K x + f ~ 0 far larger than the dynamic forces (a thin beam at 1 mm tip deflection: 4000x).
-  const double r1 = (Ma + Cv + Kx + f).norm() / std::max(1e-300, Ma.norm());
+  const Eigen::VectorXd static_error = solver.solve(0.0, Eigen::MatrixXd(Ma + Cv + Kx + f));
+  const double r1 = static_error.norm() / std::max(1e-300, x.norm());
   const double r2 = (xdot - v).norm() / std::max(1e-300, v.norm());
   return std::max(r1, r2);
 }
@@ -269,6 +271,7 @@ MechanicalSsmBuilder::MechanicalSsmBuilder(MechanicalSsmBuilder&&) noexcept = de
 MechanicalSsmBuilder& MechanicalSsmBuilder::operator=(MechanicalSsmBuilder&&) noexcept = default;
 
 const ShiftedSolverStats& MechanicalSsmBuilder::solver_stats() const { return impl_->solver->stats(); }
+ShiftedSolver& MechanicalSsmBuilder::solver() { return *impl_->solver; }
 
 MechanicalResonanceReport MechanicalSsmBuilder::resonance_report() const {
   return check_mechanical_resonance(impl_->spectrum, impl_->master, impl_->options.order, impl_->options.resonance);
@@ -338,17 +341,9 @@ MechanicalSsm MechanicalSsmBuilder::compute() {
     if (d.conj[static_cast<std::size_t>(j)] > j) conj_pairs.emplace_back(j, d.conj[static_cast<std::size_t>(j)]);
   const std::vector<Eigen::Index> cmap = set.conjugate_map(conj_pairs);
 
-  // Splittings: ordered pairs (a, b), a + b = m, both non-constant; ordered triples from them.
-  std::vector<std::vector<std::array<Eigen::Index, 2>>> pairs(static_cast<std::size_t>(S));
-  for (int k = 2; k <= P; ++k)
-    for (const auto& t : set.product_terms(k))
-      if (t.left > 0 && t.right > 0) pairs[static_cast<std::size_t>(t.product)].push_back({t.left, t.right});
-  const bool need_triples = d.sys.force != nullptr;
-  std::vector<std::vector<std::array<Eigen::Index, 3>>> triples(static_cast<std::size_t>(S));
-  if (need_triples)
-    for (Eigen::Index m = 0; m < S; ++m)
-      for (const auto& [a, bc] : pairs[static_cast<std::size_t>(m)])
-        for (const auto& [b, c] : pairs[static_cast<std::size_t>(bc)]) triples[static_cast<std::size_t>(m)].push_back({a, b, c});
+  // Splittings of every multi-index: ordered pairs (a, b), a + b = m, and triples, non-constant.
+  std::vector<Splittings> split(static_cast<std::size_t>(S));
+  for (Eigen::Index m = 0; m < S; ++m) splittings(set, m, split[static_cast<std::size_t>(m)], d.sys.force != nullptr);
 
   std::unique_ptr<ForceComposer> composer = d.sys.force ? d.sys.force->make_composer() : nullptr;
   // The linear part: w_{e_j} = phi_j, u = lambda_j phi_j, R_{e_j} = lambda_j e_j.
@@ -394,12 +389,12 @@ MechanicalSsm MechanicalSsmBuilder::compute() {
       Eigen::VectorXcd f = Eigen::VectorXcd::Zero(n);
       if (composer) {
         const auto t0 = Clock::now();
-        composer->compose(i, pairs[static_cast<std::size_t>(i)], triples[static_cast<std::size_t>(i)], f);
+        composer->compose(i, split[static_cast<std::size_t>(i)].pairs, split[static_cast<std::size_t>(i)].triples, f);
         st.nonlinearity_seconds += seconds_since(t0);
       }
       // Mixed [DW R]_m terms: a = a' + e_j with |a| >= 2, R_b with |b| >= 2, a' + b = m.
       Eigen::VectorXcd mu_x = Eigen::VectorXcd::Zero(n), mu_v = Eigen::VectorXcd::Zero(n);
-      for (const auto& [ap, b] : pairs[static_cast<std::size_t>(i)]) {
+      for (const auto& [ap, b] : split[static_cast<std::size_t>(i)].pairs) {
         if (b <= dim) continue;  // R of order 1 belongs to the L W_m term
         for (int j = 0; j < dim; ++j) {
           const cd rb = e.R_(j, b);
@@ -471,7 +466,7 @@ MechanicalSsm MechanicalSsmBuilder::compute() {
         composer->add(it.index, e.w_.col(it.index));
         const Eigen::Index ci = cmap[static_cast<std::size_t>(it.index)];
         if (ci != it.index)
-          composer->add_conjugate(ci, it.index, e.w_.col(ci), pairs[static_cast<std::size_t>(ci)], triples[static_cast<std::size_t>(ci)]);
+          composer->add_conjugate(ci, it.index, e.w_.col(ci), split[static_cast<std::size_t>(ci)].pairs, split[static_cast<std::size_t>(ci)].triples);
       }
       st.nonlinearity_seconds += seconds_since(t0);
     }

@@ -235,9 +235,9 @@ TEST(MechanicalSsm, NormalFormKeepsOnlyTheResonantTerms) {
     if (s.order >= 2) EXPECT_EQ(s.solved, s.order / 2 + 1) << s.order;
 }
 
-// A truncation at order k leaves an invariance residual O(|p|^{k+1}), relative to the inertia
-// force O(|p|^k): halving the amplitude divides it by 2^k (odd k; on the full model's own von
-// Kármán force). The cantilever's SSM converges for tip amplitudes below ~5 mm (gamma_{k+1} /
+// A truncation at order k leaves an invariance residual O(|p|^{k+1}): relative to the
+// displacement O(|p|^k), so halving the amplitude divides it by 2^k or more (on the full model's
+// own von Kármán force). The cantilever's SSM converges for tip amplitudes below ~5 mm (gamma_{k+1} /
 // gamma_k ~ 1e4 in rho^2), so the check runs at 0.1 mm, where orders 3, 5, 7 are all above rounding.
 TEST(MechanicalSsm, InvarianceResidualHasTheOrderOfTheTruncation) {
   const fem::FemModel model = beam(10);
@@ -254,11 +254,15 @@ TEST(MechanicalSsm, InvarianceResidualHasTheOrderOfTheTruncation) {
     const double r = amplitude / (2 * phi_max);  // largest linear displacement |2 q phi| = amplitude
     Eigen::VectorXcd p(2);
     p << std::polar(r, 0.3), std::polar(r, -0.3);
-    return ssm.invariance_residual(model.system, p, k);
+    return ssm.invariance_residual(model.system, builder.solver(), p, k);
   };
+  // The residual, as the static displacement it causes relative to the displacement, is
+  // O(|p|^k) at least; the beam's parity (transverse terms odd, membrane terms even in p) makes the
+  // order-(k + 1) part of an odd truncation's residual balance statically, so k + 1 is seen for odd k.
   for (int k : {1, 3, 5}) {
     const double slope = std::log2(at(1e-4, k) / at(5e-5, k));
-    EXPECT_NEAR(slope, k, 0.25) << "order " << k;
+    EXPECT_GE(slope, k - 0.25) << "order " << k;
+    EXPECT_LE(slope, k + 1.25) << "order " << k;
   }
   EXPECT_LT(at(1e-4, 5), at(1e-4, 3) / 100);
   EXPECT_LT(at(1e-4, 7), at(1e-4, 5) / 100);

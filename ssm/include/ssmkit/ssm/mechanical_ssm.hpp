@@ -99,11 +99,13 @@ class MechanicalSsm {
   [[nodiscard]] Eigen::VectorXcd velocity_at(const Eigen::VectorXcd& p, int max_order = 0) const;
   [[nodiscard]] Eigen::VectorXcd reduced_at(const Eigen::VectorXcd& p, int max_order = 0) const;
   /// Relative invariance residual of the truncation at max_order at p, on the full model:
-  ///   max(||M DV R + C V + K W + f(W)|| / ||M DV R||,  ||DW R - V|| / ||V||),
-  /// the force residual relative to the inertia force on the manifold (K W and f(W) are no scale:
-  /// slaved membrane DOF sit in a static balance K W + f ~ 0 far above the dynamic forces), with f
-  /// the system's own force (not a Taylor expansion of it).
-  [[nodiscard]] double invariance_residual(const MechanicalSystem& system, const Eigen::VectorXcd& p, int max_order = 0) const;
+  ///   max(||K^{-1} (M DV R + C V + K W + f(W))|| / ||W||,  ||DW R - V|| / ||V||),
+  /// the force residual as the static displacement it would cause, relative to the displacement
+  /// (force norms are no scale: slaved membrane DOF sit in a static balance K W + f ~ 0 thousands
+  /// of times above the dynamic forces), with f the system's own force (not a Taylor expansion).
+  /// `solver` is a ShiftedSolver of this system (MechanicalSsmBuilder::solver()); K is its s = 0.
+  [[nodiscard]] double invariance_residual(const MechanicalSystem& system, ShiftedSolver& solver, const Eigen::VectorXcd& p,
+                                           int max_order = 0) const;
 
  private:
   friend class MechanicalSsmBuilder;
@@ -181,6 +183,8 @@ class MechanicalSsmBuilder {
   /// The eps-part at p^0 for `load` at Omega (kept set from omega_reference, 0: = omega).
   ForcedPart forced(const PeriodicLoad& load, double omega, double omega_reference = 0);
   [[nodiscard]] const ShiftedSolverStats& solver_stats() const;
+  /// The shared solver of K + s C + s^2 M (for invariance residuals: its s = 0 is K).
+  ShiftedSolver& solver();
 
  private:
   struct Impl;

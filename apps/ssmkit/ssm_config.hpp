@@ -1,0 +1,60 @@
+// The `ssm:` section of a model config (data/configs/*.yaml), read by `ssmkit ssm`:
+//
+//   ssm:
+//     master_modes: [1]            # undamped modes (1-based) spanning the master subspace, or
+//     master_frequency_range: []   # [low, high] rad/s: every computed mode in it
+//     orders: [3, 5, 7]            # reported orders; the expansion is computed to the highest (1..25)
+//     style: normal_form           # normal_form | graph
+//     output: tip_w                # an output of the model (default: the first)
+//     modes: 10                    # modes computed first (grown to cover order x the fastest master)
+//     memory_budget_mb: 16384
+//     forcing:                     # omit for backbones only
+//       load: body_force           # an actuator of the model: eps * (its load) * cos(harmonic Omega t)
+//       eps: 5.0e-4
+//       harmonic: 1
+//       omega_range: [0.9, 1.1]    # times the master frequency w_1
+//       points: 600                # amplitude samples of the level-set FRC
+//     backbone: {points: 60, max_amplitude: 0}   # output amplitude range; 0: 1.5 x the FRC peak (or 0.1 x length)
+//     validation: {frequencies: 3, periods: 10, free_decay: true}   # full-model checks (0 / false: none)
+// Every key is checked; unknown keys and bad values are errors naming the file and the key.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace ssmkit::cli {
+
+struct SsmJobConfig {
+  std::string source;
+  std::vector<int> master_modes{1};
+  std::vector<double> master_frequency_range;
+  std::vector<int> orders{3, 5, 7};
+  std::string style = "normal_form";
+  std::string output;
+  int modes = 10;
+  double memory_budget_mb = 16384;
+  struct Forcing {
+    bool enabled = false;
+    std::string load;
+    double eps = 1.0;
+    int harmonic = 1;
+    double omega_low = 0.9, omega_high = 1.1;
+    int points = 600;
+  } forcing;
+  struct Backbone {
+    int points = 60;
+    double max_amplitude = 0;
+  } backbone;
+  struct Validation {
+    int frequencies = 3;
+    int periods = 10;
+    bool free_decay = true;
+  } validation;
+
+  [[nodiscard]] int max_order() const;
+};
+
+/// Reads the `ssm` section of the YAML text (after overrides); a missing section gives the defaults.
+SsmJobConfig parse_ssm_config(const std::string& yaml_text, const std::string& source);
+
+}  // namespace ssmkit::cli
