@@ -47,7 +47,7 @@ void run_modes(const ModesArguments& args) {
   using ssmkit::Error;
   ssmkit::require(args.count >= 1, "--count", args.count, "need at least 1 mode");
   const ssmkit::fem::ModelConfig config = ssmkit::fem::load_model_config(args.config, args.overrides);
-  progress(fmt::format("assembling {} ({})", config.element, args.config));
+  progress(fmt::format("assembling {} [{}] ({})", config.element, config.element_variant, args.config));
   ssmkit::fem::BuildOptions build;
   build.check_positive_definite = false;  // the eigen solver factorises K anyway and reports a singular K
   const ssmkit::fem::FemModel model = ssmkit::fem::build_model(config, build);
@@ -114,6 +114,7 @@ void run_modes(const ModesArguments& args) {
       {"config", args.config},
       {"overrides", args.overrides},
       {"element", config.element},
+      {"element_variant", config.element_variant},
       {"dof", s.dof()},
       {"eigenvalues", eigenvalues},
       {"natural_frequencies_rad_s", omegas},

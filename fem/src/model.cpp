@@ -55,9 +55,13 @@ Discretisation plate(const ModelConfig& c) {
   d.mesh = rectangle.mesh;
   d.dofs_per_node = 6;
   d.components = dof_component_names(VonKarmanKind::plate);
-  ShellTriangleOptions options;
-  options.thickness = c.geometry.thickness;
-  d.factory = shell_triangle_factory(c.material, options);
+  if (c.element_variant == "yafec_trishell") {
+    d.factory = yafec_shell_triangle_factory(c.material, c.geometry.thickness);
+  } else {
+    ShellTriangleOptions options;
+    options.thickness = c.geometry.thickness;
+    d.factory = shell_triangle_factory(c.material, options);
+  }
   return d;
 }
 

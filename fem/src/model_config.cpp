@@ -118,11 +118,15 @@ ModelConfig read(const YAML::Node& root, const std::string& source) {
   Reader r(source);
   ModelConfig c;
   c.source = source;
-  r.require_map(root, "", {"element", "geometry", "material", "mesh", "boundary", "damping", "actuators", "outputs"});
+  r.require_map(root, "", {"element", "element_variant", "geometry", "material", "mesh", "boundary", "damping", "actuators", "outputs"});
   c.element = r.text(root["element"], "element", c.element);
   if (!contains(element_names(), c.element))
     r.fail("element", c.element, "unknown element; expected one of {" + join(element_names()) + "}");
   const bool beam = c.element == "von_karman_beam";
+  if (root["element_variant"]) {
+    if (beam) r.fail("element_variant", Reader::show(root["element_variant"]), "only for element von_karman_plate");
+    c.element_variant = r.text(root["element_variant"], "element_variant", c.element_variant);
+  }
 
   if (root["geometry"]) {
     const YAML::Node g = root["geometry"];
@@ -196,6 +200,7 @@ ModelConfig read(const YAML::Node& root, const std::string& source) {
 }  // namespace
 
 std::vector<std::string> element_names() { return {"von_karman_beam", "von_karman_plate"}; }
+std::vector<std::string> element_variant_names() { return {"consistent", "yafec_trishell"}; }
 
 std::vector<std::string> boundary_names(const std::string& element) {
   if (element == "von_karman_beam") return {"cantilever", "clamped-clamped", "pinned-pinned", "free"};
@@ -213,6 +218,10 @@ void ModelConfig::validate() const {
   };
   v.require(contains(element_names(), element), s + "element", element, "unknown element; expected one of {" + join(element_names()) + "}");
   const bool beam = element == "von_karman_beam";
+  v.require(contains(element_variant_names(), element_variant), s + "element_variant", element_variant,
+            "unknown element variant; expected one of {" + join(element_variant_names()) + "}");
+  v.require(!beam || element_variant == "consistent", s + "element_variant", element_variant,
+            "only von_karman_plate has element variants");
   if (beam) {
     positive(geometry.length, "geometry.length", "a length (m)");
     positive(geometry.width, "geometry.width", "a width (m)");

@@ -58,9 +58,9 @@ RectangleMesh rectangle_triangle_mesh(const RectangleMeshOptions& options) {
       if (rising) {  // diagonal a-c
         out.mesh.connectivity.row(e++) << a, b, c;
         out.mesh.connectivity.row(e++) << a, c, d;
-      } else {  // diagonal b-d
-        out.mesh.connectivity.row(e++) << a, b, d;
-        out.mesh.connectivity.row(e++) << b, c, d;
+      } else {  // diagonal b-d; both start at d like SSMTool's RectangularMesh (YafecShellTriangle's frame)
+        out.mesh.connectivity.row(e++) << d, a, b;
+        out.mesh.connectivity.row(e++) << d, b, c;
       }
     }
   for (int j = 0; j <= ny; ++j) {

@@ -2,6 +2,7 @@
 
 #include <ssmkit/core/error.hpp>
 
+#include <cmath>
 #include <memory>
 
 namespace ssmkit::fem {
@@ -13,6 +14,17 @@ ElementFactory shell_triangle_factory(const Material& material, const ShellTrian
     require(coordinates.rows() == 3 && coordinates.cols() == 3, "shell_triangle_factory: coordinates",
             std::to_string(coordinates.rows()) + " x " + std::to_string(coordinates.cols()), "need 3 nodes x 3 coordinates");
     return std::make_unique<ShellTriangle>(Eigen::Matrix3d(coordinates), material, options);
+  };
+}
+
+ElementFactory yafec_shell_triangle_factory(const Material& material, double thickness) {
+  material.validate();
+  require(std::isfinite(thickness) && thickness > 0, "yafec_shell_triangle_factory: thickness", thickness,
+          "need a finite thickness > 0 (m)");
+  return [material, thickness](Eigen::Index, const Eigen::MatrixXd& coordinates) -> std::unique_ptr<Element> {
+    require(coordinates.rows() == 3 && coordinates.cols() == 3, "yafec_shell_triangle_factory: coordinates",
+            std::to_string(coordinates.rows()) + " x " + std::to_string(coordinates.cols()), "need 3 nodes x 3 coordinates");
+    return std::make_unique<YafecShellTriangle>(Eigen::Matrix3d(coordinates), material, thickness);
   };
 }
 

@@ -19,6 +19,8 @@ void slope_product(VonKarmanKind kind, const T* t1, const T* t2, T* out) {
     out[0] = t1[0] * t2[0];
     out[1] = t1[1] * t2[1];
     out[2] = t1[0] * t2[1] + t1[1] * t2[0];
+    if (kind == VonKarmanKind::plate_with_inplane_shear)
+      out[2] += t1[2] * t2[3] + t1[3] * t2[2] + t1[4] * t2[5] + t1[5] * t2[4];
   }
 }
 
@@ -30,7 +32,30 @@ void slope_jacobian_transpose(VonKarmanKind kind, const T* t, const T* n, T* out
   } else {
     out[0] = t[0] * n[0] + t[1] * n[2];
     out[1] = t[1] * n[1] + t[0] * n[2];
+    if (kind == VonKarmanKind::plate_with_inplane_shear)
+      for (int c = 2; c < 6; ++c) out[c] = t[c ^ 1] * n[2];  // pairs (2, 3), (4, 5)
   }
+}
+
+// d(S_k / 2)/dt_c at t (J(t), r x s, row-major into jm with row stride kMaxSlopes).
+constexpr int kMaxSlopes = 6;
+void slope_jacobian(VonKarmanKind kind, const double* t, double (*jm)[kMaxSlopes]) {
+  for (int k = 0; k < 3; ++k)
+    for (int c = 0; c < kMaxSlopes; ++c) jm[k][c] = 0;
+  if (kind == VonKarmanKind::beam) {
+    jm[0][0] = t[0];
+    return;
+  }
+  jm[0][0] = t[0], jm[1][1] = t[1], jm[2][0] = t[1], jm[2][1] = t[0];
+  if (kind == VonKarmanKind::plate_with_inplane_shear)
+    for (int c = 2; c < 6; ++c) jm[2][c] = t[c ^ 1];
+}
+
+// sum_k n_k d^2(S_k / 2)/dt_c dt_d (constant in t).
+double slope_hessian(VonKarmanKind kind, const double* n, int c, int d) {
+  if (kind == VonKarmanKind::beam) return n[0];
+  if (c == d) return c < 2 ? n[c] : 0.0;
+  return (c ^ 1) == d ? n[2] : 0.0;  // (0, 1), and for plate_with_inplane_shear (2, 3), (4, 5)
 }
 
 template <class T>
@@ -62,7 +87,8 @@ Eigen::VectorXcd multiply_transpose(const RowMatrix& a, const Eigen::VectorXcd& 
 }  // namespace
 
 VonKarmanForce::VonKarmanForce(VonKarmanKind kind, RowMatrix Bm, RowMatrix G, std::vector<double> weighted_dm)
-    : kind_(kind), r_(kind == VonKarmanKind::beam ? 1 : 3), s_(kind == VonKarmanKind::beam ? 1 : 2),
+    : kind_(kind), r_(kind == VonKarmanKind::beam ? 1 : 3),
+      s_(kind == VonKarmanKind::beam ? 1 : kind == VonKarmanKind::plate ? 2 : kMaxSlopes),
       Bm_(std::move(Bm)), G_(std::move(G)), W_(std::move(weighted_dm)) {
   require(Bm_.cols() > 0 && Bm_.cols() == G_.cols(), "VonKarmanForce columns",
           std::to_string(Bm_.cols()) + " (Bm) vs " + std::to_string(G_.cols()) + " (G)", "need Bm and G with N > 0 columns each");
@@ -135,7 +161,7 @@ Eigen::SparseMatrix<double> VonKarmanForce::tangent(const Eigen::Ref<const Eigen
   const Eigen::VectorXd a = Bm_ * x, t = G_ * x;
   std::vector<int> cols;
   Eigen::MatrixXd op, xm, xop, local;
-  double sv[3], eps[3], n[3], jm[3][2];
+  double sv[3], eps[3], n[3], jm[3][kMaxSlopes];
   const int m = r_ + s_;
   for (Eigen::Index p = 0; p < point_count(); ++p) {
     point_columns(p, cols);
@@ -152,11 +178,7 @@ Eigen::SparseMatrix<double> VonKarmanForce::tangent(const Eigen::Ref<const Eigen
     slope_product(kind_, tp, tp, sv);
     for (int i = 0; i < r_; ++i) eps[i] = a[p * r_ + i] + 0.5 * sv[i];
     weighted(w, r_, eps, n);
-    if (kind_ == VonKarmanKind::beam) {
-      jm[0][0] = tp[0];
-    } else {
-      jm[0][0] = tp[0], jm[0][1] = 0, jm[1][0] = 0, jm[1][1] = tp[1], jm[2][0] = tp[1], jm[2][1] = tp[0];
-    }
+    slope_jacobian(kind_, tp, jm);
     xm.setZero(m, m);
     for (int i = 0; i < r_; ++i)
       for (int c = 0; c < s_; ++c) {
@@ -168,7 +190,7 @@ Eigen::SparseMatrix<double> VonKarmanForce::tangent(const Eigen::Ref<const Eigen
       for (int d = 0; d < s_; ++d) {
         double q = 0;
         for (int k = 0; k < r_; ++k) q += jm[k][c] * xm(k, r_ + d);
-        q += kind_ == VonKarmanKind::beam ? n[0] : (c == d ? n[c] : n[2]);
+        q += slope_hessian(kind_, n, c, d);
         xm(r_ + c, r_ + d) = q;
       }
     xop.noalias() = xm * op;
@@ -189,7 +211,7 @@ void VonKarmanForce::quadratic(const Eigen::Ref<const Eigen::VectorXcd>& x, cons
   using C = std::complex<double>;
   const Eigen::VectorXcd ax = multiply(Bm_, x), ay = multiply(Bm_, y), tx = multiply(G_, x), ty = multiply(G_, y);
   Eigen::VectorXcd m(ax.size()), g(tx.size());
-  C sv[3], wa[3], j1[2], j2[2];
+  C sv[3], wa[3], j1[kMaxSlopes], j2[kMaxSlopes];
   for (Eigen::Index p = 0; p < point_count(); ++p) {
     const double* w = W_.data() + p * r_ * r_;
     slope_product(kind_, tx.data() + p * s_, ty.data() + p * s_, sv);
@@ -209,7 +231,7 @@ void VonKarmanForce::cubic(const Eigen::Ref<const Eigen::VectorXcd>& x, const Ei
   using C = std::complex<double>;
   const Eigen::VectorXcd tx = multiply(G_, x), ty = multiply(G_, y), tz = multiply(G_, z);
   Eigen::VectorXcd g(tx.size());
-  C sv[3], ws[3], jj[2];
+  C sv[3], ws[3], jj[kMaxSlopes];
   const C* t[3] = {tx.data(), ty.data(), tz.data()};
   for (Eigen::Index p = 0; p < point_count(); ++p) {
     const double* w = W_.data() + p * r_ * r_;
@@ -271,7 +293,7 @@ TensorForce VonKarmanForce::to_tensor_force() const {
     for (int i = 0; i < s_; ++i)
       for (RowMatrix::InnerIterator it(G_, p * s_ + i); it; ++it) gl(i, local(it.col())) += it.value();
     const double* w = W_.data() + p * r_ * r_;
-    double sv[3], wa[3], j1[2], j2[2], m[3], g[2];
+    double sv[3], wa[3], j1[kMaxSlopes], j2[kMaxSlopes], m[3], g[kMaxSlopes];
     for (int j = 0; j < nl; ++j)
       for (int k = j; k < nl; ++k) {
         const Eigen::VectorXd tj = gl.col(j), tk = gl.col(k), aj = bl.col(j), ak = bl.col(k);
@@ -292,7 +314,7 @@ TensorForce VonKarmanForce::to_tensor_force() const {
       for (int k = j; k < ns; ++k)
         for (int l = k; l < ns; ++l) {
           const int idx[3] = {local(slope_cols[j]), local(slope_cols[k]), local(slope_cols[l])};
-          double gsum[2] = {0, 0}, ws[3], jj[2];
+          double gsum[kMaxSlopes] = {}, ws[3], jj[kMaxSlopes];
           for (int q = 0; q < 3; ++q) {
             const Eigen::VectorXd t0 = gl.col(idx[q]), t1 = gl.col(idx[(q + 1) % 3]), t2 = gl.col(idx[(q + 2) % 3]);
             slope_product(kind_, t1.data(), t2.data(), sv);

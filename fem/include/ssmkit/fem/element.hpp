@@ -31,7 +31,11 @@ struct VonKarmanPoint {
 };
 
 /// Strain-slope coupling kind, fixes S(theta) and the sizes r, s.
-enum class VonKarmanKind { beam /* r = s = 1 */, plate /* r = 3, s = 2 */ };
+///  * plate_with_inplane_shear (r = 3, s = 6): theta = [w_x, w_y, u_x, u_y, v_x, v_y],
+///    S = [t0^2, t1^2, 2 t0 t1 + 2 (t2 t3 + t4 t5)]: the strain of YetAnotherFEcode's
+///    TriShellElement, which adds the in-plane part of the Green-Lagrange shear (only the shear)
+///    to von Kármán's (yafec_shell_triangle.hpp).
+enum class VonKarmanKind { beam /* r = s = 1 */, plate /* r = 3, s = 2 */, plate_with_inplane_shear /* r = 3, s = 6 */ };
 
 class Element {
  public:

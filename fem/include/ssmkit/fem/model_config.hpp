@@ -52,6 +52,9 @@ struct OutputConfig {
 struct ModelConfig {
   std::string source = "<built-in>";          ///< file the config came from (for messages)
   std::string element = "von_karman_beam";    ///< von_karman_beam | von_karman_plate
+  /// plate only: "consistent" (ShellTriangle: Allman + DKT, consistent mass and load) or
+  /// "yafec_trishell" (YafecShellTriangle: SSMTool's TriShellElement, lumped mass, A/3 load).
+  std::string element_variant = "consistent";
   GeometryConfig geometry;
   Material material;
   MeshConfig mesh;
@@ -71,6 +74,7 @@ ModelConfig parse_model_config(const std::string& yaml_text, const std::string& 
 
 /// Known element and boundary names (for messages and --help).
 std::vector<std::string> element_names();
+std::vector<std::string> element_variant_names();  ///< plate element variants, the default first
 std::vector<std::string> boundary_names(const std::string& element);
 
 }  // namespace ssmkit::fem

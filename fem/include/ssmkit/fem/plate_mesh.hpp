@@ -2,7 +2,9 @@
 //
 // Nodes are numbered row by row from y = 0: node (i, j) = j (cells_x + 1) + i, i along x.
 // Each cell is split into two counter-clockwise triangles along one diagonal:
-//   falling:     (i, j+1)-(i+1, j), the diagonal of SSMTool's RectangularMesh (YetAnotherFEcode);
+//   falling:     (i, j+1)-(i+1, j), the diagonal of SSMTool's RectangularMesh (YetAnotherFEcode),
+//                with its node order: both triangles start at (i, j+1), which fixes the element
+//                frame of YafecShellTriangle;
 //   rising:      (i, j)-(i+1, j+1);
 //   alternating: falling and rising in a checkerboard, which keeps the mesh symmetric about the
 //                midlines for even cell counts.

@@ -6,6 +6,7 @@
 #include <ssmkit/fem/material.hpp>
 #include <ssmkit/fem/plate_mesh.hpp>
 #include <ssmkit/fem/shell_triangle.hpp>
+#include <ssmkit/fem/yafec_shell_triangle.hpp>
 
 #include <string>
 #include <vector>
@@ -15,6 +16,8 @@ namespace ssmkit::fem {
 /// ElementFactory for assemble(): a ShellTriangle per mesh triangle. Validates material and
 /// options once, here.
 ElementFactory shell_triangle_factory(const Material& material, const ShellTriangleOptions& options);
+/// The same for SSMTool's element (YafecShellTriangle), thickness in m, > 0.
+ElementFactory yafec_shell_triangle_factory(const Material& material, double thickness);
 
 /// Plate boundary condition names: "simply-supported" (u, v, w fixed on every boundary node:
 /// immovable edges, rotations free, SSMTool's SSSS), "clamped" (all six DOF of every boundary
