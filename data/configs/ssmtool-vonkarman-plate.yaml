@@ -7,8 +7,8 @@
 # fem/include/ssmkit/fem/yafec_shell_triangle.hpp): Felippa-template (Allman) membrane, Allman's
 # hybrid cubic bending, HRZ-lumped mass, uniform load A/3 per node, on SSMTool's mesh (falling
 # diagonal, the same node order). First five frequencies 306.689, 763.594, 767.750, 1218.769,
-# 1531.145 rad/s as SSMTool prints them (tests/fem/yafec_shell_triangle_test.cpp). Its von Kármán
-# force omits the element's u_x u_y + v_x v_y shear term (see the element header).
+# 1531.145 rad/s as SSMTool prints them (tests/fem/yafec_shell_triangle_test.cpp); von Kármán
+# strain as TriShellElement's, including its extra u_x u_y + v_x v_y shear term (element header).
 # element_variant: consistent is ssmkit's own flat shell (Allman + DKT, consistent mass and load,
 # fem/include/ssmkit/fem/shell_triangle.hpp): 305.95, 761.83, 762.98 rad/s on this mesh.
 #

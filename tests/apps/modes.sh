@@ -33,6 +33,11 @@ d = 70e9 * 0.01 ** 3 / (12 * (1 - 0.33 ** 2))
 navier = 2 * math.pi ** 2 * math.sqrt(d / (2700 * 0.01))
 # 10 x 10 mesh: within 1 % of the Navier value (tests/fem/plate_frequency_test.cpp measures convergence)
 assert abs(plate["natural_frequencies_rad_s"][0] - navier) / navier < 0.01, (plate["natural_frequencies_rad_s"][0], navier)
+# the shipped plate is SSMTool's own element: its first frequencies as SSMTool prints them (3
+# decimals; tests/fem/yafec_shell_triangle_test.cpp checks five)
+assert plate["element_variant"] == "yafec_trishell", plate["element_variant"]
+for w, ssmtool in zip(plate["natural_frequencies_rad_s"], (306.689, 763.594, 767.750)):
+    assert abs(w - ssmtool) <= 0.5e-3 + 1e-9 * ssmtool, (w, ssmtool)
 vtu = open(f"{work}/plate/modes.vtu").read()
 assert 'NumberOfPoints="121" NumberOfCells="200"' in vtu and 'Name="mode_3"' in vtu
 print("modes end-to-end OK")
