@@ -15,6 +15,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <complex>
 #include <random>
 
 namespace ssmkit::fem {
@@ -194,6 +195,45 @@ TEST(YafecShellTriangle, VonKarmanEnergyIsTriShellElementsStrainEnergy) {
     const Eigen::VectorXd x = t.transpose() * q;  // global DOF (all free, node-major)
     EXPECT_NEAR(assembly.force->energy(x), expected, 1e-12 * std::abs(expected)) << "trial " << trial;
   }
+}
+
+TEST(YafecShellTriangle, InplaneShearForceIsTheGradientOfItsEnergyInEveryForm) {
+  // The plate_with_inplane_shear kind: f = grad energy by central differences (E is quartic:
+  // truncation (h/|x|)^2 ~ 1e-10 and rounding eps |x| / h ~ 1e-11 relative at h = 1e-7), and the
+  // multilinear, tensor and tangent forms agree with f (the same sums reordered: rounding).
+  const FemModel model = build_model(load_model_config(kPlateFile, {"mesh.nx=4", "mesh.ny=2"}));
+  const VonKarmanForce& force = *model.force;
+  ASSERT_EQ(force.kind(), VonKarmanKind::plate_with_inplane_shear);
+  const Eigen::Index n = model.system.dof();
+  std::mt19937 rng(21);
+  std::uniform_real_distribution<double> u(-1e-2, 1e-2);
+  Eigen::VectorXd x(n);
+  for (auto& v : x) v = u(rng);
+  const Eigen::VectorXd f = force(x);
+  for (Eigen::Index j = 0; j < n; ++j) {
+    const double h = 1e-7;
+    Eigen::VectorXd xp = x, xm = x;
+    xp[j] += h, xm[j] -= h;
+    EXPECT_NEAR((force.energy(xp) - force.energy(xm)) / (2 * h), f[j], 1e-8 * f.norm()) << "DOF " << j;
+  }
+  const Eigen::VectorXcd xc = x.cast<std::complex<double>>();
+  Eigen::VectorXcd f2(n), f3(n);
+  force.quadratic(xc, xc, f2);
+  force.cubic(xc, xc, xc, f3);
+  EXPECT_LT((f2 + f3 - f.cast<std::complex<double>>()).norm(), 1e-12 * f.norm());
+  const TensorForce tensors = force.to_tensor_force();
+  EXPECT_LT((tensors(x) - f).norm(), 1e-12 * f.norm());
+  const Eigen::VectorXcd p = 1e-2 * Eigen::VectorXcd::Random(n), q = 1e-2 * Eigen::VectorXcd::Random(n),
+                         r = 1e-2 * Eigen::VectorXcd::Random(n);
+  Eigen::VectorXcd qa(n), qb(n), ca(n), cb(n);
+  force.quadratic(p, q, qa);
+  tensors.quadratic(p, q, qb);
+  force.cubic(p, q, r, ca);
+  tensors.cubic(p, q, r, cb);
+  EXPECT_LT((qa - qb).norm(), 1e-12 * qa.norm());
+  EXPECT_LT((ca - cb).norm(), 1e-12 * ca.norm());
+  const Eigen::MatrixXd ta(force.tangent(x)), tb(tensors.tangent(x));
+  EXPECT_LT((ta - tb).norm(), 1e-12 * ta.norm());
 }
 
 TEST(YafecShellTriangle, BadVariantKeysAreNamed) {
