@@ -5,6 +5,7 @@
 #include <ssmkit/fem/assembly.hpp>
 #include <ssmkit/fem/model.hpp>
 #include <ssmkit/fem/plate_model.hpp>
+#include <ssmkit/fem/shell_triangle.hpp>
 #include <ssmkit/fem/von_karman_force.hpp>
 #include <ssmkit/fem/yafec_shell_triangle.hpp>
 
@@ -234,6 +235,24 @@ TEST(YafecShellTriangle, InplaneShearForceIsTheGradientOfItsEnergyInEveryForm) {
   EXPECT_LT((ca - cb).norm(), 1e-12 * ca.norm());
   const Eigen::MatrixXd ta(force.tangent(x)), tb(tensors.tangent(x));
   EXPECT_LT((ta - tb).norm(), 1e-12 * ta.norm());
+}
+
+TEST(YafecShellTriangle, VonKarmanStrainIsShellTrianglesPlusTheInplaneShearTerm) {
+  // The basic strain (alpha_b = 1) is Allman's mean strain, ShellTriangle's centroid point, and
+  // the slopes are the same linear-w slopes: TriShellElement's von Kármán strain is ssmkit's
+  // plus the u_x u_y + v_x v_y term. Compared on a triangle whose first edge is along +x
+  // (element frame = global frame).
+  Eigen::Matrix3d nodes;
+  nodes << 0.1, 0.2, 0.0, 0.37, 0.2, 0.0, 0.18, 0.43, 0.0;
+  const YafecShellTriangle yafec(nodes, kAluminium, kThickness);
+  ShellTriangleOptions options;
+  options.thickness = kThickness;
+  const ShellTriangle allman(nodes, kAluminium, options);
+  const VonKarmanPoint a = yafec.von_karman_points().at(0), b = allman.von_karman_points().at(0);
+  EXPECT_NEAR(a.weight, b.weight, 1e-15);
+  EXPECT_LT((a.Bm - b.Bm).norm(), 1e-12 * b.Bm.norm());
+  EXPECT_LT((a.G.topRows(2) - b.G).norm(), 1e-12 * b.G.norm());  // [w_x, w_y]; rows 2..5: u_x, u_y, v_x, v_y
+  EXPECT_LT((a.Dm - b.Dm).norm(), 1e-12 * b.Dm.norm());
 }
 
 TEST(YafecShellTriangle, BadVariantKeysAreNamed) {

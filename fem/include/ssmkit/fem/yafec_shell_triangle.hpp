@@ -11,10 +11,12 @@
 //
 //  * membrane stiffness: Felippa's template for triangles with drilling freedoms (C.A. Felippa,
 //    "A study of optimal membrane triangles with drilling freedoms", CMAME 192 (2003) 2125-2168):
-//    basic part A Bb^T Am Bb with alpha_b = 1, higher-order part on the deviatoric corner
-//    rotations with beta_0 = 4/9 and (beta_1..beta_9) = (1/12, 5/12, 1/2, 0, 1/3, -1/3, -1/12,
-//    -1/2, -5/12) (Allman's element, "ALL-3I"), natural strains sampled at the edge midpoints.
-//    No drilling stabilisation.
+//    basic part A Bb^T Am Bb with alpha_b = 1 (Bb = the mean strain of Allman's field, the same
+//    as ShellTriangle's), higher-order part on the deviatoric corner rotations with YetAnotherFEcode's
+//    beta_0 = 4/9, (beta_1..beta_9) = (1/12, 5/12, 1/2, 0, 1/3, -1/3, -1/12, -1/2, -5/12), natural
+//    strains averaged at the edge midpoints. It passes the patch test and has no spurious mode,
+//    but it is not ShellTriangle's exactly integrated Allman membrane (the higher-order parts
+//    differ by a rank-3 matrix). No drilling stabilisation.
 //  * bending stiffness: D.J. Allman, "A simple cubic displacement element for plate bending",
 //    IJNME 10 (1976) 263-281: a hybrid element. The interior w is cubic (7 curvature modes
 //    p_k: X^2, XY, Y^2, X^3, X^2 Y, X Y^2, Y^3 about the centroid), the boundary w is the Hermite
@@ -31,7 +33,10 @@
 //    integral tables are reproduced because they change the model: the table entry ∫ L_0 N_5
 //    (N_5 = L_2 L_0 (L_0 - L_2)) enters with the opposite sign, and the membrane's ∫ N_a N_b
 //    table has its off-diagonal entries halved (it symmetrises an upper-triangular table by
-//    1/2 (T + T^T)). No rotary inertia beyond what these fields carry.
+//    1/2 (T + T^T)). With the first, node 0 carries 107/349 of the w mass and nodes 1, 2 121/349
+//    each (121/363 without it). The membrane scaling is fixed by the v diagonal alone, so a rigid
+//    translation along the element's e_x carries slightly more than rho h A (2.2 % on the
+//    triangles of the SSMTool mesh). No rotary inertia beyond what these fields carry.
 //  * uniform transverse load: A/3 per node on w, no moments.
 //  * von Kármán: as YetAnotherFEcode, one point (weight A): eps = Bb q + 1/2 [w_x^2, w_y^2,
 //    2 w_x w_y + 2 (u_x u_y + v_x v_y)], Bb the basic membrane strain (the higher-order part
