@@ -13,8 +13,8 @@
 //       eps: 5.0e-4
 //       harmonic: 1
 //       omega_range: [0.9, 1.1]    # times the master frequency w_1
-//       points: 600                # amplitude samples of the level-set FRC
-//     backbone: {points: 60, max_amplitude: 0}   # output amplitude range; 0: 1.5 x the FRC peak (or 0.1 x length)
+//       points: 2000               # rho grid on which the level-set FRC brackets its turning points
+//     backbone: {points: 60, max_amplitude: 0}   # output amplitude range; 0: where the invariance residual < 1e-2
 //     validation: {frequencies: 3, periods: 10, free_decay: true}   # full-model checks (0 / false: none)
 // Every key is checked; unknown keys and bad values are errors naming the file and the key.
 #pragma once
@@ -39,7 +39,7 @@ struct SsmJobConfig {
     double eps = 1.0;
     int harmonic = 1;
     double omega_low = 0.9, omega_high = 1.1;
-    int points = 600;
+    int points = 2000;
   } forcing;
   struct Backbone {
     int points = 60;

@@ -285,8 +285,14 @@ class VonKarmanComposer final : public ForceComposer {
 }  // namespace
 
 std::unique_ptr<ForceComposer> make_von_karman_composer(const VonKarmanForce& force) {
-  if (force.kind() == VonKarmanKind::beam) return std::make_unique<VonKarmanComposer<1, 1>>(force);
-  return std::make_unique<VonKarmanComposer<3, 2>>(force);
+  switch (force.kind()) {
+    case VonKarmanKind::beam: return std::make_unique<VonKarmanComposer<1, 1>>(force);
+    case VonKarmanKind::plate: return std::make_unique<VonKarmanComposer<3, 2>>(force);
+    default:
+      // TriShellElement's strain (6 slopes, the extra in-plane shear product) has no point kernel
+      // yet: the generic composer (one quadratic/cubic evaluation per pair/triple) is exact.
+      return force.NonlinearForce::make_composer();
+  }
 }
 
 }  // namespace ssmkit::fem

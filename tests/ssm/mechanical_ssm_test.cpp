@@ -238,7 +238,7 @@ TEST(MechanicalSsm, NormalFormKeepsOnlyTheResonantTerms) {
 // A truncation at order k leaves an invariance residual O(|p|^{k+1}): relative to the
 // displacement O(|p|^k), so halving the amplitude divides it by 2^k or more (on the full model's
 // own von Kármán force). The cantilever's SSM converges for tip amplitudes below ~5 mm (gamma_{k+1} /
-// gamma_k ~ 1e4 in rho^2), so the check runs at 0.1 mm, where orders 3, 5, 7 are all above rounding.
+// gamma_k ~ 1e4 in rho^2), so the check runs at 0.1-0.2 mm, where orders 3, 5, 7 are all above rounding.
 TEST(MechanicalSsm, InvarianceResidualHasTheOrderOfTheTruncation) {
   const fem::FemModel model = beam(10);
   MechanicalSpectrumOptions so;
@@ -260,7 +260,7 @@ TEST(MechanicalSsm, InvarianceResidualHasTheOrderOfTheTruncation) {
   // O(|p|^k) at least; the beam's parity (transverse terms odd, membrane terms even in p) makes the
   // order-(k + 1) part of an odd truncation's residual balance statically, so k + 1 is seen for odd k.
   for (int k : {1, 3, 5}) {
-    const double slope = std::log2(at(1e-4, k) / at(5e-5, k));
+    const double slope = std::log2(at(2e-4, k) / at(1e-4, k));
     EXPECT_GE(slope, k - 0.25) << "order " << k;
     EXPECT_LE(slope, k + 1.25) << "order " << k;
   }

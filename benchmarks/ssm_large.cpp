@@ -1,0 +1,128 @@
+// Large-scale SSM benchmark (issue 7's performance targets; JSON on stdout, progress on stderr):
+//   build/benchmarks/bench_ssm_large --case plate4d   # 4-D SSM (first two pairs) to O(5), plate >= 60,000 DOF
+//   build/benchmarks/bench_ssm_large --case plate2d   # 2-D SSM to O(7), plate ~10^5 DOF
+//   build/benchmarks/bench_ssm_large --case beam2d    # 2-D SSM to O(7), beam ~10^5 DOF
+// Options: --cells N (plate cells per side; default 100 for plate4d, 130 for plate2d),
+//          --elements N (beam, default 35000), --order K, --modes a,b (1-based master modes).
+// Per order: seconds, factorisations, solves, the shares of factorisation / solves /
+// nonlinearity, and the ratio of the order's time to its physical limit (the factorisations and
+// solves it cannot avoid). Also: spectrum time, assembly time, peak RSS, and the invariance
+// residual of the highest order at a small amplitude on the full model.
+#include <ssmkit/fem/model.hpp>
+#include <ssmkit/ssm/mechanical_spectrum.hpp>
+#include <ssmkit/ssm/mechanical_ssm.hpp>
+
+#include <nlohmann/json.hpp>
+
+#include <sys/resource.h>
+
+#include <chrono>
+#include <cstring>
+#include <iostream>
+#include <sstream>
+#include <string>
+
+namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+double peak_rss_mb() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return usage.ru_maxrss / 1024.0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace ssmkit;
+  std::string which = "plate4d";
+  int cells = 0, elements = 35000, order = 0;
+  std::vector<int> modes;
+  for (int i = 1; i + 1 < argc; i += 2) {
+    const std::string key = argv[i];
+    if (key == "--case") which = argv[i + 1];
+    else if (key == "--cells") cells = std::stoi(argv[i + 1]);
+    else if (key == "--elements") elements = std::stoi(argv[i + 1]);
+    else if (key == "--order") order = std::stoi(argv[i + 1]);
+    else if (key == "--modes") {
+      std::stringstream in(argv[i + 1]);
+      for (std::string m; std::getline(in, m, ',');) modes.push_back(std::stoi(m) - 1);
+    } else {
+      std::cerr << "unknown option " << key << '\n';
+      return 2;
+    }
+  }
+  const bool plate = which != "beam2d";
+  if (cells == 0) cells = which == "plate4d" ? 100 : 130;
+  if (order == 0) order = which == "plate4d" ? 5 : 7;
+  if (modes.empty()) modes = which == "plate4d" ? std::vector<int>{0, 1} : std::vector<int>{0};
+  const std::string config = std::string(SSMKIT_SOURCE_DIR) + "/data/configs/" +
+                             (plate ? "ssmtool-vonkarman-plate.yaml" : "ssmtool-vonkarman-beam.yaml");
+  std::vector<std::string> overrides;
+  if (plate) overrides = {"mesh.nx=" + std::to_string(cells), "mesh.ny=" + std::to_string(cells)};
+  else overrides = {"mesh.elements=" + std::to_string(elements)};
+  try {
+    const auto t0 = std::chrono::steady_clock::now();
+    const fem::ModelConfig cfg = fem::load_model_config(config, overrides);
+    fem::BuildOptions build;
+    build.check_positive_definite = false;
+    const fem::FemModel model = fem::build_model(cfg, build);
+    const double assembly = seconds_since(t0);
+    std::cerr << "bench_ssm_large: " << which << ", " << model.system.dof() << " DOF, assembled in " << assembly << " s\n";
+    ssm::MechanicalSpectrumOptions so;
+    so.count = 10;
+    so.rayleigh = ssm::RayleighDamping{cfg.damping.alpha, cfg.damping.beta};
+    const auto t1 = std::chrono::steady_clock::now();
+    ssm::MechanicalSpectrum spectrum = ssm::mechanical_spectrum(model.system, so, model.strain_operator);
+    double fastest = 0;
+    for (int m : modes) fastest = std::max(fastest, spectrum.frequencies(m));
+    if (spectrum.frequencies(spectrum.mode_count() - 1) < 1.1 * order * fastest) {
+      so.cover_frequency = 1.1 * order * fastest;
+      spectrum = ssm::mechanical_spectrum(model.system, so, model.strain_operator);
+    }
+    const double spectrum_s = seconds_since(t1);
+    std::cerr << "bench_ssm_large: " << spectrum.mode_count() << " modes in " << spectrum_s << " s\n";
+    ssm::MechanicalSsmOptions mo;
+    mo.order = order;
+    mo.progress = [](const std::string& line) { std::cerr << "bench_ssm_large: " << line << '\n'; };
+    ssm::MechanicalSsmBuilder builder(model.system, spectrum, ssm::eigenvalues_of_modes(spectrum, modes), mo);
+    const auto t2 = std::chrono::steady_clock::now();
+    const ssm::MechanicalSsm ssm = builder.compute();
+    const double ssm_s = seconds_since(t2);
+    nlohmann::json per_order = nlohmann::json::array();
+    for (const auto& st : ssm.statistics())
+      per_order.push_back({{"order", st.order}, {"seconds", st.seconds}, {"coefficients", st.coefficients}, {"solved", st.solved},
+                           {"shifts", st.shifts}, {"factorizations", st.factorizations}, {"solves", st.solves},
+                           {"rhs_columns", st.rhs_columns}, {"factor_share", st.seconds > 0 ? st.factor_seconds / st.seconds : 0},
+                           {"solve_share", st.seconds > 0 ? st.solve_seconds / st.seconds : 0},
+                           {"nonlinearity_share", st.seconds > 0 ? st.nonlinearity_seconds / st.seconds : 0},
+                           {"ratio_to_physical_limit", st.overhead_ratio()}, {"max_backward_error", st.max_backward_error},
+                           {"memory_mb", st.memory_mb}});
+    // Invariance residual at a small amplitude (largest linear displacement 0.1 thickness).
+    Eigen::VectorXcd p = Eigen::VectorXcd::Zero(ssm.dimension());
+    const double rho = 0.1 * cfg.geometry.thickness / (2 * ssm.master_vectors().col(0).cwiseAbs().maxCoeff());
+    p(0) = rho;
+    p(ssm.conjugate_coordinate()[0]) = rho;
+    const double residual = ssm.invariance_residual(model.system, builder.solver(), p);
+    nlohmann::json out = {{"case", which},
+                          {"dof", model.system.dof()},
+                          {"master_modes", modes},
+                          {"order", order},
+                          {"assembly_s", assembly},
+                          {"spectrum_s", spectrum_s},
+                          {"modes_computed", spectrum.mode_count()},
+                          {"ssm_s", ssm_s},
+                          {"total_s", seconds_since(t0)},
+                          {"peak_rss_mb", peak_rss_mb()},
+                          {"invariance_residual_at_0.1h", residual},
+                          {"per_order", per_order}};
+    std::cout << out.dump(2) << '\n';
+  } catch (const std::exception& e) {
+    std::cerr << "bench_ssm_large: " << e.what() << '\n';
+    return 1;
+  }
+  return 0;
+}
