@@ -5,6 +5,7 @@
 
 #include <cholmod.h>
 
+#include <limits>
 #include <string>
 
 namespace ssmkit::detail {
@@ -21,7 +22,7 @@ void from_cholmod(int status, const char* call, long minor = -1) {
                   std::to_string(minor + 1) + " fails, at column " + std::to_string(minor) +
                   "); use an LU backend (umfpack) for indefinite or singular matrices");
     case CHOLMOD_OUT_OF_MEMORY:
-      throw Error(std::string("CHOLMOD ") + call + ": out of memory");
+      throw OutOfMemoryError(std::string("CHOLMOD ") + call + ": out of memory");
     case CHOLMOD_TOO_LARGE:
       throw Error(std::string("CHOLMOD ") + call + ": problem too large (integer overflow)");
     case CHOLMOD_INVALID:
@@ -177,6 +178,11 @@ class CholmodFactorization final : public FactorizationImpl<double> {
     return bytes / (1024.0 * 1024.0);
   }
   FactorizationBackend backend() const override { return FactorizationBackend::cholmod; }
+  /// (min L_ii / max L_ii)^2 (cholmod_rcond).
+  double rcond() const override {
+    if (!numeric_) return std::numeric_limits<double>::quiet_NaN();
+    return cholmod_rcond(numeric_.get(), analysis_->common->get());
+  }
 
  private:
   std::shared_ptr<SharedAnalysis> analysis_;

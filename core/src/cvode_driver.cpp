@@ -1,5 +1,6 @@
 #include "cvode_driver.hpp"
 
+#include "factorization_impl.hpp"
 #include "sundials_handles.hpp"
 
 #include <ssmkit/core/error.hpp>
@@ -23,6 +24,7 @@ void OdeOptions::validate() const {
   v.require(max_steps >= 1, "OdeOptions.max_steps", max_steps, "at least 1");
   v.require(std::isfinite(max_step) && max_step >= 0, "OdeOptions.max_step", max_step,
             "a finite number >= 0 (0: unbounded)");
+  v.require(max_dense_size >= 1, "OdeOptions.max_dense_size", max_dense_size, "at least 1");
   v.throw_if_any("OdeOptions");
 }
 
@@ -124,6 +126,10 @@ int newton_solver_setup(SUNLinearSolver ls, SUNMatrix) {
   try {
     s.problem->newton->factorize();
     return SUNLS_SUCCESS;
+  } catch (const OutOfMemoryError& e) {
+    // No smaller step needs less memory: unrecoverable, CVODE stops with CV_LSETUP_FAIL.
+    s.note = std::string("Newton matrix factorisation failed: ") + e.what();
+    return SUNLS_PACKAGE_FAIL_UNREC;
   } catch (const Error& e) {
     // A singular Newton matrix is a numerical outcome: CVODE retries with a smaller step.
     s.note = std::string("Newton matrix factorisation failed: ") + e.what();
@@ -256,6 +262,12 @@ Trajectory run_cvode(const CvodeProblem& problem, const Eigen::VectorXd& y0, con
     check_setup(CVodeSetLinearSolver(cv, solver.get(), matrix.get()), "CVodeSetLinearSolver");
     check_setup(CVodeSetLinSysFn(cv, newton_linear_system), "CVodeSetLinSysFn");
   } else {
+    if (n > options.max_dense_size)
+      throw Error("integrate: system size N", std::to_string(n),
+                  "at most OdeOptions.max_dense_size = " + std::to_string(options.max_dense_size) +
+                      " for CVODE's dense Jacobian (" +
+                      std::string(problem.dense_jacobian ? "dense_jacobian" : "difference quotients, no Jacobian given") +
+                      "); give FirstOrderOde.sparse_jacobian for large systems");
     matrix.reset(SUNDenseMatrix(static_cast<sunindextype>(n), static_cast<sunindextype>(n), context.get()));
     solver.reset(SUNLinSol_Dense(y.get(), matrix.get(), context.get()));
     if (!matrix || !solver) throw Error("dense SUNMatrix/SUNLinearSolver creation failed (out of memory)");

@@ -18,6 +18,23 @@ class NotPositiveDefiniteError : public Error {
   using Error::Error;
 };
 
+/// A backend ran out of memory: no smaller step or retry helps, callers treat it as fatal.
+class OutOfMemoryError : public Error {
+ public:
+  using Error::Error;
+};
+
+/// Fault injection for tests (tests/core): the next `count` analyze() (or factorize()) calls
+/// of a SparseFactorization whose backend is `backend` (automatic: any) throw `kind` before the
+/// backend runs, as the backend would. Process-wide, not thread-safe; count 0 disables.
+enum class InjectedFault { out_of_memory, backend_error, not_positive_definite };
+struct FaultInjection {
+  int analyze_failures = 0, factorize_failures = 0;
+  InjectedFault kind = InjectedFault::backend_error;
+  FactorizationBackend backend = FactorizationBackend::automatic;
+};
+FaultInjection& fault_injection();
+
 template <class Scalar>
 class FactorizationImpl {
  public:
@@ -36,6 +53,8 @@ class FactorizationImpl {
   virtual long factor_nonzeros() const = 0;
   virtual double factor_megabytes() const = 0;
   virtual FactorizationBackend backend() const = 0;
+  /// The backend's cheap reciprocal condition estimate of the factorised matrix (NaN before).
+  virtual double rcond() const = 0;
 };
 
 /// CHOLMOD supernodal Cholesky (real symmetric positive definite; reads the lower triangle).

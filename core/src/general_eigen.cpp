@@ -14,6 +14,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <limits>
 #include <numeric>
 #include <random>
 
@@ -122,6 +123,7 @@ GeneralEigenResult general_eigenpairs(const Eigen::SparseMatrix<double>& A, cons
   Eigen::MatrixXcd T, Q;
   Eigen::Index k = 0;  // columns of the current Krylov-Schur decomposition
   int nconv = 0, restart = 0;
+  std::string schur_failure;  // ComplexSchur did not converge: T and Q are not a Schur form
   for (;; ++restart) {
     // Expand Op V_j = V_{j+1} H to m columns (classical Gram-Schmidt, reorthogonalised once).
     for (Eigen::Index j = k; j < m; ++j) {
@@ -151,6 +153,12 @@ GeneralEigenResult general_eigenpairs(const Eigen::SparseMatrix<double>& A, cons
     }
     // Schur form of the Rayleigh quotient, wanted (largest |nu|) values first.
     Eigen::ComplexSchur<Eigen::MatrixXcd> schur(H.topRows(m));
+    if (schur.info() != Eigen::Success) {
+      schur_failure = "the Schur decomposition of the " + std::to_string(m) + "x" + std::to_string(m) +
+                      " Rayleigh quotient did not converge at restart " + std::to_string(restart + 1);
+      nconv = 0;
+      break;
+    }
     T = schur.matrixT();
     Q = schur.matrixU();
     for (Eigen::Index p = 0; p < m; ++p) {
@@ -179,7 +187,7 @@ GeneralEigenResult general_eigenpairs(const Eigen::SparseMatrix<double>& A, cons
   }
   summary.iterations = restart + 1;
   summary.solves = solver.stats().solves;
-  summary.converged = nconv >= nev;
+  const bool ritz_converged = schur_failure.empty() && nconv >= nev;
 
   // Ritz pairs: lambda = sigma + 1/nu, v = V Q y, sorted by distance to sigma.
   std::vector<std::pair<cd, Eigen::VectorXcd>> pairs;
@@ -195,19 +203,39 @@ GeneralEigenResult general_eigenpairs(const Eigen::SparseMatrix<double>& A, cons
   result.eigenvalues.resize(static_cast<Eigen::Index>(pairs.size()));
   result.vectors.resize(n, static_cast<Eigen::Index>(pairs.size()));
   const Eigen::SparseMatrix<cd> Ac = A.cast<cd>();
+  const Eigen::SparseMatrix<double> abs_a = A.cwiseAbs(), abs_b = B.cwiseAbs();
   for (std::size_t j = 0; j < pairs.size(); ++j) {
     const auto& [lambda, v] = pairs[j];
     result.eigenvalues(j) = lambda;
     result.vectors.col(j) = v;
     const Eigen::VectorXcd av = Ac * v, bv = Bc * v;
-    const double residual = (av - lambda * bv).norm() / (av.norm() + std::abs(lambda) * bv.norm());
+    const double r = (av - lambda * bv).norm();
+    const double residual = r / (av.norm() + std::abs(lambda) * bv.norm());
     summary.max_relative_residual = std::max(summary.max_relative_residual, residual);
+    // The residual against the magnitudes that cancel in it (|A| |v|, |B| |v|): its rounding floor
+    // is a few eps whatever the conditioning, so it can be held to the tolerance.
+    const Eigen::VectorXd abs_v = v.cwiseAbs();
+    const double den = (abs_a * abs_v).norm() + std::abs(lambda) * (abs_b * abs_v).norm();
+    const double eta = den > 0 ? r / den : (r > 0 ? std::numeric_limits<double>::infinity() : 0.0);
+    if (!(eta <= summary.max_backward_error)) summary.max_backward_error = eta;  // NaN-safe max
   }
-  summary.message = summary.converged ? "converged: " + std::to_string(nconv) + " eigenpairs (" +
-                                            std::to_string(nev - options.count) + " guard pairs beyond count)"
-                                      : "not converged: " + std::to_string(nconv) + " of " + std::to_string(nev) +
-                                            " eigenpairs after " + std::to_string(summary.iterations) +
-                                            " restarts (raise max_iterations or krylov_dimension)";
+  summary.converged = ritz_converged && summary.converged_count == options.count &&
+                      summary.max_backward_error <= options.tolerance;
+  const std::string residual_check = "max_backward_error = " + to_display(summary.max_backward_error) +
+                                     (summary.max_backward_error <= options.tolerance ? " <= " : " > ") + "tolerance " +
+                                     to_display(options.tolerance);
+  if (summary.converged)
+    summary.message = "converged: " + std::to_string(nconv) + " eigenpairs (" + std::to_string(nev - options.count) +
+                      " guard pairs beyond count), " + residual_check;
+  else if (!schur_failure.empty())
+    summary.message = "not converged: " + schur_failure;
+  else if (ritz_converged)
+    summary.message = "not converged: the Ritz estimates met the tolerance but the recomputed residuals do not (" +
+                      residual_check + "); a tolerance below the rounding floor of a residual (a few eps) cannot be met, otherwise suspect the factorisation or the shift";
+  else
+    summary.message = "not converged: " + std::to_string(nconv) + " of " + std::to_string(nev) + " eigenpairs after " +
+                      std::to_string(summary.iterations) + " restarts (raise max_iterations or krylov_dimension), " +
+                      residual_check;
   summary.message += "; ncv = " + std::to_string(m);
   summary.total_seconds = seconds_since(t_start);
   return result;

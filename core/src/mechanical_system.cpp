@@ -1,8 +1,8 @@
 #include <ssmkit/core/mechanical_system.hpp>
 
 #include <ssmkit/core/error.hpp>
+#include <ssmkit/core/symmetry.hpp>
 
-#include <random>
 
 namespace ssmkit {
 
@@ -14,21 +14,10 @@ void require_square(const Eigen::SparseMatrix<double>& a, const char* name, Eige
   require_finite(a, name);
 }
 
-// Probes x^T A y - y^T A x with fixed pseudo-random vectors: two sparse products instead of a
-// transposed copy of A (which costs more than the assembly at 10^5 DOF). An asymmetric A fails
-// with probability 1 over the random draw; the threshold allows rounding of the products.
 void require_symmetric(const Eigen::SparseMatrix<double>& a, const char* name) {
   if (a.rows() == 0) return;
-  std::mt19937 rng(12345);
-  std::uniform_real_distribution<double> unit(-1.0, 1.0);
-  Eigen::VectorXd x(a.rows()), y(a.rows());
-  for (auto& v : x) v = unit(rng);
-  for (auto& v : y) v = unit(rng);
-  const Eigen::VectorXd ay = a * y, ax = a * x;
-  const double scale = x.cwiseAbs().dot(a.cwiseAbs() * y.cwiseAbs());
-  const double asym = std::abs(x.dot(ay) - y.dot(ax));
-  require(asym <= 1e-12 * scale, name, "|x^T A y - y^T A x| / (|x|^T |A| |y|) = " + to_display(scale > 0 ? asym / scale : asym),
-          "need a symmetric matrix (relative asymmetry <= 1e-12 on random probes)");
+  require(is_symmetric(a), name, "||A - A^T||_F / ||A||_F = " + to_display(relative_asymmetry(a)),
+          "need a symmetric matrix (relative asymmetry <= ssmkit::symmetry_tolerance = " + to_display(symmetry_tolerance) + ")");
 }
 }  // namespace
 

@@ -10,6 +10,7 @@
 
 #include <ssmkit/core/error.hpp>
 #include <ssmkit/core/sparse_factorization.hpp>
+#include <ssmkit/core/symmetry.hpp>
 
 #include <optional>
 #include <string>
@@ -19,11 +20,6 @@ namespace ssmkit {
 namespace {
 
 using Sparse = Eigen::SparseMatrix<double>;
-
-bool symmetric(const Sparse& a) {
-  const Sparse t = a.transpose();
-  return (a - t).norm() <= 1e-13 * a.norm();
-}
 
 /// 0 x 0 means zero; anything else must be N x N and finite.
 Sparse square_or_zero(const Sparse& a, Eigen::Index n, const char* field) {
@@ -102,7 +98,7 @@ Trajectory integrate(const MechanicalOde& ode, const Eigen::VectorXd& x0, const 
 
   SparseFactorization<double> mass_factor(FactorizationBackend::cholmod, /*symmetric_positive_definite=*/true);
   try {
-    if (!symmetric(ode.M)) throw Error("not symmetric");
+    if (!is_symmetric(ode.M)) throw Error("not symmetric");
     mass_factor.factorize(ode.M);
   } catch (const Error& e) {
     throw Error("MechanicalOde.M", "not symmetric positive definite", std::string("a mass matrix M = M^T > 0: ") + e.what());
@@ -114,18 +110,22 @@ Trajectory integrate(const MechanicalOde& ode, const Eigen::VectorXd& x0, const 
   problem.rhs = [&](double t, const Eigen::Ref<const Eigen::VectorXd>& z, Eigen::Ref<Eigen::VectorXd> dzdt) {
     const auto x = z.head(n), v = z.tail(n);
     Eigen::VectorXd r = -(C * v) - K * x;
+    // Zeroed before every call: a callback that adds into its output (or writes only the
+    // entries it touches) must not see the previous call's values.
     if (ode.force) {
+      force.setZero();
       ode.force(x, force);
       r -= force;
     }
     if (ode.external) {
+      external.setZero();
       ode.external(t, x, v, external);
       r += external;
     }
     dzdt.head(n) = v;
     dzdt.tail(n) = mass_factor.solve(r);
   };
-  const bool symmetric_system = symmetric(C) && symmetric(K);
+  const bool symmetric_system = is_symmetric(C) && is_symmetric(K);
   MechanicalNewton newton(ode, ode.M, C, K, symmetric_system);
   problem.newton = &newton;
   return detail::run_cvode(problem, z0, output_times, options);

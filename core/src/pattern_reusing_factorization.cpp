@@ -1,15 +1,10 @@
 #include "pattern_reusing_factorization.hpp"
 
+#include "factorization_impl.hpp"
+
+#include <ssmkit/core/symmetry.hpp>
+
 namespace ssmkit::detail {
-
-namespace {
-
-bool is_symmetric(const Eigen::SparseMatrix<double>& a) {
-  const Eigen::SparseMatrix<double> t = a.transpose();
-  return (a - t).norm() <= 1e-13 * a.norm();
-}
-
-}  // namespace
 
 PatternReusingFactorization::PatternReusingFactorization(bool try_cholesky)
     : cholesky_(try_cholesky),
@@ -35,9 +30,10 @@ void PatternReusingFactorization::factorize(const Eigen::SparseMatrix<double>& a
   if (!factorization_.analyzed() || embedded.nonZeros() != pattern_.nonZeros()) analyze(embedded);
   try {
     factorization_.factorize(embedded);
-  } catch (const Error&) {
+  } catch (const NotPositiveDefiniteError&) {
     if (!cholesky_) throw;
-    // Not positive definite (e.g. a softening tangent at a large step): LU from now on.
+    // Not positive definite (e.g. a softening tangent at a large step): LU from now on. Any
+    // other CHOLMOD error (out of memory, invalid input) propagates and CHOLMOD stays chosen.
     cholesky_ = false;
     factorization_ = SparseFactorization<double>(FactorizationBackend::umfpack);
     analyze(embedded);

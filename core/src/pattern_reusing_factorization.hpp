@@ -1,8 +1,10 @@
 // Factorisation of a sequence of sparse matrices of (nearly) one pattern, as CVODE's Newton
 // setups produce: the pattern is the union of every pattern seen, analysed once and again
 // only when it grows (a tangent whose zero entries come and go never forces a re-analysis).
-// Symmetric matrices go to CHOLMOD first; the first matrix that is not symmetric or not
-// positive definite switches the sequence to UMFPACK for good.
+// Symmetric matrices go to CHOLMOD first; the first matrix that is not symmetric
+// (ssmkit::is_symmetric) or that CHOLMOD finds not positive definite switches the sequence to
+// UMFPACK for good. Other backend errors propagate and change nothing (out of memory:
+// detail::OutOfMemoryError, which callers treat as fatal).
 #pragma once
 
 #include <ssmkit/core/sparse_factorization.hpp>
@@ -23,6 +25,10 @@ class PatternReusingFactorization {
 
   [[nodiscard]] long factorizations() const { return factorizations_; }
   [[nodiscard]] long symbolic_analyses() const { return analyses_; }
+  /// cholmod while the sequence still tries Cholesky, umfpack after the switch.
+  [[nodiscard]] FactorizationBackend backend() const {
+    return cholesky_ ? FactorizationBackend::cholmod : FactorizationBackend::umfpack;
+  }
 
  private:
   void analyze(const Eigen::SparseMatrix<double>& embedded);

@@ -4,6 +4,8 @@
 
 #include "factorization_impl.hpp"
 
+#include <ssmkit/core/symmetry.hpp>
+
 #include <chrono>
 #include <list>
 #include <optional>
@@ -19,13 +21,6 @@ std::string shift_text(std::complex<double> s) {
   return to_display(s.real()) + (s.imag() < 0 ? " - " : " + ") + to_display(std::abs(s.imag())) + "i";
 }
 
-bool is_symmetric(const Eigen::SparseMatrix<double>& a) {
-  if (a.rows() == 0) return true;
-  const Eigen::SparseMatrix<double> at = a.transpose();
-  const double scale = a.norm();
-  return (a - at).norm() <= 1e-14 * scale;
-}
-
 }  // namespace
 
 void ShiftedSolverOptions::validate() const {
@@ -33,6 +28,8 @@ void ShiftedSolverOptions::validate() const {
   v.require(memory_budget_mb > 0 && std::isfinite(memory_budget_mb), "memory_budget_mb", memory_budget_mb,
             "a finite positive number of megabytes");
   v.require(shift_tolerance >= 0 && shift_tolerance <= 1e-8, "shift_tolerance", shift_tolerance, "in [0, 1e-8]");
+  v.require(max_backward_error > 0 && max_backward_error <= 1e-2, "max_backward_error", max_backward_error, "in (0, 1e-2]");
+  v.require(min_rcond >= 0 && min_rcond <= 1e-6, "min_rcond", min_rcond, "in [0, 1e-6]");
   v.throw_if_any("ShiftedSolverOptions");
 }
 
@@ -42,6 +39,7 @@ struct ShiftedSolver::Impl {
     std::optional<SparseFactorization<double>> real;
     std::optional<SparseFactorization<std::complex<double>>> complex;
     double mb = 0;
+    std::size_t record = 0;  // index into accuracies
   };
 
   ShiftedSolverOptions options;
@@ -52,6 +50,7 @@ struct ShiftedSolver::Impl {
   std::optional<SparseFactorization<double>> cholmod_proto, real_lu_proto;
   std::optional<SparseFactorization<std::complex<double>>> complex_proto;
   std::list<Entry> cache;  // most recently used first
+  std::vector<ShiftAccuracy> accuracies;
   double last_real_mb = 0, last_complex_mb = 0;  // size of the latest factor of each arithmetic
   ShiftedSolverStats stats;
 
@@ -72,14 +71,62 @@ struct ShiftedSolver::Impl {
                                                FactorizationBackend backend, bool spd,
                                                const Eigen::SparseMatrix<Scalar>& a) {
     if (!proto) {
-      proto.emplace(backend, spd);
-      proto->analyze(a);
+      // Engaged only once the analysis succeeded: a failed one (out of memory) leaves no
+      // half-made prototype behind, and the next shift simply analyses again.
+      SparseFactorization<Scalar> f(backend, spd);
+      f.analyze(a);
+      proto.emplace(std::move(f));
     }
     return *proto;
   }
 
+  /// The record of s or conj(s), or accuracies.size() when there is none.
+  std::size_t find_record(std::complex<double> s) const {
+    const double radius = options.shift_tolerance * std::abs(s);
+    for (std::size_t i = 0; i < accuracies.size(); ++i) {
+      const std::complex<double> r = accuracies[i].shift;
+      if ((r.imag() == 0) != (s.imag() == 0)) continue;
+      if (std::abs(r - s) <= radius || (r.imag() != 0 && std::abs(r - std::conj(s)) <= radius)) return i;
+    }
+    return accuracies.size();
+  }
+
+  /// Records the factor's rcond; throws when it is below min_rcond (numerically singular).
+  template <class Scalar>
+  void check_factor(Entry& e, const SparseFactorization<Scalar>& f) {
+    e.record = find_record(e.s);
+    if (e.record == accuracies.size()) accuracies.push_back(ShiftAccuracy{e.s});
+    ShiftAccuracy& r = accuracies[e.record];
+    r.backend = f.backend();
+    r.rcond = f.rcond();
+    stats.smallest_rcond = std::min(stats.smallest_rcond, r.rcond);
+    if (!(r.rcond >= options.min_rcond))
+      throw Error("it is numerically singular: the " + to_string(r.backend) + " rcond estimate " + to_display(r.rcond) +
+                  " is below ShiftedSolverOptions.min_rcond = " + to_display(options.min_rcond));
+  }
+
+  /// Accounts for a solve at entry e; throws when its backward error exceeds max_backward_error.
+  template <class Scalar>
+  void check_solve(const Entry& e, const SparseFactorization<Scalar>& f, std::complex<double> s, Eigen::Index columns) {
+    ShiftAccuracy& r = accuracies[e.record];
+    const double eta = f.last_backward_error();
+    ++r.solves;
+    r.rhs_columns += columns;
+    r.refined_columns += f.last_refined_columns();
+    stats.refined_columns += f.last_refined_columns();
+    stats.refinement_steps += f.last_refinement_steps();
+    if (!(eta <= r.worst_backward_error)) r.worst_backward_error = eta;  // NaN-safe max
+    if (!(eta <= stats.worst_backward_error)) stats.worst_backward_error = eta;
+    if (!(eta <= options.max_backward_error))
+      throw Error("ShiftedSolver: the solve of K + s C + s^2 M at s = " + shift_text(s) +
+                  " is inaccurate: backward error ||b - A x||_inf / (||A||_inf ||x||_inf + ||b||_inf) = " + to_display(eta) +
+                  " after refinement exceeds ShiftedSolverOptions.max_backward_error = " +
+                  to_display(options.max_backward_error) + " (" + to_string(r.backend) + " rcond estimate " +
+                  to_display(r.rcond) + ")");
+  }
+
   Entry make_entry(std::complex<double> s) {
-    Entry e{s, std::nullopt, std::nullopt, 0};
+    Entry e{s, std::nullopt, std::nullopt, 0, 0};
     const auto t0 = Clock::now();
     try {
       if (s.imag() == 0) {
@@ -107,6 +154,7 @@ struct ShiftedSolver::Impl {
           e.real.emplace(std::move(f));
         }
         e.mb = e.real->factor_megabytes();
+        check_factor(e, *e.real);
       } else {
         const Eigen::SparseMatrix<std::complex<double>> a = complex_matrix(s);
         auto f = analysed(complex_proto, FactorizationBackend::umfpack, false, a).share_analysis();
@@ -114,6 +162,7 @@ struct ShiftedSolver::Impl {
         f.factorize(a);
         e.complex.emplace(std::move(f));
         e.mb = e.complex->factor_megabytes();
+        check_factor(e, *e.complex);
       }
     } catch (const Error& error) {
       stats.factor_seconds += seconds_since(t0);
@@ -240,6 +289,8 @@ Eigen::MatrixXcd ShiftedSolver::solve(std::complex<double> s, const Eigen::Ref<c
   ++d.stats.solves;
   d.stats.rhs_columns += rhs.cols();
   d.stats.solve_seconds += seconds_since(t0);
+  if (e.real) d.check_solve(e, *e.real, s, rhs.cols());
+  else d.check_solve(e, *e.complex, s, rhs.cols());
   return x;
 }
 
@@ -253,6 +304,7 @@ Eigen::MatrixXd ShiftedSolver::solve(double s, const Eigen::Ref<const Eigen::Mat
   ++d.stats.solves;
   d.stats.rhs_columns += rhs.cols();
   d.stats.solve_seconds += seconds_since(t0);
+  d.check_solve(e, *e.real, s, rhs.cols());
   return x;
 }
 
@@ -268,5 +320,12 @@ void ShiftedSolver::clear() {
 
 Eigen::Index ShiftedSolver::size() const { return impl_->n; }
 const ShiftedSolverStats& ShiftedSolver::stats() const { return impl_->stats; }
+
+const ShiftAccuracy* ShiftedSolver::accuracy(std::complex<double> s) const {
+  const std::size_t i = impl_->find_record(s);
+  return i < impl_->accuracies.size() ? &impl_->accuracies[i] : nullptr;
+}
+
+const std::vector<ShiftAccuracy>& ShiftedSolver::accuracies() const { return impl_->accuracies; }
 
 }  // namespace ssmkit

@@ -7,6 +7,7 @@
 // through a Q-less sparse QR of B (strain_form_qr.hpp).
 #include <ssmkit/core/eigen_solver.hpp>
 #include <ssmkit/core/shifted_solver.hpp>
+#include <ssmkit/core/symmetry.hpp>
 
 #include "factorization_impl.hpp"
 #include "krylov_sizes.hpp"
@@ -16,6 +17,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <limits>
 #include <numeric>
 #include <optional>
 
@@ -73,11 +75,10 @@ class MassOperator {
 };
 
 void require_symmetric(const Eigen::SparseMatrix<double>& a, const char* name) {
-  const Eigen::SparseMatrix<double> at = a.transpose();
-  const double asym = (a - at).norm(), scale = a.norm();
-  if (asym > 1e-12 * scale)
+  if (!is_symmetric(a))
     throw Error(std::string("symmetric_eigenpairs: ") + name + " asymmetry ||A - A^T||_F / ||A||_F",
-                to_display(asym / scale), "a symmetric matrix (at most 1e-12)");
+                to_display(relative_asymmetry(a)),
+                "a symmetric matrix (at most ssmkit::symmetry_tolerance = " + to_display(symmetry_tolerance) + ")");
 }
 
 /// Throws unless M is positive definite: proven cheaply when M has a positive diagonal and is
@@ -119,16 +120,28 @@ namespace {
 struct LanczosOutcome {
   Eigen::Index nconv = 0;
   int nev = 0;
+  bool ritz_converged = false;  // Spectra's verdict, before the residual check
 };
+
+/// ||K phi - lambda M phi|| / (|| |K| |phi| || + |lambda| || |M| |phi| ||), given K phi and |K| |phi|.
+double backward_error(const Eigen::VectorXd& kphi, const Eigen::VectorXd& abs_k_abs_phi, const Eigen::SparseMatrix<double>& M,
+                      const Eigen::VectorXd& phi, double lambda) {
+  const Eigen::VectorXd abs_phi = phi.cwiseAbs();
+  const double den = abs_k_abs_phi.norm() + std::abs(lambda) * (M.cwiseAbs() * abs_phi).norm();
+  const double num = (kphi - lambda * (M * phi)).norm();
+  return den > 0 ? num / den : (num > 0 ? std::numeric_limits<double>::infinity() : 0.0);
+}
 
 /// Shared by both entry points: Spectra's shift-invert Lanczos on `op` (applies (K - sigma M)^{-1},
 /// factorises in set_shift), keeping the `count` converged pairs nearest the shift (the guard
 /// pairs dropped), ascending, M-normalised. `refine(phi, lambda)` may replace lambda by a more
 /// accurate Rayleigh quotient; `residual(phi, lambda)` is the relative residual reported in the
-/// summary. Fills result and summary except message and total_seconds.
-template <class Op, class Refine, class Residual>
+/// summary, `backward(phi, lambda)` the backward error converged is tested on. Fills result and
+/// summary except message and total_seconds.
+template <class Op, class Refine, class Residual, class Backward>
 LanczosOutcome shift_invert_lanczos(Op& op, const Eigen::SparseMatrix<double>& M, const SymmetricEigenOptions& options,
-                                    SymmetricEigenResult& result, std::string& failure, Refine refine, Residual residual) {
+                                    SymmetricEigenResult& result, std::string& failure, Refine refine, Residual residual,
+                                    Backward backward) {
   EigenSummary& summary = result.summary;
   summary.requested = options.count;
   const Eigen::Index n = M.rows();
@@ -185,19 +198,36 @@ LanczosOutcome shift_invert_lanczos(Op& op, const Eigen::SparseMatrix<double>& M
       result.eigenvalues(j) = pairs[j].first;
       result.vectors.col(j) = pairs[j].second;
       summary.max_relative_residual = std::max(summary.max_relative_residual, residual(pairs[j].second, pairs[j].first));
+      const double eta = backward(pairs[j].second, pairs[j].first);
+      if (!(eta <= summary.max_backward_error)) summary.max_backward_error = eta;  // NaN-safe max
     }
   }
   summary.converged_count = static_cast<int>(result.eigenvalues.size());
+  // The Ritz estimates are Spectra's word; the recomputed residual is ours.
+  outcome.ritz_converged = summary.converged;
+  summary.converged = summary.converged && summary.converged_count == options.count &&
+                      summary.max_backward_error <= options.tolerance;
   return outcome;
 }
 
-std::string lanczos_message(const EigenSummary& summary, const LanczosOutcome& outcome, int count, const std::string& factor,
-                            const std::string& failure) {
-  return (summary.converged ? "converged: " + std::to_string(outcome.nconv) + " eigenpairs (" +
-                                  std::to_string(outcome.nev - count) + " guard pairs beyond count)"
-                            : "not converged: " + std::to_string(outcome.nconv) + " of " + std::to_string(outcome.nev) +
-                                  " eigenpairs after " + std::to_string(summary.iterations) +
-                                  " restarts (raise max_iterations or krylov_dimension)") +
+std::string lanczos_message(const EigenSummary& summary, const LanczosOutcome& outcome, int count, double tolerance,
+                            const std::string& factor, const std::string& failure) {
+  const std::string residual_check = "max_backward_error = " + to_display(summary.max_backward_error) +
+                                     (summary.max_backward_error <= tolerance ? " <= " : " > ") + "tolerance " +
+                                     to_display(tolerance);
+  std::string verdict;
+  if (summary.converged)
+    verdict = "converged: " + std::to_string(outcome.nconv) + " eigenpairs (" + std::to_string(outcome.nev - count) +
+              " guard pairs beyond count), " + residual_check;
+  else if (outcome.ritz_converged)
+    verdict = "not converged: the Ritz estimates met the tolerance but the recomputed residuals do not (" +
+              residual_check + ", " + std::to_string(summary.converged_count) + " of " + std::to_string(count) +
+              " pairs returned; a tolerance below the rounding floor of a residual (a few eps) cannot be met, otherwise suspect the factorisation or the shift)";
+  else
+    verdict = "not converged: " + std::to_string(outcome.nconv) + " of " + std::to_string(outcome.nev) +
+              " eigenpairs after " + std::to_string(summary.iterations) +
+              " restarts (raise max_iterations or krylov_dimension), " + residual_check;
+  return verdict +
          "; " + factor + ", ncv = " + std::to_string(summary.krylov_dimension) +
          (failure.empty() ? "" : "; Spectra failed: " + failure);
 }
@@ -243,11 +273,15 @@ SymmetricEigenResult symmetric_eigenpairs(const Eigen::SparseMatrix<double>& K, 
     const Eigen::VectorXd kphi = K * phi, mphi = M * phi;
     return (kphi - lambda * mphi).norm() / (kphi.norm() + std::abs(lambda) * mphi.norm());
   };
-  const LanczosOutcome outcome = shift_invert_lanczos(op, M, options, result, failure, keep, residual);
+  const Eigen::SparseMatrix<double> abs_k = K.cwiseAbs();
+  const auto backward = [&](const Eigen::VectorXd& phi, double lambda) {
+    return backward_error(K * phi, abs_k * phi.cwiseAbs(), M, phi, lambda);
+  };
+  const LanczosOutcome outcome = shift_invert_lanczos(op, M, options, result, failure, keep, residual, backward);
   result.summary.solves = op.stats().solves;
   const std::string backend = op.stats().cholmod_factors > 0 ? "CHOLMOD" : "UMFPACK";
-  result.summary.message =
-      lanczos_message(result.summary, outcome, options.count, "K - shift M factorised by " + backend, failure);
+  result.summary.message = lanczos_message(result.summary, outcome, options.count, options.tolerance,
+                                           "K - shift M factorised by " + backend, failure);
   result.summary.total_seconds = seconds_since(t_start);
   return result;
 }
@@ -292,10 +326,15 @@ SymmetricEigenResult symmetric_eigenpairs_strain_form(const Eigen::SparseMatrix<
     const Eigen::VectorXd r = phi - lambda * qr->solve(M * phi);
     return std::sqrt(std::max(r.dot(M * r), 0.0));
   };
-  const LanczosOutcome outcome = shift_invert_lanczos(op, M, options, result, failure, rayleigh, residual);
+  // K phi = B^T (B phi) and |K| |phi| <= |B|^T (|B| |phi|): the magnitudes that cancel in K phi.
+  const Eigen::SparseMatrix<double> abs_b = B.cwiseAbs();
+  const auto backward = [&](const Eigen::VectorXd& phi, double lambda) {
+    return backward_error(B.transpose() * (B * phi), abs_b.transpose() * (abs_b * phi.cwiseAbs()), M, phi, lambda);
+  };
+  const LanczosOutcome outcome = shift_invert_lanczos(op, M, options, result, failure, rayleigh, residual, backward);
   result.summary.factor_seconds += qr_seconds;
   result.summary.solves = op.solves();
-  result.summary.message = lanczos_message(result.summary, outcome, options.count,
+  result.summary.message = lanczos_message(result.summary, outcome, options.count, options.tolerance,
                                            "K = B^T B factorised in strain form by SuiteSparseQR (nnz(R) = " +
                                                std::to_string(qr->factor_nonzeros()) + ")",
                                            failure);

@@ -7,6 +7,7 @@
 
 #include <array>
 #include <complex>
+#include <limits>
 #include <string>
 
 namespace ssmkit::detail {
@@ -23,7 +24,7 @@ void from_umfpack(int status, const char* call) {
     case UMFPACK_WARNING_singular_matrix:
       throw Error(where + "matrix is singular (a zero pivot in the LU factorisation)");
     case UMFPACK_ERROR_out_of_memory:
-      throw Error(where + "out of memory");
+      throw OutOfMemoryError(where + "out of memory");
     case UMFPACK_ERROR_invalid_matrix:
       throw Error(where + "invalid matrix (column pointers or row indices inconsistent)");
     case UMFPACK_ERROR_different_pattern:
@@ -143,10 +144,10 @@ class UmfpackFactorization final : public FactorizationImpl<Scalar> {
     auto analysis = std::make_shared<UmfpackAnalysis<Scalar>>();
     Api::defaults(analysis->control.data());
     analysis->control[UMFPACK_PRL] = 0;  // silent
-    // No iterative refinement: LU with partial pivoting is already backward stable, and the
-    // refinement steps UMFPACK takes by default (2 on FE matrices) triple the cost of a solve
-    // for a residual change within a factor of 3 of rounding level; it also frees the solve
-    // from needing A.
+    // No refinement inside UMFPACK: its default (up to 2 steps, taken on FE matrices whenever
+    // the backward error does not reach eps) triples the cost of a solve. SparseFactorization
+    // measures the backward error of every column itself and refines only the columns that
+    // need it (sparse_factorization.cpp), for every backend alike.
     analysis->control[UMFPACK_IRSTEP] = 0;
     std::array<double, UMFPACK_INFO> info{};
     void* symbolic = nullptr;
@@ -170,6 +171,7 @@ class UmfpackFactorization final : public FactorizationImpl<Scalar> {
       from_umfpack(status, "numeric");
     }
     n_ = a.rows();
+    rcond_ = info[UMFPACK_RCOND];  // min |U_ii| / max |U_ii| of the scaled matrix
     int lnz = 0, unz = 0;
     from_umfpack(Api::lunz(numeric_.get(), &lnz, &unz), "get_lunz");
     nonzeros_ = static_cast<long>(lnz) + unz;
@@ -196,12 +198,14 @@ class UmfpackFactorization final : public FactorizationImpl<Scalar> {
     return bytes / (1024.0 * 1024.0);
   }
   FactorizationBackend backend() const override { return FactorizationBackend::umfpack; }
+  double rcond() const override { return numeric_ ? rcond_ : std::numeric_limits<double>::quiet_NaN(); }
 
  private:
   std::shared_ptr<const UmfpackAnalysis<Scalar>> analysis_;
   UmfpackHandle<Scalar, false> numeric_;
   Eigen::Index n_ = 0;
   long nonzeros_ = 0;
+  double rcond_ = std::numeric_limits<double>::quiet_NaN();
 };
 
 }  // namespace

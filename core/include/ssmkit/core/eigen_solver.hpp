@@ -11,7 +11,9 @@
 //  - general_eigenpairs: A v = lambda B v nearest a complex shift, by a complex Krylov-Schur
 //    (restarted Arnoldi) iteration on (A - sigma B)^{-1} B with a complex UMFPACK factorisation.
 // Non-convergence is reported in EigenSummary (converged = false), not thrown; bad input throws
-// ssmkit::Error.
+// ssmkit::Error. converged is never the Krylov iteration's word alone: every returned pair's
+// residual is recomputed from the input matrices (max_backward_error) and must meet the
+// tolerance too.
 #pragma once
 
 #include <ssmkit/core/sparse_factorization.hpp>
@@ -31,6 +33,11 @@ struct EigenSummary {
   /// max over returned pairs of ||A v - lambda B v|| / (||A v|| + |lambda| ||B v||); strain form:
   /// ||v - lambda K^{-1} M v||_M with ||v||_M = 1 (bounds the relative eigenvalue error, see the .cpp)
   double max_relative_residual = 0;
+  /// max over returned pairs of ||A v - lambda B v||_2 / (|| |A| |v| ||_2 + |lambda| || |B| |v| ||_2),
+  /// recomputed from the input matrices (strain form: |A| |v| = |B|^T (|B| |v|) with the strain
+  /// operator B). Its rounding floor is a few eps whatever cond(A) (the denominator holds the
+  /// magnitudes that cancel in A v), so converged requires it <= tolerance.
+  double max_backward_error = 0;
   double factor_seconds = 0, total_seconds = 0;
   std::string message;
   int krylov_dimension = 0;  ///< ncv actually used (automatic resolved)
@@ -40,7 +47,7 @@ struct EigenSummary {
 struct SymmetricEigenOptions {
   int count = 6;               ///< number of eigenpairs, 1..n-1
   double shift = 0.0;          ///< sigma: the pairs nearest it are computed; must not be an eigenvalue (finite)
-  double tolerance = 1e-10;    ///< Ritz-value tolerance of the Lanczos iteration, in (0, 1)
+  double tolerance = 1e-10;    ///< Ritz-value tolerance of the Lanczos iteration and bound on max_backward_error, in (0, 1)
   int max_iterations = 1000;   ///< Lanczos restarts, >= 1
   int krylov_dimension = 0;    ///< ncv; 0: automatic (max(2 count + 1, count + 20), at most n); else count < ncv <= n
   FactorizationBackend backend = FactorizationBackend::automatic;  ///< for K - sigma M
@@ -69,7 +76,7 @@ SymmetricEigenResult symmetric_eigenpairs_strain_form(const Eigen::SparseMatrix<
 struct GeneralEigenOptions {
   int count = 6;                      ///< number of eigenpairs, 1..n-2
   std::complex<double> shift = 0.0;   ///< sigma: the pairs nearest it are computed; must not be an eigenvalue (finite)
-  double tolerance = 1e-10;           ///< relative Ritz residual tolerance, in (0, 1)
+  double tolerance = 1e-10;           ///< relative Ritz residual tolerance and bound on max_backward_error, in (0, 1)
   int max_iterations = 1000;          ///< Krylov-Schur restarts, >= 1
   int krylov_dimension = 0;           ///< 0: automatic (max(2 count + 1, count + 20), at most n); else count < ncv <= n
   void validate(Eigen::Index n) const;

@@ -25,7 +25,7 @@ struct MechanicalSystem {
 
   Eigen::Index dof() const { return M.rows(); }
   /// Throws ssmkit::Error on empty/non-square/mismatched matrices, non-finite entries, asymmetric
-  /// M or K (relative 1e-10), a force of the wrong size, or label counts that do not match.
+  /// M or K (ssmkit::is_symmetric, symmetry.hpp), a force of the wrong size, or label counts that do not match.
   void validate() const;
 };
 

@@ -8,6 +8,9 @@
 //      - sparse_jacobian: (B - gamma J) by sparse LU, symbolic analysis reused while the
 //        pattern stays the same;
 //      - neither: CVODE's difference-quotient dense Jacobian (small systems only).
+//    Both dense paths refuse N > OdeOptions.max_dense_size with an Error asking for
+//    sparse_jacobian: a dense N x N matrix and N difference quotients per Jacobian at FE size
+//    are the wrong tool (10^4 DOF: 800 MB, 10^4 right-hand side calls a Jacobian).
 //  * MechanicalOde: M x'' + C x' + K x + f(x) = g(t, x, v), integrated as z = [x; v] with
 //    z' = [v; M^{-1}(g - C v - K x - f)]. The 2N x 2N Newton systems are reduced to
 //        (M + gamma C + gamma^2 K_t) w = M r_v - gamma K_t r_x,   u = r_x + gamma w,
@@ -15,7 +18,11 @@
 //    factorisation per CVODE linear-solver setup (symbolic analysis once per pattern).
 //    dg/dx and dg/dv enter only if external_tangent is given (otherwise modified Newton,
 //    fine while the external term is not the stiff part). Symmetric Newton matrices are
-//    factorised by CHOLMOD, others (e.g. with a feedback tangent) by UMFPACK.
+//    factorised by CHOLMOD, others (e.g. with a feedback tangent) by UMFPACK; a CHOLMOD
+//    factorisation that finds the matrix indefinite switches to UMFPACK for good, any other
+//    failure does not. The force and external-force outputs are zeroed before every call.
+//    A Newton factorisation that fails for lack of memory stops the integration
+//    (summary.success = false, unrecoverable); any other failure lets CVODE cut the step.
 //
 // Time convention: output_times(0) is the initial time t0 and states.col(0) the initial
 // state; the trajectory holds the state at every output time reached.
@@ -40,6 +47,9 @@ struct OdeOptions {
   double absolute_tolerance = 1e-10;  ///< >= 0; scalar absolute tolerance (same units as z)
   long max_steps = 1000000;           ///< >= 1; total internal steps over the whole interval
   double max_step = 0;                ///< >= 0; largest internal step, 0: unbounded
+  /// >= 1; FirstOrderOde without sparse_jacobian: the largest N for CVODE's dense N x N
+  /// Jacobian (given or by difference quotients); a larger N throws.
+  long max_dense_size = 1000;
   /// Throws ssmkit::Error listing every invalid field.
   void validate() const;
 };
@@ -80,11 +90,12 @@ Trajectory integrate(const FirstOrderOde& ode, const Eigen::VectorXd& z0, const 
 /// empty (0 x 0 = zero).
 struct MechanicalOde {
   Eigen::SparseMatrix<double> M, C, K;
-  std::function<void(const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> f)> force;  ///< f(x), may be empty (linear)
+  /// f(x), may be empty (linear); f is zero on entry (add into it or assign, either works).
+  std::function<void(const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> f)> force;
   std::function<Eigen::SparseMatrix<double>(const Eigen::Ref<const Eigen::VectorXd>& x)> force_tangent;  ///< df/dx; required with force
   std::function<void(double t, const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& v,
                      Eigen::Ref<Eigen::VectorXd> g)>
-      external;  ///< may be empty
+      external;  ///< may be empty; g is zero on entry
   /// Optional (dg/dx, dg/dv) at (t, x, v); either may be 0 x 0 (zero). Puts the external
   /// term (e.g. a feedback law) into the Newton matrix.
   std::function<std::pair<Eigen::SparseMatrix<double>, Eigen::SparseMatrix<double>>(

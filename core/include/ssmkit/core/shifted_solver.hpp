@@ -5,7 +5,13 @@
 //  - conj(s) reuses the factor of s: x(conj s, b) = conj(x(s, conj b)) (K, C, M are real);
 //  - real s uses a real factorisation (CHOLMOD when K, C, M are symmetric and the shifted
 //    matrix is positive definite, real UMFPACK otherwise), complex s complex UMFPACK;
-//  - a singular shifted matrix throws ssmkit::Error naming s.
+//  - every solve checks itself (sparse_factorization.hpp): the backward error of each column
+//    after refinement and the factor's rcond estimate are kept per shift (accuracy(s)) and in
+//    the stats; a shift whose factor has rcond < min_rcond (numerically singular) or whose
+//    solve leaves a backward error > max_backward_error throws ssmkit::Error naming s. A merely
+//    ill-conditioned shift (near resonance, rcond ~ 1e-3..1e-6 of normal) does not throw: its
+//    solve is backward stable, and its rcond is reported for the caller to judge;
+//  - a failed symbolic analysis leaves the solver as it was: the next shift analyses again.
 #pragma once
 
 #include <ssmkit/core/sparse_factorization.hpp>
@@ -14,7 +20,9 @@
 #include <Eigen/SparseCore>
 
 #include <complex>
+#include <limits>
 #include <memory>
+#include <vector>
 
 namespace ssmkit {
 
@@ -33,6 +41,14 @@ struct ShiftedSolverOptions {
   /// sum m_j lambda_j) share a factor: the matrix then differs by less than the factorisation's
   /// own backward error. 0: exact match only.
   double shift_tolerance = 1e-14;
+  /// In (0, 1e-2]. A solve whose backward error ||b - A x||_inf / (||A||_inf ||x||_inf + ||b||_inf)
+  /// exceeds it after refinement throws. LU and Cholesky give ~1e-16 at any conditioning that
+  /// refinement can handle (cond < ~1e14), so the default 1e-10 flags only an unstable factor
+  /// or a matrix singular to working precision, never a near-resonant but regular shift.
+  double max_backward_error = 1e-10;
+  /// In [0, 1e-6]. A factor whose rcond estimate (SparseFactorization::rcond) falls below it is
+  /// numerically singular: the shift is rejected. 1e-14 ~ 45 eps; 0 disables the test.
+  double min_rcond = 1e-14;
   void validate() const;
 };
 
@@ -40,10 +56,25 @@ struct ShiftedSolverOptions {
 /// the factor of conj(s); factorizations counts numeric factorisations (a CHOLMOD attempt that
 /// found the matrix indefinite and the UMFPACK factorisation after it count once each);
 /// cholmod_fallbacks counts those real shifts; cholmod_factors the real shifts CHOLMOD factorised.
+/// worst_backward_error is the largest backward error of any solve column (after refinement),
+/// smallest_rcond the smallest rcond estimate of any factor (+inf before the first);
+/// refined_columns counts solve columns that needed refinement, refinement_steps the steps.
 struct ShiftedSolverStats {
   long factorizations = 0, cache_hits = 0, conjugate_hits = 0, evictions = 0, solves = 0, rhs_columns = 0;
   double factor_seconds = 0, solve_seconds = 0, cached_mb = 0;
   long cholmod_factors = 0, cholmod_fallbacks = 0;
+  double worst_backward_error = 0, smallest_rcond = std::numeric_limits<double>::infinity();
+  long refined_columns = 0, refinement_steps = 0;
+};
+
+/// The accuracy record of one shift (kept after its factor is evicted; a re-factorisation
+/// updates it). A conjugate shift shares the record of s.
+struct ShiftAccuracy {
+  std::complex<double> shift;
+  FactorizationBackend backend = FactorizationBackend::automatic;  ///< of the latest factor
+  double rcond = 0;                 ///< of the latest factor
+  double worst_backward_error = 0;  ///< over every column solved at this shift (or its conjugate)
+  long solves = 0, rhs_columns = 0, refined_columns = 0;
 };
 
 /// Solves (K + s C + s^2 M) X = Y for real or complex s. C or M may be empty (0x0 = zero).
@@ -66,6 +97,10 @@ class ShiftedSolver {
 
   Eigen::Index size() const;
   const ShiftedSolverStats& stats() const;
+  /// The record of s or conj(s) (within shift_tolerance), or nullptr when s was never factorised.
+  const ShiftAccuracy* accuracy(std::complex<double> s) const;
+  /// Every shift factorised so far, in order of first factorisation.
+  const std::vector<ShiftAccuracy>& accuracies() const;
 
  private:
   struct Impl;

@@ -5,6 +5,14 @@
 // definite matrices, UMFPACK LU (real "di" and complex "zi") for everything else. Backend
 // statuses (singular, not positive definite, out of memory, invalid matrix) become
 // ssmkit::Error with a message that names the backend and the status.
+//
+// Every solve checks itself: for each column it computes the normwise backward error
+//     eta = ||b - A x||_inf / (||A||_inf ||x||_inf + ||b||_inf)
+// against the factorised A (kept, values and pattern), and a column with eta > 64 eps gets up to
+// `refinement_steps` steps of iterative refinement (x += A^{-1} (b - A x)), stopping when eta no
+// longer halves. last_backward_error() is the largest eta of the last solve after refinement;
+// rcond() the backend's condition estimate. SparseFactorization never throws on either:
+// ShiftedSolver does, against its options.
 #pragma once
 
 #include <ssmkit/core/error.hpp>
@@ -50,8 +58,22 @@ class SparseFactorization {
   /// Numeric factorisation of a, which must have the analysed pattern (analyze() is implied
   /// when nothing was analysed yet). Throws ssmkit::Error naming the backend status.
   void factorize(const Sparse& a);
-  /// X = A^{-1} rhs for every column of rhs (rows() rows).
+  /// X = A^{-1} rhs for every column of rhs (rows() rows), one backend call for the block,
+  /// then the backward-error check and refinement of the columns that need it.
   Dense solve(const Eigen::Ref<const Dense>& rhs) const;
+
+  /// Largest backward error eta (see above) over the columns of the last solve(), after
+  /// refinement; NaN before the first solve, +inf if a solution had non-finite entries.
+  double last_backward_error() const;
+  /// Columns of the last solve() that needed refinement, and the refinement steps taken in all.
+  long last_refined_columns() const;
+  long last_refinement_steps() const;
+  /// The backend's cheap reciprocal condition estimate: UMFPACK min |U_ii| / max |U_ii|
+  /// (Info[UMFPACK_RCOND], of the row-scaled matrix), CHOLMOD (min L_ii / max L_ii)^2. Only an
+  /// indicator (it may overestimate rcond badly); NaN before factorize().
+  double rcond() const;
+  /// Refinement steps allowed per column (>= 0; 0: measure only). Default 2.
+  void set_refinement_steps(int steps);
 
   Eigen::Index rows() const;
   /// A new factorisation that shares this one's symbolic analysis (immutable) and has no
