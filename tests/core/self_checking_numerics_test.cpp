@@ -350,6 +350,13 @@ TEST(SelfCheckingNumerics, GeneralEigenResidualIsRecomputedAndTested) {
   EXPECT_NEAR(r.summary.max_backward_error, worst, 16 * eps);
   EXPECT_LE(r.summary.max_backward_error, options.tolerance);
 
+  // Below eps: the Ritz estimates may claim it, the recomputed residual cannot meet it.
+  options.tolerance = 1e-17;
+  const auto tight = ssmkit::general_eigenpairs(a, b, options);
+  EXPECT_FALSE(tight.summary.converged);
+  EXPECT_THAT(tight.summary.message, HasSubstr("not converged"));
+
+  options.tolerance = 1e-10;
   options.max_iterations = 1;
   options.krylov_dimension = 6;
   const auto few = ssmkit::general_eigenpairs(a, b, options);

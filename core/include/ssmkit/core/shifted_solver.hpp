@@ -3,7 +3,7 @@
 //  - the union pattern of K, C, M is analysed once per arithmetic (real / complex);
 //  - one numeric factorisation per distinct s, kept in an LRU cache bounded by a memory budget;
 //  - conj(s) reuses the factor of s: x(conj s, b) = conj(x(s, conj b)) (K, C, M are real);
-//  - real s uses a real factorisation (CHOLMOD when K, C, M are symmetric and the shifted
+//  - real s uses a real factorisation (CHOLMOD when K, C, M are symmetric (is_symmetric) and the shifted
 //    matrix is positive definite, real UMFPACK otherwise), complex s complex UMFPACK;
 //  - every solve checks itself (sparse_factorization.hpp): the backward error of each column
 //    after refinement and the factor's rcond estimate are kept per shift (accuracy(s)) and in
