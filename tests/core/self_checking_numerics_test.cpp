@@ -273,8 +273,9 @@ double pair_backward_error(const Sparse& k, const Sparse& m, const Vector& phi, 
 }
 
 // Fault: converged was Spectra's Ritz estimate alone. Guard: the summary's max_backward_error is
-// the recomputed residual of the returned pairs (to the rounding of one residual, a few eps),
-// and converged holds it to the tolerance.
+// the recomputed residual of the returned pairs, and converged holds it to the tolerance. Two
+// computations of one residual differ by its rounding, <= (nonzeros per row + 2) eps of the
+// denominator: 5 eps for these tridiagonal matrices, 16 eps allowed.
 TEST(SelfCheckingNumerics, SymmetricEigenResidualIsRecomputedAndTested) {
   const int n = 200;
   const Sparse k = ssmkit::test::laplacian_1d(n), m = ssmkit::test::consistent_mass_1d(n);

@@ -86,7 +86,8 @@ class SparseFactorization {
   FactorizationBackend backend() const;
   /// Nonzeros of the numeric factor (L for CHOLMOD, L + U for UMFPACK); 0 before factorize().
   long factor_nonzeros() const;
-  /// Memory held by the numeric factor (from its nonzeros, values + indices), in MB.
+  /// Memory held by the numeric factor (from its nonzeros, values + indices) plus the values
+  /// of A kept for the check of every solve, in MB.
   double factor_megabytes() const;
 
  private:
