@@ -30,6 +30,7 @@ void ShiftedSolverOptions::validate() const {
   v.require(shift_tolerance >= 0 && shift_tolerance <= 1e-8, "shift_tolerance", shift_tolerance, "in [0, 1e-8]");
   v.require(max_backward_error > 0 && max_backward_error <= 1e-2, "max_backward_error", max_backward_error, "in (0, 1e-2]");
   v.require(min_rcond >= 0 && min_rcond <= 1e-6, "min_rcond", min_rcond, "in [0, 1e-6]");
+  v.require(refinement_steps >= 0 && refinement_steps <= 10, "refinement_steps", refinement_steps, "in [0, 10]");
   v.throw_if_any("ShiftedSolverOptions");
 }
 
@@ -138,6 +139,7 @@ struct ShiftedSolver::Impl {
             throw Error("ShiftedSolverOptions.backend", "cholmod", "symmetric K, C and M (CHOLMOD needs an SPD matrix)");
           try {
             auto f = analysed(cholmod_proto, FactorizationBackend::cholmod, true, a).share_analysis();
+            f.set_refinement_steps(options.refinement_steps);
             ++stats.factorizations;
             f.factorize(a);
             e.real.emplace(std::move(f));
@@ -149,6 +151,7 @@ struct ShiftedSolver::Impl {
         }
         if (!e.real) {
           auto f = analysed(real_lu_proto, FactorizationBackend::umfpack, false, a).share_analysis();
+          f.set_refinement_steps(options.refinement_steps);
           ++stats.factorizations;
           f.factorize(a);
           e.real.emplace(std::move(f));
@@ -158,6 +161,7 @@ struct ShiftedSolver::Impl {
       } else {
         const Eigen::SparseMatrix<std::complex<double>> a = complex_matrix(s);
         auto f = analysed(complex_proto, FactorizationBackend::umfpack, false, a).share_analysis();
+        f.set_refinement_steps(options.refinement_steps);
         ++stats.factorizations;
         f.factorize(a);
         e.complex.emplace(std::move(f));

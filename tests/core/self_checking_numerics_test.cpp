@@ -261,6 +261,32 @@ TEST(SelfCheckingNumerics, OneSymmetryToleranceForTheWholeLibrary) {
   }
 }
 
+// Guard for the refinement itself: CHOLMOD factorises the lower triangle, so for a K with
+// relative asymmetry 5e-13 (symmetric by the library's tolerance) it solves a matrix off by
+// ~5e-13. Measured against the full K that backward error is far above 64 eps without
+// refinement (refinement_steps = 0: checked, reported, not repaired) and at rounding level with
+// it (each step contracts the error by ~ asymmetry x cond(K) ~ 1e-10).
+TEST(SelfCheckingNumerics, RefinementRepairsTheSolveOfANearbyFactor) {
+  const int n = 40;
+  Sparse k = ssmkit::test::laplacian_1d(n);
+  k.coeffRef(3, 4) += 5e-13 * k.norm() / std::sqrt(2.0);
+  k.makeCompressed();
+  const Sparse m = ssmkit::test::lumped_mass_1d(n);
+  const Eigen::MatrixXd b = random_block(n, 3, 10);
+  ShiftedSolverOptions plain;
+  plain.refinement_steps = 0;
+  ShiftedSolver unrefined(k, Sparse(), m, plain), refined(k, Sparse(), m);
+  const Eigen::MatrixXd x0 = unrefined.solve(0.5, b), x1 = refined.solve(0.5, b);
+  ASSERT_EQ(unrefined.stats().cholmod_factors, 1);
+  ASSERT_EQ(refined.stats().cholmod_factors, 1);
+  const Sparse a = k + 0.25 * m;
+  EXPECT_GT(true_backward_error(a, x0, b), 1e3 * eps);
+  EXPECT_NEAR(unrefined.stats().worst_backward_error, true_backward_error(a, x0, b), 64 * eps);
+  EXPECT_EQ(unrefined.stats().refinement_steps, 0);
+  EXPECT_LE(true_backward_error(a, x1, b), 64 * eps);
+  EXPECT_GT(refined.stats().refined_columns, 0);
+}
+
 // ---- Eigen solvers ------------------------------------------------------------------------------
 
 /// ||K phi - lambda M phi|| / (|| |K| |phi| || + |lambda| || |M| |phi| ||), recomputed here.

@@ -49,6 +49,10 @@ struct ShiftedSolverOptions {
   /// In [0, 1e-6]. A factor whose rcond estimate (SparseFactorization::rcond) falls below it is
   /// numerically singular: the shift is rejected. 1e-14 ~ 45 eps; 0 disables the test.
   double min_rcond = 1e-14;
+  /// In [0, 10]. Refinement steps a solve column may take when its backward error exceeds
+  /// 64 eps (SparseFactorization::set_refinement_steps). Each step costs one more backend solve
+  /// of that column; 0 keeps the check (and the throw) but never refines.
+  int refinement_steps = 2;
   void validate() const;
 };
 
