@@ -19,10 +19,12 @@ using namespace ssmkit;
 using namespace ssmkit::fem;
 using Complex = std::complex<double>;
 
+// The point kernels (beam, plate); TriShellElement's strain (element_variant yafec_trishell) has
+// none and composes through the generic composer, which tests/core/force_composer_test.cpp checks.
 FemModel small_model(VonKarmanKind kind) {
   if (kind == VonKarmanKind::beam) return build_model(fem::testing::beam_config(6));
   return build_model(load_model_config(std::string(SSMKIT_SOURCE_DIR) + "/data/configs/ssmtool-vonkarman-plate.yaml",
-                                       {"mesh.nx=4", "mesh.ny=4"}));
+                                       {"mesh.nx=4", "mesh.ny=4", "element_variant=consistent"}));
 }
 
 Eigen::VectorXcd random_complex(Eigen::Index n, std::mt19937& rng) {
