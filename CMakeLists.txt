@@ -6,6 +6,7 @@ option(SSMKIT_BUILD_TESTS "Build the GoogleTest suite (registered with CTest)" O
 option(SSMKIT_BUILD_BENCHMARKS "Build the benchmarks in benchmarks/" ON)
 option(SSMKIT_BUILD_APPS "Build the ssmkit command-line tool" ON)
 option(BUILD_SHARED_LIBS "Build shared libraries" ON)
+option(SSMKIT_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; ASan + UBSan); never a default" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)

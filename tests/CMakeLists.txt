@@ -21,6 +21,9 @@ ssmkit_add_test_suite(fem ssmkit::fem)
 ssmkit_add_test_suite(ssm ssmkit::ssm)
 ssmkit_add_test_suite(control ssmkit::control ssmkit::ssm)
 
+# The fuzz corpus replayed through the readers (and, with SSMKIT_FUZZ, the libFuzzer targets).
+add_subdirectory(fuzz)
+
 # End-to-end tests of the command-line tool (tests/apps/*.sh) and the downstream package test.
 if(SSMKIT_BUILD_APPS)
   file(GLOB app_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/apps/*.sh)

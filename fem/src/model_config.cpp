@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <map>
 #include <set>
 #include <sstream>
 
@@ -28,28 +29,46 @@ bool contains(const std::vector<std::string>& names, const std::string& name) {
   return std::find(names.begin(), names.end(), name) != names.end();
 }
 
+// True when `key` is `prefix` or lies inside it ("actuators[0].x" inside "actuators").
+bool inside(const std::string& key, const std::string& prefix) {
+  if (key.rfind(prefix, 0) != 0) return false;
+  return key.size() == prefix.size() || key[prefix.size()] == '.' || key[prefix.size()] == '[';
+}
+
 class Reader {
  public:
-  explicit Reader(std::string source) : source_(std::move(source)) {}
+  Reader(std::string source, std::vector<std::string> overridden, std::map<std::string, std::string>& origins)
+      : source_(std::move(source)), overridden_(std::move(overridden)), origins_(origins) {}
 
-  [[noreturn]] void fail(const std::string& key, const std::string& value, const std::string& expected) const {
-    throw Error(source_ + ": " + key, value, expected);
+  // "file:12" for a key read from the file, "file (--set)" for an override.
+  std::string origin(const YAML::Node& node, const std::string& key) const {
+    for (const auto& o : overridden_)
+      if (inside(key, o)) return source_ + " (--set)";
+    if (!node.IsDefined() || node.Mark().is_null()) return source_;
+    return source_ + ":" + std::to_string(node.Mark().line + 1);
   }
 
+  [[noreturn]] void fail(const YAML::Node& node, const std::string& key, const std::string& value, const std::string& expected) const {
+    throw Error(origin(node, key) + ": " + key, value, expected);
+  }
+
+  // A node as flow text cut after kShown characters: aliases can make a small file a huge tree.
   static std::string show(const YAML::Node& node) {
     if (!node.IsDefined() || node.IsNull()) return "(empty)";
-    if (node.IsScalar()) return node.Scalar();
-    YAML::Emitter out;
-    out << YAML::Flow << node;
-    return out.c_str();
+    std::string out;
+    render(node, out);
+    if (out.size() > kShown) out.resize(kShown), out += "...";
+    return out;
   }
 
   void require_map(const YAML::Node& node, const std::string& key, const std::set<std::string>& allowed) const {
-    if (!node.IsMap()) fail(key, show(node), "need a mapping with keys from {" + list(allowed) + "}");
+    if (!node.IsMap()) fail(node, key, show(node), "need a mapping with keys from {" + list(allowed) + "}");
+    record(node, key);
     for (const auto& item : node) {
-      const std::string name = item.first.as<std::string>();
-      if (!allowed.count(name))
-        fail(key.empty() ? name : key + "." + name, show(item.second), "unknown key; expected one of {" + list(allowed) + "}");
+      if (!item.first.IsScalar()) fail(item.first, key, show(item.first), "need plain keys from {" + list(allowed) + "}");
+      const std::string name = item.first.Scalar();
+      const std::string full = key == "(root)" ? name : key + "." + name;
+      if (!allowed.count(name)) fail(item.first, full, show(item.second), "unknown key; expected one of {" + list(allowed) + "}");
     }
   }
 
@@ -63,30 +82,68 @@ class Reader {
 
   std::string text(const YAML::Node& node, const std::string& key, const std::string& fallback) const {
     if (!node.IsDefined()) return fallback;
-    if (!node.IsScalar()) fail(key, show(node), "need a string");
+    if (!node.IsScalar()) fail(node, key, show(node), "need a string");
+    record(node, key);
     return node.Scalar();
   }
 
-  const std::string& source() const { return source_; }
+  void record(const YAML::Node& node, const std::string& key) const { origins_[key] = origin(node, key); }
 
  private:
+  static constexpr std::size_t kShown = 80;
+
+  // Flow text, stopping once past kShown characters; each level adds a bracket, so depth is bounded too.
+  static void render(const YAML::Node& node, std::string& out) {
+    if (out.size() > kShown) return;
+    if (node.IsScalar()) {
+      out.append(node.Scalar(), 0, kShown + 1);
+    } else if (node.IsSequence()) {
+      out += '[';
+      for (std::size_t i = 0; i < node.size() && out.size() <= kShown; ++i) {
+        if (i) out += ", ";
+        render(node[i], out);
+      }
+      out += ']';
+    } else if (node.IsMap()) {
+      out += '{';
+      bool first = true;
+      for (auto it = node.begin(); it != node.end() && out.size() <= kShown; ++it) {
+        if (!first) out += ", ";
+        first = false;
+        render(it->first, out);
+        out += ": ";
+        render(it->second, out);
+      }
+      out += '}';
+    } else {
+      out += '~';
+    }
+  }
+
   template <class T>
   T scalar(const YAML::Node& node, const std::string& key, T fallback, const char* expected) const {
     if (!node.IsDefined()) return fallback;
     try {
-      if (node.IsScalar()) return node.as<T>();
+      if (node.IsScalar()) {
+        const T value = node.as<T>();
+        record(node, key);
+        return value;
+      }
     } catch (const YAML::Exception&) {
     }
-    fail(key, show(node), expected);
+    fail(node, key, show(node), expected);
   }
 
   static std::string list(const std::set<std::string>& names) {
     return join(std::vector<std::string>(names.begin(), names.end()));
   }
   std::string source_;
+  std::vector<std::string> overridden_;
+  std::map<std::string, std::string>& origins_;
 };
 
-void apply_override(YAML::Node& root, const std::string& source, const std::string& assignment) {
+// Applies one override to a mapping root; returns its key path.
+std::string apply_override(YAML::Node& root, const std::string& source, const std::string& assignment) {
   const auto eq = assignment.find('=');
   if (eq == std::string::npos || eq == 0)
     throw Error(source + ": --set", assignment, "need key.path=value, e.g. mesh.elements=35000");
@@ -112,16 +169,17 @@ void apply_override(YAML::Node& root, const std::string& source, const std::stri
     chain.push_back(next);
   }
   chain.back()[parts.back()] = parsed;
+  return key;
 }
 
-ModelConfig read(const YAML::Node& root, const std::string& source) {
-  Reader r(source);
+ModelConfig read(const YAML::Node& root, const std::string& source, const std::vector<std::string>& overridden) {
   ModelConfig c;
   c.source = source;
-  r.require_map(root, "", {"element", "geometry", "material", "mesh", "boundary", "damping", "actuators", "outputs"});
+  Reader r(source, overridden, c.origins);
+  r.require_map(root, "(root)", {"element", "geometry", "material", "mesh", "boundary", "damping", "actuators", "outputs"});
   c.element = r.text(root["element"], "element", c.element);
   if (!contains(element_names(), c.element))
-    r.fail("element", c.element, "unknown element; expected one of {" + join(element_names()) + "}");
+    r.fail(root["element"], "element", c.element, "unknown element; expected one of {" + join(element_names()) + "}");
   const bool beam = c.element == "von_karman_beam";
 
   if (root["geometry"]) {
@@ -160,7 +218,8 @@ ModelConfig read(const YAML::Node& root, const std::string& source) {
   }
   const auto list = [&](const char* name) {
     const YAML::Node n = root[name];
-    if (n.IsDefined() && !n.IsSequence()) r.fail(name, Reader::show(n), "need a list of mappings");
+    if (n.IsDefined() && !n.IsSequence()) r.fail(n, name, Reader::show(n), "need a list of mappings");
+    if (n.IsDefined()) r.record(n, name);
     return n;
   };
   const YAML::Node actuators = list("actuators");
@@ -204,52 +263,60 @@ std::vector<std::string> boundary_names(const std::string& element) {
 
 void ModelConfig::validate() const {
   Violations v;
-  const std::string s = source + ": ";
+  // "file:12: key" for a key read from the file (or the nearest enclosing one), else "source: key".
+  const auto at = [this](const std::string& key) {
+    for (std::string k = key; !k.empty();) {
+      if (const auto it = origins.find(k); it != origins.end()) return it->second + ": " + key;
+      const auto cut = k.find_last_of(".[");
+      k = cut == std::string::npos ? "" : k.substr(0, cut);
+    }
+    return source + ": " + key;
+  };
   const auto check = [&v](bool ok, const std::string& key, double value, const std::string& expected) {
     if (!ok) v.add(key, shortest(value), expected);
   };
   const auto positive = [&](double value, const std::string& key, const char* what) {
-    check(std::isfinite(value) && value > 0, s + key, value, std::string("need ") + what + " > 0");
+    check(std::isfinite(value) && value > 0, at(key), value, std::string("need ") + what + " > 0");
   };
-  v.require(contains(element_names(), element), s + "element", element, "unknown element; expected one of {" + join(element_names()) + "}");
+  v.require(contains(element_names(), element), at("element"), element, "unknown element; expected one of {" + join(element_names()) + "}");
   const bool beam = element == "von_karman_beam";
   if (beam) {
     positive(geometry.length, "geometry.length", "a length (m)");
     positive(geometry.width, "geometry.width", "a width (m)");
-    v.require(mesh.elements >= 1, s + "mesh.elements", mesh.elements, "need at least 1 element");
+    v.require(mesh.elements >= 1, at("mesh.elements"), mesh.elements, "need at least 1 element");
   } else {
     positive(geometry.length_x, "geometry.length_x", "a side length (m)");
     positive(geometry.length_y, "geometry.length_y", "a side length (m)");
-    v.require(mesh.nx >= 1, s + "mesh.nx", mesh.nx, "need at least 1 cell along x");
-    v.require(mesh.ny >= 1, s + "mesh.ny", mesh.ny, "need at least 1 cell along y");
-    v.require(mesh.diagonal == "falling" || mesh.diagonal == "rising" || mesh.diagonal == "alternating", s + "mesh.diagonal",
+    v.require(mesh.nx >= 1, at("mesh.nx"), mesh.nx, "need at least 1 cell along x");
+    v.require(mesh.ny >= 1, at("mesh.ny"), mesh.ny, "need at least 1 cell along y");
+    v.require(mesh.diagonal == "falling" || mesh.diagonal == "rising" || mesh.diagonal == "alternating", at("mesh.diagonal"),
               mesh.diagonal, "need falling, rising or alternating");
   }
   positive(geometry.thickness, "geometry.thickness", "a thickness (m)");
   positive(material.youngs_modulus, "material.youngs_modulus", "a Young's modulus (Pa)");
   positive(material.density, "material.density", "a density (kg/m^3)");
   check(std::isfinite(material.poisson_ratio) && material.poisson_ratio > -1 && material.poisson_ratio < 0.5,
-            s + "material.poisson_ratio", material.poisson_ratio, "need a Poisson ratio in (-1, 0.5)");
-  v.require(contains(boundary_names(element), boundary), s + "boundary", boundary,
+            at("material.poisson_ratio"), material.poisson_ratio, "need a Poisson ratio in (-1, 0.5)");
+  v.require(contains(boundary_names(element), boundary), at("boundary"), boundary,
             "unknown boundary condition for " + element + "; expected one of {" + join(boundary_names(element)) + "}");
-  v.require(damping.type == "rayleigh" || damping.type == "none", s + "damping.type", damping.type, "need rayleigh or none");
-  check(std::isfinite(damping.alpha) && damping.alpha >= 0, s + "damping.alpha", damping.alpha, "need a mass coefficient >= 0 (1/s)");
-  check(std::isfinite(damping.beta) && damping.beta >= 0, s + "damping.beta", damping.beta, "need a stiffness coefficient >= 0 (s)");
+  v.require(damping.type == "rayleigh" || damping.type == "none", at("damping.type"), damping.type, "need rayleigh or none");
+  check(std::isfinite(damping.alpha) && damping.alpha >= 0, at("damping.alpha"), damping.alpha, "need a mass coefficient >= 0 (1/s)");
+  check(std::isfinite(damping.beta) && damping.beta >= 0, at("damping.beta"), damping.beta, "need a stiffness coefficient >= 0 (s)");
   const auto components = beam ? std::vector<std::string>{"u", "w", "theta"} : std::vector<std::string>{"u", "v", "w", "thx", "thy", "thz"};
   for (std::size_t i = 0; i < actuators.size(); ++i) {
     const auto& a = actuators[i];
-    const std::string key = s + "actuators[" + std::to_string(i) + "]";
-    v.require(a.type == "uniform" || a.type == "point", key + ".type", a.type, "need uniform or point");
-    check(std::isfinite(a.magnitude) && a.magnitude != 0, key + ".magnitude", a.magnitude, "need a finite non-zero magnitude");
-    check(std::isfinite(a.x) && std::isfinite(a.y), key + ".x", a.x, "need finite coordinates");
+    const std::string key = "actuators[" + std::to_string(i) + "]";
+    v.require(a.type == "uniform" || a.type == "point", at(key + ".type"), a.type, "need uniform or point");
+    check(std::isfinite(a.magnitude) && a.magnitude != 0, at(key + ".magnitude"), a.magnitude, "need a finite non-zero magnitude");
+    check(std::isfinite(a.x) && std::isfinite(a.y), at(key + ".x"), a.x, "need finite coordinates");
     if (a.type == "point")
-      v.require(contains(components, a.direction), key + ".direction", a.direction, "need one of {" + join(components) + "}");
+      v.require(contains(components, a.direction), at(key + ".direction"), a.direction, "need one of {" + join(components) + "}");
   }
   for (std::size_t i = 0; i < outputs.size(); ++i) {
     const auto& o = outputs[i];
-    const std::string key = s + "outputs[" + std::to_string(i) + "]";
-    v.require(contains(components, o.direction), key + ".direction", o.direction, "need one of {" + join(components) + "}");
-    check(std::isfinite(o.x) && std::isfinite(o.y), key + ".x", o.x, "need finite coordinates");
+    const std::string key = "outputs[" + std::to_string(i) + "]";
+    v.require(contains(components, o.direction), at(key + ".direction"), o.direction, "need one of {" + join(components) + "}");
+    check(std::isfinite(o.x) && std::isfinite(o.y), at(key + ".x"), o.x, "need finite coordinates");
   }
   v.throw_if_any("model configuration");
 }
@@ -258,12 +325,23 @@ ModelConfig parse_model_config(const std::string& yaml_text, const std::string& 
   YAML::Node root;
   try {
     root = YAML::Load(yaml_text);
-  } catch (const YAML::ParserException& e) {
-    throw Error(source + ": line " + std::to_string(e.mark.line + 1), "(unparsable)", std::string("need valid YAML: ") + e.msg);
+  } catch (const YAML::Exception& e) {  // ParserException, DeepRecursion (nesting too deep), ...
+    throw Error(source + ":" + std::to_string(e.mark.is_null() ? 1 : e.mark.line + 1) + ": YAML", "(unparsable)", "need valid YAML: " + e.msg);
   }
-  if (root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
-  for (const auto& o : overrides) apply_override(root, source, o);
-  return read(root, source);
+  // An empty file is more likely a truncated write or a wrong path than a request for defaults.
+  if (root.IsNull())
+    throw Error(source + ":1: (root)", "(empty)", "need a mapping of model keys (write {} for the built-in defaults)");
+  if (!root.IsMap()) {
+    const std::string line = root.Mark().is_null() ? "1" : std::to_string(root.Mark().line + 1);
+    throw Error(source + ":" + line + ": (root)", Reader::show(root), "need a mapping of model keys (element, geometry, ...)");
+  }
+  std::vector<std::string> overridden;
+  for (const auto& o : overrides) overridden.push_back(apply_override(root, source, o));
+  try {
+    return read(root, source, overridden);
+  } catch (const YAML::Exception& e) {  // a yaml-cpp operation this reader did not expect to fail
+    throw Error(source + ":" + std::to_string(e.mark.is_null() ? 1 : e.mark.line + 1) + ": YAML", "(unexpected structure)", e.msg);
+  }
 }
 
 ModelConfig load_model_config(const std::string& path, const std::vector<std::string>& overrides) {

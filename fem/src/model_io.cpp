@@ -3,11 +3,13 @@
 #include <ssmkit/core/error.hpp>
 
 #include <algorithm>
+#include <array>
 #include <charconv>
 #include <cmath>
 #include <fstream>
 #include <limits>
-#include <sstream>
+#include <string_view>
+#include <utility>
 
 namespace ssmkit::fem {
 
@@ -26,44 +28,110 @@ std::ifstream open_in(const std::string& path) {
   return in;
 }
 
-[[noreturn]] void bad_line(const std::string& path, long line, const std::string& text, const std::string& expected) {
-  throw Error(path + ":" + std::to_string(line), "'" + text + "'", expected);
+constexpr std::size_t kQuoted = 60;  // characters of a line or word quoted in a message
+
+std::string quoted(std::string_view text) {
+  std::string s = "'";
+  s.append(text.substr(0, kQuoted));
+  if (text.size() > kQuoted) s.append("...");
+  return s + "'";
 }
 
-// One token converted in full (no trailing characters: "0.5" is not an integer).
-bool convert(const std::string& token, std::string& value) {
-  value = token;
-  return true;
-}
+bool is_blank(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f'; }
 
+// A number converted in full ("0.5" is not an integer). A leading '+' is accepted, as C's strtod
+// and Fortran writers produce it; from_chars alone would reject it.
 template <class T>
-bool convert(const std::string& token, T& value) {
+std::errc parse_number(std::string_view token, T& value) {
+  if (token.size() > 1 && token[0] == '+' && token[1] != '+' && token[1] != '-') token.remove_prefix(1);
   const char* end = token.data() + token.size();
   const auto [ptr, ec] = std::from_chars(token.data(), end, value);
-  return ec == std::errc() && ptr == end;
+  if (ec != std::errc()) return ec;
+  return ptr == end ? std::errc() : std::errc::invalid_argument;
 }
 
-// Exactly sizeof...(T) whitespace-separated fields of one line; false on missing, extra or garbled ones.
-template <class... T>
-bool parse_fields(const std::string& text, T&... fields) {
-  std::istringstream in(text);
-  std::vector<std::string> tokens;
-  for (std::string token; in >> token;) tokens.push_back(token);
-  if (tokens.size() != sizeof...(T)) return false;
-  std::size_t i = 0;
-  return (convert(tokens[i++], fields) && ...);
-}
+// Lines of a text input with their numbers; every failure names "source:line: field".
+class LineReader {
+ public:
+  LineReader(std::istream& in, const std::string& source) : in_(in), source_(source) {}
 
-// Next line that is not a comment (starting with %) or blank; false at end of file.
-bool next_data_line(std::istream& in, std::string& text, long& line) {
-  while (std::getline(in, text)) {
-    ++line;
-    const auto first = text.find_first_not_of(" \t\r");
-    if (first == std::string::npos || text[first] == '%') continue;
-    if (text.back() == '\r') text.pop_back();
+  // The next line, whatever it holds (the header); false at end of input.
+  bool next_line() {
+    if (!std::getline(in_, text_)) {
+      at_end_ = true;
+      ++line_;
+      text_.clear();
+      return false;
+    }
+    ++line_;
+    if (!text_.empty() && text_.back() == '\r') text_.pop_back();  // CRLF
     return true;
   }
-  return false;
+
+  // The next line that is neither blank nor a comment (first non-blank character '%').
+  bool next_data_line() {
+    while (next_line()) {
+      const auto first = std::find_if_not(text_.begin(), text_.end(), is_blank);
+      if (first != text_.end() && *first != '%') return true;
+    }
+    return false;
+  }
+
+  // The whitespace-separated words of the current line; at most max + 1 (enough to tell "too many").
+  std::vector<std::string_view> words(std::size_t max) const {
+    std::vector<std::string_view> out;
+    const std::string_view t(text_);
+    std::size_t p = 0;
+    while (out.size() <= max) {
+      while (p < t.size() && is_blank(t[p])) ++p;
+      if (p == t.size()) break;
+      std::size_t q = p;
+      while (q < t.size() && !is_blank(t[q])) ++q;
+      out.push_back(t.substr(p, q - p));
+      p = q;
+    }
+    return out;
+  }
+
+  long integer(std::string_view token, const std::string& field, const std::string& expected = "need an integer") const {
+    long value = 0;
+    if (parse_number(token, value) != std::errc()) fail(field, quoted(token), expected);
+    return value;
+  }
+
+  double real(std::string_view token, const std::string& field) const {
+    double value = 0;
+    const std::errc ec = parse_number(token, value);
+    if (ec == std::errc::result_out_of_range) fail(field, quoted(token), "need a finite number within double range");
+    if (ec != std::errc()) fail(field, quoted(token), "need a number");
+    if (!std::isfinite(value)) fail(field, quoted(token), "need a finite number (NaN and Inf are not model data)");
+    return value;
+  }
+
+  // Throws "source:line: field = value: expected", quoting the line when the value is only part of it.
+  [[noreturn]] void fail(const std::string& field, const std::string& value, const std::string& expected) const {
+    std::string context;
+    if (!at_end_ && value != quoted(text_)) context = " (line " + quoted(text_) + ")";
+    throw Error(source_ + ":" + std::to_string(line_) + ": " + field, value, expected + context);
+  }
+
+  long line() const { return line_; }
+  const std::string& text() const { return text_; }
+
+ private:
+  std::istream& in_;
+  const std::string& source_;
+  std::string text_;
+  long line_ = 0;
+  bool at_end_ = false;
+};
+
+constexpr long kMaxIndex = std::numeric_limits<int>::max();  // 32-bit sparse and tensor indices
+
+std::string lower(std::string_view word) {
+  std::string s(word);
+  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return s;
 }
 
 }  // namespace
@@ -79,51 +147,75 @@ void write_matrix_market(const std::string& path, const Eigen::SparseMatrix<doub
   if (!out) throw Error("output file", path, "write failed");
 }
 
-Eigen::SparseMatrix<double> read_matrix_market(const std::string& path) {
+void MatrixMarketOptions::validate() const {
+  require(max_dimension >= 1 && max_dimension <= kMaxIndex, "MatrixMarketOptions.max_dimension", max_dimension,
+          "need 1 <= max_dimension <= 2^31 - 1 (32-bit sparse indices)");
+}
+
+Eigen::SparseMatrix<double> read_matrix_market(const std::string& path, const MatrixMarketOptions& options) {
   std::ifstream in = open_in(path);
-  std::string text;
-  long line = 0;
-  if (!std::getline(in, text)) bad_line(path, 1, "", "need a '%%MatrixMarket matrix coordinate real general|symmetric' header");
-  ++line;
-  std::istringstream header(text);
-  std::string banner, object, format, field, symmetry;
-  header >> banner >> object >> format >> field >> symmetry;
-  const auto lower = [](std::string s) {
-    std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
-    return s;
-  };
-  if (banner != "%%MatrixMarket" || lower(object) != "matrix" || lower(format) != "coordinate" ||
-      (lower(field) != "real" && lower(field) != "integer") || (lower(symmetry) != "general" && lower(symmetry) != "symmetric"))
-    bad_line(path, line, text, "need a '%%MatrixMarket matrix coordinate real general|symmetric' header");
-  const bool symmetric = lower(symmetry) == "symmetric";
-  if (!next_data_line(in, text, line)) bad_line(path, line + 1, "", "need a size line 'rows cols entries'");
-  long rows = 0, cols = 0, entries = 0;
-  if (!parse_fields(text, rows, cols, entries) || rows <= 0 || cols <= 0 || entries < 0)
-    bad_line(path, line, text, "need a size line 'rows cols entries' with positive sizes");
-  if (rows > std::numeric_limits<int>::max() || cols > std::numeric_limits<int>::max())
-    bad_line(path, line, text, "need rows, cols < 2^31 (32-bit sparse indices)");
-  if (symmetric && rows != cols) bad_line(path, line, text, "need a square matrix (rows == cols) in a symmetric file");
+  return read_matrix_market(in, path, options);
+}
+
+Eigen::SparseMatrix<double> read_matrix_market(std::istream& in, const std::string& source, const MatrixMarketOptions& options) {
+  options.validate();
+  LineReader r(in, source);
+  const std::string header = "need '%%MatrixMarket matrix coordinate real|integer general|symmetric'";
+  if (!r.next_line()) r.fail("header", "(empty file)", header);
+  const auto head = r.words(5);
+  if (head.empty() || head[0] != "%%MatrixMarket") r.fail("header", quoted(r.text()), header);
+  if (head.size() != 5) r.fail("header", quoted(r.text()), "need 5 words: " + header);
+  if (lower(head[1]) != "matrix") r.fail("object", quoted(head[1]), "need matrix");
+  if (lower(head[2]) != "coordinate") r.fail("format", quoted(head[2]), "need coordinate (dense 'array' files are not read)");
+  const std::string field = lower(head[3]), symmetry = lower(head[4]);
+  if (field != "real" && field != "integer")
+    r.fail("field", quoted(head[3]),
+           field == "pattern" ? "need real or integer: a pattern file holds no values, and M, C, K need them"
+                              : "need real or integer: M, C, K are real matrices");
+  if (symmetry != "general" && symmetry != "symmetric")
+    r.fail("symmetry", quoted(head[4]), "need general or symmetric (hermitian and skew-symmetric are not read)");
+  const bool symmetric = symmetry == "symmetric", integer = field == "integer";
+
+  const std::string on_size_line = "need an integer on the size line 'rows cols entries' (which follows the header)";
+  if (!r.next_data_line()) r.fail("size line", "(end of file)", "need 'rows cols entries' after the header");
+  const auto size = r.words(3);
+  if (size.size() != 3) r.fail("size line", quoted(r.text()), "need 3 integers 'rows cols entries'");
+  const long rows = r.integer(size[0], "rows", on_size_line), cols = r.integer(size[1], "cols", on_size_line);
+  const long entries = r.integer(size[2], "entries", on_size_line);
+  const std::string max = std::to_string(options.max_dimension);
+  for (const auto& [name, value] : {std::pair{"rows", rows}, std::pair{"cols", cols}}) {
+    if (value < 1) r.fail(name, std::to_string(value), "need a positive size (>= 1)");
+    if (value > options.max_dimension)
+      r.fail(name, std::to_string(value), "need <= " + max + " (MatrixMarketOptions::max_dimension; 32-bit indices allow up to 2^31 - 1)");
+  }
+  if (entries < 0) r.fail("entries", std::to_string(entries), "need a count >= 0");
+  if (symmetric && rows != cols) r.fail("cols", std::to_string(cols), "need a square matrix (rows == cols) in a symmetric file");
+  const long size_line = r.line();
+  const std::string declared = " (declared on line " + std::to_string(size_line) + ")";
+
   std::vector<Eigen::Triplet<double>> triplets;
-  // The declared count is not trusted for the reservation: a corrupt size line must end in the
-  // "need N entries, found k" error, not in an allocation of its size.
-  const long reserve = std::min<long>(entries, 1L << 20);
-  triplets.reserve(static_cast<std::size_t>(symmetric ? 2 * reserve : reserve));
+  // The declared count is not trusted for the reservation: memory follows the lines actually read.
+  triplets.reserve(static_cast<std::size_t>(std::min<long>(entries, 1L << 16)));
   for (long e = 0; e < entries; ++e) {
-    if (!next_data_line(in, text, line))
-      bad_line(path, line + 1, "(end of file)", "need " + std::to_string(entries) + " entries, found " + std::to_string(e));
-    long i = 0, j = 0;
-    double v = 0;
-    if (!parse_fields(text, i, j, v)) bad_line(path, line, text, "need an entry 'row col value'");
-    if (i < 1 || i > rows || j < 1 || j > cols)
-      bad_line(path, line, text, "need 1 <= row <= " + std::to_string(rows) + " and 1 <= col <= " + std::to_string(cols));
-    if (!std::isfinite(v)) bad_line(path, line, text, "need a finite value");
-    if (symmetric && j > i) bad_line(path, line, text, "need row >= col in a symmetric file (lower triangle)");
+    const std::string entry = "entry " + std::to_string(e + 1);
+    if (!r.next_data_line())
+      r.fail(entry, "(end of file)", "need " + std::to_string(entries) + " entries, found " + std::to_string(e) + declared);
+    const auto w = r.words(3);
+    if (w.size() != 3) r.fail(entry, quoted(r.text()), "need 3 fields 'row col value'");
+    const long i = r.integer(w[0], "row"), j = r.integer(w[1], "col");
+    const double v = r.real(w[2], "value");
+    if (i < 1 || i > rows) r.fail("row", std::to_string(i), "need 1 <= row <= " + std::to_string(rows));
+    if (j < 1 || j > cols) r.fail("col", std::to_string(j), "need 1 <= col <= " + std::to_string(cols));
+    if (integer && v != std::floor(v)) r.fail("value", quoted(w[2]), "need an integer in an 'integer' file");
+    if (symmetric && j > i)
+      r.fail("col", std::to_string(j), "need col <= row = " + std::to_string(i) + " in a symmetric file (lower triangle only)");
     triplets.emplace_back(i - 1, j - 1, v);
     if (symmetric && i != j) triplets.emplace_back(j - 1, i - 1, v);
   }
-  if (next_data_line(in, text, line)) bad_line(path, line, text, "need exactly " + std::to_string(entries) + " entries");
+  if (r.next_data_line())
+    r.fail("entry " + std::to_string(entries + 1), quoted(r.text()), "need exactly " + std::to_string(entries) + " entries" + declared);
   Eigen::SparseMatrix<double> a(rows, cols);
-  a.setFromTriplets(triplets.begin(), triplets.end());
+  a.setFromTriplets(triplets.begin(), triplets.end());  // duplicates are summed
   return a;
 }
 
@@ -143,43 +235,55 @@ void write_tensor_force(const std::string& path, const TensorForce& force) {
 
 TensorForce read_tensor_force(const std::string& path) {
   std::ifstream in = open_in(path);
-  std::string text;
-  long line = 0;
-  if (!std::getline(in, text) || (++line, text.rfind("%ssmkit-tensor-force 1", 0) != 0))
-    bad_line(path, 1, text, "need the header '%ssmkit-tensor-force 1'");
+  return read_tensor_force(in, path);
+}
+
+TensorForce read_tensor_force(std::istream& in, const std::string& source) {
+  LineReader r(in, source);
+  const std::string header = "need the header '%ssmkit-tensor-force 1'";
+  if (!r.next_line()) r.fail("header", "(empty file)", header);
+  const auto head = r.words(2);
+  if (head.size() != 2 || head[0] != "%ssmkit-tensor-force" || head[1] != "1") r.fail("header", quoted(r.text()), header);
   const auto section = [&](const std::string& name) {
-    if (!next_data_line(in, text, line)) bad_line(path, line + 1, "(end of file)", "need '" + name + " COUNT'");
-    std::string word;
-    long count = -1;
-    if (!parse_fields(text, word, count) || word != name || count < 0) bad_line(path, line, text, "need '" + name + " COUNT' with COUNT >= 0");
+    if (!r.next_data_line()) r.fail(name, "(end of file)", "need a line '" + name + " COUNT'");
+    const auto w = r.words(2);
+    if (w.size() != 2 || w[0] != name) r.fail(name, quoted(r.text()), "need a line '" + name + " COUNT'");
+    const long count = r.integer(w[1], name, "need an integer count");
+    if (count < 0) r.fail(name, std::to_string(count), "need a count >= 0");
     return count;
   };
   const long dof = section("dof");
-  if (dof <= 0) bad_line(path, line, text, "need dof >= 1");
-  const auto index = [&](long v) {
-    if (v < 1 || v > dof) bad_line(path, line, text, "need indices in 1.." + std::to_string(dof));
-    return static_cast<int>(v - 1);
+  if (dof < 1 || dof > kMaxIndex) r.fail("dof", std::to_string(dof), "need dof >= 1 (and <= 2^31 - 1, 32-bit indices)");
+  const std::string range = "need indices in 1.." + std::to_string(dof);
+  const char* names[] = {"i", "j", "k", "l"};
+  // Reads `count` entries of `indices` indices and a value; memory follows the lines actually read.
+  const auto read_entries = [&](const std::string& kind, long count, std::size_t indices, auto&& add) {
+    const std::string declared = " (declared on line " + std::to_string(r.line()) + ")";
+    const std::string form = indices == 3 ? "'i j k value'" : "'i j k l value'";
+    for (long e = 0; e < count; ++e) {
+      const std::string entry = kind + " entry " + std::to_string(e + 1);
+      if (!r.next_data_line())
+        r.fail(entry, "(end of file)",
+               "need " + std::to_string(count) + " " + kind + " entries, found " + std::to_string(e) + declared);
+      const auto w = r.words(indices + 1);
+      if (w.size() != indices + 1) r.fail(entry, quoted(r.text()), "need " + std::to_string(indices + 1) + " fields " + form);
+      std::array<int, 4> index{};
+      for (std::size_t m = 0; m < indices; ++m) {
+        const long v = r.integer(w[m], names[m]);
+        if (v < 1 || v > dof) r.fail(names[m], std::to_string(v), range);
+        index[m] = static_cast<int>(v - 1);
+      }
+      add(index, r.real(w[indices], "value"));
+    }
   };
   std::vector<QuadraticEntry> quadratic;
-  const long n2 = section("quadratic");
-  for (long e = 0; e < n2; ++e) {
-    if (!next_data_line(in, text, line)) bad_line(path, line + 1, "(end of file)", "need " + std::to_string(n2) + " quadratic entries");
-    long i, j, k;
-    double v;
-    if (!parse_fields(text, i, j, k, v) || !std::isfinite(v)) bad_line(path, line, text, "need a quadratic entry 'i j k value'");
-    quadratic.push_back({index(i), index(j), index(k), v});
-  }
+  read_entries("quadratic", section("quadratic"), 3,
+               [&](const std::array<int, 4>& x, double v) { quadratic.push_back({x[0], x[1], x[2], v}); });
   std::vector<CubicEntry> cubic;
-  const long n3 = section("cubic");
-  for (long e = 0; e < n3; ++e) {
-    if (!next_data_line(in, text, line)) bad_line(path, line + 1, "(end of file)", "need " + std::to_string(n3) + " cubic entries");
-    long i, j, k, l;
-    double v;
-    if (!parse_fields(text, i, j, k, l, v) || !std::isfinite(v)) bad_line(path, line, text, "need a cubic entry 'i j k l value'");
-    cubic.push_back({index(i), index(j), index(k), index(l), v});
-  }
-  if (next_data_line(in, text, line)) bad_line(path, line, text, "need the end of the file after the cubic entries");
-  return TensorForce(dof, std::move(quadratic), std::move(cubic));
+  read_entries("cubic", section("cubic"), 4,
+               [&](const std::array<int, 4>& x, double v) { cubic.push_back({x[0], x[1], x[2], x[3], v}); });
+  if (r.next_data_line()) r.fail("end of file", quoted(r.text()), "need the end of the file after the cubic entries");
+  return TensorForce(dof, std::move(quadratic), std::move(cubic));  // duplicate tuples are summed
 }
 
 void write_vtu(const std::string& path, const Mesh& mesh, const std::vector<std::string>& components,

@@ -80,7 +80,7 @@ TEST(ModelConfig, BadInputNamesFileKeyValueAndExpectation) {
   EXPECT_THAT(error_of([] { load_model_config(kBeamFile, {"geometry=[1, 2]"}); }), HasSubstr("geometry = [1, 2]"));
   EXPECT_THAT(error_of([] { load_model_config(kBeamFile, {"mesh.elements"}); }), HasSubstr("key.path=value"));
   EXPECT_THAT(error_of([] { load_model_config("/nonexistent/model.yaml"); }), HasSubstr("/nonexistent/model.yaml"));
-  EXPECT_THAT(error_of([] { parse_model_config("mesh: {elements: 3\n", "broken.yaml"); }), HasSubstr("broken.yaml: line"));
+  EXPECT_THAT(error_of([] { parse_model_config("mesh: {elements: 3\n", "broken.yaml"); }), HasSubstr("broken.yaml:2: YAML"));
 }
 
 TEST(ModelConfig, BadModelsAreRejectedWhenBuilt) {

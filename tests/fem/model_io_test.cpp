@@ -53,11 +53,11 @@ TEST(ModelIo, MalformedMatrixMarketNamesFileAndLine) {
   p = write_text("bad2.mtx", header + "2 2 2\n1 1 1.0\n3 1 2.0\n");
   EXPECT_THAT(error_of([&] { read_matrix_market(p); }), AllOf(HasSubstr(p + ":4"), HasSubstr("'3 1 2.0'"), HasSubstr("1 <= row <= 2")));
   p = write_text("bad3.mtx", header + "2 2 3\n1 1 1.0\n2 2 x\n");
-  EXPECT_THAT(error_of([&] { read_matrix_market(p); }), AllOf(HasSubstr(p + ":4"), HasSubstr("row col value")));
+  EXPECT_THAT(error_of([&] { read_matrix_market(p); }), AllOf(HasSubstr(p + ":4: value = 'x'"), HasSubstr("need a number")));
   p = write_text("bad4.mtx", header + "2 2 3\n1 1 1.0\n");
   EXPECT_THAT(error_of([&] { read_matrix_market(p); }), AllOf(HasSubstr(p), HasSubstr("need 3 entries, found 1")));
   p = write_text("bad5.mtx", header + "0 2 0\n");
-  EXPECT_THAT(error_of([&] { read_matrix_market(p); }), AllOf(HasSubstr(p + ":2"), HasSubstr("positive sizes")));
+  EXPECT_THAT(error_of([&] { read_matrix_market(p); }), AllOf(HasSubstr(p + ":2: rows = 0"), HasSubstr("positive size")));
   // A symmetric file must be square: mirroring (3, 1) of a 3 x 2 matrix would write column 3.
   p = write_text("bad6.mtx", "%%MatrixMarket matrix coordinate real symmetric\n3 2 1\n3 1 1.0\n");
   EXPECT_THAT(error_of([&] { read_matrix_market(p); }), AllOf(HasSubstr(p + ":2"), HasSubstr("square")));

@@ -1,11 +1,13 @@
 // A finite-element model definition, read from YAML (data/configs/*.yaml). Every key is
 // checked: unknown keys, wrong types and out-of-range values throw ssmkit::Error naming the
-// file, the key, the value and what was expected. Overrides "a.b=value" (the CLI's
+// file, the line, the key, the value and what was expected ("beam.yaml:7: mesh.elements = 0:
+// need at least 1 element"). The root must be a non-empty mapping. Overrides "a.b=value" (the CLI's
 // --set mesh.elements=35000) are applied to the YAML tree before validation.
 #pragma once
 
 #include <ssmkit/fem/material.hpp>
 
+#include <map>
 #include <string>
 #include <vector>
 
@@ -59,6 +61,9 @@ struct ModelConfig {
   DampingConfig damping;
   std::vector<ActuatorConfig> actuators;
   std::vector<OutputConfig> outputs;
+  /// Where each key was read, "file:12" or "file (--set)", so messages name the line; keys not
+  /// listed (defaults, built-in configs) are named by `source`.
+  std::map<std::string, std::string> origins;
   /// Every violation at once, each naming source, key, value and expectation.
   void validate() const;
 };

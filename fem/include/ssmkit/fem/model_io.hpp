@@ -1,5 +1,10 @@
 // Import and export of user models.
-//  * M, C, K: Matrix Market coordinate files (real, general or symmetric), 1-based indices.
+//  * M, C, K: Matrix Market coordinate files (field real or integer, symmetry general or
+//    symmetric), 1-based indices. Duplicate entries are summed (the convention of MATLAB's and
+//    SciPy's readers, and the meaning of an unassembled FE triplet list); a symmetric file holds
+//    the lower triangle only (an upper-triangle entry is an error, not silently mirrored);
+//    pattern, complex, hermitian, skew-symmetric and array files are rejected (M, C, K are real
+//    and need values); NaN/Inf values are rejected; numbers may carry a leading '+'.
 //  * Polynomial force coefficients (TensorForce), a documented sparse COO text format:
 //        %ssmkit-tensor-force 1
 //        % any number of comment lines starting with %
@@ -11,7 +16,9 @@
 //    f_i(x) = sum_{j,k} T2(i,j,k) x_j x_k + sum_{j,k,l} T3(i,j,k,l) x_j x_k x_l over all index
 //    orders, as SSMTool's symmetric sparse tensors; non-canonical tuples are accepted and sorted.
 //  * Mesh with nodal fields (mode shapes, deformed shapes) to VTK XML UnstructuredGrid (.vtu, ASCII).
-// Every malformed file throws ssmkit::Error naming the file, the line and what was expected.
+// Every malformed file throws ssmkit::Error "file:line: field = value: expectation". Lines may
+// end in CRLF. Memory is bounded by the file's length (a declared count is never reserved in
+// full) and, for Matrix Market, by MatrixMarketOptions::max_dimension.
 #pragma once
 
 #include <ssmkit/core/tensor_force.hpp>
@@ -19,16 +26,29 @@
 
 #include <Eigen/SparseCore>
 
+#include <istream>
 #include <string>
 #include <vector>
 
 namespace ssmkit::fem {
 
 void write_matrix_market(const std::string& path, const Eigen::SparseMatrix<double>& a, const std::string& comment = "");
-Eigen::SparseMatrix<double> read_matrix_market(const std::string& path);
+/// What a Matrix Market file may declare. Compressed storage costs 4 bytes a column (and a
+/// row while assembling) even for an empty matrix, so a size line alone could demand gigabytes.
+struct MatrixMarketOptions {
+  Eigen::Index max_dimension = Eigen::Index(1) << 26;  ///< rows, cols <= this (1..2^31-1); 2^26 ~ 6.7e7 DOF, ~0.5 GB of index
+  void validate() const;
+};
+
+Eigen::SparseMatrix<double> read_matrix_market(const std::string& path, const MatrixMarketOptions& options = {});
+/// The same from a stream; `source` names it in messages ("source:line").
+Eigen::SparseMatrix<double> read_matrix_market(std::istream& in, const std::string& source,
+                                               const MatrixMarketOptions& options = {});
 
 void write_tensor_force(const std::string& path, const TensorForce& force);
 TensorForce read_tensor_force(const std::string& path);
+/// The same from a stream; `source` names it in messages ("source:line"). dof <= 2^31 - 1.
+TensorForce read_tensor_force(std::istream& in, const std::string& source);
 
 /// One nodal field of a .vtu file: values per full DOF (node-major, `components` per node).
 struct NodalField {

@@ -1,0 +1,2 @@
+actuators:
+  - {type: point, dir: w}

@@ -1,0 +1,1 @@
+actuators: [3]

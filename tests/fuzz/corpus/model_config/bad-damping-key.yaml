@@ -1,0 +1,1 @@
+damping: {type: rayleigh, gamma: 0.1}

@@ -1,0 +1,1 @@
+damping: {type: viscous}

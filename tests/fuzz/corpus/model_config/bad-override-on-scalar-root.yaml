@@ -1,0 +1,2 @@
+#set mesh.elements=0
+42

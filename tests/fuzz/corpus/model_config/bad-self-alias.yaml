@@ -1,0 +1,1 @@
+geometry: &g [*g]

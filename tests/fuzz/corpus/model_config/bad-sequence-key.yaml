@@ -1,0 +1,1 @@
+mesh: {[elements]: 3}
