@@ -52,7 +52,8 @@ class Reader {
     throw Error(origin(node, key) + ": " + key, value, expected);
   }
 
-  // A node as flow text cut after kShown characters: aliases can make a small file a huge tree.
+  // A node as flow text cut after kShown characters, so a message stays a line whatever the value
+  // (a long text, a big list, an alias-expanded or self-referencing tree: `&g [*g]`).
   static std::string show(const YAML::Node& node) {
     if (!node.IsDefined() || node.IsNull()) return "(empty)";
     std::string out;

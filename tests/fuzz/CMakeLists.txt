@@ -5,12 +5,14 @@
 # 1. Always built: fuzz_replay, and one CTest test per file of corpus/<kind>/ (label "fuzz",
 #    TIMEOUT per file), so `./ssmkit test` replays every kept input and crash reproducer.
 #
-# 2. With -DSSMKIT_FUZZ=ON (clang only; Debian: apt-get install clang-14 — libFuzzer and the
-#    sanitizer runtimes come with it): one libFuzzer target per kind, fuzz_matrix_market,
+# 2. With -DSSMKIT_FUZZ=ON (clang only): one libFuzzer target per kind, fuzz_matrix_market,
 #    fuzz_tensor_force and fuzz_model_config, with ssmkit_core and ssmkit_fem instrumented for
-#    coverage and built with AddressSanitizer + UndefinedBehaviorSanitizer. Use its own build folder:
+#    coverage and built with AddressSanitizer + UndefinedBehaviorSanitizer. On Debian 12:
+#      apt-get install clang-16 libclang-rt-16-dev libomp-16-dev
+#    (clang-14 cannot compile libstdc++ 12's <ranges> as core/ uses it; libomp for Ceres's
+#    OpenMP). Use its own build folder:
 #
-#      cmake -S . -B build-fuzz -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
+#      cmake -S . -B build-fuzz -DCMAKE_C_COMPILER=clang-16 -DCMAKE_CXX_COMPILER=clang++-16 \
 #            -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSSMKIT_FUZZ=ON -DBUILD_SHARED_LIBS=OFF \
 #            -DSSMKIT_BUILD_APPS=OFF -DSSMKIT_BUILD_BENCHMARKS=OFF
 #      cmake --build build-fuzz --target fuzz_matrix_market fuzz_tensor_force fuzz_model_config

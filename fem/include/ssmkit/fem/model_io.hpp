@@ -33,10 +33,13 @@
 namespace ssmkit::fem {
 
 void write_matrix_market(const std::string& path, const Eigen::SparseMatrix<double>& a, const std::string& comment = "");
-/// What a Matrix Market file may declare. Compressed storage costs 4 bytes a column (and a
-/// row while assembling) even for an empty matrix, so a size line alone could demand gigabytes.
+/// What a Matrix Market file may declare. Reading costs about 6 bytes per row and per column
+/// (column pointers, plus the row-major copy Eigen assembles through) even for an empty matrix
+/// (0.8 GB for an empty 2^26 x 2^26), so a 40-byte size line could otherwise demand 25 GB.
 struct MatrixMarketOptions {
-  Eigen::Index max_dimension = Eigen::Index(1) << 26;  ///< rows, cols <= this (1..2^31-1); 2^26 ~ 6.7e7 DOF, ~0.5 GB of index
+  /// rows, cols <= this (1..2^31-1). 2^24 ~ 1.7e7 DOF costs at most ~0.2 GB before any entry;
+  /// raise it for larger models.
+  Eigen::Index max_dimension = Eigen::Index(1) << 24;
   void validate() const;
 };
 
