@@ -31,6 +31,15 @@ if(SSMKIT_BUILD_APPS)
   endforeach()
 endif()
 
+# Tests of the repository's scripts (tests/scripts/*.sh SCRIPT WORKDIR): the first-run set-up of
+# ./ssmkit with stand-in package tools; they install and build nothing.
+file(GLOB script_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/scripts/*.sh)
+foreach(script IN LISTS script_tests)
+  get_filename_component(name ${script} NAME_WE)
+  add_test(NAME scripts.${name} COMMAND bash ${script} ${PROJECT_SOURCE_DIR}/ssmkit ${CMAKE_CURRENT_BINARY_DIR}/scripts-${name})
+  set_tests_properties(scripts.${name} PROPERTIES LABELS scripts TIMEOUT 60)
+endforeach()
+
 add_test(NAME install.downstream_find_package
   COMMAND ${CMAKE_COMMAND}
     -DSSMKIT_BINARY_DIR=${PROJECT_BINARY_DIR}
