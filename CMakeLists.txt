@@ -6,6 +6,10 @@ option(SSMKIT_BUILD_TESTS "Build the GoogleTest suite (registered with CTest)" O
 option(SSMKIT_BUILD_BENCHMARKS "Build the benchmarks in benchmarks/" ON)
 option(SSMKIT_BUILD_APPS "Build the ssmkit command-line tool" ON)
 option(BUILD_SHARED_LIBS "Build shared libraries" ON)
+# AddressSanitizer + UndefinedBehaviorSanitizer on every ssmkit target (libraries, tool, tests,
+# benchmarks), halting on the first report; use a separate build folder
+# (`./ssmkit test --sanitize` configures build-sanitize/ with RelWithDebInfo).
+option(SSMKIT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)

@@ -3,6 +3,7 @@ file(GLOB app_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/ssmkit/*.cpp
 add_executable(ssmkit_cli ${app_sources})
 set_target_properties(ssmkit_cli PROPERTIES OUTPUT_NAME ssmkit)
 target_compile_options(ssmkit_cli PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic>)
+ssmkit_sanitize(ssmkit_cli)
 target_compile_definitions(ssmkit_cli PRIVATE SSMKIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(ssmkit_cli PRIVATE ${ssmkit_libraries}
   CLI11::CLI11 nlohmann_json::nlohmann_json yaml-cpp fmt::fmt)

@@ -7,5 +7,6 @@ foreach(source IN LISTS bench_sources)
   add_executable(bench_${name} ${source})
   target_link_libraries(bench_${name} PRIVATE ${ssmkit_libraries}
     nlohmann_json::nlohmann_json fmt::fmt)
+  ssmkit_sanitize(bench_${name})
   target_compile_definitions(bench_${name} PRIVATE SSMKIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()

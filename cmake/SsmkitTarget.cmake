@@ -2,6 +2,21 @@
 # <folder>/src/*.cpp with public headers in <folder>/include/ssmkit/<folder>/.
 # The target is ssmkit_<folder>, aliased and exported as ssmkit::<folder>.
 include_guard(GLOBAL)
+
+# ssmkit_sanitize(<target>): with SSMKIT_SANITIZE, compile and link <target> with ASan + UBSan.
+# The flags are the target's own (PRIVATE), so nothing leaks into the installed package's
+# interface; -fno-sanitize-recover makes every UBSan report fatal, so a finding fails its test.
+function(ssmkit_sanitize target)
+  if(NOT SSMKIT_SANITIZE)
+    return()
+  endif()
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+    message(FATAL_ERROR "SSMKIT_SANITIZE needs GCC or Clang (compiler: ${CMAKE_CXX_COMPILER_ID})")
+  endif()
+  set(flags -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  target_compile_options(${target} PRIVATE ${flags})
+  target_link_options(${target} PRIVATE -fsanitize=address,undefined)
+endfunction()
 function(ssmkit_add_library folder)
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
   if(NOT sources)
@@ -17,6 +32,7 @@ function(ssmkit_add_library folder)
     CXX_VISIBILITY_PRESET default POSITION_INDEPENDENT_CODE ON)
   target_compile_features(${target} PUBLIC cxx_std_20)
   target_compile_options(${target} PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic>)
+  ssmkit_sanitize(${target})
   target_include_directories(${target} PUBLIC
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)

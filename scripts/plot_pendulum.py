@@ -22,6 +22,19 @@ except ImportError:  # exit code 3: this interpreter has no matplotlib (the call
     sys.exit(3)
 
 
+def save_atomically(fig, path):
+    """The PNG goes to a temporary file in the same folder, then is renamed over path: an
+    interrupted run never leaves a truncated picture (the C++ side does the same for its files)."""
+    folder, name = os.path.split(path)
+    temporary = os.path.join(folder, ".%s.tmp-%d.png" % (name, os.getpid()))
+    try:
+        fig.savefig(temporary, dpi=110)
+        os.replace(temporary, path)
+    finally:
+        if os.path.exists(temporary):
+            os.remove(temporary)
+
+
 def read_csv(path):
     with open(path, newline="") as f:
         rows = list(csv.reader(f))
@@ -46,7 +59,7 @@ def tracking_figure(data, title, path):
     ax2.set_xlabel("t [s]")
     ax2.set_ylim(-6, 6)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    save_atomically(fig, path)
     plt.close(fig)
 
 
@@ -64,7 +77,7 @@ def phase_plane_figure(ssm, track, path):
     ax.legend(fontsize=7, loc="upper left")
     ax.set_title("Slow SSM of the pendulum and the controlled orbit")
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    save_atomically(fig, path)
     plt.close(fig)
 
 
@@ -86,7 +99,7 @@ def robustness_figure(data, path):
     ax.legend(fontsize=6, ncol=2)
     ax.set_title("ROM vs FOM error against forcing amplitude")
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    save_atomically(fig, path)
     plt.close(fig)
 
 

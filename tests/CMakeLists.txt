@@ -12,6 +12,7 @@ function(ssmkit_add_test_suite folder)
   target_compile_definitions(${target} PRIVATE
     SSMKIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SSMKIT_TEST_OUTPUT_DIR="${CMAKE_CURRENT_BINARY_DIR}/output")
   target_link_libraries(${target} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main GTest::gmock)
+  ssmkit_sanitize(${target})
   gtest_discover_tests(${target} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
     PROPERTIES LABELS ${folder})
 endfunction()
@@ -46,5 +47,6 @@ add_test(NAME install.downstream_find_package
     -DDOWNSTREAM_SOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/downstream
     -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/downstream-work
     -DCMAKE_BUILD_TYPE=${CMAKE_BUILD_TYPE}
+    -DSSMKIT_SANITIZE=${SSMKIT_SANITIZE}
     -P ${CMAKE_CURRENT_SOURCE_DIR}/downstream/run_downstream_test.cmake)
 set_tests_properties(install.downstream_find_package PROPERTIES LABELS install)

@@ -1,6 +1,7 @@
 // The ssmkit command-line tool. `ssmkit --help` lists the commands; each is defined in its own
 // file of this folder (see command.hpp).
 #include "command.hpp"
+#include "output_files.hpp"
 
 #include <ssmkit/core/error.hpp>
 #include <ssmkit/core/version.hpp>
@@ -37,10 +38,14 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", ssmkit::version());
   app.require_subcommand(1);
   for (const auto& command : ssmkit::cli::registered_commands()) command.setup(app);
+  ssmkit::cli::install_interrupt_handlers();
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
+  } catch (const ssmkit::cli::Interrupted& e) {
+    std::cerr << "ssmkit: interrupted: " << e.what() << '\n';
+    return 128 + e.signal();
   } catch (const ssmkit::Error& e) {
     std::cerr << "ssmkit: error: " << e.what() << '\n';
     return 2;

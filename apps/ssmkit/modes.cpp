@@ -9,6 +9,7 @@
 // phi, 2 zeta w = phi^T C phi and lambda = -zeta w ± i w sqrt(1 - zeta^2) (overdamped modes:
 // two real values -zeta w ± w sqrt(zeta^2 - 1)).
 #include "command.hpp"
+#include "output_files.hpp"
 
 #include <ssmkit/core/eigen_solver.hpp>
 #include <ssmkit/fem/model.hpp>
@@ -46,6 +47,8 @@ void progress(const std::string& message) { std::cerr << "ssmkit modes: " << mes
 void run_modes(const ModesArguments& args) {
   using ssmkit::Error;
   ssmkit::require(args.count >= 1, "--count", args.count, "need at least 1 mode");
+  ssmkit::cli::check_output_folder(args.out);  // before any computation
+  ssmkit::cli::OutputRecord record(args.out);
   const ssmkit::fem::ModelConfig config = ssmkit::fem::load_model_config(args.config, args.overrides);
   progress(fmt::format("assembling {} ({})", config.element, args.config));
   ssmkit::fem::BuildOptions build;
@@ -54,6 +57,7 @@ void run_modes(const ModesArguments& args) {
   const auto& s = model.system;
   progress(fmt::format("{} free DOF, nnz(K) = {}, assembled in {:.3f} s", s.dof(), s.K.nonZeros(), model.assembly_seconds));
   ssmkit::require(args.count < s.dof(), "--count", args.count, fmt::format("need fewer modes than the {} free DOF", s.dof()));
+  record.checkpoint("the eigen solve");
 
   ssmkit::SymmetricEigenOptions options;
   options.count = args.count;
@@ -107,9 +111,11 @@ void run_modes(const ModesArguments& args) {
     if (largest > 0) full /= largest;
     fields.push_back({"mode_" + std::to_string(k + 1), full});
   }
-  std::filesystem::create_directories(args.out);
+  record.checkpoint("writing modes.vtu and results.json");
   const std::string vtu = (std::filesystem::path(args.out) / "modes.vtu").string();
-  ssmkit::fem::write_vtu(vtu, model.mesh, model.components, fields);
+  record.write_via_temporary("modes.vtu", [&](const std::filesystem::path& temporary) {
+    ssmkit::fem::write_vtu(temporary.string(), model.mesh, model.components, fields);
+  });
   nlohmann::json results = {
       {"config", args.config},
       {"overrides", args.overrides},
@@ -133,7 +139,7 @@ void run_modes(const ModesArguments& args) {
       {"mode_shapes", {{"file", "modes.vtu"}, {"fields", "mode_1 .. mode_" + std::to_string(modes)},
                        {"scaling", "unit largest translation"}}},
   };
-  std::ofstream(std::filesystem::path(args.out) / "results.json") << results.dump(2) << '\n';
+  record.write("results.json", results.dump(2) + "\n");
   progress(fmt::format("wrote {}/results.json and {}", args.out, vtu));
   if (!eig.summary.converged) throw std::runtime_error("eigen solver did not converge: " + eig.summary.message);
 }

@@ -1,5 +1,7 @@
 #include "pendulum_job.hpp"
 
+#include "output_files.hpp"
+
 #include <ssmkit/control/closed_loop.hpp>
 #include <ssmkit/control/model_simulation.hpp>
 #include <ssmkit/control/periodic_orbit.hpp>
@@ -19,6 +21,7 @@
 #include <map>
 #include <numbers>
 #include <optional>
+#include <sstream>
 #include <ostream>
 
 #include <csignal>
@@ -192,10 +195,8 @@ double max_deviation_deg(const Eigen::VectorXd& t, const Eigen::VectorXd& a, con
   return worst * kDeg;
 }
 
-void write_tracking_csv(const fs::path& path, const PeriodicReference& ref, const control::ClosedLoopTrajectory& fom,
+void write_tracking_csv(std::ostream& out, const PeriodicReference& ref, const control::ClosedLoopTrajectory& fom,
                         const control::ModelTrajectory& rom) {
-  std::ofstream out(path);
-  require(static_cast<bool>(out), "output file", path.string(), "a writable path");
   out << "t,theta_ref,theta_fom,theta_rom,thetadot_fom,u,thetadot_ref,thetadot_rom\n";
   for (Eigen::Index k = 0; k < fom.times.size(); ++k) {
     const double t = fom.times[k];
@@ -207,11 +208,9 @@ void write_tracking_csv(const fs::path& path, const PeriodicReference& ref, cons
 
 /// The SSM in the phase plane: W(p, 0; 0) and W(p, phi; D) at four phases, p covering theta in
 /// [-200, 150] deg (the graph parametrisation's p along the slow eigenvector).
-void write_phase_plane_csv(const fs::path& path, const ssm::ControlledReducedModel& open_loop,
+void write_phase_plane_csv(std::ostream& out, const ssm::ControlledReducedModel& open_loop,
                            const ssm::ControlledReducedModel& rom, const Eigen::VectorXd& D) {
   const Eigen::VectorXd zero = Eigen::VectorXd::Zero(D.size());
-  std::ofstream out(path);
-  require(static_cast<bool>(out), "output file", path.string(), "a writable path");
   out << "p,theta_autonomous,thetadot_autonomous,theta_phi0,thetadot_phi0,theta_phi90,thetadot_phi90,theta_phi180,"
          "thetadot_phi180,theta_phi270,thetadot_phi270\n";
   const int n = 300;
@@ -305,7 +304,8 @@ nlohmann::json run_pendulum(const JobOptions& options, std::ostream& log) {
   const auto start = Clock::now();
   options.validate();
   const fs::path out(options.out);
-  fs::create_directories(out);
+  check_output_folder(out);
+  OutputRecord record(out);
   std::optional<EarlyPlotter> plotter;
   if (options.plots) plotter.emplace(out);
 
@@ -317,6 +317,15 @@ nlohmann::json run_pendulum(const JobOptions& options, std::ostream& log) {
 
   nlohmann::json result;
   nlohmann::json timings;
+  // results.json is rewritten (atomically) after every stage, marked incomplete until the end:
+  // an interrupted or crashed run keeps what its finished stages computed.
+  const auto finish_stage = [&](const std::string& done, const std::string& next) {
+    result["complete"] = false;
+    result["stages_done"].push_back(done);
+    result["timings"] = timings;
+    record.write("results.json", result.dump(2) + "\n");
+    record.checkpoint(next);
+  };
   const Spectral spectral = pendulum_spectrum(plant, options.sin_order);
   result["eigenvalues"] = complex_list(spectral.eigenvalues);
   result["spectral_quotient"] = spectral.spectral_quotient;
@@ -325,6 +334,7 @@ nlohmann::json run_pendulum(const JobOptions& options, std::ostream& log) {
   result["eps_order"] = options.eps_order;
   result["damping"] = options.damping;
   result["reference"] = "theta*(t) = 30 deg + 60 deg sin(pi t); window t in [2T, 5T], T = 2 s";
+  finish_stage("spectrum", "the full-model fit");
 
   // The floor of the law family: the same fit on the full pendulum (real sin).
   const auto t_floor = Clock::now();
@@ -339,6 +349,7 @@ nlohmann::json run_pendulum(const JobOptions& options, std::ostream& log) {
                                  {"rmse_theta_deg_from_minus180", floor180.error.rmse_theta_deg},
                                  {"fit_converged", floor_fit.summary.converged}};
   timings["full_model_fit_s"] = seconds_since(t_floor);
+  finish_stage("full-model fit", "the ROM design at eps order 1");
 
   // One ROM per eps order, each designed on the ROM alone: order 1 from the feedforward guess,
   // higher orders warm-started from the previous order's design.
@@ -368,6 +379,11 @@ nlohmann::json run_pendulum(const JobOptions& options, std::ostream& log) {
                                                 {"fit_s", d.fit_s},
                                                 {"status", status}};
     if (m == options.eps_order) chosen_design.emplace(std::move(d));
+    result["rmse_theta_deg_by_eps_order"] = by_order;
+    result["designs_by_eps_order"] = coefficients_by_order;
+    finish_stage("ROM design at eps order " + std::to_string(m),
+                 m < options.max_eps_order ? "the ROM design at eps order " + std::to_string(m + 1)
+                                           : "the full-model checks");
   }
   result["rmse_theta_deg_by_eps_order"] = by_order;
   result["designs_by_eps_order"] = coefficients_by_order;
@@ -430,23 +446,29 @@ nlohmann::json run_pendulum(const JobOptions& options, std::ostream& log) {
                                   {"p0", to_vector(orbit.initial_point)}};
   result["integrator"] = fom0.trajectory.summary.integrator;
 
-  write_tracking_csv(out / "tracking_from_0.csv", ref, fom0.trajectory, rom0);
-  write_tracking_csv(out / "tracking_from_minus180.csv", ref, fom180.trajectory, rom180);
-  write_phase_plane_csv(out / "ssm_phase_plane.csv",
-                        build_rom(plant, options.ssm_order, 1, options.sin_order, 0.0), rom, rom_D);
+  record.write("tracking_from_0.csv",
+               [&](std::ostream& o) { write_tracking_csv(o, ref, fom0.trajectory, rom0); });
+  record.write("tracking_from_minus180.csv",
+               [&](std::ostream& o) { write_tracking_csv(o, ref, fom180.trajectory, rom180); });
+  const ssm::ControlledReducedModel open_loop = build_rom(plant, options.ssm_order, 1, options.sin_order, 0.0);
+  record.write("ssm_phase_plane.csv", [&](std::ostream& o) { write_phase_plane_csv(o, open_loop, rom, rom_D); });
+  result["csv"] = {"tracking_from_0.csv", "tracking_from_minus180.csv", "ssm_phase_plane.csv"};
   timings["compute_s"] = seconds_since(start);
+  finish_stage("full-model checks and CSV files", "the plots");
   bool plotted = false;
   if (options.plots) {
     const auto t_plot = Clock::now();
     plotted = plotter->finish(log);
     timings["plots_s"] = seconds_since(t_plot);
   }
-  result["plots"] = plotted ? nlohmann::json{"tracking.png", "start_minus180.png", "ssm_phase_plane.png"}
-                            : nlohmann::json::array();
-  result["csv"] = {"tracking_from_0.csv", "tracking_from_minus180.csv", "ssm_phase_plane.csv"};
+  const std::vector<std::string> plots{"tracking.png", "start_minus180.png", "ssm_phase_plane.png"};
+  if (plotted)
+    for (const auto& png : plots) record.add(png);
+  result["plots"] = plotted ? nlohmann::json(plots) : nlohmann::json::array();
   result["timings"] = timings;
   result["wall_time_s"] = seconds_since(start);
-  std::ofstream(out / "results.json") << result.dump(2) << '\n';
+  result["complete"] = true;
+  record.write("results.json", result.dump(2) + "\n");
 
   log << fmt::format("pendulum: b = {} N m s/rad, eigenvalues {:.4f}, {:.4f}, spectral quotient {}\n", options.damping,
                      spectral.eigenvalues[0].real(), spectral.eigenvalues[1].real(), spectral.spectral_quotient);
@@ -481,8 +503,11 @@ nlohmann::json run_robustness(const RobustnessOptions& options, std::ostream& lo
   const auto start = Clock::now();
   options.validate();
   const fs::path out(options.out);
-  fs::create_directories(out);
-  std::ofstream csv(out / "robustness.csv");
+  check_output_folder(out);
+  OutputRecord record(out);
+  // robustness.csv is rewritten (atomically) after every damping, so an interrupted run keeps
+  // the rows of the dampings it finished.
+  std::ostringstream csv;
   csv << "damping,spectral_quotient,eps_order,amplitude,max_error_deg,response_amplitude_deg,rom_orbit_converged\n";
   nlohmann::json rows = nlohmann::json::array();
   const auto law = PeriodicFeedbackLaw::paper_pendulum();
@@ -521,13 +546,17 @@ nlohmann::json run_robustness(const RobustnessOptions& options, std::ostream& lo
                         {"amplitude", a}, {"max_error_deg", error}, {"response_amplitude_deg", response}});
       }
     }
-    log << fmt::format("pendulum-robustness: b = {} (spectral quotient {}) done\n", b, spectral.spectral_quotient);
+    record.write("robustness.csv", csv.view());
+    log << fmt::format("pendulum-robustness: b = {} (spectral quotient {}) done, rows in {}\n", b,
+                       spectral.spectral_quotient, (out / "robustness.csv").string())
+        << std::flush;
+    record.checkpoint(&b == &options.dampings.back() ? "the plot" : "the next damping");
   }
-  csv.close();
   bool plotted = options.plots && run_plot_script({"--robustness", out.string()}, log);
+  if (plotted) record.add("robustness.png");
   nlohmann::json result = {{"rows", rows}, {"csv", "robustness.csv"}, {"plot", plotted ? "robustness.png" : ""},
                            {"wall_time_s", seconds_since(start)}};
-  std::ofstream(out / "robustness.json") << result.dump(2) << '\n';
+  record.write("robustness.json", result.dump(2) + "\n");
   log << "  wrote " << (out / "robustness.csv").string() << (plotted ? " and robustness.png" : "") << '\n';
   return result;
 }

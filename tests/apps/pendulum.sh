@@ -42,11 +42,41 @@ assert r["rom_periodic_orbit"]["converged"] and r["rom_periodic_orbit"]["stable"
 assert r["rom_periodic_orbit"]["residual"] < 1e-9
 assert r["integrator"] == "cvode-bdf", r["integrator"]
 assert r["wall_time_s"] > 0
-for name in ("tracking_from_0.csv", "tracking_from_minus180.csv"):
-    rows = list(csv.reader(open(os.path.join(out, name))))
-    assert rows[0][:6] == ["t", "theta_ref", "theta_fom", "theta_rom", "thetadot_fom", "u"], rows[0]
-    assert len(rows) == 2002, len(rows)  # header + t = 0, 0.005, ..., 10 s
-    assert abs(float(rows[1][2]) - (0.0 if name.endswith("_0.csv") else -180.0)) < 1e-9
+# The CSVs are what the figures and any reader use: recompute every reported figure from them.
+# Values are printed with 9 significant digits (relative rounding 5e-10), t with 4 decimals
+# (exact on the 5 ms grid), so an RMSE recomputed from them agrees to ~1e-9 relative; 1e-7
+# leaves room for the summation order and still catches any other window, sample or unit.
+def close(a, b, rel=1e-7, abs_=1e-12):
+    return abs(a - b) <= rel * abs(b) + abs_
+for name, rmse_key, rmsedot_key, dev_key in (
+        ("tracking_from_0.csv", "rmse_theta_deg", "rmse_thetadot_rad_s", "rom_fom_max_deviation_deg"),
+        ("tracking_from_minus180.csv", "rmse_theta_deg_from_minus180", "rmse_thetadot_rad_s_from_minus180",
+         "rom_fom_max_deviation_deg_from_minus180")):
+    with open(os.path.join(out, name), newline="") as f:
+        reader = csv.DictReader(f)
+        assert reader.fieldnames[:6] == ["t", "theta_ref", "theta_fom", "theta_rom", "thetadot_fom", "u"], reader.fieldnames
+        rows = [{k: float(v) for k, v in row.items()} for row in reader]
+    assert len(rows) == 2001, len(rows)  # t = 0, 0.005, ..., 10 s
+    assert all(abs(row["t"] - 0.005 * k) < 1e-9 for k, row in enumerate(rows))
+    assert abs(rows[0]["theta_fom"] - (0.0 if name.endswith("_0.csv") else -180.0)) < 1e-9
+    # The reference against its definition: theta* = 30 deg + 60 deg sin(pi t), its derivative
+    # (60 deg in rad) pi cos(pi t) in rad/s; both to the 9 printed digits.
+    for row in rows:
+        t = row["t"]
+        assert abs(row["theta_ref"] - (30 + 60 * math.sin(math.pi * t))) < 1e-6, row
+        assert abs(row["thetadot_ref"] - math.radians(60) * math.pi * math.cos(math.pi * t)) < 1e-8, row
+    window = [row for row in rows if 4.0 - 1e-9 <= row["t"] <= 10.0 + 1e-9]
+    assert len(window) == 1201, len(window)
+    rmse = math.sqrt(sum((row["theta_fom"] - row["theta_ref"]) ** 2 for row in window) / len(window))
+    rmsedot = math.sqrt(sum((row["thetadot_fom"] - row["thetadot_ref"]) ** 2 for row in window) / len(window))
+    deviation = max(abs(row["theta_rom"] - row["theta_fom"]) for row in window)
+    assert close(rmse, r[rmse_key]), (name, rmse, r[rmse_key])
+    assert close(rmsedot, r[rmsedot_key]), (name, rmsedot, r[rmsedot_key])
+    # The deviation is a difference of two ~30 deg values printed to 9 digits: 1e-6 deg absolute.
+    assert abs(deviation - r[dev_key]) < 1e-6, (name, deviation, r[dev_key])
+    print("%s: recomputed RMSE %.6g deg (results.json %.6g), RMSE(thetadot) %.6g rad/s, ROM-FOM %.3g deg"
+          % (name, rmse, r[rmse_key], rmsedot, deviation))
+assert r["complete"] is True, r.get("stages_done")  # written last, after every stage
 print("results.json OK: rmse by eps order", by)
 PY
 

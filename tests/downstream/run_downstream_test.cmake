@@ -1,5 +1,6 @@
-# Installs the built ssmkit into a scratch prefix, then configures, builds and runs a small
-# separate project that uses it only through find_package(ssmkit).
+# Installs the built ssmkit into a scratch prefix, runs the installed command-line tool, then
+# configures, builds and runs a small separate project that uses the four libraries only
+# through find_package(ssmkit) and checks the tool's output.
 file(REMOVE_RECURSE "${WORK_DIR}")
 set(prefix "${WORK_DIR}/prefix")
 function(run)
@@ -10,7 +11,15 @@ function(run)
   message(STATUS "${out}")
 endfunction()
 run(${CMAKE_COMMAND} --install "${SSMKIT_BINARY_DIR}" --prefix "${prefix}")
+# The installed tool (found through its RPATH, not the build tree) on the installed config.
+set(config "${prefix}/share/ssmkit/configs/ssmtool-vonkarman-beam.yaml")
+run("${prefix}/bin/ssmkit" modes "${config}" --count 2 --out "${WORK_DIR}/cli")
+# A sanitized ssmkit needs the sanitizer runtime first in the user's program too.
+set(extra)
+if(SSMKIT_SANITIZE)
+  set(extra "-DCMAKE_EXE_LINKER_FLAGS=-fsanitize=address,undefined")
+endif()
 run(${CMAKE_COMMAND} -S "${DOWNSTREAM_SOURCE_DIR}" -B "${WORK_DIR}/build"
-    -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_BUILD_TYPE=${CMAKE_BUILD_TYPE})
+    -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_BUILD_TYPE=${CMAKE_BUILD_TYPE} ${extra})
 run(${CMAKE_COMMAND} --build "${WORK_DIR}/build")
-run("${WORK_DIR}/build/downstream")
+run("${WORK_DIR}/build/downstream" "${config}" "${WORK_DIR}/cli/results.json")

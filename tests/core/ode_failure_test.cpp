@@ -1,0 +1,169 @@
+// Every CVODE failure flag ssmkit can meet comes back in the summary (success = false, the flag in
+// words, the state up to where the integration got), and callback exceptions are re-thrown
+// unchanged. The Newton-solver failures are driven through the CVODE driver (core/src) with a
+// stand-in NewtonSystem whose factorisation or solve fails on purpose: that is the only way to
+// make "the Newton matrix is singular at every step size" happen deterministically.
+#include "../../core/src/cvode_driver.hpp"
+
+#include <ssmkit/core/error.hpp>
+#include <ssmkit/core/ode.hpp>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <new>
+#include <string>
+
+namespace {
+
+using ::testing::HasSubstr;
+using ssmkit::FirstOrderOde;
+using ssmkit::OdeOptions;
+using ssmkit::Trajectory;
+using Eigen::VectorXd;
+
+VectorXd linspace(double a, double b, int n) { return VectorXd::LinSpaced(n, a, b); }
+
+/// z' = -z: z(t) = exp(-t), smooth; every failure below is one we inject.
+FirstOrderOde decay() {
+  FirstOrderOde ode;
+  ode.rhs = [](double, const Eigen::Ref<const VectorXd>& z, Eigen::Ref<VectorXd> f) { f = -z; };
+  return ode;
+}
+
+TEST(OdeFailure, RightHandSideNonFiniteAtTheFirstCall) {
+  FirstOrderOde ode;
+  ode.rhs = [](double, const Eigen::Ref<const VectorXd>&, Eigen::Ref<VectorXd> f) {
+    f.setConstant(std::numeric_limits<double>::quiet_NaN());
+  };
+  const Trajectory tr = ssmkit::integrate(ode, VectorXd::Ones(1), linspace(0, 1, 3));
+  EXPECT_FALSE(tr.summary.success);
+  EXPECT_THAT(tr.summary.message, HasSubstr("at the first call"));
+  EXPECT_THAT(tr.summary.message, HasSubstr("non-finite value at t = 0"));
+  EXPECT_EQ(tr.times.size(), 1);  // only the initial state
+}
+
+TEST(OdeFailure, RightHandSideKeepsFailingAsTheStepShrinks) {
+  // Finite up to t = 0.5, NaN after: CVODE cuts the step near 0.5 until it gives up, and the
+  // output time t = 0.25 before the trouble is kept with its exact value.
+  FirstOrderOde ode;
+  ode.rhs = [](double t, const Eigen::Ref<const VectorXd>& z, Eigen::Ref<VectorXd> f) {
+    f = -z;
+    if (t > 0.5) f.setConstant(std::numeric_limits<double>::quiet_NaN());
+  };
+  OdeOptions o;
+  o.relative_tolerance = 1e-10;
+  o.absolute_tolerance = 1e-12;
+  const Trajectory tr = ssmkit::integrate(ode, VectorXd::Ones(1), linspace(0, 1, 5), o);
+  EXPECT_FALSE(tr.summary.success);
+  EXPECT_THAT(tr.summary.message, HasSubstr("kept returning non-finite values"));
+  EXPECT_THAT(tr.summary.message, HasSubstr("non-finite value at t = 0.5"));
+  EXPECT_GE(tr.summary.reached_time, 0.25);
+  EXPECT_LE(tr.summary.reached_time, 0.5 + 1e-9);
+  ASSERT_GE(tr.times.size(), 2);
+  // z(0.25) = exp(-0.25); global error a few hundred rtol (see ode_test.cpp).
+  EXPECT_NEAR(tr.states(0, 1), std::exp(-0.25), 1e-7);
+}
+
+TEST(OdeFailure, TooMuchAccuracyRequested) {
+  OdeOptions o;
+  o.relative_tolerance = 1e-30;  // far below double precision (eps = 2.2e-16)
+  o.absolute_tolerance = 0;
+  const Trajectory tr = ssmkit::integrate(decay(), VectorXd::Ones(1), linspace(0, 1, 3), o);
+  EXPECT_FALSE(tr.summary.success);
+  EXPECT_THAT(tr.summary.message, HasSubstr("below what double precision allows"));
+}
+
+TEST(OdeFailure, ErrorTestFailsAtABlowUp) {
+  // z' = z^2 from 1: z = 1 / (1 - t). Near t = 1 the local error test fails at ever smaller
+  // steps (or the step budget runs out); either is reported, never a success past t = 1.
+  FirstOrderOde ode;
+  ode.rhs = [](double, const Eigen::Ref<const VectorXd>& z, Eigen::Ref<VectorXd> f) { f(0) = z(0) * z(0); };
+  const Trajectory tr = ssmkit::integrate(ode, VectorXd::Ones(1), linspace(0, 2, 5));
+  EXPECT_FALSE(tr.summary.success);
+  EXPECT_LT(tr.summary.reached_time, 1.0 + 1e-6);
+  EXPECT_THAT(tr.summary.message, ::testing::AnyOf(HasSubstr("local error test failed"), HasSubstr("max_steps"),
+                                                   HasSubstr("non-finite")));
+}
+
+/// I - gamma J of z' = -z solved exactly, unless told to fail.
+class StandInNewton final : public ssmkit::detail::NewtonSystem {
+ public:
+  enum class Fault { none, singular, out_of_memory, nan_solution, wrong_solution };
+  explicit StandInNewton(Fault fault) : fault_(fault) {}
+  void assemble(double, const Eigen::Ref<const VectorXd>&, bool, bool& current, double gamma) override {
+    current = true;
+    gamma_ = gamma;
+  }
+  void factorize() override {
+    ++factorizations_;
+    if (fault_ == Fault::singular) throw ssmkit::Error("Newton matrix", "singular", "a nonsingular matrix (stand-in)");
+    if (fault_ == Fault::out_of_memory) throw std::bad_alloc();
+  }
+  void solve(const Eigen::Ref<const VectorXd>& b, Eigen::Ref<VectorXd> x) override {
+    x = b / (1.0 + gamma_);  // (I - gamma J)^{-1} b with J = -I
+    if (fault_ == Fault::nan_solution) x.setConstant(std::numeric_limits<double>::quiet_NaN());
+    // 100 times the Newton correction: the iteration diverges at every step size.
+    if (fault_ == Fault::wrong_solution) x *= 100.0;
+  }
+  long factorizations() const override { return factorizations_; }
+  long symbolic_analyses() const override { return 1; }
+
+ private:
+  Fault fault_;
+  double gamma_ = 0;
+  long factorizations_ = 0;
+};
+
+Trajectory run_with(StandInNewton& newton) {
+  ssmkit::detail::CvodeProblem problem;
+  problem.size = 1;
+  problem.rhs = [](double, const Eigen::Ref<const VectorXd>& z, Eigen::Ref<VectorXd> f) { f = -z; };
+  problem.newton = &newton;
+  return ssmkit::detail::run_cvode(problem, VectorXd::Ones(1), linspace(0, 1, 3), OdeOptions{});
+}
+
+TEST(OdeFailure, TheStandInNewtonSolverIntegratesCorrectlyWhenNothingFails) {
+  // The control case: the same driver and stand-in without a fault reach exp(-1).
+  StandInNewton newton(StandInNewton::Fault::none);
+  const Trajectory tr = run_with(newton);
+  ASSERT_TRUE(tr.summary.success) << tr.summary.message;
+  EXPECT_NEAR(tr.states(0, 2), std::exp(-1.0), 1e-6);  // rtol 1e-8 default: global error < 100 rtol
+  EXPECT_GE(tr.summary.factorizations, 1);
+}
+
+TEST(OdeFailure, SingularNewtonMatrixAtEveryStepSize) {
+  StandInNewton newton(StandInNewton::Fault::singular);
+  const Trajectory tr = run_with(newton);
+  EXPECT_FALSE(tr.summary.success);
+  EXPECT_THAT(tr.summary.message, HasSubstr("Newton matrix factorisation failed"));
+  EXPECT_THAT(tr.summary.message, HasSubstr("singular"));
+  EXPECT_GT(newton.factorizations(), 1);  // recoverable: CVODE retried with smaller steps
+  EXPECT_EQ(tr.times.size(), 1);
+}
+
+TEST(OdeFailure, LinearSolverReturningNonFiniteValues) {
+  StandInNewton newton(StandInNewton::Fault::nan_solution);
+  const Trajectory tr = run_with(newton);
+  EXPECT_FALSE(tr.summary.success);
+  EXPECT_THAT(tr.summary.message, HasSubstr("Newton iteration failed to converge"));
+}
+
+TEST(OdeFailure, NewtonIterationThatNeverConverges) {
+  StandInNewton newton(StandInNewton::Fault::wrong_solution);
+  const Trajectory tr = run_with(newton);
+  EXPECT_FALSE(tr.summary.success);
+  EXPECT_THAT(tr.summary.message, HasSubstr("Newton iteration failed to converge"));
+  EXPECT_GT(tr.summary.nonlinear_failures, 1);
+}
+
+TEST(OdeFailure, OutOfMemoryInTheFactorisationIsNotAStepSizeCut) {
+  // Lack of memory does not go away with a smaller step: the exception reaches the caller.
+  StandInNewton newton(StandInNewton::Fault::out_of_memory);
+  EXPECT_THROW((void)run_with(newton), std::bad_alloc);
+  EXPECT_EQ(newton.factorizations(), 1);
+}
+
+}  // namespace
