@@ -117,6 +117,11 @@ def wait_for(path, timeout_s=120.0):
 
 def main(argv):
     if len(argv) == 3 and argv[1] == "--wait":
+        # Started by ssmkit alongside its run: Ctrl-C is for ssmkit, which keeps its finished
+        # files and ends this helper with SIGTERM (no Python traceback in the terminal).
+        import signal
+
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
         wait_for(os.path.join(argv[2], ".csv_ready"))
         argv = [argv[0], argv[2]]
     if len(argv) == 3 and argv[1] == "--robustness":

@@ -27,7 +27,10 @@ class TemporaryFile {
  public:
   explicit TemporaryFile(const fs::path& target) {
     const fs::path folder = target.has_parent_path() ? target.parent_path() : fs::path(".");
-    name_ = (folder / ("." + target.filename().string() + ".tmp-XXXXXX")).string();
+    std::string hidden(".");  // appended, not "." + name: GCC 12 warns falsely (-Wrestrict) on that
+    hidden += target.filename().string();
+    hidden += ".tmp-XXXXXX";
+    name_ = (folder / hidden).string();
     fd_ = mkstemp(name_.data());
     if (fd_ < 0)
       throw Error("output file", target.string(),

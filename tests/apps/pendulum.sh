@@ -34,10 +34,18 @@ by = {int(k): v for k, v in r["rmse_theta_deg_by_eps_order"].items()}
 assert by[1] <= 0.49, by
 assert min(by.values()) <= 0.07, by
 assert r["rmse_theta_deg"] <= 0.07, r["rmse_theta_deg"]
-assert r["rmse_thetadot_rad_s"] <= 0.19, r["rmse_thetadot_rad_s"]
-assert r["rmse_theta_deg_from_minus180"] <= 0.49, r["rmse_theta_deg_from_minus180"]  # converged to the orbit (paper level)
-assert r["rmse_theta_deg"] >= r["full_model_design"]["rmse_theta_deg"] * 0.999  # the floor is a floor
-assert 0 <= r["rom_fom_max_deviation_deg"] < 1.0, r["rom_fom_max_deviation_deg"]
+floor = r["full_model_design"]
+# Against the family's floor measured in this run (same law, fitted on the full model): the
+# ROM-designed law is within 1.5x of it in theta (measured 1.03x) and thetadot (measured 0.99x),
+# and from -180 deg, where the transient is not part of the fit, within 3x (measured 2.1x).
+# The paper's figures (0.49 deg, 0.19 rad/s) are 10 and 25 times these.
+assert r["rmse_thetadot_rad_s"] <= 1.5 * floor["rmse_thetadot_rad_s"], (r["rmse_thetadot_rad_s"], floor)
+assert r["rmse_theta_deg_from_minus180"] <= 3 * floor["rmse_theta_deg_from_minus180"], (r["rmse_theta_deg_from_minus180"], floor)
+assert r["rmse_theta_deg"] >= floor["rmse_theta_deg"] * 0.999  # the floor is a floor
+# ROM vs FOM after the transient: measured 8.4e-4 deg (eps^3 ROM, SSM order 7). A ROM whose
+# prediction is off by 0.01 deg (12x that, a fifth of the tracking RMSE) would no longer be the
+# model the law was designed on; the old bound of 1 deg was 1200 times the measured value.
+assert 0 <= r["rom_fom_max_deviation_deg"] < 0.01, r["rom_fom_max_deviation_deg"]
 assert r["rom_periodic_orbit"]["converged"] and r["rom_periodic_orbit"]["stable"]
 assert r["rom_periodic_orbit"]["residual"] < 1e-9
 assert r["integrator"] == "cvode-bdf", r["integrator"]

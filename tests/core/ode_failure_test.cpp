@@ -53,6 +53,9 @@ TEST(OdeFailure, RightHandSideKeepsFailingAsTheStepShrinks) {
     f = -z;
     if (t > 0.5) f.setConstant(std::numeric_limits<double>::quiet_NaN());
   };
+  // An exact Jacobian, so every failing call is the Newton iteration's own right-hand side (a
+  // difference-quotient Jacobian would fail in the linear setup instead).
+  ode.dense_jacobian = [](double, const Eigen::Ref<const VectorXd>&, Eigen::Ref<Eigen::MatrixXd> j) { j.setConstant(-1.0); };
   OdeOptions o;
   o.relative_tolerance = 1e-10;
   o.absolute_tolerance = 1e-12;
@@ -105,8 +108,8 @@ class StandInNewton final : public ssmkit::detail::NewtonSystem {
   void solve(const Eigen::Ref<const VectorXd>& b, Eigen::Ref<VectorXd> x) override {
     x = b / (1.0 + gamma_);  // (I - gamma J)^{-1} b with J = -I
     if (fault_ == Fault::nan_solution) x.setConstant(std::numeric_limits<double>::quiet_NaN());
-    // 100 times the Newton correction: the iteration diverges at every step size.
-    if (fault_ == Fault::wrong_solution) x *= 100.0;
+    // A correction that never goes to zero: the iteration cannot converge at any step size.
+    if (fault_ == Fault::wrong_solution) x.array() += 1.0;
   }
   long factorizations() const override { return factorizations_; }
   long symbolic_analyses() const override { return 1; }
