@@ -46,12 +46,16 @@ TEST(OdeFailure, RightHandSideNonFiniteAtTheFirstCall) {
 }
 
 TEST(OdeFailure, RightHandSideKeepsFailingAsTheStepShrinks) {
-  // Finite up to t = 0.5, NaN after: CVODE cuts the step near 0.5 until it gives up, and the
-  // output time t = 0.25 before the trouble is kept with its exact value.
+  // Finite until the first call past t = 0.5, NaN from then on (also at earlier t: a broken
+  // model, not a singularity CVODE could step up to), so every retry with a smaller step fails
+  // too. The output time t = 0.25 before the trouble is kept with its exact value. (A right-hand
+  // side failing only for t > 0.5 instead lets CVODE creep towards 0.5 until max_steps.)
+  bool broken = false;
   FirstOrderOde ode;
-  ode.rhs = [](double t, const Eigen::Ref<const VectorXd>& z, Eigen::Ref<VectorXd> f) {
+  ode.rhs = [&broken](double t, const Eigen::Ref<const VectorXd>& z, Eigen::Ref<VectorXd> f) {
     f = -z;
-    if (t > 0.5) f.setConstant(std::numeric_limits<double>::quiet_NaN());
+    if (t > 0.5) broken = true;
+    if (broken) f.setConstant(std::numeric_limits<double>::quiet_NaN());
   };
   // An exact Jacobian, so every failing call is the Newton iteration's own right-hand side (a
   // difference-quotient Jacobian would fail in the linear setup instead).
@@ -62,7 +66,7 @@ TEST(OdeFailure, RightHandSideKeepsFailingAsTheStepShrinks) {
   const Trajectory tr = ssmkit::integrate(ode, VectorXd::Ones(1), linspace(0, 1, 5), o);
   EXPECT_FALSE(tr.summary.success);
   EXPECT_THAT(tr.summary.message, HasSubstr("kept returning non-finite values"));
-  EXPECT_THAT(tr.summary.message, HasSubstr("non-finite value at t = 0.5"));
+  EXPECT_THAT(tr.summary.message, HasSubstr("the right-hand side returned a non-finite value at t = "));
   EXPECT_GE(tr.summary.reached_time, 0.25);
   EXPECT_LE(tr.summary.reached_time, 0.5 + 1e-9);
   ASSERT_GE(tr.times.size(), 2);
@@ -79,22 +83,10 @@ TEST(OdeFailure, TooMuchAccuracyRequested) {
   EXPECT_THAT(tr.summary.message, HasSubstr("below what double precision allows"));
 }
 
-TEST(OdeFailure, ErrorTestFailsAtABlowUp) {
-  // z' = z^2 from 1: z = 1 / (1 - t). Near t = 1 the local error test fails at ever smaller
-  // steps (or the step budget runs out); either is reported, never a success past t = 1.
-  FirstOrderOde ode;
-  ode.rhs = [](double, const Eigen::Ref<const VectorXd>& z, Eigen::Ref<VectorXd> f) { f(0) = z(0) * z(0); };
-  const Trajectory tr = ssmkit::integrate(ode, VectorXd::Ones(1), linspace(0, 2, 5));
-  EXPECT_FALSE(tr.summary.success);
-  EXPECT_LT(tr.summary.reached_time, 1.0 + 1e-6);
-  EXPECT_THAT(tr.summary.message, ::testing::AnyOf(HasSubstr("local error test failed"), HasSubstr("max_steps"),
-                                                   HasSubstr("non-finite")));
-}
-
 /// I - gamma J of z' = -z solved exactly, unless told to fail.
 class StandInNewton final : public ssmkit::detail::NewtonSystem {
  public:
-  enum class Fault { none, singular, out_of_memory, nan_solution, wrong_solution };
+  enum class Fault { none, singular, out_of_memory, nan_solution, wrong_solution, offset_solution };
   explicit StandInNewton(Fault fault) : fault_(fault) {}
   void assemble(double, const Eigen::Ref<const VectorXd>&, bool, bool& current, double gamma) override {
     current = true;
@@ -108,8 +100,12 @@ class StandInNewton final : public ssmkit::detail::NewtonSystem {
   void solve(const Eigen::Ref<const VectorXd>& b, Eigen::Ref<VectorXd> x) override {
     x = b / (1.0 + gamma_);  // (I - gamma J)^{-1} b with J = -I
     if (fault_ == Fault::nan_solution) x.setConstant(std::numeric_limits<double>::quiet_NaN());
-    // A correction that never goes to zero: the iteration cannot converge at any step size.
-    if (fault_ == Fault::wrong_solution) x.array() += 1.0;
+    // 100 times the Newton correction: the iteration diverges at every step size. (A constant
+    // offset instead is caught by the error test, not the convergence test.)
+    if (fault_ == Fault::wrong_solution) x *= 100.0;
+    // A correction off by a constant: CVODE's corrector test passes (observed with SUNDIALS 6.4)
+    // and the wrong corrector then fails the local error test at every step size.
+    if (fault_ == Fault::offset_solution) x.array() += 1.0;
   }
   long factorizations() const override { return factorizations_; }
   long symbolic_analyses() const override { return 1; }
@@ -160,6 +156,14 @@ TEST(OdeFailure, NewtonIterationThatNeverConverges) {
   EXPECT_FALSE(tr.summary.success);
   EXPECT_THAT(tr.summary.message, HasSubstr("Newton iteration failed to converge"));
   EXPECT_GT(tr.summary.nonlinear_failures, 1);
+}
+
+TEST(OdeFailure, LocalErrorTestFailsAtEveryStepSize) {
+  StandInNewton newton(StandInNewton::Fault::offset_solution);
+  const Trajectory tr = run_with(newton);
+  EXPECT_FALSE(tr.summary.success);
+  EXPECT_THAT(tr.summary.message, HasSubstr("the local error test failed repeatedly"));
+  EXPECT_GT(tr.summary.error_test_failures, 1);
 }
 
 TEST(OdeFailure, OutOfMemoryInTheFactorisationIsNotAStepSizeCut) {
