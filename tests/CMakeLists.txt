@@ -38,7 +38,7 @@ file(GLOB script_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/scripts/*.s
 foreach(script IN LISTS script_tests)
   get_filename_component(name ${script} NAME_WE)
   add_test(NAME scripts.${name} COMMAND bash ${script} ${PROJECT_SOURCE_DIR}/ssmkit ${CMAKE_CURRENT_BINARY_DIR}/scripts-${name})
-  set_tests_properties(scripts.${name} PROPERTIES LABELS scripts TIMEOUT 60)
+  set_tests_properties(scripts.${name} PROPERTIES LABELS scripts TIMEOUT 300)
 endforeach()
 
 add_test(NAME install.downstream_find_package

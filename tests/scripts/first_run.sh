@@ -23,16 +23,17 @@ mkdir -p "$work/standin"
 cat >"$work/standin/dpkg-query" <<'SH'
 #!/usr/bin/env bash
 # Like dpkg-query -W -f='${Package} ${Status}\n': exit 1 when any package was never installed.
-rc=0
-for p in "$@"; do
-  case $p in -*) continue ;; esac
-  if grep -qx -- "$p" "$STATE/missing"; then
-    echo "dpkg-query: no packages found matching $p" >&2; rc=1
-  else
-    echo "$p install ok installed"
-  fi
-done
-exit $rc
+exec awk -v missing_file="$STATE/missing" '
+  BEGIN {
+    while ((getline line < missing_file) > 0) missing[line] = 1
+    for (i = 1; i < ARGC; i++) {
+      p = ARGV[i]
+      if (p ~ /^-/) continue
+      if (p in missing) { print "dpkg-query: no packages found matching " p > "/dev/stderr"; rc = 1 }
+      else print p " install ok installed"
+    }
+    exit rc
+  }' "$@"
 SH
 cat >"$work/standin/apt-get" <<'SH'
 #!/usr/bin/env bash
