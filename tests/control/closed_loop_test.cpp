@@ -15,7 +15,9 @@ constexpr double kPi = std::numbers::pi;
 
 TEST(ClosedLoop, AdaptiveIntegratorAgreesWithFixedStepRk4) {
   // Two independent integrators of the same closed loop (real sin), from the bottom position:
-  // RK4 with h = 2.5 ms has a global error ~1e-8 rad here; CVODE runs at rtol 1e-10.
+  // CVODE at rtol 1e-10 and RK4 with h = 2.5 ms. The difference is RK4's global error: measured
+  // 4.9e-8 rad (theta) and 1.6e-6 rad/s (thetadot), and 2.8e-9 / 9.5e-8 at h = 1.25 ms, the
+  // factor 16-17 of a fourth-order method. The bounds are 4x and 3x those (were 20x and 6x).
   const PendulumPlant plant;
   const auto law = PeriodicFeedbackLaw::paper_pendulum();
   const Eigen::VectorXd D = (Eigen::VectorXd(6) << 35.0, 115.0, 58.0, -57.0, 0.0, -2.3).finished();
@@ -23,8 +25,8 @@ TEST(ClosedLoop, AdaptiveIntegratorAgreesWithFixedStepRk4) {
   const auto rk4 = simulate_model(model, D, Eigen::Vector2d(-kPi, 0.0), 10.0, 800);
   const auto loop = simulate_closed_loop(plant, law, D, kPi, Eigen::Vector2d(-kPi, 0.0), rk4.times);
   ASSERT_TRUE(loop.summary.success) << loop.summary.message;
-  EXPECT_LT((loop.theta - rk4.full.row(0).transpose()).cwiseAbs().maxCoeff(), 1e-6);
-  EXPECT_LT((loop.thetadot - rk4.full.row(1).transpose()).cwiseAbs().maxCoeff(), 1e-5);
+  EXPECT_LT((loop.theta - rk4.full.row(0).transpose()).cwiseAbs().maxCoeff(), 2e-7);
+  EXPECT_LT((loop.thetadot - rk4.full.row(1).transpose()).cwiseAbs().maxCoeff(), 5e-6);
   for (Eigen::Index k = 0; k < loop.times.size(); k += 97)
     EXPECT_NEAR(loop.torque[k], law.evaluate(loop.theta[k], kPi * loop.times[k], D), 1e-12 * (1 + std::abs(loop.torque[k])));
 }
