@@ -12,6 +12,7 @@ function(ssmkit_add_test_suite folder)
   target_compile_definitions(${target} PRIVATE
     SSMKIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SSMKIT_TEST_OUTPUT_DIR="${CMAKE_CURRENT_BINARY_DIR}/output")
   target_link_libraries(${target} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main GTest::gmock)
+  ssmkit_sanitize(${target})
   gtest_discover_tests(${target} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
     PROPERTIES LABELS ${folder})
 endfunction()
@@ -34,11 +35,21 @@ if(SSMKIT_BUILD_APPS)
   endforeach()
 endif()
 
+# Tests of the repository's scripts (tests/scripts/*.sh SCRIPT WORKDIR): the first-run set-up of
+# ./ssmkit with stand-in package tools; they install and build nothing.
+file(GLOB script_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/scripts/*.sh)
+foreach(script IN LISTS script_tests)
+  get_filename_component(name ${script} NAME_WE)
+  add_test(NAME scripts.${name} COMMAND bash ${script} ${PROJECT_SOURCE_DIR}/ssmkit ${CMAKE_CURRENT_BINARY_DIR}/scripts-${name})
+  set_tests_properties(scripts.${name} PROPERTIES LABELS scripts TIMEOUT 300)
+endforeach()
+
 add_test(NAME install.downstream_find_package
   COMMAND ${CMAKE_COMMAND}
     -DSSMKIT_BINARY_DIR=${PROJECT_BINARY_DIR}
     -DDOWNSTREAM_SOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/downstream
     -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/downstream-work
     -DCMAKE_BUILD_TYPE=${CMAKE_BUILD_TYPE}
+    -DSSMKIT_SANITIZE=${SSMKIT_SANITIZE}
     -P ${CMAKE_CURRENT_SOURCE_DIR}/downstream/run_downstream_test.cmake)
 set_tests_properties(install.downstream_find_package PROPERTIES LABELS install)
