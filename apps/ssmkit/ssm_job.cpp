@@ -3,6 +3,7 @@
 #include "ssm_job.hpp"
 
 #include "command.hpp"
+#include "output_files.hpp"
 #include "pendulum_job.hpp"
 #include "ssm_config.hpp"
 
@@ -37,28 +38,6 @@ namespace fs = std::filesystem;
 using cd = std::complex<double>;
 using Clock = std::chrono::steady_clock;
 using nlohmann::json;
-
-// Results are written to a temporary file in the same folder and renamed: a reader never sees
-// half a file, and an interrupted run leaves the previous one.
-void write_file_atomically(const fs::path& path, const std::string& content) {
-  const fs::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    out << content;
-    out.flush();
-    if (!out) throw Error("output file", tmp.string(), "a writable file (disk full or no permission?)");
-  }
-  fs::rename(tmp, path);
-}
-
-void check_output_folder(const fs::path& dir) {
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  const fs::path probe = dir / ".ssmkit-write-test";
-  std::ofstream(probe) << "x";
-  if (ec || !fs::exists(probe)) throw Error("--out", dir.string(), "a folder that can be created and written");
-  fs::remove(probe);
-}
 
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
@@ -174,14 +153,14 @@ FullModelRun integrate_full_model(const MechanicalSystem& s, const ssm::Periodic
   return run;
 }
 
-void write_csv(const fs::path& path, const std::string& header, const std::vector<std::vector<double>>& rows) {
-  std::ostringstream out;
-  out << header << '\n';
-  for (const auto& r : rows) {
-    for (std::size_t i = 0; i < r.size(); ++i) out << (i ? "," : "") << fmt::format("{:.12g}", r[i]);
-    out << '\n';
-  }
-  write_file_atomically(path, out.str());
+void write_csv(OutputRecord& record, const std::string& name, const std::string& header, const std::vector<std::vector<double>>& rows) {
+  record.write(name, [&](std::ostream& out) {
+    out << header << '\n';
+    for (const auto& r : rows) {
+      for (std::size_t i = 0; i < r.size(); ++i) out << (i ? "," : "") << fmt::format("{:.12g}", r[i]);
+      out << '\n';
+    }
+  });
 }
 
 }  // namespace
@@ -191,6 +170,7 @@ json run_ssm_job(const SsmJobArguments& args, std::ostream& log) {
   const auto say = [&log](const std::string& line) { log << "ssmkit ssm: " << line << std::endl; };
   const fs::path out = args.out;
   check_output_folder(out);
+  OutputRecord record(out);
 
   // ---- configuration ---------------------------------------------------------------------
   const std::string text = fem::apply_config_overrides(fem::read_config_text(args.config), args.config, args.overrides);
@@ -315,6 +295,10 @@ json run_ssm_job(const SsmJobArguments& args, std::ostream& log) {
                      {"backward_error", w.backward_error}, {"schur_rcond", w.schur_rcond}});
   results["worst_solves"] = worst;
 
+  results["complete"] = false;  // rewritten at the end; a run stopped later keeps this much
+  record.write("results.json", results.dump(2) + "\n");
+  record.checkpoint("the reduced dynamics (backbone, forced response)");
+
   // ---- reduced dynamics: backbone, forced response, invariance -----------------------------
   const bool polar = ssm.dimension() == 2 && ssm.style() == ssm::ParametrizationStyle::normal_form &&
                      ssm.master_eigenvalues()(0).imag() > 0;
@@ -432,14 +416,18 @@ json run_ssm_job(const SsmJobArguments& args, std::ostream& log) {
   results["frc_by_order"] = frcs;
   results["invariance_residual"] = residuals;
   if (polar) {
-    write_csv(out / "backbone.csv", "amplitude,frequency_rad_s,damping,rho", backbone_rows);
-    write_csv(out / "backbone_by_order.csv", "order,amplitude,frequency_rad_s,damping,rho", backbone_all);
-    write_csv(out / "invariance_residual.csv", "order,rho,amplitude,relative_residual", residual_rows);
+    write_csv(record, "backbone.csv", "amplitude,frequency_rad_s,damping,rho", backbone_rows);
+    write_csv(record, "backbone_by_order.csv", "order,amplitude,frequency_rad_s,damping,rho", backbone_all);
+    write_csv(record, "invariance_residual.csv", "order,rho,amplitude,relative_residual", residual_rows);
   }
   if (!frc_rows.empty()) {
-    write_csv(out / "frc.csv", "omega_rad_s,amplitude,stable,branch,rho", frc_rows);
-    write_csv(out / "frc_by_order.csv", "order,omega_rad_s,amplitude,stable,branch,rho", frc_all);
+    write_csv(record, "frc.csv", "omega_rad_s,amplitude,stable,branch,rho", frc_rows);
+    write_csv(record, "frc_by_order.csv", "order,omega_rad_s,amplitude,stable,branch,rho", frc_all);
   }
+
+  results["timings"] = timings;
+  record.write("results.json", results.dump(2) + "\n");
+  record.checkpoint("the full-model validation");
 
   // ---- validation on the full model (CVODE, N x N Newton solves) ---------------------------
   json validation = json::object();
@@ -469,6 +457,7 @@ json run_ssm_job(const SsmJobArguments& args, std::ostream& log) {
       for (const auto& f : ssm::fixed_points_at(top_form, load->eps, omega, rho_frc))
         if (f.stable && (!fp || f.rho > fp->rho)) fp = f;
       if (!fp) continue;
+      record.checkpoint(fmt::format("the full-model check at Omega = {:.6g} rad/s", omega));
       const ssm::ForcedPart part = builder.forced(*load, omega, w_master);
       const Eigen::RowVectorXcd Y1 = ssm::output_coefficients(part, sys.outputs, output_row);
       const double rom = ssm::orbit_amplitude(ssm, Y, part, Y1, fp->rho, fp->psi, P);
@@ -490,7 +479,7 @@ json run_ssm_job(const SsmJobArguments& args, std::ostream& log) {
                                {"integrator_success", run.summary.success}, {"integrator_message", run.summary.message}});
       validation_rows.push_back({omega, rom, run.amplitude, err});
     }
-    write_csv(out / "validation.csv", "omega_rad_s,amplitude_rom,amplitude_full,relative_error", validation_rows);
+    write_csv(record, "validation.csv", "omega_rad_s,amplitude_rom,amplitude_full,relative_error", validation_rows);
   }
   validation["forced_steady_states"] = forced_checks;
   if (polar && cfg.validation.free_decay) {
@@ -526,7 +515,7 @@ json run_ssm_job(const SsmJobArguments& args, std::ostream& log) {
     say(fmt::format("  free decay: relative RMS difference ROM vs full model {:.3g} % ({:.1f} s)", 100 * rel, run.seconds));
     validation["free_decay"] = {{"rho0", rho0}, {"periods", periods}, {"relative_rms_error", rel}, {"seconds", run.seconds},
                                 {"integrator_success", run.summary.success}};
-    write_csv(out / "free_decay.csv", "t," + output_name + "_full," + output_name + "_rom", decay_rows);
+    write_csv(record, "free_decay.csv", "t," + output_name + "_full," + output_name + "_rom", decay_rows);
   }
   timings["validation_s"] = seconds_since(t_val);
   results["validation"] = validation;
@@ -541,17 +530,19 @@ json run_ssm_job(const SsmJobArguments& args, std::ostream& log) {
       p << std::polar(rho, theta), std::polar(rho, -theta);
       fields.push_back({fmt::format("phase_{:02d}", k), model.dofs.expand(ssm.displacement_at(p).real())});
     }
-    const fs::path tmp = out / "ssm.vtu.tmp";
-    fem::write_vtu(tmp.string(), model.mesh, model.components, fields);
-    fs::rename(tmp, out / "ssm.vtu");
+    record.write_via_temporary("ssm.vtu", [&](const fs::path& tmp) { fem::write_vtu(tmp.string(), model.mesh, model.components, fields); });
     results["ssm_deformation"] = {{"file", "ssm.vtu"}, {"fields", "phase_00 .. phase_15"}, {"rho", rho},
                                   {"note", "W(rho e^{i theta}) over one period of the backbone at half its amplitude"}};
   }
   results["timings"] = timings;
   results["peak_rss_mb"] = peak_rss_mb();
   results["wall_time_s"] = seconds_since(t_start);
-  write_file_atomically(out / "results.json", results.dump(2) + "\n");
-  if (args.plots && polar) pendulum::run_plot_script({out.string()}, log, "plot_ssm.py");
+  results["complete"] = true;
+  record.write("results.json", results.dump(2) + "\n");
+  if (args.plots && polar && pendulum::run_plot_script({out.string()}, log, "plot_ssm.py")) {
+    record.add("backbone.png");
+    if (!frc_rows.empty()) record.add("frc.png");
+  }
   say(fmt::format("wrote {} (results.json, CSV{}, ssm.vtu) in {:.1f} s", out.string(), args.plots ? ", PNG" : "", seconds_since(t_start)));
   return results;
 }
