@@ -22,25 +22,15 @@
 #include <string>
 #include <vector>
 
+#include "bench_support.hpp"
+
 namespace {
 
-using Clock = std::chrono::steady_clock;
+using ssmkit::bench::Clock;
 using cd = std::complex<double>;
-double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+using ssmkit::bench::seconds_since;
 
-Eigen::SparseMatrix<double> tridiagonal(int n, double diagonal, double off) {
-  std::vector<Eigen::Triplet<double>> t;
-  for (int i = 0; i < n; ++i) {
-    t.emplace_back(i, i, diagonal);
-    if (i + 1 < n) {
-      t.emplace_back(i, i + 1, off);
-      t.emplace_back(i + 1, i, off);
-    }
-  }
-  Eigen::SparseMatrix<double> a(n, n);
-  a.setFromTriplets(t.begin(), t.end());
-  return a;
-}
+using ssmkit::bench::tridiagonal;
 
 template <class Scalar>
 nlohmann::json measure(const std::string& name, const Eigen::SparseMatrix<Scalar>& a, ssmkit::FactorizationBackend backend,

@@ -22,18 +22,11 @@
 #include <sstream>
 #include <string>
 
+#include "bench_support.hpp"
+
 namespace {
-
-double seconds_since(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
-
-double peak_rss_mb() {
-  rusage usage{};
-  getrusage(RUSAGE_SELF, &usage);
-  return usage.ru_maxrss / 1024.0;
-}
-
+using ssmkit::bench::peak_rss_mb;
+using ssmkit::bench::seconds_since;
 }  // namespace
 
 int main(int argc, char** argv) {
