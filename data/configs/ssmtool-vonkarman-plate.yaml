@@ -37,7 +37,9 @@ actuators:
 outputs:
   - {name: centre_w, x: 0.5, y: 0.5, direction: w}
 # The `ssmkit ssm` section (apps/ssmkit/ssm_config.hpp documents every key). SSMTool's example:
-# first pair, uniform load, Omega in [0.9, 1.1] w_1, output centre w, orders 3, 5, 7.
+# first pair, uniform load, Omega in [0.9, 1.1] w_1, output centre w, orders 3, 5, 7. The load
+# amplitude eps = 20 N/m^2 is ours (SSMTool's is not recorded here): the peak response is 2.7 mm
+# = 0.27 h, nonlinear and inside the domain where the O(7) invariance residual is below 1e-2.
 #   Run:     ./ssmkit ssm data/configs/ssmtool-vonkarman-plate.yaml --out out/plate-ssm
 #   4-D SSM of the first two pairs: --set ssm.master_modes=[1,2]
 ssm:
@@ -45,5 +47,5 @@ ssm:
   orders: [3, 5, 7]
   style: normal_form
   output: centre_w
-  forcing: {load: uniform_pressure, eps: 1.0, harmonic: 1, omega_range: [0.9, 1.1]}
+  forcing: {load: uniform_pressure, eps: 20.0, harmonic: 1, omega_range: [0.9, 1.1]}
   validation: {frequencies: 3, periods: 10, free_decay: true}
