@@ -231,6 +231,16 @@ json run_ssm_job(const SsmJobArguments& args, std::ostream& log) {
   mo.style = cfg.style == "graph" ? ssm::ParametrizationStyle::graph : ssm::ParametrizationStyle::normal_form;
   mo.memory_budget_mb = cfg.memory_budget_mb;
   mo.progress = say;
+  // K = B^T B and C = alpha M + beta K through the strain operator where the model has one: the
+  // slow bending components of a fine beam keep their digits (cond K ~ N^4).
+  if (model.strain_operator.rows() > 0 &&
+      (model_config.damping.type == "rayleigh" || model_config.damping.type == "none")) {
+    mo.strain.B = model.strain_operator;
+    if (model_config.damping.type == "rayleigh") {
+      mo.strain.alpha = model_config.damping.alpha;
+      mo.strain.beta = model_config.damping.beta;
+    }
+  }
   ssm::MechanicalSsmBuilder builder(sys, spectrum, master, mo);
   const ssm::MechanicalResonanceReport resonances = builder.resonance_report();
   say(resonances.summary());
@@ -327,7 +337,7 @@ json run_ssm_job(const SsmJobArguments& args, std::ostream& log) {
     const auto residual_at = [&](double rho) {
       Eigen::VectorXcd p(2);
       p << std::polar(rho, 0.3), std::polar(rho, -0.3);
-      return ssm.invariance_residual(sys, builder.solver(), p, P);
+      return ssm.invariance_residual(builder, p, P);
     };
     double top = std::isfinite(rho_convergence) ? rho_convergence : rho_of_amplitude(10 * model_config.geometry.thickness);
     double low = top * 1e-4;
@@ -376,7 +386,7 @@ json run_ssm_job(const SsmJobArguments& args, std::ostream& log) {
       const double rho = fraction * rho_backbone;
       Eigen::VectorXcd p(2);
       p << std::polar(rho, 0.3), std::polar(rho, -0.3);
-      const double r = ssm.invariance_residual(sys, builder.solver(), p, order);
+      const double r = ssm.invariance_residual(builder, p, order);
       const double amp = ssm::backbone_amplitude(ssm, Y, rho, order);
       residuals.push_back({{"order", order}, {"rho", rho}, {"amplitude", amp}, {"relative_residual", r}});
       residual_rows.push_back({static_cast<double>(order), rho, amp, r});

@@ -55,6 +55,9 @@ class FactorizationImpl {
   virtual FactorizationBackend backend() const = 0;
   /// The backend's cheap reciprocal condition estimate of the factorised matrix (NaN before).
   virtual double rcond() const = 0;
+  /// Before analyze(): UMFPACK's unsymmetric strategy (column ordering + threshold row pivoting)
+  /// instead of its automatic choice; backends without strategies ignore it.
+  virtual void set_unsymmetric_strategy(bool /*on*/) {}
 };
 
 /// CHOLMOD supernodal Cholesky (real symmetric positive definite; reads the lower triangle).

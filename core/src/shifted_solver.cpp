@@ -68,13 +68,14 @@ struct ShiftedSolver::Impl {
   }
 
   template <class Scalar>
-  static SparseFactorization<Scalar>& analysed(std::optional<SparseFactorization<Scalar>>& proto,
-                                               FactorizationBackend backend, bool spd,
-                                               const Eigen::SparseMatrix<Scalar>& a) {
+  SparseFactorization<Scalar>& analysed(std::optional<SparseFactorization<Scalar>>& proto,
+                                        FactorizationBackend backend, bool spd,
+                                        const Eigen::SparseMatrix<Scalar>& a) const {
     if (!proto) {
       // Engaged only once the analysis succeeded: a failed one (out of memory) leaves no
       // half-made prototype behind, and the next shift simply analyses again.
       SparseFactorization<Scalar> f(backend, spd);
+      f.set_unsymmetric_strategy(options.umfpack_unsymmetric_strategy);
       f.analyze(a);
       proto.emplace(std::move(f));
     }

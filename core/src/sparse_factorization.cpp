@@ -110,6 +110,8 @@ class CheckedFactorization final : public FactorizationImpl<Scalar> {
   CheckedFactorization(std::unique_ptr<FactorizationImpl<Scalar>> inner, std::shared_ptr<const Pattern> pattern)
       : inner_(std::move(inner)), pattern_(std::move(pattern)) {}
 
+  void set_unsymmetric_strategy(bool on) override { inner_->set_unsymmetric_strategy(on); }
+
   void analyze(const Sparse& a) override {
     check_square(a, "analyze");
     maybe_inject(&FaultInjection::analyze_failures, inner_->backend(), "analyze");
@@ -302,6 +304,10 @@ long SparseFactorization<Scalar>::last_refinement_steps() const {
 template <class Scalar>
 double SparseFactorization<Scalar>::rcond() const {
   return impl_->rcond();
+}
+template <class Scalar>
+void SparseFactorization<Scalar>::set_unsymmetric_strategy(bool on) {
+  impl_->set_unsymmetric_strategy(on);
 }
 template <class Scalar>
 void SparseFactorization<Scalar>::set_refinement_steps(int steps) {

@@ -140,6 +140,8 @@ class UmfpackFactorization final : public FactorizationImpl<Scalar> {
   explicit UmfpackFactorization(std::shared_ptr<const UmfpackAnalysis<Scalar>> analysis)
       : analysis_(std::move(analysis)) {}
 
+  void set_unsymmetric_strategy(bool on) override { unsymmetric_ = on; }
+
   void analyze(const Sparse& a) override {
     auto analysis = std::make_shared<UmfpackAnalysis<Scalar>>();
     Api::defaults(analysis->control.data());
@@ -149,6 +151,7 @@ class UmfpackFactorization final : public FactorizationImpl<Scalar> {
     // measures the backward error of every column itself and refines only the columns that
     // need it (sparse_factorization.cpp), for every backend alike.
     analysis->control[UMFPACK_IRSTEP] = 0;
+    if (unsymmetric_) analysis->control[UMFPACK_STRATEGY] = UMFPACK_STRATEGY_UNSYMMETRIC;
     std::array<double, UMFPACK_INFO> info{};
     void* symbolic = nullptr;
     const int status = Api::symbolic(static_cast<int>(a.rows()), a.outerIndexPtr(), a.innerIndexPtr(), a.valuePtr(),
@@ -202,6 +205,7 @@ class UmfpackFactorization final : public FactorizationImpl<Scalar> {
 
  private:
   std::shared_ptr<const UmfpackAnalysis<Scalar>> analysis_;
+  bool unsymmetric_ = false;
   UmfpackHandle<Scalar, false> numeric_;
   Eigen::Index n_ = 0;
   long nonzeros_ = 0;

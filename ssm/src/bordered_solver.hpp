@@ -1,7 +1,7 @@
 // Private: the bordered cohomological solve of the large-scale SSM (mechanical_ssm.hpp),
 //   [ L(s)   P ] [w]   [b]      L(s) = K + s C + s^2 M,   P = [(C + (lambda_j + s) M) phi_j]_{j in J}
 //   [ P^T    G ] [r] = [c]      G = [phi_i^T M phi_j]_{i, j in J}
-// by block elimination through one factorisation of L(s) (ShiftedSolver): Y = L^{-1} [b, P] in one
+// by block elimination through one factorisation of L(s) (ShiftedOperator: assembled or strain form): Y = L^{-1} [b, P] in one
 // block solve, the |J| x |J| Schur complement G - P^T L^{-1} P, then iterative refinement on the
 // whole bordered system until its componentwise backward error
 //   max_i |res_i| / (|L| |w| + |P| |r| + |b|)_i   (border rows alike)
@@ -14,6 +14,8 @@
 #include <ssmkit/core/mechanical_system.hpp>
 #include <ssmkit/core/shifted_solver.hpp>
 
+#include "shifted_operator.hpp"
+
 #include <Eigen/Core>
 #include <Eigen/LU>
 #include <Eigen/SparseCore>
@@ -23,14 +25,6 @@
 #include <vector>
 
 namespace ssmkit::ssm::detail {
-
-/// y = A x for a real sparse A and a complex block x.
-inline Eigen::MatrixXcd multiply(const Eigen::SparseMatrix<double>& A, const Eigen::MatrixXcd& x) {
-  Eigen::MatrixXcd y(A.rows(), x.cols());
-  y.real() = A * x.real();
-  y.imag() = A * x.imag();
-  return y;
-}
 
 class BorderedSolver {
  public:
@@ -42,15 +36,11 @@ class BorderedSolver {
     double schur_rcond = 1;
   };
 
-  BorderedSolver(const Eigen::SparseMatrix<double>& K, const Eigen::SparseMatrix<double>& C,
-                 const Eigen::SparseMatrix<double>& M, ShiftedSolver& solver, const Eigen::VectorXcd& lambda,
+  BorderedSolver(const Eigen::SparseMatrix<double>& M, ShiftedOperator& op, const Eigen::VectorXcd& lambda,
                  const Eigen::MatrixXcd& phi, double tolerance, int max_steps)
-      : K_(K), C_(C), M_(M), solver_(solver), lambda_(lambda), phi_(phi), tol_(tolerance), max_steps_(max_steps) {
-    absK_ = K_.cwiseAbs();
-    absC_ = C_.cwiseAbs();
-    absM_ = M_.cwiseAbs();
-    Mphi_ = multiply(M_, phi_);
-    Cphi_ = multiply(C_, phi_);
+      : op_(op), lambda_(lambda), phi_(phi), tol_(tolerance), max_steps_(max_steps) {
+    Mphi_ = multiply(M, phi_);
+    Cphi_ = op_.damping(phi_);  // strain form: alpha M phi + beta B^T (B phi), exact for the slow modes
   }
 
   /// (C + (lambda_j + s) M) phi_j, the border column of master direction j at shift s.
@@ -69,7 +59,7 @@ class BorderedSolver {
     // One block solve for the right-hand sides and the border columns.
     Eigen::MatrixXcd block(n, nb + k);
     block << b, P;
-    const Eigen::MatrixXcd Y = solver_.solve(s, block);
+    const Eigen::MatrixXcd Y = op_.solve(s, block);
     const Eigen::MatrixXcd YP = Y.rightCols(k);
     Result out;
     Eigen::PartialPivLU<Eigen::MatrixXcd> schur;
@@ -92,15 +82,14 @@ class BorderedSolver {
       w = yb - YP * r;
     };
     eliminate(Y.leftCols(nb), c, out.w, out.r);
-    const double abs_s = std::abs(s), abs_s2 = abs_s * abs_s;
     const Eigen::MatrixXd absPr = P.cwiseAbs();
     for (;;) {
       // Residual of the whole bordered system and its componentwise backward error.
-      const Eigen::MatrixXcd res1 = b - multiply(K_, out.w) - s * multiply(C_, out.w) - (s * s) * multiply(M_, out.w) - P * out.r;
+      const Eigen::MatrixXcd res1 = b - op_.apply(s, out.w) - P * out.r;
       const Eigen::MatrixXcd res2 = k > 0 ? Eigen::MatrixXcd(c - P.transpose() * out.w - G * out.r) : Eigen::MatrixXcd(0, nb);
       const Eigen::MatrixXd aw = out.w.cwiseAbs();
       const Eigen::MatrixXd ar = out.r.cwiseAbs();
-      Eigen::MatrixXd scale1 = absK_ * aw + abs_s * (absC_ * aw) + abs_s2 * (absM_ * aw) + b.cwiseAbs();
+      Eigen::MatrixXd scale1 = op_.magnitude(s, aw) + b.cwiseAbs();
       if (k > 0) scale1 += absPr * ar;
       double err = 0;
       for (Eigen::Index j = 0; j < nb; ++j) {
@@ -115,7 +104,7 @@ class BorderedSolver {
       out.backward_error = err;
       if (err <= 0.01 * tol_ || out.steps >= max_steps_) break;
       // One refinement step with the same factor.
-      const Eigen::MatrixXcd dy = solver_.solve(s, res1);
+      const Eigen::MatrixXcd dy = op_.solve(s, res1);
       Eigen::MatrixXcd dw, dr;
       eliminate(dy, res2, dw, dr);
       out.w += dw;
@@ -135,15 +124,11 @@ class BorderedSolver {
   }
 
  private:
-  const Eigen::SparseMatrix<double>& K_;
-  const Eigen::SparseMatrix<double>& C_;
-  const Eigen::SparseMatrix<double>& M_;
-  ShiftedSolver& solver_;
+  ShiftedOperator& op_;
   Eigen::VectorXcd lambda_;
   Eigen::MatrixXcd phi_;
   double tol_;
   int max_steps_;
-  Eigen::SparseMatrix<double> absK_, absC_, absM_;
   Eigen::MatrixXcd Mphi_, Cphi_;
 };
 

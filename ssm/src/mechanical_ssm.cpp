@@ -38,6 +38,34 @@ std::string multi_index_text(std::span<const int> m) {
 }
 
 constexpr double kMb = 1024.0 * 1024.0;
+
+double max_abs(const Eigen::SparseMatrix<double>& A) {
+  double m = 0;
+  for (Eigen::Index i = 0; i < A.nonZeros(); ++i) m = std::max(m, std::abs(A.valuePtr()[i]));
+  return m;
+}
+
+/// K = B^T B and C = alpha M + beta K entrywise to rounding (1e-10 of the largest entry's
+/// magnitude: assembly sums a few element products per entry, ~1e-15 relative).
+void check_strain_form(const MechanicalSystem& system, const StrainForm& sf) {
+  const Eigen::Index n = system.dof();
+  require(sf.B.cols() == n, "MechanicalSsmOptions.strain.B columns", sf.B.cols(), "N = " + std::to_string(n));
+  require(sf.B.rows() >= n, "MechanicalSsmOptions.strain.B rows", sf.B.rows(), "at least N = " + std::to_string(n) + " (K = B^T B regular)");
+  const Eigen::SparseMatrix<double> absB = sf.B.cwiseAbs();
+  const Eigen::SparseMatrix<double> Bt = sf.B.transpose(), absBt = absB.transpose();
+  const Eigen::SparseMatrix<double> BtB = Bt * sf.B, scaleK = absBt * absB;
+  const Eigen::SparseMatrix<double> gapK = system.K - BtB;
+  const double k_gap = max_abs(gapK), k_scale = std::max(max_abs(scaleK), 1e-300);
+  require(k_gap <= 1e-10 * k_scale, "MechanicalSsmOptions.strain.B", to_display(k_gap / k_scale) + " = max|K - B^T B| / max(|B^T| |B|)",
+          "K = B^T B to rounding (the strain operator of this system's K)");
+  const Eigen::SparseMatrix<double> C = system.C.rows() == 0 ? Eigen::SparseMatrix<double>(n, n) : system.C;
+  const Eigen::SparseMatrix<double> gapC = C - (sf.alpha * system.M + sf.beta * system.K);
+  const double c_scale = std::max({max_abs(C), std::abs(sf.alpha) * max_abs(system.M), std::abs(sf.beta) * max_abs(system.K), 1e-300});
+  const double c_gap = max_abs(gapC);
+  require(c_gap <= 1e-10 * c_scale, "MechanicalSsmOptions.strain (alpha, beta)",
+          to_display(c_gap / c_scale) + " = max|C - alpha M - beta K| / max entry",
+          "C = alpha M + beta K to rounding (the system's Rayleigh damping)");
+}
 }  // namespace
 
 void MechanicalSsmOptions::validate() const {
@@ -50,6 +78,8 @@ void MechanicalSsmOptions::validate() const {
   v.require(solve_tolerance > 0 && solve_tolerance < 1, "MechanicalSsmOptions.solve_tolerance", solve_tolerance, "in (0, 1)");
   v.require(refinement_steps >= 0 && refinement_steps <= 10, "MechanicalSsmOptions.refinement_steps", refinement_steps,
             "0..10");
+  v.require(std::isfinite(strain.alpha), "MechanicalSsmOptions.strain.alpha", strain.alpha, "a finite Rayleigh coefficient");
+  v.require(std::isfinite(strain.beta), "MechanicalSsmOptions.strain.beta", strain.beta, "a finite Rayleigh coefficient");
   v.throw_if_any("MechanicalSsmOptions");
   resonance.validate();
   solver.validate();
@@ -161,6 +191,30 @@ double MechanicalSsm::invariance_residual(const MechanicalSystem& system, Shifte
                                           int max_order) const {
   require(system.dof() == n_, "invariance_residual system.dof", system.dof(), "the SSM's N = " + std::to_string(n_));
   require(solver.size() == n_, "invariance_residual solver size", solver.size(), "the SSM's N = " + std::to_string(n_));
+  return residual_with(
+      system, p, max_order,
+      [&](const Eigen::VectorXd& x, const Eigen::VectorXd& v, const Eigen::VectorXd& a) {
+        // Ma + Cv + Kx in this order: the residual sits near rounding at high orders.
+        const Eigen::VectorXd Ma = system.M * a, Kx = system.K * x;
+        const Eigen::VectorXd Cv = system.C.rows() > 0 ? Eigen::VectorXd(system.C * v) : Eigen::VectorXd::Zero(x.size());
+        return Eigen::VectorXd(Ma + Cv + Kx);
+      },
+      [&](const Eigen::VectorXd& b) { return Eigen::VectorXd(solver.solve(0.0, Eigen::MatrixXd(b))); });
+}
+
+double MechanicalSsm::invariance_residual(MechanicalSsmBuilder& builder, const Eigen::VectorXcd& p, int max_order) const {
+  const MechanicalSystem& system = builder.system();
+  require(system.dof() == n_, "invariance_residual builder's system.dof", system.dof(), "the SSM's N = " + std::to_string(n_));
+  return residual_with(
+      system, p, max_order,
+      [&](const Eigen::VectorXd& x, const Eigen::VectorXd& v, const Eigen::VectorXd& a) { return builder.linear_force(x, v, a); },
+      [&](const Eigen::VectorXd& b) { return builder.static_solve(b); });
+}
+
+double MechanicalSsm::residual_with(const MechanicalSystem& system, const Eigen::VectorXcd& p, int max_order,
+                                    const std::function<Eigen::VectorXd(const Eigen::VectorXd&, const Eigen::VectorXd&,
+                                                                        const Eigen::VectorXd&)>& linear,
+                                    const std::function<Eigen::VectorXd(const Eigen::VectorXd&)>& static_solve) const {
   const Eigen::VectorXcd mono = monomials(p, max_order);
   const Eigen::VectorXcd R = R_ * mono;
   // d/dt p^m = sum_j m_j p^{m - e_j} R_j(p).
@@ -177,9 +231,7 @@ double MechanicalSsm::invariance_residual(const MechanicalSystem& system, Shifte
   const Eigen::VectorXd xdot = (w_ * rate).real(), vdot = (u_ * rate).real();
   Eigen::VectorXd f = Eigen::VectorXd::Zero(n_);
   if (system.force) system.force->evaluate(x, f);
-  const Eigen::VectorXd Ma = system.M * vdot, Kx = system.K * x;
-  const Eigen::VectorXd Cv = system.C.rows() > 0 ? Eigen::VectorXd(system.C * v) : Eigen::VectorXd::Zero(n_);
-  const Eigen::VectorXd static_error = solver.solve(0.0, Eigen::MatrixXd(Ma + Cv + Kx + f));
+  const Eigen::VectorXd static_error = static_solve(Eigen::VectorXd(linear(x, v, vdot) + f));
   const double r1 = static_error.norm() / std::max(1e-300, x.norm());
   const double r2 = (xdot - v).norm() / std::max(1e-300, v.norm());
   return std::max(r1, r2);
@@ -196,7 +248,7 @@ struct MechanicalSsmBuilder::Impl {
   Eigen::MatrixXcd phi;
   MechanicalSsmOptions options;
   Eigen::SparseMatrix<double> C;
-  std::optional<ShiftedSolver> solver;
+  std::optional<detail::ShiftedOperator> op;
   std::optional<detail::BorderedSolver> bordered;
 
   Impl(const MechanicalSystem& s, const MechanicalSpectrum& sp, std::vector<int> m, MechanicalSsmOptions o)
@@ -262,16 +314,41 @@ MechanicalSsmBuilder::MechanicalSsmBuilder(const MechanicalSystem& system, const
   d.C = system.C.rows() == 0 ? Eigen::SparseMatrix<double>(n, n) : system.C;
   ShiftedSolverOptions so = d.options.solver;
   so.memory_budget_mb = std::min(so.memory_budget_mb, d.options.memory_budget_mb);
-  d.solver.emplace(system.K, d.C, system.M, so);
-  d.bordered.emplace(system.K, d.C, system.M, *d.solver, d.lambda, d.phi, d.options.solve_tolerance, d.options.refinement_steps);
+  const StrainForm& sf = d.options.strain;
+  if (sf.enabled()) {
+    check_strain_form(system, sf);
+    cd slowest = d.lambda(0);
+    for (int j = 1; j < dim; ++j)
+      if (std::abs(d.lambda(j)) < std::abs(slowest)) slowest = d.lambda(j);
+    d.op.emplace(sf.B, sf.alpha, sf.beta, system.M, slowest, so);
+  } else {
+    d.op.emplace(system.K, d.C, system.M, so);
+  }
+  d.bordered.emplace(system.M, *d.op, d.lambda, d.phi, d.options.solve_tolerance, d.options.refinement_steps);
 }
 
 MechanicalSsmBuilder::~MechanicalSsmBuilder() = default;
 MechanicalSsmBuilder::MechanicalSsmBuilder(MechanicalSsmBuilder&&) noexcept = default;
 MechanicalSsmBuilder& MechanicalSsmBuilder::operator=(MechanicalSsmBuilder&&) noexcept = default;
 
-const ShiftedSolverStats& MechanicalSsmBuilder::solver_stats() const { return impl_->solver->stats(); }
-ShiftedSolver& MechanicalSsmBuilder::solver() { return *impl_->solver; }
+const ShiftedSolverStats& MechanicalSsmBuilder::solver_stats() const { return impl_->op->solver().stats(); }
+ShiftedSolver& MechanicalSsmBuilder::solver() { return impl_->op->solver(); }
+bool MechanicalSsmBuilder::strain_form() const { return impl_->op->strain_form(); }
+const MechanicalSystem& MechanicalSsmBuilder::system() const { return impl_->sys; }
+
+Eigen::VectorXd MechanicalSsmBuilder::linear_force(const Eigen::VectorXd& x, const Eigen::VectorXd& v, const Eigen::VectorXd& a) const {
+  const Impl& d = *impl_;
+  const Eigen::Index n = d.sys.dof();
+  require(x.size() == n && v.size() == n && a.size() == n, "linear_force vector sizes", x.size(), "N = " + std::to_string(n));
+  const Eigen::VectorXd Ma = d.sys.M * a;
+  const Eigen::VectorXd Cv = d.op->damping(v.cast<cd>()).real(), Kx = d.op->stiffness(x.cast<cd>()).real();
+  return Ma + Cv + Kx;
+}
+
+Eigen::VectorXd MechanicalSsmBuilder::static_solve(const Eigen::VectorXd& b) {
+  require(b.size() == impl_->sys.dof(), "static_solve right-hand side size", b.size(), "N = " + std::to_string(impl_->sys.dof()));
+  return impl_->op->static_solve(b);
+}
 
 MechanicalResonanceReport MechanicalSsmBuilder::resonance_report() const {
   return check_mechanical_resonance(impl_->spectrum, impl_->master, impl_->options.order, impl_->options.resonance);
@@ -363,10 +440,9 @@ MechanicalSsm MechanicalSsmBuilder::compute() {
   }
 
   const auto& M = d.sys.M;
-  const auto& C = d.C;
   for (int k = 2; k <= P; ++k) {
     const auto t_order = Clock::now();
-    const ShiftedSolverStats before = d.solver->stats();
+    const ShiftedSolverStats before = d.op->solver().stats();
     OrderStatistics st;
     st.order = k;
     // Representatives of this order and their right-hand sides.
@@ -408,7 +484,7 @@ MechanicalSsm MechanicalSsmBuilder::compute() {
       }
       const cd L = it.shift;
       const Eigen::VectorXcd Mmu_x = detail::multiply(M, mu_x);
-      it.b = -f - detail::multiply(C, mu_x) - detail::multiply(M, mu_v) - L * Mmu_x;
+      it.b = -f - d.op->damping(mu_x) - detail::multiply(M, mu_v) - L * Mmu_x;
       it.c.resize(static_cast<Eigen::Index>(it.J.size()));
       for (std::size_t a = 0; a < it.J.size(); ++a) it.c(static_cast<Eigen::Index>(a)) = -(d.phi.col(it.J[a]).transpose() * Mmu_x)(0);
       it.mu_x = std::move(mu_x);
@@ -457,7 +533,7 @@ MechanicalSsm MechanicalSsmBuilder::compute() {
           for (int j = 0; j < dim; ++j) e.R_(d.conj[static_cast<std::size_t>(j)], ci) = std::conj(e.R_(j, i));
         }
       }
-      d.solver->clear();  // each shift serves one group; keep only the symbolic analyses
+      d.op->solver().clear();  // each shift serves one group; keep only the symbolic analyses
     }
     // The new coefficients join the composition of later orders.
     if (composer) {
@@ -470,7 +546,7 @@ MechanicalSsm MechanicalSsmBuilder::compute() {
       }
       st.nonlinearity_seconds += seconds_since(t0);
     }
-    const ShiftedSolverStats& after = d.solver->stats();
+    const ShiftedSolverStats& after = d.op->solver().stats();
     st.factorizations = after.factorizations - before.factorizations;
     st.solves = after.solves - before.solves;
     st.rhs_columns = after.rhs_columns - before.rhs_columns;
@@ -525,7 +601,7 @@ ForcedPart MechanicalSsmBuilder::forced(const PeriodicLoad& load, double omega, 
     out.u.col(h) = u;
     out.solves.push_back({s, {}, J, result.backward_error, result.schur_rcond});
   }
-  d.solver->clear();
+  d.op->solver().clear();
   return out;
 }
 

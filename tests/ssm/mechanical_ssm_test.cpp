@@ -17,6 +17,7 @@
 #include <Eigen/Dense>
 
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <random>
 
@@ -311,6 +312,92 @@ TEST(MechanicalSsm, BadInputIsAClearError) {
     ADD_FAILURE() << "a memory budget far too small was accepted";
   } catch (const Error& e) {
     EXPECT_THAT(e.what(), HasSubstr("lower the order or raise memory_budget_mb"));
+  }
+}
+
+
+// The strain form (K = B^T B, C = beta K through B; solves by the augmented system
+// [[-g I, B], [B^T, (mu/g) M]]) and the assembled K, C solve the same equations: on a beam small
+// enough that both are accurate (40 elements), the coefficients, the forced part and the invariance
+// residual agree to the assembled path's own error, eps cond_Skeel(K) (measured here: 2e7 at 40
+// elements; the differences seen are ~ 1e-10, 3% of the allowance at order 5).
+TEST(MechanicalSsm, StrainFormMatchesTheAssembledPath) {
+  const double beta = 1.4285714285714286e-4;
+  const fem::FemModel model = beam(40, beta);
+  MechanicalSpectrumOptions so;
+  so.count = 8;
+  so.rayleigh = RayleighDamping{0.0, beta};
+  const MechanicalSpectrum spectrum = mechanical_spectrum(model.system, so, model.strain_operator);
+  // Skeel's condition || |K^{-1}| |K| ||_inf: the error bound of a componentwise backward-stable
+  // solve (the bordered solver refines to componentwise backward error ~ eps), here ~ 1e-5 of
+  // the normwise cond(K) (membrane and bending DOF scale differently).
+  const Eigen::MatrixXd Kd(model.system.K);
+  const double cond = (Kd.inverse().cwiseAbs() * Kd.cwiseAbs()).rowwise().sum().maxCoeff();
+  MechanicalSsmOptions o;
+  o.order = 5;
+  MechanicalSsmBuilder assembled(model.system, spectrum, {0, 1}, o);
+  o.strain.B = model.strain_operator;
+  o.strain.beta = beta;
+  MechanicalSsmBuilder strain(model.system, spectrum, {0, 1}, o);
+  EXPECT_FALSE(assembled.strain_form());
+  ASSERT_TRUE(strain.strain_form());
+  const MechanicalSsm a = assembled.compute(), s = strain.compute();
+  const double eps = std::numeric_limits<double>::epsilon();
+  for (Eigen::Index i = 0; i < a.index_set().size(); ++i) {
+    const int k = a.index_set().order(i);
+    const double tol = 10.0 * k * eps * cond;  // each order adds its solve's error to the lower orders'
+    if (k == 0) continue;
+    EXPECT_LE((s.displacement().col(i) - a.displacement().col(i)).norm(), tol * a.displacement().col(i).norm()) << i;
+    EXPECT_LE((s.reduced().col(i) - a.reduced().col(i)).norm(), tol * a.reduced().col(i).norm()) << i;
+  }
+  // The normal form's gamma_k (R_0 at m = (k + 1, k)) are what the backbone is made of.
+  for (int k = 1; k <= 2; ++k) {
+    const Eigen::Index m = a.index_set().find({k + 1, k});
+    ASSERT_GE(m, 0);
+    EXPECT_NE(a.reduced()(0, m), 0.0);
+    EXPECT_LE(std::abs(s.reduced()(0, m) - a.reduced()(0, m)), 10.0 * (2 * k + 1) * eps * cond * std::abs(a.reduced()(0, m)));
+  }
+  // The forced part near resonance.
+  const PeriodicLoad load = PeriodicLoad::cosine(model.system.actuators.col(0), 1.0);
+  const double w1 = spectrum.frequencies(0);
+  const ForcedPart fa = assembled.forced(load, 1.01 * w1, w1), fs = strain.forced(load, 1.01 * w1, w1);
+  EXPECT_LE((fs.w - fa.w).norm(), 10 * eps * cond * fa.w.norm());
+  EXPECT_LE((fs.R - fa.R).norm(), 10 * eps * cond * fa.R.norm());
+  // The invariance residual through either builder's operator, and the assembled one's two
+  // overloads (they sum M a + C v + K x + f in another order): its floor is the rounding of
+  // that sum relative to ||x||, ~ eps cond(K) again.
+  const double phi_max = a.master_vectors().col(0).cwiseAbs().maxCoeff();
+  Eigen::VectorXcd p(2);
+  p << std::polar(1e-4 / phi_max, 0.3), std::polar(1e-4 / phi_max, -0.3);
+  const double ra = a.invariance_residual(model.system, assembled.solver(), p, 3);
+  EXPECT_GT(ra, 100 * eps * cond);  // the truncation's residual, well above that floor
+  EXPECT_NEAR(a.invariance_residual(assembled, p, 3), ra, 10 * eps * cond);
+  EXPECT_NEAR(s.invariance_residual(strain, p, 3), ra, 10 * eps * cond);
+}
+
+TEST(MechanicalSsm, StrainFormOfAnotherSystemIsAClearError) {
+  const double beta = 1.4285714285714286e-4;
+  const fem::FemModel model = beam(10, beta);
+  MechanicalSpectrumOptions so;
+  so.count = 4;
+  so.rayleigh = RayleighDamping{0.0, beta};
+  const MechanicalSpectrum spectrum = mechanical_spectrum(model.system, so, model.strain_operator);
+  MechanicalSsmOptions o;
+  o.strain.B = 1.01 * model.strain_operator;
+  o.strain.beta = beta;
+  try {
+    MechanicalSsmBuilder builder(model.system, spectrum, {0, 1}, o);
+    ADD_FAILURE() << "a strain operator with B^T B != K was accepted";
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("strain.B"));
+  }
+  o.strain.B = model.strain_operator;
+  o.strain.beta = 2 * beta;
+  try {
+    MechanicalSsmBuilder builder(model.system, spectrum, {0, 1}, o);
+    ADD_FAILURE() << "Rayleigh coefficients that do not give C were accepted";
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("alpha, beta"));
   }
 }
 

@@ -53,6 +53,9 @@ struct ShiftedSolverOptions {
   /// 64 eps (SparseFactorization::set_refinement_steps). Each step costs one more backend solve
   /// of that column; 0 keeps the check (and the throw) but never refines.
   int refinement_steps = 2;
+  /// UMFPACK's unsymmetric strategy for every LU (SparseFactorization::set_unsymmetric_strategy):
+  /// for symmetric indefinite matrices with a small diagonal (augmented strain-form systems).
+  bool umfpack_unsymmetric_strategy = false;
   void validate() const;
 };
 

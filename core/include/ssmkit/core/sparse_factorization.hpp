@@ -72,6 +72,12 @@ class SparseFactorization {
   /// (Info[UMFPACK_RCOND], of the row-scaled matrix), CHOLMOD (min L_ii / max L_ii)^2. Only an
   /// indicator (it may overestimate rcond badly); NaN before factorize().
   double rcond() const;
+  /// Before analyze(): UMFPACK's unsymmetric strategy (COLAMD column ordering, threshold partial
+  /// pivoting across the whole matrix) instead of its automatic choice, which takes the symmetric
+  /// strategy for a symmetric pattern and degrades (delayed pivots, dense fronts) on symmetric
+  /// indefinite matrices whose diagonal is small, such as augmented systems [[-g I, B], [B^T, 0]].
+  /// Ignored by CHOLMOD.
+  void set_unsymmetric_strategy(bool on);
   /// Refinement steps allowed per column (>= 0; 0: measure only). Default 2.
   void set_refinement_steps(int steps);
 

@@ -34,6 +34,18 @@
 
 namespace ssmkit::ssm {
 
+/// K = B^T B and C = alpha M + beta K through the strain operator B (FemModel::strain_operator):
+/// the shifted solves go through the augmented system [[-g I, B], [B^T, (mu/g) M]] (cond ~ cond(B)
+/// = sqrt(cond K)) and every product with K or C through B, so that the slow (bending) components
+/// keep ~ eps sqrt(cond K) instead of eps cond(K) (a cantilever beam of 10^5 DOF: cond K ~ 1e18,
+/// nothing left of them with the assembled K). The builder checks both identities against the
+/// system's K and C. Empty B (0 x 0, the default): the assembled K, C.
+struct StrainForm {
+  Eigen::SparseMatrix<double> B;  ///< rows >= N, N columns; K = B^T B
+  double alpha = 0, beta = 0;     ///< Rayleigh damping C = alpha M + beta K (finite)
+  [[nodiscard]] bool enabled() const { return B.rows() > 0; }
+};
+
 struct MechanicalSsmOptions {
   int order = 5;                                               ///< Taylor order in p, 1..25
   ParametrizationStyle style = ParametrizationStyle::normal_form;
@@ -43,6 +55,7 @@ struct MechanicalSsmOptions {
   double solve_tolerance = 1e-10;                              ///< backward error of every bordered solve after refinement, (0, 1)
   int refinement_steps = 3;                                    ///< iterative refinement steps at most, 0..10
   ShiftedSolverOptions solver;                                 ///< backend and factor cache (its budget is capped by the one above)
+  StrainForm strain;                                           ///< K, C through the strain operator (default: assembled)
   std::function<void(const std::string&)> progress;            ///< called with one line per stage and order (may be empty)
   void validate() const;
 };
@@ -70,6 +83,8 @@ struct ShiftReport {
   double backward_error = 0;
   double schur_rcond = 1;         ///< reciprocal condition of the border's Schur complement (1 without border)
 };
+
+class MechanicalSsmBuilder;
 
 class MechanicalSsm {
  public:
@@ -106,9 +121,16 @@ class MechanicalSsm {
   /// `solver` is a ShiftedSolver of this system (MechanicalSsmBuilder::solver()); K is its s = 0.
   [[nodiscard]] double invariance_residual(const MechanicalSystem& system, ShiftedSolver& solver, const Eigen::VectorXcd& p,
                                            int max_order = 0) const;
+  /// The same through the builder's operator: in strain form K x = B^T (B x), C v = alpha M v +
+  /// beta K v and K^{-1} by the augmented solve, so its floor is ~ eps sqrt(cond K), not eps cond(K).
+  [[nodiscard]] double invariance_residual(MechanicalSsmBuilder& builder, const Eigen::VectorXcd& p, int max_order = 0) const;
 
  private:
   friend class MechanicalSsmBuilder;
+  [[nodiscard]] double residual_with(
+      const MechanicalSystem& system, const Eigen::VectorXcd& p, int max_order,
+      const std::function<Eigen::VectorXd(const Eigen::VectorXd&, const Eigen::VectorXd&, const Eigen::VectorXd&)>& linear,
+      const std::function<Eigen::VectorXd(const Eigen::VectorXd&)>& static_solve) const;
   Eigen::Index n_ = 0;
   int d_ = 0, order_ = 0;
   ParametrizationStyle style_ = ParametrizationStyle::normal_form;
@@ -183,8 +205,16 @@ class MechanicalSsmBuilder {
   /// The eps-part at p^0 for `load` at Omega (kept set from omega_reference, 0: = omega).
   ForcedPart forced(const PeriodicLoad& load, double omega, double omega_reference = 0);
   [[nodiscard]] const ShiftedSolverStats& solver_stats() const;
-  /// The shared solver of K + s C + s^2 M (for invariance residuals: its s = 0 is K).
+  /// The shared solver of K + s C + s^2 M (for invariance residuals: its s = 0 is K). In strain
+  /// form it is the solver of the augmented matrix (size rows(B) + N): use the builder's
+  /// linear_force / static_solve instead.
   ShiftedSolver& solver();
+  [[nodiscard]] bool strain_form() const;
+  /// M a + C v + K x, in strain form with K and C through B.
+  [[nodiscard]] Eigen::VectorXd linear_force(const Eigen::VectorXd& x, const Eigen::VectorXd& v, const Eigen::VectorXd& a) const;
+  /// K^{-1} b (strain form: by the augmented solve).
+  [[nodiscard]] Eigen::VectorXd static_solve(const Eigen::VectorXd& b);
+  [[nodiscard]] const MechanicalSystem& system() const;
 
  private:
   struct Impl;
