@@ -64,21 +64,24 @@ constexpr double wt[5] = {0.5688888888888889, 0.4786286704993665, 0.478628670499
 }  // namespace
 
 Eigen::MatrixXd VonKarmanBeamElement::strain_operator() const {
-  // EI ∫ w''^2 dx: w'' is linear, its square quadratic, so the 5 points are exact; the rows are
-  // the Hermite second derivatives at s = (xi + 1) / 2 scaled by sqrt(weight EI).
+  // EI ∫ w''^2 dx: w'' is linear, its square quadratic, so 2 Gauss points are exact (degree 3);
+  // the rows are the Hermite second derivatives at s = (xi + 1) / 2 scaled by sqrt(weight EI).
+  // Two bending rows and one membrane row: B is square on the free DOF of a cantilever (3 rows
+  // per element, the fewest for K = B^T B), which keeps augmented strain-form systems small.
   const double l = length_, ea = material_.youngs_modulus * section_.area();
   const double ei = material_.youngs_modulus * section_.second_moment();
-  Eigen::MatrixXd b = Eigen::MatrixXd::Zero(6, 6);
-  for (int p = 0; p < 5; ++p) {
-    const double s = 0.5 * (xi[p] + 1.0), c = std::sqrt(0.5 * wt[p] * l * ei);
+  constexpr double xi2[2] = {-0.57735026918962576, 0.57735026918962576};  // -+1/sqrt(3), weights 1
+  Eigen::MatrixXd b = Eigen::MatrixXd::Zero(3, 6);
+  for (int p = 0; p < 2; ++p) {
+    const double s = 0.5 * (xi2[p] + 1.0), c = std::sqrt(0.5 * l * ei);
     b(p, 1) = c * (-6 + 12 * s) / (l * l);
     b(p, 2) = c * (-4 + 6 * s) / l;
     b(p, 4) = c * (6 - 12 * s) / (l * l);
     b(p, 5) = c * (-2 + 6 * s) / l;
   }
   const double a = std::sqrt(ea * l);  // EA ∫ u'^2 dx with u' = (u2 - u1) / l
-  b(5, 0) = -a / l;
-  b(5, 3) = a / l;
+  b(2, 0) = -a / l;
+  b(2, 3) = a / l;
   return b;
 }
 

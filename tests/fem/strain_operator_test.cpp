@@ -33,7 +33,7 @@ TEST(StrainOperator, AssembledBeamOperatorReproducesTheFreeDofStiffness) {
     const FemModel model = build_model(testing::beam_config(12, boundary));
     const Eigen::SparseMatrix<double>& B = model.strain_operator;
     ASSERT_EQ(B.cols(), model.system.dof()) << boundary;
-    EXPECT_EQ(B.rows(), 6 * 12) << boundary;
+    EXPECT_EQ(B.rows(), 3 * 12) << boundary;  // two bending rows (exact 2-point Gauss) and one membrane row per element
     const Eigen::SparseMatrix<double> btb = B.transpose() * B;
     EXPECT_LT((btb - model.system.K).norm(), 1e-14 * model.system.K.norm()) << boundary;
   }
