@@ -7,6 +7,7 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
+#include <Eigen/SVD>
 
 #include <complex>
 #include <limits>
@@ -82,6 +83,43 @@ TEST(SparseFactorization, UmfpackSolvesComplexSystemAndAgreesWithDenseLu) {
   EXPECT_LT(relative_residual(a, x, b), 1e-12);
   const Eigen::MatrixXcd dense = Eigen::MatrixXcd(a).partialPivLu().solve(b);
   EXPECT_LT((x - dense).norm() / dense.norm(), 1e-12);
+}
+
+// The augmented strain-form system [[-g I, B], [B^T, t M]] (symmetric pattern, small diagonal:
+// B a 1D difference operator of size 1e4, g = 1e-2) through UMFPACK's unsymmetric strategy, for
+// complex t as the SSM's shifts give it, with one analysis shared by several t: backward stable
+// (relative residual ~ eps; LU's bound does not depend on the conditioning) and equal to dense LU
+// to ~ eps cond (both are backward stable; cond from the SVD).
+TEST(SparseFactorization, UnsymmetricStrategySolvesAugmentedStrainSystems) {
+  const int n = 60;
+  std::vector<Eigen::Triplet<cd>> t0, tm;
+  for (int i = 0; i < n; ++i) {
+    t0.emplace_back(i, i, -1e-2);
+    t0.emplace_back(i, n + i, 1e4);
+    t0.emplace_back(n + i, i, 1e4);
+    if (i + 1 < n) t0.emplace_back(i, n + i + 1, -1e4), t0.emplace_back(n + i + 1, i, -1e4);
+    tm.emplace_back(n + i, n + i, 1.0);
+  }
+  Eigen::SparseMatrix<cd> a0(2 * n, 2 * n), m(2 * n, 2 * n);
+  a0.setFromTriplets(t0.begin(), t0.end());
+  m.setFromTriplets(tm.begin(), tm.end());
+  SparseFactorization<cd> proto(FactorizationBackend::umfpack);
+  proto.set_unsymmetric_strategy(true);
+  const Eigen::SparseMatrix<cd> pattern = a0 + cd(1, 1) * m;
+  proto.analyze(pattern);
+  for (const cd t : {cd(-3, 0.01), cd(-250, 2), cd(0.5, -0.5)}) {
+    const Eigen::SparseMatrix<cd> a = a0 + t * m;
+    SparseFactorization<cd> f = proto.share_analysis();
+    f.factorize(a);
+    const Eigen::MatrixXcd b = Eigen::MatrixXcd::Random(2 * n, 2);
+    const Eigen::MatrixXcd x = f.solve(b);
+    EXPECT_LT((a * x - b).norm() / (Eigen::MatrixXcd(a).norm() * x.norm()), 1e-14) << t;
+    const Eigen::MatrixXcd ad(a);
+    const Eigen::MatrixXcd dense = ad.partialPivLu().solve(b);
+    const Eigen::VectorXd sv = Eigen::JacobiSVD<Eigen::MatrixXcd>(ad).singularValues();
+    const double cond = sv(0) / sv(sv.size() - 1);
+    EXPECT_LT((x - dense).norm() / dense.norm(), 100 * std::numeric_limits<double>::epsilon() * cond) << t;
+  }
 }
 
 TEST(SparseFactorization, SharedAnalysisServesEveryMatrixOfThePattern) {
