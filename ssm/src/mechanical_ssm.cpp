@@ -320,7 +320,7 @@ MechanicalSsmBuilder::MechanicalSsmBuilder(const MechanicalSystem& system, const
     cd slowest = d.lambda(0);
     for (int j = 1; j < dim; ++j)
       if (std::abs(d.lambda(j)) < std::abs(slowest)) slowest = d.lambda(j);
-    d.op.emplace(sf.B, sf.alpha, sf.beta, system.M, slowest, so);
+    d.op.emplace(d.options.strain.B, sf.alpha, sf.beta, system.M, slowest, so);  // d.options outlives d.op
   } else {
     d.op.emplace(system.K, d.C, system.M, so);
   }

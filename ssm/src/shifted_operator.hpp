@@ -38,26 +38,27 @@ inline Eigen::MatrixXcd multiply(const Eigen::SparseMatrix<double>& A, const Eig
 
 class ShiftedOperator {
  public:
-  /// Assembled form.
+  /// Assembled form. The matrices are referenced, not copied: they must outlive the operator.
   ShiftedOperator(const Eigen::SparseMatrix<double>& K, const Eigen::SparseMatrix<double>& C,
                   const Eigen::SparseMatrix<double>& M, ShiftedSolverOptions options)
-      : K_(K), C_(C), M_(M) {
-    absK_ = K_.cwiseAbs();
-    absC_ = C_.cwiseAbs();
-    absM_ = M_.cwiseAbs();
-    solver_.emplace(K_, C_, M_, options);
+      : K_(&K), C_(&C), M_(&M) {
+    absK_ = K.cwiseAbs();
+    absC_ = C.cwiseAbs();
+    absM_ = M.cwiseAbs();
+    solver_.emplace(K, C, M, options);
   }
 
-  /// Strain form: K = B^T B, C = alpha M + beta K; lambda_ref a typical eigenvalue (the slowest master).
+  /// Strain form: K = B^T B, C = alpha M + beta K; lambda_ref a typical eigenvalue (the slowest
+  /// master). B and M are referenced: they must outlive the operator.
   ShiftedOperator(const Eigen::SparseMatrix<double>& B, double alpha, double beta, const Eigen::SparseMatrix<double>& M,
                   std::complex<double> lambda_ref, ShiftedSolverOptions options)
-      : M_(M), B_(B), alpha_(alpha), beta_(beta), strain_(true) {
+      : M_(&M), B_(&B), alpha_(alpha), beta_(beta), strain_(true) {
     const Eigen::Index n = M.rows(), r = B.rows();
-    absM_ = M_.cwiseAbs();
-    absB_ = B_.cwiseAbs();
+    absM_ = M.cwiseAbs();
+    absB_ = B.cwiseAbs();
     absBt_ = absB_.transpose();
-    Bt_ = B_.transpose();
-    const double mmax = M_.diagonal().cwiseAbs().maxCoeff();
+    Bt_ = B.transpose();
+    const double mmax = M.diagonal().cwiseAbs().maxCoeff();
     g_ = std::abs(lambda_ref) * std::sqrt(mmax);
     if (!(g_ > 0 && std::isfinite(g_))) g_ = 1;
     std::vector<Eigen::Triplet<double>> k, c;
@@ -83,24 +84,24 @@ class ShiftedOperator {
   }
 
   [[nodiscard]] bool strain_form() const { return strain_; }
-  [[nodiscard]] Eigen::Index size() const { return M_.rows(); }
+  [[nodiscard]] Eigen::Index size() const { return M_->rows(); }
   [[nodiscard]] ShiftedSolver& solver() { return *solver_; }
   [[nodiscard]] const ShiftedSolver& solver() const { return *solver_; }
 
   [[nodiscard]] Eigen::MatrixXcd stiffness(const Eigen::MatrixXcd& x) const {
-    return strain_ ? multiply(Bt_, multiply(B_, x)) : multiply(K_, x);
+    return strain_ ? multiply(Bt_, multiply(*B_, x)) : multiply(*K_, x);
   }
   [[nodiscard]] Eigen::MatrixXcd damping(const Eigen::MatrixXcd& x) const {
-    if (!strain_) return multiply(C_, x);
+    if (!strain_) return multiply(*C_, x);
     Eigen::MatrixXcd y = Eigen::MatrixXcd::Zero(x.rows(), x.cols());
-    if (alpha_ != 0) y += alpha_ * multiply(M_, x);
+    if (alpha_ != 0) y += alpha_ * multiply(*M_, x);
     if (beta_ != 0) y += beta_ * stiffness(x);
     return y;
   }
   /// L(s) x.
   [[nodiscard]] Eigen::MatrixXcd apply(std::complex<double> s, const Eigen::MatrixXcd& x) const {
-    if (!strain_) return multiply(K_, x) + s * multiply(C_, x) + (s * s) * multiply(M_, x);
-    return (1.0 + beta_ * s) * stiffness(x) + (alpha_ * s + s * s) * multiply(M_, x);
+    if (!strain_) return multiply(*K_, x) + s * multiply(*C_, x) + (s * s) * multiply(*M_, x);
+    return (1.0 + beta_ * s) * stiffness(x) + (alpha_ * s + s * s) * multiply(*M_, x);
   }
   /// A componentwise bound of the rounding in L(s) x: |K| |x| + |s| |C| |x| + |s|^2 |M| |x|
   /// (strain form: |1 + beta s| |B^T| |B| |x| + |alpha s + s^2| |M| |x|).
@@ -115,7 +116,7 @@ class ShiftedOperator {
     const std::complex<double> denom = 1.0 + beta_ * s;
     require(std::abs(denom) > 0, "strain-form shift 1 + beta s", denom, "nonzero (s = -1/beta is not a shift the strain form can take)");
     const std::complex<double> mu = (alpha_ * s + s * s) / denom;
-    const Eigen::Index r = B_.rows(), n = M_.rows();
+    const Eigen::Index r = B_->rows(), n = M_->rows();
     Eigen::MatrixXcd rhs = Eigen::MatrixXcd::Zero(r + n, b.cols());
     rhs.bottomRows(n) = b / (g_ * denom);
     return solver_->solve(mu / g_, rhs).bottomRows(n);
@@ -123,15 +124,18 @@ class ShiftedOperator {
   /// K^{-1} b for real b (s = 0: real arithmetic).
   [[nodiscard]] Eigen::VectorXd static_solve(const Eigen::VectorXd& b) {
     if (!strain_) return solver_->solve(0.0, Eigen::MatrixXd(b));
-    const Eigen::Index r = B_.rows(), n = M_.rows();
+    const Eigen::Index r = B_->rows(), n = M_->rows();
     Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(r + n, 1);
     rhs.bottomRows(n) = b / g_;
     return solver_->solve(0.0, rhs).bottomRows(n);
   }
 
  private:
-  Eigen::SparseMatrix<double> K_, C_, M_, absK_, absC_, absM_;
-  Eigen::SparseMatrix<double> B_, Bt_, absB_, absBt_;
+  const Eigen::SparseMatrix<double>* K_ = nullptr;
+  const Eigen::SparseMatrix<double>* C_ = nullptr;
+  const Eigen::SparseMatrix<double>* M_ = nullptr;
+  const Eigen::SparseMatrix<double>* B_ = nullptr;
+  Eigen::SparseMatrix<double> absK_, absC_, absM_, Bt_, absB_, absBt_;
   double alpha_ = 0, beta_ = 0, g_ = 1;
   bool strain_ = false;
   std::optional<ShiftedSolver> solver_;

@@ -11,6 +11,9 @@
 // bordered system stays regular at an exact inner resonance. Every shift L is factorised once
 // (ShiftedSolver: one symbolic analysis, conj(L) reuses the factor of L) and all right-hand sides
 // of a shift are solved in one block; every bordered solve is refined and its backward error checked.
+// With MechanicalSsmOptions::strain (K = B^T B, C = alpha M + beta K) every solve goes through
+// the augmented strain system and every product with K or C through B (shifted_operator.hpp):
+// the slow components then keep ~ eps sqrt(cond K) instead of eps cond(K).
 // Coefficients come in conjugate pairs: w_{conj m} = conj(w_m), so only one of each is solved.
 //
 // Storage: w_m and u_m (2 N complex each) for every multi-index, plus the force composer's data:
