@@ -81,6 +81,8 @@ int main(int argc, char** argv) {
     ssm::MechanicalSsmOptions mo;
     mo.order = order;
     mo.progress = [](const std::string& line) { std::cerr << "bench_ssm_large: " << line << '\n'; };
+    // The beam's shifted solves in strain form (K = B^T B; cond(K) ~ 1e18 at 35000 Hermite elements).
+    if (model.strain_operator.rows() > 0) mo.strain = {model.strain_operator, cfg.damping.alpha, cfg.damping.beta};
     ssm::MechanicalSsmBuilder builder(model.system, spectrum, ssm::eigenvalues_of_modes(spectrum, modes), mo);
     const auto t2 = std::chrono::steady_clock::now();
     const ssm::MechanicalSsm ssm = builder.compute();
@@ -99,11 +101,12 @@ int main(int argc, char** argv) {
     const double rho = 0.1 * cfg.geometry.thickness / (2 * ssm.master_vectors().col(0).cwiseAbs().maxCoeff());
     p(0) = rho;
     p(ssm.conjugate_coordinate()[0]) = rho;
-    const double residual = ssm.invariance_residual(model.system, builder.solver(), p);
+    const double residual = ssm.invariance_residual(builder, p);
     nlohmann::json out = {{"case", which},
                           {"dof", model.system.dof()},
                           {"master_modes", modes},
                           {"order", order},
+                          {"strain_form", model.strain_operator.rows() > 0},
                           {"assembly_s", assembly},
                           {"spectrum_s", spectrum_s},
                           {"modes_computed", spectrum.mode_count()},
