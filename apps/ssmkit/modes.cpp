@@ -9,6 +9,7 @@
 // phi, 2 zeta w = phi^T C phi and lambda = -zeta w ± i w sqrt(1 - zeta^2) (overdamped modes:
 // two real values -zeta w ± w sqrt(zeta^2 - 1)).
 #include "command.hpp"
+#include "report_values.hpp"
 #include "output_files.hpp"
 
 #include <ssmkit/core/eigen_solver.hpp>
@@ -18,7 +19,6 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include <sys/resource.h>
 
 #include <chrono>
 #include <cmath>
@@ -36,11 +36,7 @@ struct ModesArguments {
   std::string out = "ssmkit-modes";
 };
 
-double peak_rss_mb() {
-  rusage usage{};
-  getrusage(RUSAGE_SELF, &usage);
-  return usage.ru_maxrss / 1024.0;  // Linux: kilobytes
-}
+using ssmkit::cli::peak_rss_mb;
 
 void progress(const std::string& message) { std::cerr << "ssmkit modes: " << message << std::endl; }
 

@@ -1,4 +1,5 @@
 #include "pendulum_job.hpp"
+#include "report_values.hpp"
 
 #include "output_files.hpp"
 
@@ -176,12 +177,6 @@ RomDesign design_on_rom(const PendulumPlant& plant, const JobOptions& options, i
   d.rom_parameters = d.fit.coefficients;
   d.coefficients = total;
   return d;
-}
-
-nlohmann::json complex_list(const Eigen::VectorXcd& v) {
-  nlohmann::json list = nlohmann::json::array();
-  for (const auto& z : v) list.push_back({{"re", z.real()}, {"im", z.imag()}});
-  return list;
 }
 
 std::vector<double> to_vector(const Eigen::VectorXd& v) { return {v.data(), v.data() + v.size()}; }

@@ -4,6 +4,7 @@
 
 #include "command.hpp"
 #include "output_files.hpp"
+#include "report_values.hpp"
 #include "pendulum_job.hpp"
 #include "ssm_config.hpp"
 
@@ -18,7 +19,6 @@
 
 #include <fmt/format.h>
 
-#include <sys/resource.h>
 
 #include <algorithm>
 #include <chrono>
@@ -40,14 +40,6 @@ using Clock = std::chrono::steady_clock;
 using nlohmann::json;
 
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
-
-double peak_rss_mb() {
-  rusage usage{};
-  getrusage(RUSAGE_SELF, &usage);
-  return usage.ru_maxrss / 1024.0;
-}
-
-json complex_json(cd z) { return {{"re", z.real()}, {"im", z.imag()}}; }
 
 int index_of_name(const std::vector<std::string>& names, const std::string& name, const std::string& key, const std::string& what) {
   const auto it = std::find(names.begin(), names.end(), name);
@@ -253,9 +245,7 @@ json run_ssm_job(const SsmJobArguments& args, std::ostream& log) {
   results["overrides"] = args.overrides;
   results["dof"] = n;
   results["element"] = model_config.element;
-  json eig = json::array();
-  for (Eigen::Index j = 0; j < spectrum.eigenvalues.size(); ++j) eig.push_back(complex_json(spectrum.eigenvalues(j)));
-  results["eigenvalues"] = eig;
+  results["eigenvalues"] = complex_list(spectrum.eigenvalues);
   results["natural_frequencies_rad_s"] = std::vector<double>(spectrum.frequencies.data(), spectrum.frequencies.data() + spectrum.mode_count());
   results["damping_ratios"] = std::vector<double>(spectrum.damping_ratios.data(), spectrum.damping_ratios.data() + spectrum.mode_count());
   results["spectral_quotient"] = {{"value", ssm.spectral_quotient()},
