@@ -312,6 +312,7 @@ json run_ssm_job(const SsmJobArguments& args, std::ostream& log) {
   std::vector<std::vector<double>> backbone_rows, frc_rows, backbone_all, frc_all, residual_rows, validation_rows;
   std::optional<ssm::PeriodicLoad> load;
   std::optional<ForcedOutputInterpolant> forced_output;
+  cd resonant_forcing = 0;
   ssm::PolarNormalForm top_form;
   double rho_backbone = 0, rho_frc = 0, rho_trusted = 0, rho_convergence = std::numeric_limits<double>::infinity();
   std::optional<ssm::ForcedResponse> top_frc;
@@ -352,6 +353,8 @@ json run_ssm_job(const SsmJobArguments& args, std::ostream& log) {
                       cfg.forcing.harmonic, lo, hi));
       const auto t_forced = Clock::now();
       forced_output.emplace(builder, *load, sys.outputs, output_row, lo, hi, w_master, 7);
+      // R1's resonant coefficient (the projection phi_1^T c_1: the same for every order and Omega).
+      resonant_forcing = builder.forced(*load, w_master, w_master).R(0, 0);
       timings["forced_part_s"] = seconds_since(t_forced);
     }
   }
@@ -382,8 +385,7 @@ json run_ssm_job(const SsmJobArguments& args, std::ostream& log) {
       residual_rows.push_back({static_cast<double>(order), rho, amp, r});
     }
     if (load) {
-      const ssm::ForcedPart ref = builder.forced(*load, w_master, w_master);
-      form.forcing = ref.R(0, 0);
+      form.forcing = resonant_forcing;
       ssm::ForcedResponseOptions fo;
       fo.epsilon = load->eps;
       fo.omega_min = lo;
