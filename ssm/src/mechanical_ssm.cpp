@@ -8,7 +8,7 @@
 #include <ssmkit/core/error.hpp>
 #include <ssmkit/core/splittings.hpp>
 
-#include "bordered_solver.hpp"
+#include "mechanical_ssm_impl.hpp"
 
 #include <fmt/format.h>
 
@@ -25,57 +25,14 @@
 
 namespace ssmkit::ssm {
 
-using cd = std::complex<double>;
-using Clock = std::chrono::steady_clock;
+using detail::cd;
+using detail::Clock;
+using detail::kMb;
+using detail::multi_index_text;
+using detail::run_on_lanes;
+using detail::seconds_since;
 
 namespace {
-double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
-
-std::string multi_index_text(std::span<const int> m) {
-  std::string s = "(";
-  for (std::size_t j = 0; j < m.size(); ++j) {
-    if (j) s += ',';
-    s += std::to_string(m[j]);
-  }
-  return s + ")";
-}
-
-constexpr double kMb = 1024.0 * 1024.0;
-
-/// Calls work(i, lane) for i = 0..count-1 on `lanes` threads (this one included), each lane
-/// taking the next i; the i marked in `serial_first` run before, one after the other on lane 0.
-/// When calls throw, the others stop taking work and the exception of the lowest i is rethrown
-/// (the same one whatever the timing).
-void run_on_lanes(int lanes, std::size_t count, const std::vector<bool>& serial_first,
-                  const std::function<void(std::size_t, int)>& work) {
-  if (lanes <= 1 || count <= 1) {
-    for (std::size_t i = 0; i < count; ++i) work(i, 0);
-    return;
-  }
-  for (std::size_t i = 0; i < count; ++i)
-    if (serial_first[i]) work(i, 0);
-  std::atomic<std::size_t> next{0};
-  std::atomic<bool> failed{false};
-  std::vector<std::exception_ptr> errors(count);
-  const auto lane_loop = [&](int lane) {
-    for (std::size_t i; !failed && (i = next++) < count;) {
-      if (serial_first[i]) continue;
-      try {
-        work(i, lane);
-      } catch (...) {
-        errors[i] = std::current_exception();
-        failed = true;
-      }
-    }
-  };
-  std::vector<std::thread> threads;
-  for (int lane = 1; lane < lanes; ++lane) threads.emplace_back(lane_loop, lane);
-  lane_loop(0);
-  for (std::thread& t : threads) t.join();
-  for (const std::exception_ptr& e : errors)
-    if (e) std::rethrow_exception(e);
-}
-
 double max_abs(const Eigen::SparseMatrix<double>& A) {
   double m = 0;
   for (Eigen::Index i = 0; i < A.nonZeros(); ++i) m = std::max(m, std::abs(A.valuePtr()[i]));
@@ -277,72 +234,6 @@ double MechanicalSsm::residual_with(const MechanicalSystem& system, const Eigen:
 
 // ---------------------------------------------------------------------------------------------
 // The builder
-
-struct MechanicalSsmBuilder::Impl {
-  const MechanicalSystem& sys;
-  const MechanicalSpectrum& spectrum;
-  std::vector<int> master, conj;
-  Eigen::VectorXcd lambda;
-  Eigen::MatrixXcd phi;
-  MechanicalSsmOptions options;
-  Eigen::SparseMatrix<double> C;
-  std::optional<detail::ShiftedOperator> op;
-  std::optional<detail::BorderedSolver> bordered;
-
-  Impl(const MechanicalSystem& s, const MechanicalSpectrum& sp, std::vector<int> m, MechanicalSsmOptions o)
-      : sys(s), spectrum(sp), master(std::move(m)), options(std::move(o)) {}
-
-  void progress(const std::string& line) const {
-    if (options.progress) options.progress(line);
-  }
-
-  /// The master directions kept in R at shift s.
-  std::vector<int> kept(cd s) const {
-    std::vector<int> J;
-    for (int j = 0; j < static_cast<int>(master.size()); ++j)
-      if (options.style == ParametrizationStyle::graph ||
-          std::abs(s - lambda(j)) <= options.normal_form_tolerance * std::abs(lambda(j)))
-        J.push_back(j);
-    return J;
-  }
-
-  BlasInfo blas = blas_info();
-  bool blas_warned = false;
-  bool analysed_real = false, analysed_complex = false;  // a shift of that arithmetic was factorised (analysis made)
-
-  /// Lanes for an order with `groups` independent shifts: options.threads (0: the hardware's
-  /// threads), at most one per group, and no more than the memory budget holds when every lane
-  /// keeps one factor of the largest size seen so far next to the coefficients.
-  int lanes_for(int groups, double coefficients_mb) {
-    int want = options.threads > 0 ? options.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-    want = std::max(1, std::min(want, groups));
-    if (want > 1 && !blas.concurrent_calls_safe) {
-      if (!blas_warned)
-        progress(fmt::format("1 thread: {} is not safe for concurrent calls (install the reference BLAS or a threaded "
-                             "OpenBLAS to factorise shifts concurrently)",
-                             blas.name));
-      blas_warned = true;
-      want = 1;
-    }
-    const double factor_mb = op->stats().largest_factor_mb;
-    if (want > 1 && factor_mb > 0) {
-      const int fit = std::max(1, static_cast<int>((options.memory_budget_mb - coefficients_mb) / factor_mb));
-      if (fit < want) {
-        progress(fmt::format("{} threads instead of {}: each holds a factor of about {:.0f} MB and the memory budget is "
-                             "{:.0f} MB (MechanicalSsmOptions.memory_budget_mb)",
-                             fit, want, factor_mb, options.memory_budget_mb));
-        want = fit;
-      }
-    }
-    if (op->lanes() < want) op->set_lanes(want);
-    return want;
-  }
-
-  double bytes_per_index() const {
-    const double composer = sys.force ? static_cast<double>(sys.force->make_composer()->bytes_per_index()) : 0.0;
-    return 2.0 * static_cast<double>(sys.dof()) * sizeof(cd) + composer;
-  }
-};
 
 MechanicalSsmBuilder::MechanicalSsmBuilder(const MechanicalSystem& system, const MechanicalSpectrum& spectrum,
                                            std::vector<int> master, MechanicalSsmOptions options)

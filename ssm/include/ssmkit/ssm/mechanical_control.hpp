@@ -43,7 +43,8 @@ struct MechanicalControlPorts {
 };
 
 struct ParametricPartOptions {
-  /// Taylor order in p of the O(eps) part (0..the autonomous order - 1): order 0 is the forced
+  /// Taylor order in p of the O(eps) part (0..the autonomous order - 1: its mixed terms reach
+  /// W0 one order higher): order 0 is the forced
   /// response of the feedforward terms at p^0, order 1 adds the linear feedback, order k the
   /// terms up to p^k (a term y^alpha starts at p^|alpha|).
   int order = 3;
@@ -52,14 +53,6 @@ struct ParametricPartOptions {
   double omega_reference = 0;
   std::function<void(const std::string&)> progress;  ///< one line per order (may be empty)
   void validate(int autonomous_order) const;
-};
-
-/// What the parametric part cost and how well it was solved.
-struct ParametricPartStatistics {
-  long basis_responses = 0;  ///< distinct (input, monomial, |k|) responses
-  long shifts = 0, factorizations = 0, solves = 0;
-  double max_backward_error = 0;
-  double seconds = 0, nonlinearity_seconds = 0;
 };
 
 /// The ROM p' = R(p, phi; D), z = [y; observed](p, phi; D) in real coordinates (see the top of this
@@ -79,6 +72,7 @@ class MechanicalControlledModel {
   [[nodiscard]] int order() const { return p_order_; }          ///< Taylor order of the autonomous part
   [[nodiscard]] int parametric_order() const { return p1_order_; }  ///< Taylor order of the O(eps) part
   [[nodiscard]] const ParametricPartStatistics& statistics() const { return stats_; }
+  [[nodiscard]] const std::vector<ShiftReport>& worst_solves() const { return worst_; }
 
   /// dp/dt = R(p, phi; D), d entries.
   template <class T>
@@ -142,6 +136,7 @@ class MechanicalControlledModel {
   Table R_, Z_;
   Eigen::MatrixXd linear_outputs_;            ///< (o + r) x d: the outputs' part linear in p at D = 0
   ParametricPartStatistics stats_;
+  std::vector<ShiftReport> worst_;
 };
 
 /// The O(eps) part of `autonomous` (computed by `builder`) for the terms of `law` acting through

@@ -201,6 +201,41 @@ struct ForcedPart {
   std::vector<ShiftReport> solves;
 };
 
+/// One forcing of the O(eps) part (mechanical_control.hpp builds them from a feedback law):
+///   shape * [y(p)^powers] * e^{i harmonic phi},   y(p) = Hx W0(p) + Hv V0(p),
+/// the law's outputs along the autonomous SSM (W0, V0).
+struct ParametricForcing {
+  Eigen::VectorXd shape;    ///< N: the input's force shape b_i
+  std::vector<int> powers;  ///< alpha: one exponent >= 0 per output (empty: y^0 = 1)
+  int harmonic = 0;         ///< k >= 0
+};
+
+/// The response to one forcing, over the multi-indices of MechanicalSsm::index_set() up to the
+/// part's order (the first `columns` indices): x = sum_m w_m p^m e^{i k phi}, v = sum_m u_m p^m
+/// e^{i k phi}, p' gains sum_m R_m p^m e^{i k phi}. The real forcing shape y^alpha cos(k phi)
+/// responds with the real part on real points (conjugate p), sin(k phi) with the imaginary part.
+struct ParametricResponse {
+  Eigen::MatrixXcd w, u;  ///< N x columns
+  Eigen::MatrixXcd R;     ///< d x columns
+};
+
+/// What the parametric part cost and how well it was solved.
+struct ParametricPartStatistics {
+  long responses = 0;  ///< forcings solved for
+  long shifts = 0, factorizations = 0, solves = 0, rhs_columns = 0;
+  double max_backward_error = 0;
+  double seconds = 0, nonlinearity_seconds = 0, factor_seconds = 0, solve_seconds = 0;
+};
+
+struct ParametricPart {
+  double omega = 0;
+  int order = 0;           ///< Taylor order in p
+  Eigen::Index columns = 0;  ///< multi-indices of order <= order
+  std::vector<ParametricResponse> responses;  ///< one per forcing, in order
+  ParametricPartStatistics statistics;
+  std::vector<ShiftReport> worst_solves;
+};
+
 /// The builder keeps the system, spectrum, master set and the ShiftedSolver (its symbolic analysis
 /// and factor cache) so that the autonomous expansion and any number of forced parts share them.
 class MechanicalSsmBuilder {
@@ -222,6 +257,15 @@ class MechanicalSsmBuilder {
   MechanicalSsm compute();
   /// The eps-part at p^0 for `load` at Omega (kept set from omega_reference, 0: = omega).
   ForcedPart forced(const PeriodicLoad& load, double omega, double omega_reference = 0);
+  /// The O(eps) part of `autonomous` (this builder's compute()) to Taylor order `order` in p
+  /// (0..autonomous.order() - 1) for each forcing at Omega: at multi-index m and harmonic k the
+  /// shift is Lambda_m + i k Omega, the right-hand side the forcing's p^m coefficient minus
+  /// D f(W0) X and the mixed terms of D X R0 + D W0 R1 (lower orders); (m, k) near-resonant at
+  /// omega_reference (0: omega) go into R. Every shift is factorised once for all forcings.
+  /// Hx, Hv: o x N (0 x 0 = zero), the outputs the forcings' powers refer to.
+  ParametricPart parametric(const MechanicalSsm& autonomous, const std::vector<ParametricForcing>& forcings,
+                            const Eigen::SparseMatrix<double>& Hx, const Eigen::SparseMatrix<double>& Hv, double omega,
+                            int order, double omega_reference = 0);
   /// Seconds of one numeric factorisation of K + s C + s^2 M (strain form: of its augmented
   /// matrix) on a fresh solver sharing the analysis: the unit of the physical-limit line.
   [[nodiscard]] double factorisation_seconds(std::complex<double> s) const;
