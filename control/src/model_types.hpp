@@ -4,5 +4,7 @@
 #include <ssmkit/control/pendulum_plant.hpp>
 
 #include <ssmkit/ssm/controlled_rom.hpp>
+#include <ssmkit/ssm/mechanical_control.hpp>
 
-#define SSMKIT_CONTROL_FOR_EACH_MODEL(X) X(::ssmkit::control::FullPendulumModel) X(::ssmkit::ssm::ControlledReducedModel)
+#define SSMKIT_CONTROL_FOR_EACH_MODEL(X) \
+  X(::ssmkit::control::FullPendulumModel) X(::ssmkit::ssm::ControlledReducedModel) X(::ssmkit::ssm::MechanicalControlledModel)
