@@ -5,6 +5,7 @@
 // Options: --cells N (plate cells per side; default 100 for plate4d, 130 for plate2d),
 //          --elements N (beam, default 35000), --order K, --modes a,b (1-based master modes),
 //          --threads T (shifts factorised concurrently; 0, the default: the machine's threads).
+//          --control K (also the O(eps) part of a 9-coefficient tip feedback law to Taylor order K),
 //          --dashpot c (N s/m from the first output's DOF to ground: non-proportional damping, the
 //          quadratic-pencil spectrum and the assembled K, C), --quadratic 1 (the quadratic-pencil
 //          spectrum even for Rayleigh damping, to compare it with the proportional path).
@@ -15,6 +16,7 @@
 #include <ssmkit/core/allocator.hpp>
 #include <ssmkit/core/blas.hpp>
 #include <ssmkit/fem/model.hpp>
+#include <ssmkit/ssm/mechanical_control.hpp>
 #include <ssmkit/ssm/mechanical_spectrum.hpp>
 #include <ssmkit/ssm/mechanical_ssm.hpp>
 
@@ -42,6 +44,7 @@ int main(int argc, char** argv) {
   int cells = 0, elements = 35000, order = 0, threads = 0;
   double dashpot = 0;
   bool quadratic = false;
+  int control_order = -1;  // --control K: the eps-part of a tip feedback law to Taylor order K (-1: none)
   std::vector<int> modes;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string key = argv[i];
@@ -52,6 +55,7 @@ int main(int argc, char** argv) {
     else if (key == "--threads") threads = std::stoi(argv[i + 1]);
     else if (key == "--dashpot") dashpot = std::stod(argv[i + 1]);
     else if (key == "--quadratic") quadratic = std::stoi(argv[i + 1]) != 0;
+    else if (key == "--control") control_order = std::stoi(argv[i + 1]);
     else if (key == "--modes") {
       std::stringstream in(argv[i + 1]);
       for (std::string m; std::getline(in, m, ',');) modes.push_back(std::stoi(m) - 1);
@@ -127,6 +131,36 @@ int main(int argc, char** argv) {
     p(0) = rho;
     p(ssm.conjugate_coordinate()[0]) = rho;
     const double residual = ssm.invariance_residual(builder, p);
+    // The O(eps) part of a tip feedback law (tip force; y = tip displacement and velocity of the
+    // first output's DOF; Taylor order 1 x harmonics {0, 1}: 9 coefficients) at Omega = omega_1.
+    nlohmann::json control = nullptr;
+    if (control_order >= 0) {
+      const Eigen::SparseMatrix<double, Eigen::RowMajor> H = system.outputs;
+      const int dof = static_cast<int>(Eigen::SparseMatrix<double, Eigen::RowMajor>::InnerIterator(H, 0).col());
+      const int n = static_cast<int>(system.dof());
+      ssm::TaylorFourierFamily family;
+      family.outputs = 2;
+      const auto law = ssm::PeriodicFeedbackLaw::taylor_fourier(std::abs(ssm.master_eigenvalues()(0).imag()), family);
+      ssm::MechanicalControlPorts ports;
+      ports.inputs = Eigen::MatrixXd::Zero(n, 1);
+      ports.inputs(dof, 0) = 1.0;
+      ports.Hx.resize(2, n);
+      ports.Hx.insert(0, dof) = 1.0;
+      ports.Hv.resize(2, n);
+      ports.Hv.insert(1, dof) = 1.0;
+      ssm::ParametricPartOptions po;
+      po.order = control_order;
+      po.progress = mo.progress;
+      const auto t3 = std::chrono::steady_clock::now();
+      const ssm::MechanicalControlledModel rom = ssm::controlled_model(builder, ssm, law, ports, po);
+      const double control_s = seconds_since(t3);
+      const auto& cs = rom.statistics();
+      control = {{"order", control_order},       {"parameters", rom.parameter_count()}, {"forcings", cs.responses},
+                 {"shifts", cs.shifts},          {"factorizations", cs.factorizations}, {"solves", cs.solves},
+                 {"rhs_columns", cs.rhs_columns}, {"seconds", control_s},              {"factor_work_s", cs.factor_seconds},
+                 {"solve_work_s", cs.solve_seconds}, {"nonlinearity_s", cs.nonlinearity_seconds},
+                 {"max_backward_error", cs.max_backward_error}};
+    }
     nlohmann::json out = {{"case", which},
                           {"dof", system.dof()},
                           {"master_modes", modes},
@@ -149,7 +183,8 @@ int main(int argc, char** argv) {
                           {"total_s", seconds_since(t0)},
                           {"peak_rss_mb", peak_rss_mb()},
                           {"invariance_residual_at_0.1h", residual},
-                          {"per_order", per_order}};
+                          {"per_order", per_order},
+                          {"control_part", control}};
     std::cout << out.dump(2) << '\n';
   } catch (const std::exception& e) {
     std::cerr << "bench_ssm_large: " << e.what() << '\n';

@@ -7,7 +7,10 @@
 //   max_i |res_i| / (|L| |w| + |P| |r| + |b|)_i   (border rows alike)
 // meets the tolerance. L(s) near-singular (s close to a kept lambda_j: a lightly damped inner
 // resonance) costs digits in L^{-1} alone, which the border and the refinement recover; a solve
-// that still misses the tolerance throws, naming the shift.
+// that still misses the tolerance throws, naming the shift. At an exact resonance (s = lambda_j
+// with j kept, e.g. the linear O(eps) response of a feedback gain, m = e_j, k = 0) L(s) itself is
+// singular: the factor is then taken at s (1 + 1e-6) and the refinement, whose residual is always
+// formed at s, converges at a rate ~ 1e-6 |s| / (distance to the next eigenvalue outside J).
 #pragma once
 
 #include <ssmkit/core/error.hpp>
@@ -57,10 +60,14 @@ class BorderedSolver {
       P.col(a) = border_column(J[static_cast<std::size_t>(a)], s);
       for (Eigen::Index e = 0; e < k; ++e) G(a, e) = phi_.col(J[static_cast<std::size_t>(a)]).transpose() * Mphi_.col(J[static_cast<std::size_t>(e)]);
     }
+    // The shift the factor is taken at: s itself unless it is a kept eigenvalue (L(s) singular).
+    std::complex<double> sf = s;
+    for (const int j : J)
+      if (std::abs(s - lambda_(j)) <= 1e-9 * std::abs(lambda_(j))) sf = s + 1e-6 * std::abs(lambda_(j));
     // One block solve for the right-hand sides and the border columns.
     Eigen::MatrixXcd rhs_block(n, nb + k);
     rhs_block << b, P;
-    const Eigen::MatrixXcd Y = block_solve(s, rhs_block, lane, block);
+    const Eigen::MatrixXcd Y = block_solve(sf, rhs_block, lane, block);
     const Eigen::MatrixXcd YP = Y.rightCols(k);
     Result out;
     Eigen::PartialPivLU<Eigen::MatrixXcd> schur;
@@ -105,7 +112,7 @@ class BorderedSolver {
       out.backward_error = err;
       if (err <= 0.01 * tol_ || out.steps >= max_steps_) break;
       // One refinement step with the same factor.
-      const Eigen::MatrixXcd dy = block_solve(s, res1, lane, block);
+      const Eigen::MatrixXcd dy = block_solve(sf, res1, lane, block);
       Eigen::MatrixXcd dw, dr;
       eliminate(dy, res2, dw, dr);
       out.w += dw;
