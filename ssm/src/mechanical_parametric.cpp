@@ -160,6 +160,16 @@ ParametricPart MechanicalSsmBuilder::parametric(const MechanicalSsm& e, const st
     }
   };
 
+  // A real forcing (k = 0) responds with conjugate coefficients at conjugate multi-indices:
+  // X_{conj m} = conj(X_m), S_{j', conj m} = conj(S_{j, m}); only one of each pair is solved.
+  std::vector<std::pair<int, int>> conj_pairs;
+  for (int j = 0; j < dim; ++j)
+    if (d.conj[static_cast<std::size_t>(j)] > j) conj_pairs.emplace_back(j, d.conj[static_cast<std::size_t>(j)]);
+  const std::vector<Eigen::Index> cmap = set.conjugate_map(conj_pairs);
+  const auto mirrored = [&](std::size_t b, Eigen::Index i) {  // solved as the conjugate of an earlier index
+    return d.options.conjugate_symmetry && forcings[b].harmonic == 0 && cmap[static_cast<std::size_t>(i)] < i;
+  };
+
   const auto& M = d.sys.M;
   const ShiftedSolverStats before_all = d.op->stats();
   for (int k = 0; k <= order; ++k) {
@@ -178,6 +188,7 @@ ParametricPart MechanicalSsmBuilder::parametric(const MechanicalSsm& e, const st
       cd lambda_m = 0;
       for (int j = 0; j < dim; ++j) lambda_m += static_cast<double>(m[static_cast<std::size_t>(j)]) * d.lambda(j);
       for (std::size_t b = 0; b < forcings.size(); ++b) {
+        if (mirrored(b, i)) continue;
         const int h = forcings[b].harmonic;
         Item it;
         it.forcing = b;
@@ -284,15 +295,32 @@ ParametricPart MechanicalSsmBuilder::parametric(const MechanicalSsm& e, const st
         X.u.col(it.index) = u;
       }
     }
+    // The conjugates of the real forcings' solved indices.
+    for (const Item& it : items) {
+      const Eigen::Index ci = cmap[static_cast<std::size_t>(it.index)];
+      if (ci == it.index || !mirrored(it.forcing, ci)) continue;
+      ParametricResponse& X = out.responses[it.forcing];
+      X.w.col(ci) = X.w.col(it.index).conjugate();
+      X.u.col(ci) = X.u.col(it.index).conjugate();
+      for (int j = 0; j < dim; ++j) X.R(d.conj[static_cast<std::size_t>(j)], ci) = std::conj(X.R(j, it.index));
+    }
     if (composer) {
       const auto t0 = Clock::now();
-      for (const Item& it : items) composer->add(x_index(it.forcing, it.index), out.responses[it.forcing].w.col(it.index));
+      for (const Item& it : items) {
+        ParametricResponse& X = out.responses[it.forcing];
+        composer->add(x_index(it.forcing, it.index), X.w.col(it.index));
+        const Eigen::Index ci = cmap[static_cast<std::size_t>(it.index)];
+        if (ci != it.index && mirrored(it.forcing, ci)) {
+          x_splittings(it.forcing, ci, split);
+          composer->add_conjugate(x_index(it.forcing, ci), x_index(it.forcing, it.index), X.w.col(ci), split.pairs, split.triples);
+        }
+      }
       nonlinearity_s += seconds_since(t0);
     }
     out.statistics.max_backward_error = std::max(out.statistics.max_backward_error, order_error);
     out.statistics.shifts += static_cast<long>(groups.size());
     const ShiftedSolverStats after = d.op->stats();
-    d.progress(fmt::format("eps-part order {}: {} responses x {} multi-indices, {} shifts, {} factorisations, {} solves, "
+    d.progress(fmt::format("eps-part order {}: {} forcings x {} multi-indices, {} shifts, {} factorisations, {} solves, "
                            "{:.2f} s on {} thread{}, backward error {:.1e}",
                            k, forcings.size(), set.of_order(k).size(), groups.size(), after.factorizations - before.factorizations,
                            after.solves - before.solves, seconds_since(t_order), lanes, lanes == 1 ? "" : "s", order_error));

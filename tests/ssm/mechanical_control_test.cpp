@@ -301,6 +301,25 @@ TEST(MechanicalControl, RealModelEvaluatesTheComplexExpansion) {
   EXPECT_GE(rom.statistics().factorizations, 1);
 }
 
+TEST(MechanicalControl, ConjugateSymmetryOfRealForcingsChangesNothing) {
+  // k = 0 forcings solve one of each conjugate pair of multi-indices and conjugate the other;
+  // solving both (conjugate_symmetry = false) must give the same coefficients to rounding
+  // (measured <= 3e-13 relative: the two autonomous SSMs differ by rounding too; 1e-11 bounds it).
+  ControlCase& c = shared_case();
+  MechanicalSsmOptions both = c.options;
+  both.conjugate_symmetry = false;
+  MechanicalSsmBuilder builder(c.model.system, c.spectrum, {0, 1}, both);
+  const MechanicalSsm ssm = builder.compute();
+  const ParametricPart a = c.builder.parametric(c.ssm, forcings_of(c), c.ports.Hx, c.ports.Hv, c.omega, 3);
+  const ParametricPart b = builder.parametric(ssm, forcings_of(c), c.ports.Hx, c.ports.Hv, c.omega, 3);
+  EXPECT_LT(a.statistics.factorizations, b.statistics.factorizations);
+  for (std::size_t f = 0; f < a.responses.size(); ++f) {
+    const double scale = b.responses[f].w.cwiseAbs().maxCoeff();
+    EXPECT_LT((a.responses[f].w - b.responses[f].w).cwiseAbs().maxCoeff(), 1e-11 * scale) << "forcing " << f;
+    EXPECT_LT((a.responses[f].R - b.responses[f].R).cwiseAbs().maxCoeff(), 1e-11 * b.responses[f].R.cwiseAbs().maxCoeff()) << "forcing " << f;
+  }
+}
+
 TEST(MechanicalControl, BadInputIsNamed) {
   ControlCase& c = shared_case();
   MechanicalControlPorts wrong = c.ports;
