@@ -7,12 +7,15 @@
 //    exact in the linear part of the system the reduced model is built for. Pass 0 fits with the
 //    start's gain k0 in A; every further pass rebuilds the model around A + b k0 H with k0 = the
 //    fitted total gain and refits, so the model's own parameter D_g is the small deviation c_g - k0;
+//  * modal_damping_gain: the velocity-feedback gain that gives one mode a chosen closed-loop
+//    damping ratio (ssm/feedback_law.hpp "Choosing outputs": fed back, not fitted);
 //  * max_deviation: the ROM-vs-full-model check on a common output grid.
 #pragma once
 
 #include <ssmkit/control/feedback_law.hpp>
 #include <ssmkit/control/periodic_reference.hpp>
 #include <ssmkit/control/tracking_fit.hpp>
+#include <ssmkit/ssm/mechanical_spectrum.hpp>
 
 #include <Eigen/Core>
 
@@ -31,9 +34,20 @@ struct OutputDynamics {
 
 /// D with the power-0 coefficients of input 0 set to the Fourier coefficients of
 /// u* = m y*'' + c y*' + k y* on the law's harmonics (gains and other powers zero). Throws
-/// ssmkit::Error when the law is not one input / one output or its Omega is not the reference's.
+/// ssmkit::Error when the law has more than one input or its Omega is not the reference's.
 Eigen::VectorXd feedforward_guess(const PeriodicFeedbackLaw& law, const OutputDynamics& dynamics,
                                   const PeriodicReference& reference);
+
+/// The gain g of the law term u = g (h^T v) (force shape b = load, velocity output h) that gives
+/// mode `mode` (0-based) of a proportionally damped spectrum the closed-loop damping ratio
+/// `target_ratio`. With the mass-normalised shape phi the mode's equation is
+///   eta'' + (2 zeta w - g (b^T phi)(h^T phi)) eta' + w^2 eta = 0   (other modes' coupling neglected),
+/// so g = -2 w (target - zeta) / ((b^T phi)(h^T phi)): negative for a collocated pair (b = h), the
+/// damping the linear modal ROM of that mode then has exactly. Throws ssmkit::Error for a
+/// non-proportional spectrum, an unknown mode, sizes != N, a target outside [0, 1), or a mode
+/// that the actuator or the output does not see.
+double modal_damping_gain(const ssm::MechanicalSpectrum& spectrum, int mode, const Eigen::VectorXd& load,
+                          const Eigen::VectorXd& velocity_output, double target_ratio);
 
 /// max |a_k - b_k| over t_k in [t0, t1] (common grid). Throws on different lengths.
 double max_deviation(const Eigen::VectorXd& times, const Eigen::VectorXd& a, const Eigen::VectorXd& b, double t0,
