@@ -1,6 +1,12 @@
 ssmkit_built_libraries(ssmkit_libraries)
 file(GLOB app_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/ssmkit/*.cpp)
-add_executable(ssmkit_cli ${app_sources})
+# `ssmkit run` embeds the default control config: one source, data/configs/vonkarman-beam-control.yaml.
+set(default_control_config ${PROJECT_SOURCE_DIR}/data/configs/vonkarman-beam-control.yaml)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${default_control_config})
+file(READ ${default_control_config} SSMKIT_DEFAULT_CONTROL_CONFIG)
+configure_file(ssmkit/default_control_config.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/default_control_config.cpp @ONLY)
+add_executable(ssmkit_cli ${app_sources} ${CMAKE_CURRENT_BINARY_DIR}/default_control_config.cpp)
+target_include_directories(ssmkit_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/ssmkit)
 set_target_properties(ssmkit_cli PROPERTIES OUTPUT_NAME ssmkit)
 target_compile_options(ssmkit_cli PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic>)
 ssmkit_sanitize(ssmkit_cli)

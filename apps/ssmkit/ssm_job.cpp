@@ -8,6 +8,7 @@
 #include "report_values.hpp"
 #include "pendulum_job.hpp"
 #include "ssm_config.hpp"
+#include "ssm_setup.hpp"
 
 #include <ssmkit/core/error.hpp>
 #include <ssmkit/core/ode.hpp>
@@ -39,16 +40,6 @@ namespace fs = std::filesystem;
 using cd = std::complex<double>;
 using nlohmann::json;
 
-
-int index_of_name(const std::vector<std::string>& names, const std::string& name, const std::string& key, const std::string& what) {
-  const auto it = std::find(names.begin(), names.end(), name);
-  if (it == names.end()) {
-    std::string list;
-    for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
-    throw Error(key, name.empty() ? "(empty)" : name, "the name of " + what + " of the model: one of {" + list + "}");
-  }
-  return static_cast<int>(it - names.begin());
-}
 
 struct BackbonePoint {
   double rho, amplitude, frequency, damping;
@@ -191,13 +182,9 @@ json run_ssm_job(const SsmJobArguments& args, std::ostream& log) {
 
   // ---- spectrum ---------------------------------------------------------------------------
   const auto t_spec = Clock::now();
-  ssm::MechanicalSpectrumOptions so;
   const int max_master = *std::max_element(cfg.master_modes.begin(), cfg.master_modes.end());
-  so.count = static_cast<int>(std::min<Eigen::Index>(std::max(cfg.modes, max_master + 1), n - 1));
-  if (model.damping_type() == "rayleigh") so.rayleigh = ssm::RayleighDamping{model.rayleigh_alpha(), model.rayleigh_beta()};
-  say(fmt::format("computing the {} slowest modes (shift-invert Lanczos{})", so.count,
-                  model.strain_operator().rows() ? ", K in strain form" : ""));
-  ssm::MechanicalSpectrum spectrum = ssm::mechanical_spectrum(sys, so, model.strain_operator());
+  ssm::MechanicalSpectrumOptions so = spectrum_options(model, std::max(cfg.modes, max_master + 1));
+  ssm::MechanicalSpectrum spectrum = compute_spectrum(model, so, say);
   std::vector<int> master_modes;
   if (!cfg.master_frequency_range.empty())
     master_modes = ssm::modes_in_range(spectrum, cfg.master_frequency_range[0], cfg.master_frequency_range[1]);
@@ -211,13 +198,7 @@ json run_ssm_job(const SsmJobArguments& args, std::ostream& log) {
     fastest_master = std::max(fastest_master, spectrum.frequencies(m));
   }
   const int P = cfg.max_order();
-  const double cover = P * fastest_master * 1.1;
-  if (spectrum.frequencies(spectrum.mode_count() - 1) < cover) {
-    so.cover_frequency = cover;
-    so.max_count = static_cast<int>(std::min<Eigen::Index>(400, n - 1));
-    say(fmt::format("order {} reaches {:.6g} rad/s: computing modes up to there for the outer resonance check", P, cover));
-    spectrum = ssm::mechanical_spectrum(sys, so, model.strain_operator());
-  }
+  cover_spectrum(model, so, spectrum, P, fastest_master, say);
   timings["spectrum_s"] = seconds_since(t_spec);
   say(fmt::format("{} modes, {:.6g} .. {:.6g} rad/s; {}", spectrum.mode_count(), spectrum.frequencies(0),
                   spectrum.frequencies(spectrum.mode_count() - 1), spectrum.fastest_decay_method));
@@ -230,15 +211,7 @@ json run_ssm_job(const SsmJobArguments& args, std::ostream& log) {
   mo.memory_budget_mb = cfg.memory_budget_mb;
   mo.threads = cfg.threads;
   mo.progress = say;
-  // K = B^T B and C = alpha M + beta K through the strain operator where the model has one: the
-  // slow bending components of a fine beam keep their digits (cond K ~ N^4).
-  if (model.strain_operator().rows() > 0 && (model.damping_type() == "rayleigh" || model.damping_type() == "none")) {
-    mo.strain.B = model.strain_operator();
-    if (model.damping_type() == "rayleigh") {
-      mo.strain.alpha = model.rayleigh_alpha();
-      mo.strain.beta = model.rayleigh_beta();
-    }
-  }
+  mo.strain = strain_form(model);
   ssm::MechanicalSsmBuilder builder(sys, spectrum, master, mo);
   const ssm::MechanicalResonanceReport resonances = builder.resonance_report();
   say(resonances.summary());

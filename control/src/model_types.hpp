@@ -1,8 +1,9 @@
 // Private: the model types the model-generic templates of control/ are compiled for.
 // ssm::MechanicalControlledModel joins when its implementation (ssm::controlled_model) is linked:
-// configure with -DSSMKIT_MECHANICAL_CONTROLLED_MODEL=ON (control/CMakeLists.txt) until then.
+// configure with -DSSMKIT_MECHANICAL_CONTROLLED_MODEL=ON (control/CMakeLists.txt, control_features.hpp) until then.
 #pragma once
 
+#include <ssmkit/control/control_features.hpp>
 #include <ssmkit/control/linear_modal_model.hpp>
 #include <ssmkit/control/pendulum_plant.hpp>
 

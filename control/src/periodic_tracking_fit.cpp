@@ -37,6 +37,11 @@ void PeriodicTrackingOptions::validate(int dimension, int parameter_count, int f
               "indices below the model's " + std::to_string(parameter_count) + " coefficients");
     v.require(seen.insert(k).second, "PeriodicTrackingOptions.fixed_coefficients", k, "distinct indices");
   }
+  v.require(std::isfinite(gain_regularization) && gain_regularization >= 0, "PeriodicTrackingOptions.gain_regularization",
+            gain_regularization, ">= 0");
+  for (int k : regularized_coefficients)
+    v.require(k >= 0 && k < parameter_count, "PeriodicTrackingOptions.regularized_coefficients", k,
+              "indices below the model's " + std::to_string(parameter_count) + " coefficients");
   v.require(initial_coefficients.size() == 0 || initial_coefficients.size() == parameter_count,
             "PeriodicTrackingOptions.initial_coefficients.size()", initial_coefficients.size(),
             "empty or the model's " + std::to_string(parameter_count) + " coefficients");
@@ -64,10 +69,13 @@ struct PeriodResiduals {
   int steps = 0, d = 0, N = 0;
   double h = 0, amplitude = 1, sensitivity = 1;
 
+  int regularized() const {
+    return options.gain_regularization > 0 ? static_cast<int>(options.regularized_coefficients.size()) : 0;
+  }
   int residual_count() const {
     const int per_step = 1 + (options.effort_bound > 0 && options.effort_weight > 0 ? law.inputs : 0) +
                          (options.effort_rms_weight > 0 ? law.inputs : 0);
-    return steps * per_step + d;
+    return steps * per_step + regularized() + d;
   }
 
   /// Integrates one period; optionally records the tracked output and u.
@@ -96,6 +104,8 @@ struct PeriodResiduals {
       detail::rk4_step(model, t, h, D, p, w);
       if (!std::isfinite(detail::value_of(p[0]))) return false;  // escaped: Ceres shrinks the step
     }
+    if (regularized() > 0)
+      for (int q : options.regularized_coefficients) residuals[r++] = options.gain_regularization * D[q];
     for (int i = 0; i < d; ++i) residuals[r++] = (p[static_cast<std::size_t>(i)] - p0[i]) * (options.periodicity_weight * sensitivity / amplitude);
     for (int i = 0; i < r; ++i)
       if (!std::isfinite(detail::value_of(residuals[i]))) return false;

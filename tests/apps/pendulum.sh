@@ -96,10 +96,9 @@ set -e
 cat "$work/bad.txt"
 [ "$status" -eq 2 ] || { echo "expected exit status 2, got $status"; exit 1; }
 grep -q "eps_order" "$work/bad.txt" || { echo "error does not name eps_order"; exit 1; }
-# `ssmkit run` is this job on its defaults, plots included when matplotlib is there.
-"$ssmkit" run --out "$work/run" >"$work/run.txt"
-grep -q "output in $work/run" "$work/run.txt" || { echo "run does not print its output folder"; exit 1; }
-[ -s "$work/run/results.json" ] || { echo "run wrote no results.json"; exit 1; }
+# The job with its plots, when matplotlib is there (`ssmkit run` is the beam control job now: control.sh).
+"$ssmkit" pendulum --out "$work/run" >"$work/run.txt"
+[ -s "$work/run/results.json" ] || { echo "pendulum wrote no results.json"; exit 1; }
 if "$python" -c "import matplotlib" 2>/dev/null; then
   for png in tracking.png start_minus180.png ssm_phase_plane.png; do
     [ -s "$work/run/$png" ] || { echo "missing plot $png"; exit 1; }

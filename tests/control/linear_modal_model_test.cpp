@@ -88,8 +88,8 @@ TEST(LinearModalModel, PeriodicResponseMatchesTheFullHarmonicSolveToTheModalTrun
   //   e = |a r / ((1 - g i W G)(1 - g i W (G + r)))|,
   // the open-loop residual r a reduced by the feedback twice (|1 - g i W G| ~ 100 at resonance:
   // the feedback gives most of the damping). The measured error must be e to the quasi-static
-  // approximation (W^2 / w_2^2 ~ 2.5 %; measured 2.6 % and 2.7 %: 10 % allowed); with modes 1 and 2
-  // as masters (W^2 / w_3^2 ~ 0.3 %) the error falls by 6x.
+  // approximation (W^2 / w_2^2 ~ 2.5 % for one master; measured 2.6 % for one master and 2.7 % for
+  // two: 10 % allowed); with modes 1 and 2 as masters the error falls by 6x.
   const BeamControlCase c(10);
   const double W = c.spectrum.frequencies(0), a = 1e-3;
   const double g = modal_damping_gain(c.spectrum, 0, c.b, c.h, 0.05);

@@ -9,6 +9,8 @@
 //                   bound on the peak force) and/or w_rms u_k / sqrt(n) (a penalty on the RMS force),
 //                   u_k = kappa(y(t_k), Omega t_k; D) from the law at the model's outputs y (the
 //                   first law.outputs rows of the model's full state: [y; observed]).
+//   4. optionally a Tikhonov term w_g D_q on chosen (free) gains: on the orbit alone a gain on y can
+//      be traded against feedforward terms (tracking_fit.hpp, "The ill-posed direction");
 // Coefficients can be held fixed at their start (e.g. a velocity gain chosen by rule for damping,
 // design_steps.hpp modal_damping_gain, rather than fitted). Compared with fit_tracking_law (a
 // transient from a given start over a window of periods) this poses the steady-state problem
@@ -39,6 +41,8 @@ struct PeriodicTrackingOptions {
   double effort_weight = 10;       ///< w_u (>= 0) of the hinge
   double effort_rms_weight = 0;    ///< w_rms (>= 0, 1 / force units) of the RMS-force penalty; 0: none
   std::vector<int> fixed_coefficients;  ///< indices of D held at initial_coefficients (not fitted)
+  double gain_regularization = 0;       ///< w_g (>= 0): residuals w_g D_q for q in regularized_coefficients
+  std::vector<int> regularized_coefficients;  ///< e.g. the free gains (PeriodicFeedbackLaw::gain_indices())
   Eigen::VectorXd initial_coefficients; ///< start of D (size n_p); empty: zeros
   Eigen::VectorXd initial_state;   ///< start of p0 (size d); empty: the model's periodic orbit at the start D (zeros if shooting fails)
   int max_iterations = 100;        ///< Levenberg-Marquardt iterations (>= 1)
