@@ -3,12 +3,16 @@
 # aluminium strip L = 1 m, h = 1 mm, C = beta K) at 3334 elements = 10^4 free DOF, through a
 # transverse point force at the tip. The law reads the tip displacement and velocity; the tip
 # displacement tracks z*(t) = A cos(Omega t), Omega near the first resonance, for a sweep of A.
+# The beam's nonlinearity shows first as damping (the Rayleigh beta K damps the slaved membrane
+# motion): at 60 elements the linear-ROM design errs 0.4 % at A = 0.5 mm, 3.3 % at 2 mm, 9.6 % at
+# 4 mm and 21 % at 8 mm on the full model; the order-5 SSM's invariance residual stays below 1e-2
+# up to about 3.4 mm (ssmkit ssm on ssmtool-vonkarman-beam.yaml).
 # Each A is designed twice, on the SSM ROM and on the linear modal ROM of the same dimension,
 # and each design is checked on the full model in closed loop from rest.
 #   Run:        ./ssmkit run --out out/control          (this file, embedded)
 #               ./ssmkit control data/configs/vonkarman-beam-control.yaml --out out/control
 #   Small:      --set mesh.elements=60                   (seconds)
-#   Overrides:  --set control.reference.amplitudes=[0.01,0.05] --set control.ssm_order=7
+#   Overrides:  --set control.reference.amplitudes=[0.002,0.004] --set control.ssm_order=7
 # The model keys are those of ssmtool-vonkarman-beam.yaml (fem/model_config.hpp); the control:
 # keys are documented in apps/ssmkit/control_config.hpp and below.
 element: von_karman_beam
@@ -40,7 +44,7 @@ control:
     gain_regularization: 0.01
   reference:
     frequency: 1.0                 # Omega = 1.0 w_1
-    amplitudes: [0.005, 0.02, 0.05, 0.1]   # m at the tip: small (linear) to large (the backbone bends)
+    amplitudes: [0.0005, 0.001, 0.002, 0.004, 0.008]   # m at the tip: small (linear) to large (nonlinear damping and stiffening)
   fit:
     steps_per_period: 200
     periodicity_weight: 10
@@ -48,7 +52,7 @@ control:
     effort_weight: 10
     max_iterations: 100
   check:
-    periods: 20                    # from rest: 5 % damping decays e^-6 in 20 periods
+    periods: 20                    # from rest; at 5 % damping the transient is e^-5.3 (0.5 %) of the start when measuring begins
     measure_periods: 3
     samples_per_period: 64
     relative_tolerance: 1.0e-7

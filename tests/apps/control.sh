@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# End-to-end: `ssmkit control` on the shipped control config at 60 elements (180 DOF, seconds):
+# End-to-end: `ssmkit control` on the shipped control config at 30 elements (90 DOF, seconds):
 # results.json has the documented keys with one entry per amplitude, each design either checked
 # on the full model (RMSE after the transient, within the issue's 2 % where the beam is linear:
 # the smallest amplitude) or reported by its status with null numbers; CSV files are written;
@@ -17,12 +17,19 @@ rm -rf "$work" && mkdir -p "$work"
 python=/usr/bin/python3
 [ -x "$python" ] || python=python3
 # 10 % damping by the velocity gain: the transient from rest is e^-6 of the start after 10 periods.
-small=(--set mesh.elements=60 --set control.ssm_order=3 --set control.parametric_order=1 --set control.damping_ratio=0.1
+small=(--set mesh.elements=30 --set control.ssm_order=3 --set control.parametric_order=1 --set control.damping_ratio=0.1
        --set control.check.periods=12 --set control.check.measure_periods=2 --set control.check.relative_tolerance=1e-6
        --set "control.reference.amplitudes=[0.0005,0.005]")
 
-"$cli" control "$config" "${small[@]}" --out "$work/ok" --no-plots >"$work/ok.txt" 2>"$work/ok.log"
+"$cli" control "$config" "${small[@]}" --out "$work/ok" >"$work/ok.txt" 2>"$work/ok.log"
 cat "$work/ok.txt"
+if "$python" -c "import matplotlib" 2>/dev/null; then
+  for png in tracking.png error_vs_amplitude.png; do
+    [ -s "$work/ok/$png" ] || { echo "missing plot $png"; exit 1; }
+  done
+else
+  grep -q "no plots" "$work/ok.log" || { echo "plots skipped without a message"; exit 1; }
+fi
 grep -q "SSM design RMSE" "$work/ok.txt" || { echo "no summary table"; exit 1; }
 grep -q "amplitude 1/2" "$work/ok.log" || { echo "no progress lines"; exit 1; }
 "$python" - "$work/ok" <<'PY'
@@ -31,7 +38,7 @@ out = sys.argv[1]
 r = json.load(open(f"{out}/results.json"))
 for key in ("dof", "ssm_order", "control_coefficients", "rmse_rel_ssm", "rmse_rel_linear", "reference_amplitude", "timings", "cases", "ssm_rom"):
     assert key in r, key
-assert r["dof"] == 180 and r["ssm_order"] == 3, (r["dof"], r["ssm_order"])
+assert r["dof"] == 90 and r["ssm_order"] == 3, (r["dof"], r["ssm_order"])
 assert r["reference_amplitude"] == [0.0005, 0.005], r["reference_amplitude"]
 for key in ("rmse_rel_ssm", "rmse_rel_linear", "control_coefficients", "cases"):
     assert len(r[key]) == 2, key
