@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 
 namespace ssmkit::control {
 
@@ -38,7 +39,30 @@ void MechanicalClosedLoopOptions::validate() const {
   v.require(max_step >= 0, "MechanicalClosedLoopOptions.max_step", max_step, ">= 0 (0: unbounded)");
   v.require(max_steps >= 1, "MechanicalClosedLoopOptions.max_steps", max_steps, ">= 1");
   v.require(divergence_bound > 0, "MechanicalClosedLoopOptions.divergence_bound", divergence_bound, "> 0");
+  v.require(std::isfinite(displacement_scale) && displacement_scale >= 0, "MechanicalClosedLoopOptions.displacement_scale",
+            displacement_scale, ">= 0 (0: absolute_tolerance for every component)");
+  v.require(std::isfinite(frequency_scale) && frequency_scale >= 0, "MechanicalClosedLoopOptions.frequency_scale",
+            frequency_scale, ">= 0 (0: the law's Omega)");
+  v.require(max_order >= 1 && max_order <= 5, "MechanicalClosedLoopOptions.max_order", max_order, "1..5");
+  v.require(std::isfinite(max_wall_seconds) && max_wall_seconds >= 0, "MechanicalClosedLoopOptions.max_wall_seconds",
+            max_wall_seconds, ">= 0 (0: no limit)");
+  v.require(std::isfinite(progress_interval) && progress_interval >= 0, "MechanicalClosedLoopOptions.progress_interval",
+            progress_interval, ">= 0 (0: one law period)");
   v.throw_if_any("MechanicalClosedLoopOptions");
+}
+
+std::string progress_line(const OdeProgress& p, int dofs) {
+  std::string line = "t = " + to_display(p.time) + ": " + std::to_string(p.steps) + " steps, " +
+                     std::to_string(p.factorizations) + " factorisations, " + std::to_string(p.error_test_failures) +
+                     " error-test failures, " + to_display(p.wall_seconds) + " s; BDF order " + std::to_string(p.order) +
+                     ", step " + to_display(p.last_step);
+  if (p.limiting_component >= 0) {
+    const bool velocity = p.limiting_component >= dofs;
+    line += ", limited by " + std::string(velocity ? "v[" : "x[") +
+            std::to_string(velocity ? p.limiting_component - dofs : p.limiting_component) + "] (" +
+            to_display(p.limiting_error) + " of its tolerance)";
+  }
+  return line;
 }
 
 MechanicalClosedLoopResult simulate_mechanical_closed_loop(const MechanicalLoop& loop, const PeriodicFeedbackLaw& law,
@@ -92,6 +116,7 @@ MechanicalClosedLoopResult simulate_mechanical_closed_loop(const MechanicalLoop&
   ode.K = loop.plant.K;
   ode.force = loop.plant.force;
   ode.force_tangent = loop.plant.force_tangent;
+  ode.compensated_linear_force = options.compensated_linear_force;
   Eigen::VectorXd y(o), u(m);
   ode.external = [&](double t, const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& v,
                      Eigen::Ref<Eigen::VectorXd> g) {
@@ -127,35 +152,79 @@ MechanicalClosedLoopResult simulate_mechanical_closed_loop(const MechanicalLoop&
   OdeOptions ode_options;
   ode_options.relative_tolerance = options.relative_tolerance;
   ode_options.absolute_tolerance = options.absolute_tolerance;
+  if (options.displacement_scale > 0) {
+    const double W = options.frequency_scale > 0 ? options.frequency_scale : (law.omega > 0 ? law.omega : 1.0);
+    const double atol_x = options.relative_tolerance * options.displacement_scale;
+    ode_options.absolute_tolerances.resize(2 * n);
+    ode_options.absolute_tolerances.head(n).setConstant(atol_x);
+    ode_options.absolute_tolerances.tail(n).setConstant(atol_x * W);
+  }
   ode_options.max_step = options.max_step;
   ode_options.max_steps = options.max_steps;
+  ode_options.max_order = options.max_order;
+  ode_options.stability_limit_detection = options.stability_limit_detection;
+  ode_options.max_wall_seconds = options.max_wall_seconds;
+  // Every output time: stop at the first stored output beyond the divergence bound (a
+  // diverging loop must not grind CVODE to a halt), and report progress when due.
+  const double bound = options.divergence_bound;
+  const double interval =
+      options.progress_interval > 0 ? options.progress_interval : (law.omega > 0 ? 2 * std::numbers::pi / law.omega : 0.0);
+  double next_report = times[0] + interval;
+  bool diverged = false;
+  ode_options.progress = [&](const OdeProgress& p) {
+    if (!p.stored.allFinite() || (p.stored.size() > 0 && p.stored.cwiseAbs().maxCoeff() >= bound)) {
+      diverged = true;
+      if (options.progress) options.progress(p);
+      return false;
+    }
+    if (options.progress && (interval == 0 || p.time >= next_report - 1e-12 * std::abs(next_report))) {
+      options.progress(p);
+      while (interval > 0 && next_report <= p.time + 1e-12 * std::abs(next_report)) next_report += interval;
+    }
+    return true;
+  };
   Trajectory trajectory = integrate(ode, x0, v0, times, ode_options);
 
   MechanicalClosedLoopResult result;
-  result.summary.integrator = "cvode-bdf";
-  result.summary.message = trajectory.summary.message;
-  result.summary.steps = trajectory.summary.steps;
-  result.summary.rhs_evaluations = trajectory.summary.rhs_evaluations;
-  result.summary.factorizations = trajectory.summary.factorizations;
-  result.summary.reached_time = trajectory.summary.reached_time;
-  result.summary.success = trajectory.summary.success;
+  ClosedLoopSummary& summary = result.summary;
+  const OdeSummary& ode_summary = trajectory.summary;
+  summary.integrator = "cvode-bdf";
+  summary.message = ode_summary.message;
+  summary.steps = ode_summary.steps;
+  summary.rhs_evaluations = ode_summary.rhs_evaluations;
+  summary.factorizations = ode_summary.factorizations;
+  summary.reached_time = ode_summary.reached_time;
+  summary.nonlinear_iterations = ode_summary.nonlinear_iterations;
+  summary.nonlinear_failures = ode_summary.nonlinear_failures;
+  summary.error_test_failures = ode_summary.error_test_failures;
+  summary.jacobian_evaluations = ode_summary.jacobian_evaluations;
+  summary.step_limit = ode_summary.step_limit;
+  summary.wall_time_limit = ode_summary.wall_time_limit;
+  summary.wall_seconds = ode_summary.wall_seconds;
+  summary.success = ode_summary.success;
   result.times = trajectory.times;
   const Eigen::Index samples = result.times.size();
   result.feedback = trajectory.states.topRows(o);
   result.observed = trajectory.states.bottomRows(r);
   result.control.resize(m, samples);
-  const double bound = options.divergence_bound;
   for (Eigen::Index k = 0; k < samples; ++k) {
     const Eigen::VectorXd yk = result.feedback.col(k);
     law.evaluate<double>(yk.data(), law.phase(result.times[k]), D.data(), u.data());
     result.control.col(k) = u;
-    const auto col = trajectory.states.col(k);
-    if (!col.allFinite() || (col.size() > 0 && col.cwiseAbs().maxCoeff() >= bound)) result.summary.diverged = true;
   }
-  if (result.summary.diverged) {
-    result.summary.success = false;
-    result.summary.message = "the closed loop diverged (an output reached " + to_display(bound) + "; " +
-                             trajectory.summary.message + ")";
+  // A failed integration whose last stored outputs are non-finite diverged as well.
+  if (!diverged && samples > 0) {
+    const auto last = trajectory.states.col(samples - 1);
+    diverged = !last.allFinite() || (last.size() > 0 && last.cwiseAbs().maxCoeff() >= bound);
+  }
+  if (diverged) {
+    summary.diverged = true;
+    summary.success = false;
+    summary.message = "the closed loop diverged: a stored output reached |y| >= divergence_bound = " + to_display(bound) +
+                      " at t = " + to_display(summary.reached_time) + " (after " + std::to_string(summary.steps) +
+                      " steps; the law destabilises the plant or the bound is too low)";
+  } else if (!summary.success) {
+    summary.message = "the closed-loop integration failed: " + ode_summary.message;
   }
   return result;
 }

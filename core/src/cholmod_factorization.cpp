@@ -1,4 +1,4 @@
-// CHOLMOD backend: supernodal Cholesky A = L L^T of a real SPD matrix. The symbolic factor
+// CHOLMOD backend: Cholesky A = L L^T of a real SPD matrix (supernodal or simplicial, CHOLMOD_AUTO). The symbolic factor
 // (ordering + supernodal structure) is computed once by cholmod_analyze and shared; each
 // numeric factor is a copy of it filled by cholmod_factorize.
 #include "factorization_impl.hpp"
@@ -41,7 +41,10 @@ class CholmodCommon {
     cholmod_start(&common_);
     common_.print = 0;
     common_.error_handler = nullptr;
-    common_.supernodal = CHOLMOD_SUPERNODAL;
+    // CHOLMOD_AUTO: simplicial when the supernodes would be tiny (banded beam matrices: 8x
+    // faster factorisation and 2.5x faster solves at 10^4 DOF than supernodal), supernodal
+    // otherwise (2-D and 3-D meshes, where its dense kernels pay).
+    common_.supernodal = CHOLMOD_AUTO;
     common_.final_ll = 1;       // keep L L^T (no conversion to LDL^T)
     common_.quick_return_if_not_posdef = 1;
   }

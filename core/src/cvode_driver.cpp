@@ -9,6 +9,7 @@
 #include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
+#include <chrono>
 #include <cmath>
 #include <exception>
 #include <string>
@@ -25,6 +26,12 @@ void OdeOptions::validate() const {
   v.require(std::isfinite(max_step) && max_step >= 0, "OdeOptions.max_step", max_step,
             "a finite number >= 0 (0: unbounded)");
   v.require(max_dense_size >= 1, "OdeOptions.max_dense_size", max_dense_size, "at least 1");
+  v.require(max_order >= 1 && max_order <= 5, "OdeOptions.max_order", max_order, "1..5 (CVODE's BDF orders)");
+  v.require(std::isfinite(max_wall_seconds) && max_wall_seconds >= 0, "OdeOptions.max_wall_seconds", max_wall_seconds,
+            "a finite number >= 0 (0: no limit)");
+  v.require(absolute_tolerances.allFinite() && (absolute_tolerances.size() == 0 || absolute_tolerances.minCoeff() >= 0),
+            "OdeOptions.absolute_tolerances", "a vector with a negative or non-finite entry",
+            "finite entries >= 0 (or empty: absolute_tolerance for all)");
   v.throw_if_any("OdeOptions");
 }
 
@@ -39,6 +46,13 @@ struct Session {
   std::exception_ptr callback_error;  // re-thrown after CVode returns
   std::string cvode_message;          // the last message CVODE wanted to print
   std::string note;                   // our own diagnosis (e.g. a failed factorisation)
+  std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
+  double max_wall_seconds = 0;        // 0: no limit
+  bool wall_time_exceeded = false;
+  double reached = 0;                 // the last output time reached
+  [[nodiscard]] double elapsed() const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  }
 };
 
 Session& session_of(void* user_data) { return *static_cast<Session*>(user_data); }
@@ -60,6 +74,10 @@ int guarded(Session& s, Body&& body) {
 
 int rhs_callback(realtype t, N_Vector y, N_Vector ydot, void* user_data) {
   Session& s = session_of(user_data);
+  if (s.max_wall_seconds > 0 && s.elapsed() > s.max_wall_seconds) {
+    s.wall_time_exceeded = true;
+    return -1;  // unrecoverable: CVODE stops at once
+  }
   return guarded(s, [&] {
     auto out = view_mut(ydot, s.size);
     s.problem->rhs(t, view(y, s.size), out);
@@ -218,6 +236,33 @@ void collect_statistics(void* memory, OdeSummary& summary, const CvodeProblem& p
   }
 }
 
+/// The progress report after output `index`: statistics so far and the step-limiting component.
+OdeProgress progress_of(void* cv, const Session& session, Eigen::Index index, const Eigen::Ref<const Eigen::VectorXd>& stored,
+                        const CvodeProblem& problem, N_Vector like) {
+  OdeProgress p;
+  p.time = session.reached;
+  realtype h = 0;
+  CVodeGetLastStep(cv, &h);
+  CVodeGetLastOrder(cv, &p.order);
+  CVodeGetNumSteps(cv, &p.steps);
+  CVodeGetNumRhsEvals(cv, &p.rhs_evaluations);
+  CVodeGetNumErrTestFails(cv, &p.error_test_failures);
+  if (problem.newton) p.factorizations = problem.newton->factorizations();
+  p.output = index;
+  p.last_step = h;
+  p.wall_seconds = session.elapsed();
+  p.stored = stored;
+  // Weighted local errors of the last step: which component decides the step size.
+  const Eigen::Index n = session.size;
+  SunVector weights(N_VClone(like)), errors(N_VClone(like));
+  if (weights && errors && CVodeGetErrWeights(cv, weights.get()) == CV_SUCCESS &&
+      CVodeGetEstLocalErrors(cv, errors.get()) == CV_SUCCESS) {
+    const Eigen::VectorXd weighted = view(weights.get(), n).cwiseProduct(view(errors.get(), n)).cwiseAbs();
+    p.limiting_error = weighted.maxCoeff(&p.limiting_component);
+  }
+  return p;
+}
+
 }  // namespace
 
 void validate_integration_input(Eigen::Index size, const Eigen::VectorXd& y0, const Eigen::VectorXd& output_times,
@@ -253,8 +298,21 @@ Trajectory run_cvode(const CvodeProblem& problem, const Eigen::VectorXd& y0, con
   check_setup(CVodeSetErrHandlerFn(cv, silence_and_record, &session), "CVodeSetErrHandlerFn");
   check_setup(CVodeInit(cv, rhs_callback, output_times(0), y.get()), "CVodeInit");
   check_setup(CVodeSetUserData(cv, &session), "CVodeSetUserData");
-  check_setup(CVodeSStolerances(cv, options.relative_tolerance, options.absolute_tolerance), "CVodeSStolerances");
+  SunVector tolerances;
+  if (options.absolute_tolerances.size() > 0) {
+    require(options.absolute_tolerances.size() == n, "OdeOptions.absolute_tolerances.size", options.absolute_tolerances.size(),
+            "the state's size " + std::to_string(n) + " (or 0: absolute_tolerance for all)");
+    tolerances.reset(N_VNew_Serial(static_cast<sunindextype>(n), context.get()));
+    if (!tolerances) throw Error("N_VNew_Serial failed (out of memory)");
+    view_mut(tolerances.get(), n) = options.absolute_tolerances;
+    check_setup(CVodeSVtolerances(cv, options.relative_tolerance, tolerances.get()), "CVodeSVtolerances");
+  } else {
+    check_setup(CVodeSStolerances(cv, options.relative_tolerance, options.absolute_tolerance), "CVodeSStolerances");
+  }
   if (options.max_step > 0) check_setup(CVodeSetMaxStep(cv, options.max_step), "CVodeSetMaxStep");
+  if (options.max_order != 5) check_setup(CVodeSetMaxOrd(cv, options.max_order), "CVodeSetMaxOrd");
+  if (options.stability_limit_detection) check_setup(CVodeSetStabLimDet(cv, SUNTRUE), "CVodeSetStabLimDet");
+  session.max_wall_seconds = options.max_wall_seconds;
 
   if (problem.newton) {
     matrix.reset(make_newton_matrix(context.get(), &session));
@@ -304,21 +362,38 @@ Trajectory run_cvode(const CvodeProblem& problem, const Eigen::VectorXd& y0, con
       break;
     }
     summary.reached_time = output_times(completed);
+    session.reached = summary.reached_time;
     if (observe)
       trajectory.states.col(completed) = problem.output * view(y.get(), n);
     else
       trajectory.states.col(completed) = view(y.get(), n);
+    if (options.progress && !options.progress(progress_of(cv, session, completed, trajectory.states.col(completed), problem, y.get()))) {
+      summary.stopped_by_caller = true;
+      ++completed;
+      break;
+    }
   }
   collect_statistics(cv, summary, problem);
-  summary.success = flag >= 0;
+  summary.wall_seconds = session.elapsed();
+  summary.step_limit = flag == CV_TOO_MUCH_WORK;
+  summary.wall_time_limit = session.wall_time_exceeded;
+  summary.success = flag >= 0 && !summary.stopped_by_caller;
   if (summary.success) {
     summary.message = "integrated to t = " + to_display(summary.reached_time);
   } else {
     trajectory.times.conservativeResize(completed);
     trajectory.states.conservativeResize(Eigen::NoChange, completed);
-    summary.message = "integration stopped at t = " + to_display(summary.reached_time) + ": " + describe_cvode_flag(flag);
-    if (!session.note.empty()) summary.message += "; " + session.note;
-    if (!session.cvode_message.empty()) summary.message += " [" + session.cvode_message + "]";
+    summary.message = "integration stopped at t = " + to_display(summary.reached_time) + ": ";
+    if (summary.stopped_by_caller) {
+      summary.message += "stopped by the progress callback";
+    } else if (summary.wall_time_limit) {
+      summary.message += "the wall-time limit OdeOptions.max_wall_seconds = " + to_display(options.max_wall_seconds) +
+                         " s was reached after " + std::to_string(summary.steps) + " steps (raise it or loosen the tolerances)";
+    } else {
+      summary.message += describe_cvode_flag(flag);
+      if (!session.note.empty()) summary.message += "; " + session.note;
+      if (!session.cvode_message.empty()) summary.message += " [" + session.cvode_message + "]";
+    }
   }
   return trajectory;
 }

@@ -12,7 +12,9 @@
 #include <ssmkit/core/sparse_factorization.hpp>
 #include <ssmkit/core/symmetry.hpp>
 
+#include <cmath>
 #include <optional>
+#include <vector>
 #include <string>
 
 namespace ssmkit {
@@ -30,32 +32,121 @@ Sparse square_or_zero(const Sparse& a, Eigen::Index n, const char* field) {
   return a;
 }
 
+/// r = [K C] [x; v] with every row summed in compensated arithmetic (Ogita-Rump-Oishi Dot2:
+/// each product split exactly by an fma, each addition by TwoSum), so r is as accurate as if
+/// computed in twice the working precision. Why: on a fine mesh the terms K_ij x_j are ~10^11
+/// times larger than their sum (12 EI/h^3 x at h = L/3334), and the rounding of a plain sum,
+/// ~eps |K||x| with no spatial structure, reaches the slow modes through the Newton solve: at
+/// 10^4 beam DOF it perturbed the velocities by 1e-6 of their amplitude each step, so CVODE's
+/// error test kept cutting the step (bench_control_beam_closed_loop measures it). The rounding
+/// of x itself is harmless: K dx has K's structure and barely touches the slow modes.
+class CompensatedLinearForce {
+ public:
+  CompensatedLinearForce(const Sparse& K, const Sparse& C) {
+    Sparse kc(K.rows(), 2 * K.rows());
+    std::vector<Eigen::Triplet<double>> t;
+    t.reserve(static_cast<std::size_t>(K.nonZeros() + C.nonZeros()));
+    for (int j = 0; j < K.outerSize(); ++j)
+      for (Sparse::InnerIterator it(K, j); it; ++it) t.emplace_back(static_cast<int>(it.row()), j, it.value());
+    for (int j = 0; j < C.outerSize(); ++j)
+      for (Sparse::InnerIterator it(C, j); it; ++it)
+        t.emplace_back(static_cast<int>(it.row()), static_cast<int>(K.rows()) + j, it.value());
+    kc.setFromTriplets(t.begin(), t.end());
+    rows_ = kc;
+    rows_.makeCompressed();
+  }
+  /// r = -(K x + C v) for z = [x; v].
+  void apply_negated(const Eigen::Ref<const Eigen::VectorXd>& z, Eigen::Ref<Eigen::VectorXd> r) const {
+    const int* outer = rows_.outerIndexPtr();
+    const int* inner = rows_.innerIndexPtr();
+    const double* value = rows_.valuePtr();
+    for (Eigen::Index i = 0; i < rows_.rows(); ++i) {
+      double sum = 0, correction = 0;
+      for (int k = outer[i]; k < outer[i + 1]; ++k) {
+        const double a = value[k], b = z[inner[k]];
+        const double p = a * b, p_error = std::fma(a, b, -p);
+        const double t = sum + p, bp = t - sum;
+        correction += ((sum - (t - bp)) + (p - bp)) + p_error;
+        sum = t;
+      }
+      r[i] = -(sum + correction);
+    }
+  }
+
+ private:
+  Eigen::SparseMatrix<double, Eigen::RowMajor> rows_;
+};
+
+/// Values of a (pattern within `pattern`, both compressed column-major) laid out on `pattern`.
+Eigen::VectorXd values_on(const Sparse& pattern, const Sparse& a) {
+  Eigen::VectorXd values = Eigen::VectorXd::Zero(pattern.nonZeros());
+  for (Eigen::Index j = 0; j < a.outerSize(); ++j) {
+    int k = pattern.outerIndexPtr()[j];
+    const int end = pattern.outerIndexPtr()[j + 1];
+    for (Sparse::InnerIterator it(a, j); it; ++it) {
+      while (k < end && pattern.innerIndexPtr()[k] < it.row()) ++k;
+      values[k] += it.value();  // k < end: a's pattern lies within pattern (checked by the caller)
+    }
+  }
+  return values;
+}
+
+/// Whether every entry of a lies within pattern's pattern.
+bool within(const Sparse& pattern, const Sparse& a) {
+  for (Eigen::Index j = 0; j < a.outerSize(); ++j) {
+    int k = pattern.outerIndexPtr()[j];
+    const int end = pattern.outerIndexPtr()[j + 1];
+    for (Sparse::InnerIterator it(a, j); it; ++it) {
+      while (k < end && pattern.innerIndexPtr()[k] < it.row()) ++k;
+      if (k == end || pattern.innerIndexPtr()[k] != it.row()) return false;
+    }
+  }
+  return true;
+}
+
+/// The Newton matrix M + gamma C_t + gamma^2 K_t assembled on one fixed pattern (the union of
+/// M, C, K and every tangent seen) as a vector sum of aligned values: a CVODE setup that only
+/// changes gamma costs O(nnz), not a sparse-matrix sum (22 ms at 10^4 beam DOF).
 class MechanicalNewton final : public detail::NewtonSystem {
  public:
   MechanicalNewton(const MechanicalOde& ode, Sparse M, Sparse C, Sparse K, bool symmetric_system)
-      : ode_(ode), M_(std::move(M)), C_(std::move(C)), K_(std::move(K)), n_(M_.rows()), solver_(symmetric_system) {}
+      : ode_(ode), M_(std::move(M)), C_(std::move(C)), K_(std::move(K)), n_(M_.rows()), symmetric_(symmetric_system),
+        solver_(symmetric_system) {
+    set_pattern(Sparse(n_, n_));
+  }
 
   void assemble(double t, const Eigen::Ref<const Eigen::VectorXd>& y, bool jacobian_ok, bool& jacobian_current,
                 double gamma) override {
-    if (!jacobian_ok || stiffness_.rows() == 0) {
+    if (!jacobian_ok || !evaluated_) {
       const auto x = y.head(n_), v = y.tail(n_);
-      stiffness_ = K_;
-      damping_ = C_;
-      if (ode_.force) stiffness_ += checked(ode_.force_tangent(x), "MechanicalOde.force_tangent");
+      Sparse dk(n_, n_), dc(n_, n_);  // K_t - K, C_t - C
+      if (ode_.force) dk = checked(ode_.force_tangent(x), "MechanicalOde.force_tangent");
       if (ode_.external_tangent) {
         const auto [dg_dx, dg_dv] = ode_.external_tangent(t, x, v);
-        if (dg_dx.size()) stiffness_ -= checked(dg_dx, "MechanicalOde.external_tangent.dg_dx");
-        if (dg_dv.size()) damping_ -= checked(dg_dv, "MechanicalOde.external_tangent.dg_dv");
+        if (dg_dx.size()) dk -= checked(dg_dx, "MechanicalOde.external_tangent.dg_dx");
+        if (dg_dv.size()) dc = -checked(dg_dv, "MechanicalOde.external_tangent.dg_dv");
       }
+      dk.makeCompressed();
+      dc.makeCompressed();
+      if (!within(pattern_, dk) || !within(pattern_, dc)) set_pattern(Sparse(pattern_ + dk + dc));
+      stiffness_values_ = k_values_ + values_on(pattern_, dk);
+      damping_values_ = c_values_ + values_on(pattern_, dc);
+      Eigen::Map<Eigen::VectorXd>(stiffness_.valuePtr(), stiffness_.nonZeros()) = stiffness_values_;
+      // Symmetric tangents keep CHOLMOD; tested once per Jacobian, not per setup.
+      newton_symmetric_ = symmetric_ && is_symmetric(dk) && is_symmetric(dc);
+      evaluated_ = true;
       jacobian_current = true;
     }
     gamma_ = gamma;
-    newton_ = M_ + gamma * damping_ + (gamma * gamma) * stiffness_;
+    Eigen::Map<Eigen::VectorXd>(newton_.valuePtr(), newton_.nonZeros()) =
+        m_values_ + gamma * damping_values_ + (gamma * gamma) * stiffness_values_;
   }
-  void factorize() override { solver_.factorize(newton_); }
+  void factorize() override { solver_.factorize(newton_, newton_symmetric_); }
   void solve(const Eigen::Ref<const Eigen::VectorXd>& b, Eigen::Ref<Eigen::VectorXd> x) override {
     const auto r_x = b.head(n_), r_v = b.tail(n_);
-    const Eigen::VectorXd w = solver_.solve(M_ * r_v - gamma_ * (stiffness_ * r_x));
+    rhs_.noalias() = M_ * r_v;
+    rhs_.noalias() -= gamma_ * (stiffness_ * r_x);
+    const Eigen::VectorXd w = solver_.solve(rhs_);
     x.head(n_) = r_x + gamma_ * w;
     x.tail(n_) = w;
   }
@@ -69,11 +160,28 @@ class MechanicalNewton final : public detail::NewtonSystem {
             std::to_string(a.rows()) + "x" + std::to_string(a.cols()), std::to_string(n_) + "x" + std::to_string(n_));
     return a;
   }
+  /// The union of M, C, K and `extra` (zeros kept), and M, C, K's values on it.
+  void set_pattern(const Sparse& extra) {
+    Sparse zero = extra;
+    zero.coeffs().setZero();
+    pattern_ = M_ + C_ + K_ + zero;  // a sparse sum keeps every entry of the union, zeros included
+    pattern_.makeCompressed();
+    m_values_ = values_on(pattern_, M_);
+    c_values_ = values_on(pattern_, C_);
+    k_values_ = values_on(pattern_, K_);
+    stiffness_values_ = k_values_;
+    damping_values_ = c_values_;
+    stiffness_ = pattern_;
+    newton_ = pattern_;
+    newton_symmetric_ = symmetric_;
+  }
 
   const MechanicalOde& ode_;
   Sparse M_, C_, K_;
   Eigen::Index n_;
-  Sparse stiffness_, damping_, newton_;  // K_t, C_t at the last Jacobian evaluation
+  bool symmetric_, newton_symmetric_ = true, evaluated_ = false;
+  Sparse pattern_, stiffness_, newton_;  // stiffness_: K_t at the last Jacobian evaluation, on pattern_
+  Eigen::VectorXd m_values_, c_values_, k_values_, stiffness_values_, damping_values_, rhs_;
   double gamma_ = 0;
   detail::PatternReusingFactorization solver_;
 };
@@ -107,9 +215,15 @@ Trajectory integrate(const MechanicalOde& ode, const Eigen::VectorXd& x0, const 
   detail::CvodeProblem problem;
   problem.size = 2 * n;
   Eigen::VectorXd force(n), external(n);
+  std::optional<CompensatedLinearForce> compensated;
+  if (ode.compensated_linear_force) compensated.emplace(K, C);
+  Eigen::VectorXd r(n);
   problem.rhs = [&](double t, const Eigen::Ref<const Eigen::VectorXd>& z, Eigen::Ref<Eigen::VectorXd> dzdt) {
     const auto x = z.head(n), v = z.tail(n);
-    Eigen::VectorXd r = -(C * v) - K * x;
+    if (compensated)
+      compensated->apply_negated(z, r);
+    else
+      r.noalias() = -(C * v) - K * x;
     // Zeroed before every call: a callback that adds into its output (or writes only the
     // entries it touches) must not see the previous call's values.
     if (ode.force) {

@@ -4,6 +4,8 @@
 
 #include <ssmkit/core/symmetry.hpp>
 
+#include <algorithm>
+
 namespace ssmkit::detail {
 
 PatternReusingFactorization::PatternReusingFactorization(bool try_cholesky)
@@ -38,6 +40,27 @@ void PatternReusingFactorization::factorize(const Eigen::SparseMatrix<double>& a
     factorization_ = SparseFactorization<double>(FactorizationBackend::umfpack);
     analyze(embedded);
     factorization_.factorize(embedded);
+  }
+  ++factorizations_;
+}
+
+void PatternReusingFactorization::factorize(const Eigen::SparseMatrix<double>& a, bool symmetric) {
+  const bool same_pattern = a.isCompressed() && factorization_.analyzed() && pattern_.rows() == a.rows() &&
+                            pattern_.cols() == a.cols() && pattern_.nonZeros() == a.nonZeros() &&
+                            std::equal(a.outerIndexPtr(), a.outerIndexPtr() + a.cols() + 1, pattern_.outerIndexPtr()) &&
+                            std::equal(a.innerIndexPtr(), a.innerIndexPtr() + a.nonZeros(), pattern_.innerIndexPtr());
+  if (!same_pattern || (cholesky_ && !symmetric)) {
+    factorize(a);
+    return;
+  }
+  try {
+    factorization_.factorize(a);
+  } catch (const NotPositiveDefiniteError&) {
+    if (!cholesky_) throw;
+    cholesky_ = false;
+    factorization_ = SparseFactorization<double>(FactorizationBackend::umfpack);
+    analyze(a);
+    factorization_.factorize(a);
   }
   ++factorizations_;
 }

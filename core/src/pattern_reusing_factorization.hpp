@@ -21,6 +21,10 @@ class PatternReusingFactorization {
 
   /// Numeric factorisation of a (square); throws ssmkit::Error if the backend fails.
   void factorize(const Eigen::SparseMatrix<double>& a);
+  /// The same, with the symmetry of a known to the caller (no symmetry test), and without the
+  /// embedding copy when a is compressed with exactly the pattern last analysed: the cheap path
+  /// for a caller that assembles every matrix on one fixed pattern.
+  void factorize(const Eigen::SparseMatrix<double>& a, bool symmetric);
   [[nodiscard]] Eigen::VectorXd solve(const Eigen::Ref<const Eigen::VectorXd>& b) const;
 
   [[nodiscard]] long factorizations() const { return factorizations_; }

@@ -12,6 +12,7 @@
 #include <ssmkit/control/feedback_law.hpp>
 #include <ssmkit/control/output_map.hpp>
 #include <ssmkit/control/periodic_reference.hpp>
+#include <ssmkit/core/ode.hpp>
 
 #include <Eigen/Core>
 #include <Eigen/SparseCore>
@@ -42,15 +43,42 @@ struct MechanicalLoop {
   void validate(const PeriodicFeedbackLaw& law) const;
 };
 
+/// Error control. CVODE's test is |e_i| <= rtol |y_i| + atol_i on every component of [x; v].
+/// With displacement_scale X > 0 (the expected amplitude of the motion, units of x; e.g. the
+/// reference amplitude of the tracked output) the absolute tolerances are atol_x = rtol X for
+/// every displacement or rotation and atol_v = rtol X W for every velocity, W = frequency_scale:
+/// each component is then held to rtol of the motion's amplitude instead of to a fixed
+/// absolute_tolerance in every unit. That matters on a structure: the rotations near a clamp
+/// and the velocities of the stiffer modes are tiny and noisy compared with a tip displacement,
+/// and a fixed 1e-10 made them decide the step (bench_control_beam_closed_loop). X = 0 keeps
+/// the scalar absolute_tolerance for all components.
 struct MechanicalClosedLoopOptions {
   double relative_tolerance = 1e-8;  ///< CVODE tolerances (> 0, < 1)
-  double absolute_tolerance = 1e-10; ///< (> 0), units of x and v
+  double absolute_tolerance = 1e-10; ///< (> 0), units of x and v; used when displacement_scale = 0
+  double displacement_scale = 0;     ///< X (>= 0, units of x), see above; 0: absolute_tolerance
+  /// W (>= 0, rad/s): velocities are held to rtol X W; 0: the law's Omega (1 without harmonics).
+  double frequency_scale = 0;
   double max_step = 0;               ///< largest internal step (>= 0; 0: unbounded)
-  long max_steps = 1000000;          ///< internal steps over the whole run (>= 1)
-  double divergence_bound = 1e3;     ///< |y| or |observed| beyond this counts as unstable (> 0)
+  long max_steps = 1000000;          ///< internal steps over the whole run (>= 1); reported when hit
+  int max_order = 5;                 ///< largest BDF order (1..5)
+  bool stability_limit_detection = false;  ///< OdeOptions.stability_limit_detection
+  double max_wall_seconds = 0;       ///< wall-clock limit (>= 0; 0: none); reported when hit, never a hang
+  /// |y| or |observed| beyond this counts as unstable (> 0); checked at every output time, the
+  /// integration stops at the first output beyond it.
+  double divergence_bound = 1e3;
   bool feedback_tangent = true;      ///< put dg/dx, dg/dv into the Newton matrix (false: modified Newton)
+  bool compensated_linear_force = true;  ///< MechanicalOde.compensated_linear_force (false only to measure its effect)
+  /// Optional progress report, called every progress_interval of simulated time (at the first
+  /// output time past each multiple); progress_line() formats one.
+  std::function<void(const OdeProgress&)> progress;
+  /// > 0 or 0: one law period 2 pi / Omega (every output time without harmonics).
+  double progress_interval = 0;
   void validate() const;
 };
+
+/// One line for a progress report: time, steps, factorisations, wall seconds, BDF order and
+/// step, and the component that limits the step (x[i] or v[i] of an N-DOF model).
+std::string progress_line(const OdeProgress& progress, int dofs);
 
 struct ClosedLoopSummary {
   bool success = false;     ///< integrated to the last time, bounded
@@ -60,6 +88,10 @@ struct ClosedLoopSummary {
   long steps = 0, rhs_evaluations = 0;
   long factorizations = 0;  ///< N x N Newton factorisations
   double reached_time = 0;
+  long nonlinear_iterations = 0, nonlinear_failures = 0, error_test_failures = 0, jacobian_evaluations = 0;
+  bool step_limit = false;       ///< stopped by max_steps
+  bool wall_time_limit = false;  ///< stopped by max_wall_seconds
+  double wall_seconds = 0;
 };
 
 struct MechanicalClosedLoopResult {

@@ -42,11 +42,41 @@
 
 namespace ssmkit {
 
+/// Where an integration is, reported to OdeOptions.progress after every output time.
+struct OdeProgress {
+  double time = 0;         ///< the output time just reached
+  Eigen::Index output = 0; ///< its index in output_times
+  long steps = 0, rhs_evaluations = 0, factorizations = 0, error_test_failures = 0;
+  int order = 0;           ///< BDF order of the last step
+  double last_step = 0;    ///< size of the last internal step
+  double wall_seconds = 0; ///< since the start of integrate()
+  /// The stored column at `time` (the state, or MechanicalOde.output rows of it).
+  Eigen::VectorXd stored;
+  /// The component with the largest weighted local error estimate |e_i| / (rtol |y_i| + atol_i)
+  /// of the last step, and that ratio (<= 1 passed the error test): which component limits the step.
+  Eigen::Index limiting_component = -1;
+  double limiting_error = 0;
+};
+
 struct OdeOptions {
   double relative_tolerance = 1e-8;   ///< > 0; CVODE's scalar relative tolerance
   double absolute_tolerance = 1e-10;  ///< >= 0; scalar absolute tolerance (same units as z)
+  /// Optional per-component absolute tolerances (the state's size, each >= 0, finite); replaces
+  /// absolute_tolerance when given. Components of very different scales (displacements,
+  /// rotations, velocities of a structure) need their own.
+  Eigen::VectorXd absolute_tolerances;
   long max_steps = 1000000;           ///< >= 1; total internal steps over the whole interval
   double max_step = 0;                ///< >= 0; largest internal step, 0: unbounded
+  int max_order = 5;                  ///< 1..5; CVODE's largest BDF order
+  /// CVODE's BDF stability-limit detection (CVodeSetStabLimDet): lowers the order when orders
+  /// >= 3 go unstable on lightly damped oscillatory components.
+  bool stability_limit_detection = false;
+  /// >= 0; wall-clock limit of the whole integration, 0: none. Checked at every right-hand side
+  /// evaluation, so a collapsing step size cannot hang the caller; reported in the summary.
+  double max_wall_seconds = 0;
+  /// Optional; called after every output time. Returning false stops the integration there
+  /// (summary.stopped_by_caller, success = false), e.g. when a closed loop diverges.
+  std::function<bool(const OdeProgress&)> progress;
   /// >= 1; FirstOrderOde without sparse_jacobian: the largest N for CVODE's dense N x N
   /// Jacobian (given or by difference quotients); a larger N throws.
   long max_dense_size = 1000;
@@ -63,6 +93,10 @@ struct OdeSummary {
   long nonlinear_iterations = 0;
   long factorizations = 0;     ///< numeric sparse factorisations of Newton matrices (structured paths)
   long symbolic_analyses = 0;  ///< sparse pattern analyses (1 unless the Jacobian pattern grew)
+  bool step_limit = false;         ///< stopped by OdeOptions.max_steps
+  bool wall_time_limit = false;    ///< stopped by OdeOptions.max_wall_seconds
+  bool stopped_by_caller = false;  ///< OdeOptions.progress returned false
+  double wall_seconds = 0;         ///< wall-clock time of the integration
 };
 
 struct Trajectory {
@@ -105,6 +139,11 @@ struct MechanicalOde {
   /// holds output * [x; v] (o rows) per output time instead of the 2N-row state, so a long run
   /// at 10^4 DOF stores only what is asked for (e.g. a tip displacement and velocity).
   Eigen::SparseMatrix<double> output;
+  /// K x + C v in the right-hand side summed in compensated (twice-working-precision)
+  /// arithmetic, about 3x the flops of a plain product. On a fine mesh the plain sum's rounding
+  /// (eps |K| |x|, ~10^11 x |K x| at 10^4 beam DOF) becomes velocity noise that CVODE's error
+  /// test cannot pass, and the step collapses; false only to measure that.
+  bool compensated_linear_force = true;
 };
 
 /// states = [x; v] (2N rows), or output * [x; v] when MechanicalOde.output is given.
