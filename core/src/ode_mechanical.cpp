@@ -32,6 +32,25 @@ Sparse square_or_zero(const Sparse& a, Eigen::Index n, const char* field) {
   return a;
 }
 
+/// r_i = -sum_k value[k] z[inner[k]] over row i, in Dot2 arithmetic. Cloned for CPUs with and
+/// without FMA (ifunc dispatch at load time): with it the exact product error is one instruction,
+/// without it std::fma is a library call.
+__attribute__((target_clones("fma", "default"))) void compensated_rows(Eigen::Index rows, const int* outer,
+                                                                       const int* inner, const double* value,
+                                                                       const double* z, double* r) {
+  for (Eigen::Index i = 0; i < rows; ++i) {
+    double sum = 0, correction = 0;
+    for (int k = outer[i]; k < outer[i + 1]; ++k) {
+      const double a = value[k], b = z[inner[k]];
+      const double p = a * b, p_error = std::fma(a, b, -p);
+      const double t = sum + p, bp = t - sum;
+      correction += ((sum - (t - bp)) + (p - bp)) + p_error;
+      sum = t;
+    }
+    r[i] = -(sum + correction);
+  }
+}
+
 /// r = [K C] [x; v] with every row summed in compensated arithmetic (Ogita-Rump-Oishi Dot2:
 /// each product split exactly by an fma, each addition by TwoSum), so r is as accurate as if
 /// computed in twice the working precision. Why: on a fine mesh the terms K_ij x_j are ~10^11
@@ -57,20 +76,7 @@ class CompensatedLinearForce {
   }
   /// r = -(K x + C v) for z = [x; v].
   void apply_negated(const Eigen::Ref<const Eigen::VectorXd>& z, Eigen::Ref<Eigen::VectorXd> r) const {
-    const int* outer = rows_.outerIndexPtr();
-    const int* inner = rows_.innerIndexPtr();
-    const double* value = rows_.valuePtr();
-    for (Eigen::Index i = 0; i < rows_.rows(); ++i) {
-      double sum = 0, correction = 0;
-      for (int k = outer[i]; k < outer[i + 1]; ++k) {
-        const double a = value[k], b = z[inner[k]];
-        const double p = a * b, p_error = std::fma(a, b, -p);
-        const double t = sum + p, bp = t - sum;
-        correction += ((sum - (t - bp)) + (p - bp)) + p_error;
-        sum = t;
-      }
-      r[i] = -(sum + correction);
-    }
+    compensated_rows(rows_.rows(), rows_.outerIndexPtr(), rows_.innerIndexPtr(), rows_.valuePtr(), z.data(), r.data());
   }
 
  private:

@@ -15,6 +15,7 @@
 #include <limits>
 #include <new>
 #include <string>
+#include <vector>
 
 namespace {
 
@@ -171,6 +172,42 @@ TEST(OdeFailure, OutOfMemoryInTheFactorisationIsNotAStepSizeCut) {
   StandInNewton newton(StandInNewton::Fault::out_of_memory);
   EXPECT_THROW((void)run_with(newton), std::bad_alloc);
   EXPECT_EQ(newton.factorizations(), 1);
+}
+
+}  // namespace
+
+namespace {
+
+TEST(OdeFailure, ProgressCallbackSeesEveryOutputAndCanStopTheRun) {
+  // z' = -z: the progress report carries the stored state, which is exp(-t) to the tolerance
+  // (global error a few hundred rtol, see ode_test.cpp); returning false stops at that output.
+  OdeOptions o;
+  std::vector<double> seen;
+  o.progress = [&](const ssmkit::OdeProgress& p) {
+    EXPECT_NEAR(p.stored[0], std::exp(-p.time), 1e-5);
+    EXPECT_GE(p.steps, 1);
+    EXPECT_EQ(p.limiting_component, 0);
+    seen.push_back(p.time);
+    return seen.size() < 2;
+  };
+  const Trajectory tr = ssmkit::integrate(decay(), VectorXd::Ones(1), linspace(0, 1, 5), o);
+  EXPECT_FALSE(tr.summary.success);
+  EXPECT_TRUE(tr.summary.stopped_by_caller);
+  EXPECT_THAT(tr.summary.message, HasSubstr("stopped by the progress callback"));
+  ASSERT_EQ(seen.size(), 2u);
+  EXPECT_DOUBLE_EQ(tr.summary.reached_time, 0.5);
+  EXPECT_EQ(tr.times.size(), 3);  // t0 and the two outputs reached
+}
+
+TEST(OdeFailure, PerComponentToleranceVectorIsChecked) {
+  OdeOptions o;
+  o.absolute_tolerances = VectorXd::Constant(2, 1e-10);
+  EXPECT_THAT([&] { ssmkit::integrate(decay(), VectorXd::Ones(1), linspace(0, 1, 3), o); },
+              ::testing::ThrowsMessage<ssmkit::Error>(HasSubstr("OdeOptions.absolute_tolerances.size = 2")));
+  o.absolute_tolerances = VectorXd::Constant(1, -1.0);
+  o.max_order = 6;
+  EXPECT_THAT([&] { o.validate(); }, ::testing::ThrowsMessage<ssmkit::Error>(::testing::AllOf(
+                                         HasSubstr("OdeOptions.absolute_tolerances"), HasSubstr("OdeOptions.max_order = 6"))));
 }
 
 }  // namespace

@@ -15,7 +15,11 @@
 //    z' = [v; M^{-1}(g - C v - K x - f)]. The 2N x 2N Newton systems are reduced to
 //        (M + gamma C + gamma^2 K_t) w = M r_v - gamma K_t r_x,   u = r_x + gamma w,
 //    K_t = K + df/dx - dg/dx and C replaced by C_t = C - dg/dv, one sparse N x N
-//    factorisation per CVODE linear-solver setup (symbolic analysis once per pattern).
+//    factorisation per CVODE linear-solver setup (symbolic analysis once per pattern; the
+//    matrix is assembled on one fixed pattern, so a setup that only changes gamma is O(nnz)).
+//    K x + C v in the right-hand side is summed in compensated arithmetic
+//    (MechanicalOde.compensated_linear_force): on fine meshes the plain sum's rounding is
+//    velocity noise that CVODE's error test cannot pass.
 //    dg/dx and dg/dv enter only if external_tangent is given (otherwise modified Newton,
 //    fine while the external term is not the stiff part). Symmetric Newton matrices are
 //    factorised by CHOLMOD, others (e.g. with a feedback tangent) by UMFPACK; a CHOLMOD
