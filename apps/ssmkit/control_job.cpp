@@ -106,7 +106,9 @@ Design design(const Model& rom, const control::PeriodicFeedbackLaw& law, const c
   const Eigen::VectorXd times = Eigen::VectorXd::LinSpaced(n + 1, 0.0, cfg.check.periods * T);
   control::MechanicalClosedLoopOptions lo;
   lo.relative_tolerance = cfg.check.relative_tolerance;
-  lo.absolute_tolerance = cfg.check.relative_tolerance * 1e-3 * reference.cosines().cwiseAbs().maxCoeff();
+  // Errors are judged against A: an absolute tolerance rtol * A keeps every component (tip ~ A,
+  // rotations ~ A / L, the slaved membrane motion ~ A^2 / L) accurate to ~rtol of the tracked scale.
+  lo.absolute_tolerance = cfg.check.relative_tolerance * reference.cosines().cwiseAbs().maxCoeff();
   lo.divergence_bound = cfg.check.divergence_bound;
   const Eigen::VectorXd rest = Eigen::VectorXd::Zero(loop.plant.dofs());
   say(fmt::format("  {} design on the full model: {} periods from rest ...", label, cfg.check.periods));
