@@ -217,9 +217,9 @@ json run_control_job(const ControlJobArguments& args, std::ostream& log, std::os
   timings["spectrum_s"] = seconds_since(t_spec);
   const std::vector<int> master = ssm::eigenvalues_of_modes(spectrum, master_modes);
   const double w1 = spectrum.frequencies(master_modes.front());
-  say(fmt::format("{} modes, {:.6g} .. {:.6g} rad/s; first master w = {:.6g} rad/s, zeta = {:.3g}", spectrum.mode_count(),
-                  spectrum.frequencies(0), spectrum.frequencies(spectrum.mode_count() - 1), w1,
-                  spectrum.damping_ratios(master_modes.front())));
+  say(fmt::format("{} modes, {:.6g} .. {:.6g} rad/s in {:.2f} s (assembly {:.2f} s); first master w = {:.6g} rad/s, zeta = {:.3g}",
+                  spectrum.mode_count(), spectrum.frequencies(0), spectrum.frequencies(spectrum.mode_count() - 1),
+                  seconds_since(t_spec), model.setup_seconds(), w1, spectrum.damping_ratios(master_modes.front())));
 
   // ---- the autonomous SSM -------------------------------------------------------------------------
   record.checkpoint("the SSM");
