@@ -93,7 +93,9 @@ Design design(const Model& rom, const control::PeriodicFeedbackLaw& law, const c
   const Eigen::VectorXd times = Eigen::VectorXd::LinSpaced(n + 1, 0.0, cfg.check.periods * T);
   control::MechanicalClosedLoopOptions lo;
   lo.relative_tolerance = cfg.check.relative_tolerance;
-  lo.absolute_tolerance = cfg.check.relative_tolerance * 1e-3 * reference.cosines().cwiseAbs().maxCoeff();
+  // Errors are judged against A: an absolute tolerance rtol * A keeps every component (tip ~ A,
+  // rotations ~ A / L, the slaved membrane motion ~ A^2 / L) accurate to ~rtol of the tracked scale.
+  lo.absolute_tolerance = cfg.check.relative_tolerance * reference.cosines().cwiseAbs().maxCoeff();
   lo.divergence_bound = cfg.check.divergence_bound;
   const Eigen::VectorXd rest = Eigen::VectorXd::Zero(loop.plant.dofs());
   say(fmt::format("  {} design on the full model: {} periods from rest ...", label, cfg.check.periods));
@@ -202,9 +204,9 @@ json run_control_job(const ControlJobArguments& args, std::ostream& log, std::os
   timings["spectrum_s"] = seconds_since(t_spec);
   const std::vector<int> master = ssm::eigenvalues_of_modes(spectrum, master_modes);
   const double w1 = spectrum.frequencies(master_modes.front());
-  say(fmt::format("{} modes, {:.6g} .. {:.6g} rad/s; first master w = {:.6g} rad/s, zeta = {:.3g}", spectrum.mode_count(),
-                  spectrum.frequencies(0), spectrum.frequencies(spectrum.mode_count() - 1), w1,
-                  spectrum.damping_ratios(master_modes.front())));
+  say(fmt::format("{} modes, {:.6g} .. {:.6g} rad/s in {:.2f} s (assembly {:.2f} s); first master w = {:.6g} rad/s, zeta = {:.3g}",
+                  spectrum.mode_count(), spectrum.frequencies(0), spectrum.frequencies(spectrum.mode_count() - 1),
+                  seconds_since(t_spec), model.setup_seconds(), w1, spectrum.damping_ratios(master_modes.front())));
 
   // ---- the autonomous SSM -------------------------------------------------------------------------
   record.checkpoint("the SSM");
