@@ -34,6 +34,7 @@ find_package(nlohmann_json 3.11 REQUIRED)
 find_package(fmt 9 REQUIRED)
 find_package(Threads REQUIRED)
 include(SsmkitSuiteSparse)   # imported targets ssmkit_dep::cholmod, ssmkit_dep::umfpack
+include(SsmkitMumps)         # option SSMKIT_WITH_MUMPS, imported target ssmkit_dep::mumps
 
 include(SsmkitTarget)        # ssmkit_add_library()
 

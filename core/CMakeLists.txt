@@ -6,3 +6,8 @@ target_link_libraries(ssmkit_core
           SUNDIALS::sunmatrixdense_shared SUNDIALS::sunlinsoldense_shared SUNDIALS::generic_shared
           fmt::fmt ${CMAKE_DL_LIBS})
 target_compile_definitions(ssmkit_core PRIVATE SSMKIT_VERSION_STRING="${PROJECT_VERSION}")
+if(SSMKIT_WITH_MUMPS)
+  target_link_libraries(ssmkit_core PRIVATE ssmkit_dep::mumps)
+  # The C API of MPI only (OpenMPI's mpi.h pulls in its deprecated C++ bindings from C++ otherwise).
+  target_compile_definitions(ssmkit_core PRIVATE SSMKIT_HAVE_MUMPS=1 OMPI_SKIP_MPICXX=1 MPICH_SKIP_MPICXX=1)
+endif()

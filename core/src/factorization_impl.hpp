@@ -60,6 +60,8 @@ class FactorizationImpl {
   virtual void set_unsymmetric_strategy(bool /*on*/) {}
   /// Before analyze(): the fill-reducing ordering.
   virtual void set_ordering(FactorizationOrdering /*ordering*/) {}
+  /// Before analyze(): A = A^T (an LDL^T backend checks it at every factorize()); others ignore it.
+  virtual void set_symmetric(bool /*on*/) {}
   /// The ordering the analysis applied (shared with share_analysis() copies).
   virtual FactorizationOrdering ordering_used() const { return FactorizationOrdering::automatic; }
 };
@@ -69,5 +71,9 @@ std::unique_ptr<FactorizationImpl<double>> make_cholmod_factorization();
 /// UMFPACK LU: umfpack_di_* for double, umfpack_zi_* (interleaved complex) for std::complex<double>.
 template <class Scalar>
 std::unique_ptr<FactorizationImpl<Scalar>> make_umfpack_factorization();
+/// MUMPS (dmumps_c / zmumps_c) on MPI_COMM_WORLD of one rank; spd: SYM = 1 for a symmetric
+/// real matrix. Throws ssmkit::Error in a build without MUMPS (SSMKIT_WITH_MUMPS=OFF).
+template <class Scalar>
+std::unique_ptr<FactorizationImpl<Scalar>> make_mumps_factorization(bool spd);
 
 }  // namespace ssmkit::detail

@@ -32,6 +32,8 @@ void ShiftedSolverOptions::validate() const {
   v.require(max_backward_error > 0 && max_backward_error <= 1e-2, "max_backward_error", max_backward_error, "in (0, 1e-2]");
   v.require(min_rcond >= 0 && min_rcond <= 1e-6, "min_rcond", min_rcond, "in [0, 1e-6]");
   v.require(refinement_steps >= 0 && refinement_steps <= 10, "refinement_steps", refinement_steps, "in [0, 10]");
+  v.require(backend != FactorizationBackend::mumps || mumps_available(), "backend", to_string(backend),
+            "a backend of this build (configured without MUMPS: SSMKIT_WITH_MUMPS=OFF)");
   v.throw_if_any("ShiftedSolverOptions");
 }
 
@@ -46,6 +48,9 @@ struct ShiftedSolver::Shared {
   std::mutex mutex;
   std::optional<SparseFactorization<double>> real_lu_proto;
   std::optional<SparseFactorization<std::complex<double>>> complex_proto;
+  // MUMPS: the pattern and its ordering (each MUMPS instance runs its own symbolic phase on them).
+  std::optional<SparseFactorization<double>> mumps_real_proto;
+  std::optional<SparseFactorization<std::complex<double>>> mumps_complex_proto;
 };
 
 struct ShiftedSolver::Impl {
@@ -92,6 +97,7 @@ struct ShiftedSolver::Impl {
       SparseFactorization<Scalar> f(backend, spd);
       f.set_unsymmetric_strategy(options.umfpack_unsymmetric_strategy);
       f.set_ordering(options.ordering);
+      f.set_symmetric(symmetric);  // MUMPS: LDL^T (SYM = 2) of symmetric K, C, M
       f.analyze(a);
       proto.emplace(std::move(f));
     }
@@ -99,9 +105,10 @@ struct ShiftedSolver::Impl {
   }
   /// The same from an analysis shared with the siblings.
   template <class Scalar>
-  SparseFactorization<Scalar> fresh_shared(std::optional<SparseFactorization<Scalar>>& proto, const Eigen::SparseMatrix<Scalar>& a) const {
+  SparseFactorization<Scalar> fresh_shared(std::optional<SparseFactorization<Scalar>>& proto, const Eigen::SparseMatrix<Scalar>& a,
+                                           FactorizationBackend backend = FactorizationBackend::umfpack) const {
     std::lock_guard<std::mutex> lock(shared->mutex);
-    return fresh(proto, FactorizationBackend::umfpack, false, a);
+    return fresh(proto, backend, false, a);
   }
 
   /// The record of s or conj(s), or accuracies.size() when there is none.
@@ -153,7 +160,28 @@ struct ShiftedSolver::Impl {
     Entry e{s, std::nullopt, std::nullopt, 0, 0};
     const auto t0 = Clock::now();
     try {
-      if (s.imag() == 0) {
+      if (options.backend == FactorizationBackend::mumps) {
+        // Every shift on MUMPS: LDL^T for symmetric K, C, M (fresh() sets it), LU otherwise.
+        if (s.imag() == 0) {
+          const Eigen::SparseMatrix<double> a = real_matrix(s.real());
+          auto f = fresh_shared(shared->mumps_real_proto, a, FactorizationBackend::mumps);
+          f.set_refinement_steps(options.refinement_steps);
+          ++stats.factorizations;
+          f.factorize(a);
+          e.real.emplace(std::move(f));
+          e.mb = e.real->factor_megabytes();
+          check_factor(e, *e.real);
+        } else {
+          const Eigen::SparseMatrix<std::complex<double>> a = complex_matrix(s);
+          auto f = fresh_shared(shared->mumps_complex_proto, a, FactorizationBackend::mumps);
+          f.set_refinement_steps(options.refinement_steps);
+          ++stats.factorizations;
+          f.factorize(a);
+          e.complex.emplace(std::move(f));
+          e.mb = e.complex->factor_megabytes();
+          check_factor(e, *e.complex);
+        }
+      } else if (s.imag() == 0) {
         const Eigen::SparseMatrix<double> a = real_matrix(s.real());
         const bool try_cholmod = options.backend == FactorizationBackend::cholmod ||
                                  (options.backend == FactorizationBackend::automatic && symmetric);
@@ -272,6 +300,21 @@ ShiftedSolver::ShiftedSolver(Eigen::SparseMatrix<double> K, Eigen::SparseMatrix<
   d.shared = std::make_shared<Shared>();
   Shared& sh = *d.shared;
   sh.n = n;
+  sh.symmetric = is_symmetric(K) && is_symmetric(C) && is_symmetric(M);
+  d.symmetric = sh.symmetric;
+  if (sh.symmetric && options.backend == FactorizationBackend::mumps) {
+    // MUMPS's LDL^T reads one triangle and checks the other equals it: hand it the symmetric
+    // parts (within symmetry_tolerance of K, C, M), exactly symmetric at every shift, where
+    // the check on K + s C + s^2 M alone could fail near an eigenvalue (the sum cancels, the
+    // asymmetry does not).
+    const auto symmetric_part = [](Eigen::SparseMatrix<double>& a) {
+      const Eigen::SparseMatrix<double> t = a.transpose();
+      a = 0.5 * (a + t);
+    };
+    symmetric_part(K);
+    symmetric_part(C);
+    symmetric_part(M);
+  }
   // The union pattern, with the diagonal always present (a shift may fill it).
   Eigen::SparseMatrix<double> ones(n, n);
   ones.setIdentity();
@@ -296,8 +339,6 @@ ShiftedSolver::ShiftedSolver(Eigen::SparseMatrix<double> K, Eigen::SparseMatrix<
   sh.k = on_union(K);
   sh.c = on_union(C);
   sh.m = on_union(M);
-  sh.symmetric = is_symmetric(K) && is_symmetric(C) && is_symmetric(M);
-  d.symmetric = sh.symmetric;
 }
 
 ShiftedSolver ShiftedSolver::sibling() const {

@@ -18,6 +18,7 @@ std::string to_string(FactorizationBackend backend) {
     case FactorizationBackend::automatic: return "automatic";
     case FactorizationBackend::cholmod: return "cholmod";
     case FactorizationBackend::umfpack: return "umfpack";
+    case FactorizationBackend::mumps: return "mumps";
   }
   return "unknown";
 }
@@ -44,6 +45,7 @@ std::unique_ptr<FactorizationImpl<Scalar>> make_factorization(FactorizationBacke
     else throw Error("SparseFactorization.backend", "cholmod",
                      "CHOLMOD factorises real symmetric positive definite matrices; use umfpack or automatic for complex matrices");
   }
+  if (backend == FactorizationBackend::mumps) return make_mumps_factorization<Scalar>(spd);
   return make_umfpack_factorization<Scalar>();
 }
 
@@ -121,6 +123,7 @@ class CheckedFactorization final : public FactorizationImpl<Scalar> {
 
   void set_unsymmetric_strategy(bool on) override { inner_->set_unsymmetric_strategy(on); }
   void set_ordering(FactorizationOrdering ordering) override { inner_->set_ordering(ordering); }
+  void set_symmetric(bool on) override { inner_->set_symmetric(on); }
   FactorizationOrdering ordering_used() const override { return inner_->ordering_used(); }
 
   void analyze(const Sparse& a) override {
@@ -323,6 +326,10 @@ void SparseFactorization<Scalar>::set_unsymmetric_strategy(bool on) {
 template <class Scalar>
 void SparseFactorization<Scalar>::set_ordering(FactorizationOrdering ordering) {
   impl_->set_ordering(ordering);
+}
+template <class Scalar>
+void SparseFactorization<Scalar>::set_symmetric(bool on) {
+  impl_->set_symmetric(on);
 }
 template <class Scalar>
 FactorizationOrdering SparseFactorization<Scalar>::ordering_used() const {

@@ -158,5 +158,13 @@ run_setup run
 expect_status -ne
 expect_output "still not installed: libspectra-dev"
 
+# 8. The MUMPS backend's packages (MUMPS, OpenMPI's headers and runtime) are in the list: missing,
+#    they are installed like the others.
+scenario mumps_missing 0 yes libmumps-dev libopenmpi-dev openmpi-bin
+run_setup setup
+expect_status -eq
+[ "$(installed_by_apt)" = "libmumps-dev libopenmpi-dev openmpi-bin " ] || fail "apt-get install asked for '$(installed_by_apt)'"
+expect_output "libmumps-dev libopenmpi-dev openmpi-bin"
+
 if [ "$failures" -ne 0 ]; then echo "$failures first-run checks failed"; exit 1; fi
 echo "first-run set-up: all scenarios OK"

@@ -4,7 +4,8 @@
 //  - one numeric factorisation per distinct s, kept in an LRU cache bounded by a memory budget;
 //  - conj(s) reuses the factor of s: x(conj s, b) = conj(x(s, conj b)) (K, C, M are real);
 //  - real s uses a real factorisation (CHOLMOD when K, C, M are symmetric (is_symmetric) and the shifted
-//    matrix is positive definite, real UMFPACK otherwise), complex s complex UMFPACK;
+//    matrix is positive definite, real UMFPACK otherwise), complex s complex UMFPACK; with the
+//    mumps backend every s goes to MUMPS, LDL^T (SYM = 2) when K, C, M are symmetric, LU otherwise;
 //  - every solve checks itself (sparse_factorization.hpp): the backward error of each column
 //    after refinement and the factor's rcond estimate are kept per shift (accuracy(s)) and in
 //    the stats; a shift whose factor has rcond < min_rcond (numerically singular) or whose
@@ -31,6 +32,10 @@ struct ShiftedSolverOptions {
   /// to UMFPACK when CHOLMOD finds the matrix indefinite), UMFPACK otherwise.
   /// cholmod: real shifts must give SPD matrices (error otherwise); complex shifts use UMFPACK.
   /// umfpack: UMFPACK for every shift.
+  /// mumps: MUMPS for every shift (complex symmetric LDL^T for symmetric K, C, M: about half the
+  /// time and memory of complex UMFPACK at 10^5 DOF, bench_mumps_factor). Needs a build with
+  /// SSMKIT_WITH_MUMPS (validate() says so otherwise). MUMPS calls are serialised process-wide
+  /// (MPI is initialised MPI_THREAD_SERIALIZED): siblings on several threads take turns.
   FactorizationBackend backend = FactorizationBackend::automatic;
   /// > 0. Cached factors beyond it are evicted, least recently used first, before a new factor
   /// is computed (its size estimated by the last factor of its arithmetic) and after; the

@@ -2,9 +2,11 @@
 // factorisation per matrix of that pattern, many right-hand sides per solve.
 //
 // Backends (private to core/src): CHOLMOD supernodal Cholesky for real symmetric positive
-// definite matrices, UMFPACK LU (real "di" and complex "zi") for everything else. Backend
-// statuses (singular, not positive definite, out of memory, invalid matrix) become
-// ssmkit::Error with a message that names the backend and the status.
+// definite matrices, UMFPACK LU (real "di" and complex "zi") for everything else, and MUMPS
+// (when built with SSMKIT_WITH_MUMPS): LDL^T of a symmetric matrix (A = A^T, transpose also for
+// complex: SYM=2; SYM=1 for a real SPD one), LU otherwise (SYM=0). Backend statuses (singular,
+// not positive definite, out of memory, invalid matrix) become ssmkit::Error with a message
+// that names the backend and the status.
 //
 // Every solve checks itself: for each column it computes the normwise backward error
 //     eta = ||b - A x||_inf / (||A||_inf ||x||_inf + ||b||_inf)
@@ -26,9 +28,9 @@
 
 namespace ssmkit {
 
-enum class FactorizationBackend { automatic, cholmod, umfpack };
+enum class FactorizationBackend { automatic, cholmod, umfpack, mumps };
 
-/// "automatic", "cholmod" or "umfpack".
+/// "automatic", "cholmod", "umfpack" or "mumps".
 std::string to_string(FactorizationBackend backend);
 
 /// The fill-reducing ordering of the symbolic analysis. automatic: the backend's default (AMD
@@ -41,13 +43,18 @@ enum class FactorizationOrdering { automatic, amd, metis };
 /// "automatic", "amd" or "metis".
 std::string to_string(FactorizationOrdering ordering);
 
+/// Whether this build has the MUMPS backend (CMake option SSMKIT_WITH_MUMPS).
+bool mumps_available();
+
 namespace detail {
 template <class Scalar> class FactorizationImpl;  // the small backend interface (core/src)
 }
 
 /// Scalar = double or std::complex<double>.
-/// automatic: CHOLMOD when Scalar is double and symmetric_positive_definite is set, UMFPACK otherwise.
-/// CHOLMOD reads only the lower triangle of the matrix; UMFPACK reads all of it.
+/// automatic: CHOLMOD when Scalar is double and symmetric_positive_definite is set, UMFPACK otherwise
+/// (never MUMPS: it is chosen by name). CHOLMOD reads only the lower triangle of the matrix;
+/// UMFPACK reads all of it; MUMPS the lower triangle of a symmetric matrix (set_symmetric) after
+/// checking the upper one equals it, all of it otherwise.
 /// Move-only. Not thread-safe: solve() uses the backend's workspace.
 template <class Scalar>
 class SparseFactorization {
@@ -79,8 +86,11 @@ class SparseFactorization {
   long last_refined_columns() const;
   long last_refinement_steps() const;
   /// The backend's cheap reciprocal condition estimate: UMFPACK min |U_ii| / max |U_ii|
-  /// (Info[UMFPACK_RCOND], of the row-scaled matrix), CHOLMOD (min L_ii / max L_ii)^2. Only an
-  /// indicator (it may overestimate rcond badly); NaN before factorize().
+  /// (Info[UMFPACK_RCOND], of the row-scaled matrix), CHOLMOD (min L_ii / max L_ii)^2, MUMPS
+  /// (which does not expose its pivots) 1 / (||S||_1 est ||S^-1||_1) of the symmetrically scaled
+  /// S = D A D, D = diag(||A(i,:)||_inf^-1/2), by Hager's estimator (at most 5 solves of one
+  /// column), and 0 when MUMPS reports null pivots. Only an indicator (it may overestimate
+  /// rcond badly); NaN before factorize().
   double rcond() const;
   /// Before analyze(): UMFPACK's unsymmetric strategy (COLAMD column ordering, threshold partial
   /// pivoting across the whole matrix) instead of its automatic choice, which takes the symmetric
@@ -88,8 +98,15 @@ class SparseFactorization {
   /// indefinite matrices whose diagonal is small, such as augmented systems [[-g I, B], [B^T, 0]].
   /// Ignored by CHOLMOD.
   void set_unsymmetric_strategy(bool on);
-  /// Before analyze(): the fill-reducing ordering (default automatic).
+  /// Before analyze(): the fill-reducing ordering (default automatic). MUMPS: metis and
+  /// automatic compute a METIS ordering here (through SuiteSparse: Debian's MUMPS has none
+  /// inside) and hand it to MUMPS (ICNTL(7) = 1), amd uses MUMPS's AMD.
   void set_ordering(FactorizationOrdering ordering);
+  /// Before analyze(): A = A^T (the transpose, also for complex A), so MUMPS factorises LDL^T
+  /// (SYM = 2, half the work of LU; SYM = 1 with symmetric_positive_definite). Every factorize()
+  /// then checks it, ||A - A^T||_F <= symmetry_tolerance ||A||_F (symmetry.hpp), and throws
+  /// before MUMPS runs when it fails. Ignored by CHOLMOD and UMFPACK.
+  void set_symmetric(bool on);
   /// The ordering the last analyze() applied (automatic before it, or when the backend does not say).
   FactorizationOrdering ordering_used() const;
   /// Refinement steps allowed per column (>= 0; 0: measure only). Default 2.

@@ -1,0 +1,271 @@
+// The MUMPS backend (FactorizationBackend::mumps) against the UMFPACK path, on a beam
+// (bilaplacian, 1-D) and a plate (bilaplacian, 2-D) pair with Rayleigh damping, and its errors.
+//
+// Agreement tolerance: both solutions are backward stable with backward error eta (measured,
+// after refinement), so each is within cond_2(A) eta sqrt(n) of the exact one (the eta is normwise
+// in the inf-norm, sqrt(n) converts); their difference is below twice that. cond_2 is computed
+// from the dense singular values (n <= 400 here).
+#include <ssmkit/core/shifted_solver.hpp>
+#include <ssmkit/core/sparse_factorization.hpp>
+
+#include "test_matrices.hpp"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/SVD>
+#include <unsupported/Eigen/KroneckerProduct>
+
+#include <cmath>
+#include <complex>
+#include <limits>
+#include <random>
+#include <thread>
+
+namespace {
+
+using cd = std::complex<double>;
+using Sparse = Eigen::SparseMatrix<double>;
+using ssmkit::FactorizationBackend;
+using ssmkit::FactorizationOrdering;
+using ssmkit::ShiftedSolver;
+using ssmkit::ShiftedSolverOptions;
+using testing::HasSubstr;
+constexpr double eps = std::numeric_limits<double>::epsilon();
+
+struct Pair {
+  Sparse K, C, M;
+  cd lambda1;  // the slowest damped eigenvalue
+};
+
+/// Rayleigh damping C = a M + b K, and lambda_1 from the dense generalised eigenproblem.
+Pair damped(Sparse K, Sparse M) {
+  Pair p{K, 0.05 * M + 1e-4 * K, M, {}};
+  Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> eig{Eigen::MatrixXd(K), Eigen::MatrixXd(M)};
+  const double w = std::sqrt(eig.eigenvalues()(0));
+  const double zeta = 0.5 * (0.05 / w + 1e-4 * w);
+  p.lambda1 = cd(-zeta * w, w * std::sqrt(1 - zeta * zeta));
+  return p;
+}
+
+/// Beam: K = L M^-1 L (L the 1-D Laplacian, M lumped), pentadiagonal like a Hermite beam's.
+Pair beam(int n) {
+  const Sparse L = ssmkit::test::laplacian_1d(n), M = ssmkit::test::lumped_mass_1d(n);
+  const double h = 1.0 / (n + 1);
+  return damped(Sparse((L * L) / h), M);
+}
+
+/// Plate: K = L2 M2^-1 L2 with the Q1-like 2-D L2 = kron(L, M1) + kron(M1, L) and M2 = kron(M1, M1), M1 lumped.
+Pair plate(int n) {
+  const Sparse L = ssmkit::test::laplacian_1d(n), M1 = ssmkit::test::lumped_mass_1d(n);
+  const double h = 1.0 / (n + 1);
+  const Sparse L2 = Sparse(Eigen::kroneckerProduct(L, M1)) + Sparse(Eigen::kroneckerProduct(M1, L));
+  const Sparse M2 = Eigen::kroneckerProduct(M1, M1);
+  return damped(Sparse((L2 * L2) / (h * h)), M2);
+}
+
+Eigen::SparseMatrix<cd> shifted(const Pair& p, cd s) {
+  return p.K.cast<cd>() + s * p.C.cast<cd>() + (s * s) * p.M.cast<cd>();
+}
+
+double cond2(const Eigen::SparseMatrix<cd>& a) {
+  const Eigen::VectorXd sv = Eigen::BDCSVD<Eigen::MatrixXcd>(Eigen::MatrixXcd(a)).singularValues();
+  return sv(0) / sv(sv.size() - 1);
+}
+
+Eigen::MatrixXcd random_block(Eigen::Index n, Eigen::Index k, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> g;
+  Eigen::MatrixXcd b(n, k);
+  for (Eigen::Index i = 0; i < b.size(); ++i) b.data()[i] = cd(g(rng), g(rng));
+  return b;
+}
+
+ShiftedSolverOptions on(FactorizationBackend backend) {
+  ShiftedSolverOptions o;
+  o.backend = backend;
+  return o;
+}
+
+class MumpsBackend : public testing::Test {
+ protected:
+  void SetUp() override {
+    if (!ssmkit::mumps_available()) GTEST_SKIP() << "built without MUMPS (SSMKIT_WITH_MUMPS=OFF)";
+  }
+};
+
+/// Solves at s with MUMPS and UMFPACK and checks the two agree within the bound of the header.
+void expect_agreement(const Pair& p, cd s, const char* what) {
+  ShiftedSolver mumps(p.K, p.C, p.M, on(FactorizationBackend::mumps));
+  ShiftedSolver umfpack(p.K, p.C, p.M, on(FactorizationBackend::umfpack));
+  const Eigen::MatrixXcd b = random_block(p.K.rows(), 6, 11);
+  const Eigen::MatrixXcd xm = mumps.solve(s, b), xu = umfpack.solve(s, b);
+  const double eta = std::max({mumps.accuracy(s)->worst_backward_error, umfpack.accuracy(s)->worst_backward_error, eps});
+  const Eigen::SparseMatrix<cd> a = shifted(p, s);
+  const double bound = 2 * cond2(a) * eta * std::sqrt(static_cast<double>(a.rows()));
+  const double diff = (xm - xu).norm() / xu.norm();
+  EXPECT_LT(diff, bound) << what << ": s = " << s;
+  EXPECT_EQ(mumps.accuracy(s)->backend, FactorizationBackend::mumps);
+  EXPECT_LE(mumps.accuracy(s)->worst_backward_error, 64 * eps) << what;  // LDL^T is backward stable here
+  std::cout << "  " << what << " (n = " << a.rows() << ", cond_2 " << cond2(a) << "): |x_mumps - x_umfpack| / |x| = " << diff
+            << " (bound " << bound << ")\n";
+}
+
+TEST_F(MumpsBackend, ComplexSymmetricShiftEqualsUmfpackOnBeamAndPlate) {
+  const Pair b = beam(40), q = plate(14);
+  expect_agreement(b, 2.0 * b.lambda1, "beam, s = 2 lambda_1");
+  expect_agreement(q, 2.0 * q.lambda1, "plate, s = 2 lambda_1");
+  expect_agreement(q, 3.0 * q.lambda1 + cd(0, 5), "plate, s = 3 lambda_1 + 5i");
+}
+
+TEST_F(MumpsBackend, RealShiftsAndTheConjugateReuseTheirFactor) {
+  const Pair q = plate(12);
+  ShiftedSolver mumps(q.K, q.C, q.M, on(FactorizationBackend::mumps));
+  ShiftedSolver umfpack(q.K, q.C, q.M, on(FactorizationBackend::umfpack));
+  const Eigen::Index n = q.K.rows();
+  // A real indefinite shift (K - 4 w_1^2 M: LDL^T with negative pivots, SYM = 2 in real arithmetic).
+  const double s = -2 * std::abs(q.lambda1);
+  const Eigen::MatrixXd br = random_block(n, 3, 5).real();
+  const Eigen::MatrixXd xr = mumps.solve(s, br);
+  const Eigen::SparseMatrix<double> ar = q.K + s * q.C + (s * s) * q.M;
+  EXPECT_LT((ar * xr - br).norm() / br.norm(), 1e-12);
+  EXPECT_LT((xr - umfpack.solve(s, br)).norm() / xr.norm(), 2 * cond2(ar.cast<cd>()) * 64 * eps * std::sqrt(double(n)));
+  // s and conj(s): one factorisation.
+  const cd z = 2.0 * q.lambda1;
+  const Eigen::MatrixXcd b = random_block(n, 2, 6);
+  mumps.solve(z, b);
+  const Eigen::MatrixXcd xbar = mumps.solve(std::conj(z), b);
+  EXPECT_EQ(mumps.stats().factorizations, 2);
+  EXPECT_EQ(mumps.stats().conjugate_hits, 1);
+  const Eigen::SparseMatrix<cd> abar = shifted(q, std::conj(z));
+  EXPECT_LT((abar * xbar - b).norm() / b.norm(), 1e-12);
+}
+
+// K, C, M not symmetric (a gyroscopic-like skew part in C): ShiftedSolver hands MUMPS the LU (SYM = 0).
+TEST_F(MumpsBackend, UnsymmetricMatricesGoToTheLuAndEqualUmfpack) {
+  Pair q = plate(10);
+  Sparse G = q.K;
+  for (int j = 0; j + 1 < G.cols(); ++j) G.coeffRef(j, j + 1) += 0.1 * std::abs(q.lambda1);
+  q.C = q.C + Sparse(G - Sparse(G.transpose())) * 1e-3;
+  expect_agreement(q, 2.0 * q.lambda1, "plate with a skew C (LU)");
+}
+
+TEST_F(MumpsBackend, OrderingIsTheCallersMetisOrMumpsAmdAndReported) {
+  const Pair q = plate(12);
+  const Eigen::SparseMatrix<cd> a = shifted(q, 2.0 * q.lambda1);
+  const Eigen::MatrixXcd b = random_block(a.rows(), 4, 8);
+  for (const FactorizationOrdering ordering : {FactorizationOrdering::metis, FactorizationOrdering::amd, FactorizationOrdering::automatic}) {
+    ssmkit::SparseFactorization<cd> f(FactorizationBackend::mumps);
+    f.set_symmetric(true);
+    f.set_ordering(ordering);
+    f.analyze(a);
+    // MUMPS reports its ordering (INFOG(7)): 1 (the given METIS order) or 0 (AMD).
+    EXPECT_EQ(f.ordering_used(), ordering == FactorizationOrdering::amd ? FactorizationOrdering::amd : FactorizationOrdering::metis);
+    f.factorize(a);
+    const Eigen::MatrixXcd x = f.solve(b);
+    EXPECT_LT((a * x - b).norm() / b.norm(), 1e-12);
+    EXPECT_GT(f.factor_nonzeros(), a.nonZeros() / 2);  // at least the lower triangle
+    EXPECT_GT(f.factor_megabytes(), 0);
+    EXPECT_GT(f.rcond(), 0);
+    EXPECT_LE(f.rcond(), 1);
+    // A second factorisation of the same pattern on a shared analysis.
+    ssmkit::SparseFactorization<cd> g = f.share_analysis();
+    const Eigen::SparseMatrix<cd> a3 = shifted(q, 3.0 * q.lambda1);
+    g.factorize(a3);
+    EXPECT_LT((a3 * g.solve(b) - b).norm() / b.norm(), 1e-12);
+  }
+}
+
+TEST_F(MumpsBackend, RealSpdIsCholeskySym1AndAnIndefiniteOneIsRejected) {
+  const Pair q = plate(10);
+  ssmkit::SparseFactorization<double> f(FactorizationBackend::mumps, true);
+  f.set_symmetric(true);
+  f.factorize(q.K);
+  const Eigen::MatrixXd b = random_block(q.K.rows(), 2, 9).real();
+  EXPECT_LT((q.K * f.solve(b) - b).norm() / b.norm(), 1e-12);
+  const Sparse indefinite = q.K - 4 * std::norm(q.lambda1) * q.M;
+  EXPECT_THAT([&] { f.factorize(indefinite); },
+              testing::ThrowsMessage<ssmkit::Error>(HasSubstr("not positive definite")));
+}
+
+// The symmetry is checked before MUMPS runs: a matrix that is not symmetric never reaches SYM = 2.
+TEST_F(MumpsBackend, NonSymmetricMatrixHandedToSym2IsAnError) {
+  const Pair q = plate(8);
+  Eigen::SparseMatrix<cd> a = shifted(q, 2.0 * q.lambda1);
+  a.coeffRef(0, 1) += cd(1e-6 * std::abs(a.coeff(0, 0)), 0);
+  ssmkit::SparseFactorization<cd> f(FactorizationBackend::mumps);
+  f.set_symmetric(true);
+  EXPECT_THAT([&] { f.factorize(a); }, testing::ThrowsMessage<ssmkit::Error>(AllOf(HasSubstr("not symmetric"), HasSubstr("SYM = 2"))));
+  EXPECT_FALSE(f.factorized());
+  // The same matrix as a general one (SYM = 0) factorises.
+  ssmkit::SparseFactorization<cd> general(FactorizationBackend::mumps);
+  general.factorize(a);
+  const Eigen::MatrixXcd b = random_block(a.rows(), 1, 10);
+  EXPECT_LT((a * general.solve(b) - b).norm() / b.norm(), 1e-12);
+}
+
+TEST_F(MumpsBackend, SingularShiftIsAnErrorNamingTheShift) {
+  Sparse K(3, 3), M(3, 3);
+  K.insert(0, 0) = 1;
+  K.insert(1, 1) = 2;
+  K.insert(2, 2) = 3;
+  M.setIdentity();
+  ShiftedSolver solver(K, Sparse(), M, on(FactorizationBackend::mumps));
+  // s = i: K + s^2 M = diag(0, 1, 2), exactly singular.
+  EXPECT_THAT([&] { solver.solve(cd(0, 1), Eigen::MatrixXcd::Ones(3, 1)); },
+              testing::ThrowsMessage<ssmkit::Error>(AllOf(HasSubstr("s = 0 + 1i"), HasSubstr("singular"))));
+  // Singular to working precision only (D L D, L the Neumann Laplacian): the rcond estimate rejects it.
+  const int n = 200;
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(1.0, 2.0);
+  Eigen::VectorXd d(n);
+  for (auto& v : d) v = u(rng);
+  std::vector<Eigen::Triplet<double>> t;
+  for (int i = 0; i < n; ++i) {
+    t.emplace_back(i, i, ((i > 0) + (i + 1 < n)) * d(i) * d(i));
+    if (i + 1 < n) {
+      t.emplace_back(i, i + 1, -d(i) * d(i + 1));
+      t.emplace_back(i + 1, i, -d(i) * d(i + 1));
+    }
+  }
+  Sparse k(n, n), m(n, n);
+  k.setFromTriplets(t.begin(), t.end());
+  m.setIdentity();
+  ShiftedSolver near_singular(k, Sparse(), m, on(FactorizationBackend::mumps));
+  EXPECT_THAT([&] { near_singular.solve(0.0, Eigen::MatrixXd::Ones(n, 1)); },
+              testing::ThrowsMessage<ssmkit::Error>(AllOf(HasSubstr("s = 0"), HasSubstr("singular"))));
+}
+
+// A near-resonant shift (1e-7 relative from an eigenvalue) is regular: it solves, with its rcond on record.
+TEST_F(MumpsBackend, NearResonantShiftSolves) {
+  const int n = 150;
+  const Sparse k = ssmkit::test::laplacian_1d(n), m = ssmkit::test::lumped_mass_1d(n);
+  const double lambda1 = ssmkit::test::laplacian_1d_lumped_eigenvalue(n, 1);
+  ShiftedSolver solver(k, Sparse(), m, on(FactorizationBackend::mumps));
+  const cd near(0, std::sqrt(lambda1) * (1 + 1e-7)), normal(0, 0.5 * std::sqrt(lambda1));
+  const Eigen::MatrixXcd b = random_block(n, 2, 4);
+  const Eigen::MatrixXcd x = solver.solve(near, b);
+  const Eigen::SparseMatrix<cd> a = k.cast<cd>() + (near * near) * m.cast<cd>();
+  EXPECT_LE(solver.accuracy(near)->worst_backward_error, 64 * eps);
+  EXPECT_LT((a * x - b).norm() / (a.norm() * x.norm()), 1e-14);
+  solver.solve(normal, b);
+  EXPECT_LT(solver.accuracy(near)->rcond, 1e-3 * solver.accuracy(normal)->rcond);  // it sees the near-singularity
+}
+
+// Siblings on two threads: MUMPS calls are serialised inside, the results are those of one thread.
+TEST_F(MumpsBackend, SiblingsOnTwoThreadsTakeTurns) {
+  const Pair q = plate(12);
+  ShiftedSolver first(q.K, q.C, q.M, on(FactorizationBackend::mumps));
+  ShiftedSolver second = first.sibling();
+  const Eigen::MatrixXcd b = random_block(q.K.rows(), 3, 12);
+  const cd s1 = 2.0 * q.lambda1, s2 = 3.0 * q.lambda1;
+  Eigen::MatrixXcd x1, x2;
+  std::thread t([&] { x2 = second.solve(s2, b); });
+  x1 = first.solve(s1, b);
+  t.join();
+  EXPECT_LT((shifted(q, s1) * x1 - b).norm() / b.norm(), 1e-12);
+  EXPECT_LT((shifted(q, s2) * x2 - b).norm() / b.norm(), 1e-12);
+}
+
+}  // namespace
