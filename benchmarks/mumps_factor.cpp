@@ -1,0 +1,254 @@
+// bench_mumps_factor: one complex shifted factorisation of K + s C + s^2 M on the von Karman
+// plate of data/configs/ssmtool-vonkarman-plate.yaml at s = 2 lambda_1 (the SSM's first
+// nonlinear shift), complex UMFPACK LU against MUMPS SYM = 2 (complex symmetric LDL^T), both on
+// the same METIS ordering's pattern (ShiftedSolver's default), one process, one rank:
+//  - direct (SparseFactorization): analysis, factorisation (wall and thread CPU), factor
+//    nonzeros and MB, the resident memory the factor holds afterwards and the peak resident
+//    growth during the factorisation (/proc/self/statm sampled every 2 ms), a block solve of
+//    --rhs columns and its backward error (after SparseFactorization's refinement);
+//  - through ShiftedSolver (what the SSM sees: the matrix on the union pattern, the checks,
+//    MUMPS's rcond estimate): the first factor(s) (with the analysis) and a later one;
+//  - the lever's ratios mumps / umfpack of each.
+// Usage:
+//   build/benchmarks/bench_mumps_factor [--cells 40] [--rhs 8] [--repeats 1]
+// (40 cells per side: 10,086 DOF; 130: 101,406.) Prints one JSON object; no assertions. The
+// machine's load average before and after is in the output: other processes inflate wall time,
+// thread CPU time much less.
+#include <ssmkit/core/allocator.hpp>
+#include <ssmkit/core/blas.hpp>
+#include <ssmkit/core/shifted_solver.hpp>
+#include <ssmkit/core/symmetry.hpp>
+#include <ssmkit/fem/model.hpp>
+#include <ssmkit/fem/model_config.hpp>
+#include <ssmkit/ssm/mechanical_spectrum.hpp>
+
+#include <nlohmann/json.hpp>
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <complex>
+#include <ctime>
+#include <fstream>
+#include <optional>
+#include <iostream>
+#include <random>
+#include <string>
+#include <thread>
+
+#include "bench_support.hpp"
+
+namespace {
+
+using cd = std::complex<double>;
+using ssmkit::bench::Clock;
+using ssmkit::bench::seconds_since;
+
+double thread_cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
+/// Resident set size now (MB), from /proc/self/statm.
+double rss_mb() {
+  std::ifstream statm("/proc/self/statm");
+  long pages = 0, resident = 0;
+  statm >> pages >> resident;
+  return static_cast<double>(resident) * static_cast<double>(sysconf(_SC_PAGESIZE)) / (1024.0 * 1024.0);
+}
+
+std::string loadavg() {
+  std::ifstream f("/proc/loadavg");
+  std::string a, b, c;
+  f >> a >> b >> c;
+  return a + " " + b + " " + c;
+}
+
+/// The largest RSS seen while it lives (sampled every 2 ms on its own thread).
+class RssSampler {
+ public:
+  RssSampler() : peak_(rss_mb()), thread_([this] {
+      while (!stop_) {
+        const double r = rss_mb();
+        double p = peak_.load();
+        while (r > p && !peak_.compare_exchange_weak(p, r)) {}
+        std::this_thread::sleep_for(std::chrono::milliseconds(2));
+      }
+    }) {}
+  double stop() {
+    stop_ = true;
+    thread_.join();
+    return std::max(peak_.load(), rss_mb());
+  }
+
+ private:
+  std::atomic<double> peak_;
+  std::atomic<bool> stop_{false};
+  std::thread thread_;
+};
+
+nlohmann::json direct(ssmkit::FactorizationBackend backend, const Eigen::SparseMatrix<cd>& a, const Eigen::MatrixXcd& b,
+                      int repeats) {
+  using namespace ssmkit;
+  SparseFactorization<cd> f(backend);
+  f.set_ordering(FactorizationOrdering::metis);
+  f.set_symmetric(true);  // MUMPS: SYM = 2 (UMFPACK ignores it)
+  const auto ta = Clock::now();
+  f.analyze(a);
+  const double analysis_s = seconds_since(ta);
+  // The first factorisation measures memory too; later ones (refactorisations of the same
+  // object: MUMPS JOB = 2 on its instance, UMFPACK a new Numeric) only time.
+  double best = 1e300, best_cpu = 0, held = 0, peak = 0;
+  for (int r = 0; r < std::max(1, repeats); ++r) {
+    const double before = rss_mb();
+    std::optional<RssSampler> sampler;
+    if (r == 0) sampler.emplace();
+    const auto t0 = Clock::now();
+    const double c0 = thread_cpu_seconds();
+    f.factorize(a);
+    const double cpu = thread_cpu_seconds() - c0, wall = seconds_since(t0);
+    if (r == 0) {
+      peak = sampler->stop() - before;
+      held = rss_mb() - before;
+    }
+    if (wall < best) {
+      best = wall;
+      best_cpu = cpu;
+    }
+  }
+  const auto ts = Clock::now();
+  const Eigen::MatrixXcd x = f.solve(b);
+  const double solve_s = seconds_since(ts);
+  if (!x.allFinite()) throw Error("bench_mumps_factor: a non-finite solution");
+  return {{"backend", to_string(f.backend())},
+          {"ordering_used", to_string(f.ordering_used())},
+          {"analysis_s", analysis_s},
+          {"factor_s", best},
+          {"factor_cpu_s", best_cpu},
+          {"factor_nonzeros", f.factor_nonzeros()},
+          {"factor_mb", f.factor_megabytes()},
+          {"rss_held_mb", held},
+          {"rss_peak_growth_mb", peak},
+          {"solve_s", solve_s},
+          {"solve_columns", b.cols()},
+          {"backward_error", f.last_backward_error()},
+          {"rcond", f.rcond()}};
+}
+
+nlohmann::json through_shifted_solver(ssmkit::FactorizationBackend backend, const ssmkit::MechanicalSystem& sys, cd s,
+                                      const Eigen::MatrixXcd& b) {
+  using namespace ssmkit;
+  ShiftedSolverOptions options;
+  options.backend = backend;
+  ShiftedSolver solver(sys.K, sys.C, sys.M, options);
+  const auto t0 = Clock::now();
+  solver.factor(s);
+  const double first = seconds_since(t0);
+  solver.clear();
+  const auto t1 = Clock::now();
+  const double c1 = thread_cpu_seconds();
+  solver.factor(s);
+  const double cpu = thread_cpu_seconds() - c1, again = seconds_since(t1);
+  const auto t2 = Clock::now();
+  solver.solve(s, b);
+  const double solve_s = seconds_since(t2);
+  return {{"analysis_and_first_factor_s", first},
+          {"factor_s", again},
+          {"factor_cpu_s", cpu},
+          {"factor_mb", solver.stats().cached_mb},
+          {"solve_s", solve_s},
+          {"backward_error", solver.accuracy(s)->worst_backward_error},
+          {"rcond", solver.accuracy(s)->rcond}};
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  ssmkit::tune_allocator();
+  using namespace ssmkit;
+  int cells = 40, rhs = 8, repeats = 1;
+  for (int i = 1; i < argc; i += 2) {
+    const std::string key = argv[i];
+    if (i + 1 >= argc) {
+      std::cerr << "bench_mumps_factor: " << key << " needs a value\n";
+      return 2;
+    }
+    if (key == "--cells") cells = std::stoi(argv[i + 1]);
+    else if (key == "--rhs") rhs = std::stoi(argv[i + 1]);
+    else if (key == "--repeats") repeats = std::stoi(argv[i + 1]);
+    else {
+      std::cerr << "bench_mumps_factor: unknown option " << key << " (--cells, --rhs, --repeats)\n";
+      return 2;
+    }
+  }
+  try {
+    if (!mumps_available()) throw Error("bench_mumps_factor: this build has no MUMPS (SSMKIT_WITH_MUMPS=OFF)");
+    const std::string load_before = loadavg();
+    const std::string config = std::string(SSMKIT_SOURCE_DIR) + "/data/configs/ssmtool-vonkarman-plate.yaml";
+    const fem::ModelConfig cfg =
+        fem::load_model_config(config, {"mesh.nx=" + std::to_string(cells), "mesh.ny=" + std::to_string(cells)});
+    fem::BuildOptions build;
+    build.check_positive_definite = false;
+    const fem::FemModel model = fem::build_model(cfg, build);
+    const MechanicalSystem& sys = model.system;
+    ssm::MechanicalSpectrumOptions so;
+    so.count = 2;
+    so.bound_fastest_decay = false;
+    so.rayleigh = ssm::RayleighDamping{cfg.damping.alpha, cfg.damping.beta};
+    const ssm::MechanicalSpectrum spectrum = ssm::mechanical_spectrum(sys, so);
+    const cd s = 2.0 * spectrum.eigenvalues(0);
+
+    // The matrix ShiftedSolver factorises: stored zeros dropped, the symmetric part (K, C, M are
+    // symmetric to rounding: relative_asymmetry below).
+    Eigen::SparseMatrix<cd> a = (sys.K.cast<cd>() + s * sys.C.cast<cd>() + (s * s) * sys.M.cast<cd>()).pruned(0.0, 0.0);
+    const Eigen::SparseMatrix<cd> at = a.transpose();
+    a = cd(0.5) * (a + at);
+    a.makeCompressed();
+
+    std::mt19937 rng(7);
+    std::normal_distribution<double> g;
+    Eigen::MatrixXcd b(sys.dof(), rhs);
+    for (Eigen::Index i = 0; i < b.size(); ++i) b.data()[i] = cd(g(rng), g(rng));
+    std::cerr << "bench_mumps_factor: " << sys.dof() << " DOF, s = " << s << ", load " << load_before << '\n';
+
+    nlohmann::json d = nlohmann::json::object(), via = nlohmann::json::object();
+    for (const FactorizationBackend backend : {FactorizationBackend::mumps, FactorizationBackend::umfpack}) {
+      d[to_string(backend)] = direct(backend, a, b, repeats);
+      std::cerr << "bench_mumps_factor: direct " << to_string(backend) << ": " << d[to_string(backend)].dump() << '\n';
+      via[to_string(backend)] = through_shifted_solver(backend, sys, s, b);
+      std::cerr << "bench_mumps_factor: ShiftedSolver " << to_string(backend) << ": " << via[to_string(backend)].dump() << '\n';
+    }
+    const auto ratio = [&](const nlohmann::json& j, const char* key) {
+      return j["mumps"][key].get<double>() / j["umfpack"][key].get<double>();
+    };
+    const nlohmann::json out = {
+        {"benchmark", "mumps_factor"},
+        {"dof", sys.dof()},
+        {"nnz_shifted", a.nonZeros()},
+        {"shift", {s.real(), s.imag()}},
+        {"relative_asymmetry_K", relative_asymmetry(sys.K)},
+        {"direct", d},
+        {"shifted_solver", via},
+        {"mumps_over_umfpack",
+         {{"factor_s", ratio(d, "factor_s")},
+          {"factor_cpu_s", ratio(d, "factor_cpu_s")},
+          {"factor_mb", ratio(d, "factor_mb")},
+          {"rss_held_mb", ratio(d, "rss_held_mb")},
+          {"rss_peak_growth_mb", ratio(d, "rss_peak_growth_mb")},
+          {"solve_s", ratio(d, "solve_s")},
+          {"shifted_solver_factor_s", ratio(via, "factor_s")},
+          {"shifted_solver_factor_cpu_s", ratio(via, "factor_cpu_s")}}},
+        {"ranks", 1},
+        {"blas", blas_info().name},
+        {"load_average_before", load_before},
+        {"load_average_after", loadavg()},
+        {"peak_rss_mb", bench::peak_rss_mb()}};
+    std::cout << out.dump(2) << '\n';
+  } catch (const std::exception& e) {
+    std::cerr << "bench_mumps_factor: " << e.what() << '\n';
+    return 1;
+  }
+  return 0;
+}
