@@ -75,10 +75,11 @@ void run_export(const ExportArguments& args) {
   yaml += "\n# Run:       ssmkit ssm " + exported.source + " --out OUT   (or ssmkit modes; no mesh, so no VTU)\n" + kKeys;
   yaml += fem::user_model_yaml(exported);
   const YAML::Node root = YAML::Load(text);
-  if (root["ssm"]) {
-    YAML::Emitter ssm;
-    ssm << YAML::BeginMap << YAML::Key << "ssm" << YAML::Value << root["ssm"] << YAML::EndMap;
-    yaml += std::string(ssm.c_str()) + "\n";
+  for (const char* section : {"ssm", "solver"}) {
+    if (!root[section]) continue;
+    YAML::Emitter out;
+    out << YAML::BeginMap << YAML::Key << section << YAML::Value << root[section] << YAML::EndMap;
+    yaml += std::string(out.c_str()) + "\n";
   }
   // Check that the written config reads back (keys, files, sizes) before reporting success.
   record.write("model.yaml", yaml);

@@ -1,6 +1,7 @@
 #include "ssm_config.hpp"
 
 #include <ssmkit/core/error.hpp>
+#include <ssmkit/core/sparse_factorization.hpp>
 
 #include <yaml-cpp/yaml.h>
 
@@ -97,6 +98,14 @@ SsmJobConfig parse_ssm_config(const std::string& yaml_text, const std::string& s
   s.require(std::isfinite(c.memory_budget_mb) && c.memory_budget_mb > 0, "memory_budget_mb", "a positive number of MB");
   c.threads = s.get("threads", c.threads, "0 (the machine's threads) or a number of threads");
   s.require(c.threads >= 0 && c.threads <= 256, "threads", "0 (the machine's threads) .. 256");
+
+  const Section solver(root.IsMap() ? root["solver"] : YAML::Node(), "solver", source, {"backend"});
+  c.solver_backend = solver.get("backend", c.solver_backend, "auto, cholmod, umfpack or mumps");
+  solver.require(c.solver_backend == "auto" || c.solver_backend == "cholmod" || c.solver_backend == "umfpack" ||
+                     c.solver_backend == "mumps",
+                 "backend", "auto, cholmod, umfpack or mumps");
+  solver.require(c.solver_backend != "mumps" || mumps_available(), "backend",
+                 "a backend of this build: ssmkit was configured without MUMPS (SSMKIT_WITH_MUMPS=OFF)");
 
   if (s.has("forcing")) {
     const Section f(s["forcing"], "ssm.forcing", source, {"load", "eps", "harmonic", "omega_range", "points"});

@@ -17,6 +17,9 @@
 //       points: 2000               # rho grid on which the level-set FRC brackets its turning points
 //     backbone: {points: 60, max_amplitude: 0}   # output amplitude range; 0: where the invariance residual < 1e-2
 //     validation: {frequencies: 3, periods: 10, free_decay: true}   # full-model checks (0 / false: none)
+//   solver:
+//     backend: auto                # auto | cholmod | umfpack | mumps: the shifted factorisations of the SSM
+//                                  # (ShiftedSolverOptions.backend; auto = ShiftedSolver's automatic choice)
 // Every key is checked; unknown keys and bad values are errors naming the file and the key.
 // The model is the config's built one (element: ..., fem/model_config.hpp) or a user's model
 // given by files (model: M, K, C, force, loads, outputs; fem/user_model.hpp; `ssmkit export`
@@ -39,6 +42,7 @@ struct SsmJobConfig {
   int modes = 10;
   double memory_budget_mb = 16384;
   int threads = 0;
+  std::string solver_backend = "auto";  ///< the `solver.backend` key
   struct Forcing {
     bool enabled = false;
     std::string load;

@@ -229,6 +229,10 @@ json run_ssm_job(const SsmJobArguments& args, std::ostream& log) {
   mo.style = cfg.style == "graph" ? ssm::ParametrizationStyle::graph : ssm::ParametrizationStyle::normal_form;
   mo.memory_budget_mb = cfg.memory_budget_mb;
   mo.threads = cfg.threads;
+  mo.solver.backend = cfg.solver_backend == "mumps"     ? FactorizationBackend::mumps
+                      : cfg.solver_backend == "umfpack" ? FactorizationBackend::umfpack
+                      : cfg.solver_backend == "cholmod" ? FactorizationBackend::cholmod
+                                                        : FactorizationBackend::automatic;
   mo.progress = say;
   // K = B^T B and C = alpha M + beta K through the strain operator where the model has one: the
   // slow bending components of a fine beam keep their digits (cond K ~ N^4).
@@ -295,6 +299,7 @@ json run_ssm_job(const SsmJobArguments& args, std::ostream& log) {
   timings["per_order"] = per_order;
   results["factorizations"] = factorizations;
   results["solves"] = solves;
+  results["solver"] = {{"backend", to_string(mo.solver.backend)}};
   json worst = json::array();
   for (const auto& w : ssm.worst_solves())
     worst.push_back({{"shift", complex_json(w.shift)}, {"multi_index", w.multi_index}, {"kept", w.kept},

@@ -60,12 +60,12 @@ ModelConfig read(const YAML::Node& root, const std::string& source, const std::v
   ModelConfig c;
   c.source = source;
   Reader r(source, overridden, c.origins);
-  // "ssm" is the section of the `ssmkit ssm` command (apps/ssmkit/ssm_config.cpp), read there.
+  // "ssm" and "solver" are sections of the `ssmkit ssm` command (apps/ssmkit/ssm_config.cpp), read there.
   if (root["model"])
     r.fail(root["model"], "model", Reader::show(root["model"]),
            "a user's model given by files (user_model.hpp, load_user_model), not a model fem builds");
   r.require_map(root, "(root)", {"element", "element_variant", "geometry", "material", "mesh", "boundary", "damping", "actuators",
-                                 "outputs", "ssm"});
+                                 "outputs", "ssm", "solver"});
   c.element = r.text(root["element"], "element", c.element);
   if (!contains(element_names(), c.element))
     r.fail(root["element"], "element", c.element, "unknown element; expected one of {" + join(element_names()) + "}");

@@ -33,8 +33,8 @@ UserModelConfig read(const YAML::Node& root, const std::string& source, const st
   c.source = source;
   c.folder = fs::path(source).parent_path().string();
   Reader r(source, overridden, c.origins);
-  // "ssm" is the section of `ssmkit ssm` (apps/ssmkit/ssm_config.cpp), read there.
-  r.require_map(root, "(root)", {"model", "ssm"});
+  // "ssm" and "solver" are sections of `ssmkit ssm` (apps/ssmkit/ssm_config.cpp), read there.
+  r.require_map(root, "(root)", {"model", "ssm", "solver"});
   const YAML::Node m = root["model"];
   r.require_map(m, "model", kModelKeys);
   for (const char* key : {"mass", "stiffness"})

@@ -307,7 +307,7 @@ struct MechanicalSsmBuilder::Impl {
   }
 
   BlasInfo blas = blas_info();
-  bool blas_warned = false;
+  bool blas_warned = false, mumps_lane_said = false;
   bool analysed_real = false, analysed_complex = false;  // a shift of that arithmetic was factorised (analysis made)
 
   /// Lanes for an order with `groups` independent shifts: options.threads (0: the hardware's
@@ -316,6 +316,14 @@ struct MechanicalSsmBuilder::Impl {
   int lanes_for(int groups, double coefficients_mb) {
     int want = options.threads > 0 ? options.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
     want = std::max(1, std::min(want, groups));
+    if (want > 1 && options.solver.backend == FactorizationBackend::mumps) {
+      // MUMPS calls are serialised process-wide (MPI_THREAD_SERIALIZED, core/src/mpi_session.hpp):
+      // more lanes would only wait for each other and hold more factors.
+      if (!mumps_lane_said)
+        progress("1 thread: the MUMPS backend factorises one shift at a time (its calls are serialised)");
+      mumps_lane_said = true;
+      want = 1;
+    }
     if (want > 1 && !blas.concurrent_calls_safe) {
       if (!blas_warned)
         progress(fmt::format("1 thread: {} is not safe for concurrent calls (install the reference BLAS or a threaded "

@@ -76,8 +76,9 @@ class ShiftedOperator {
     Eigen::SparseMatrix<double> Ka(r + n, r + n), Ca(r + n, r + n);
     Ka.setFromTriplets(k.begin(), k.end());
     Ca.setFromTriplets(c.begin(), c.end());
-    // The augmented matrix is indefinite: CHOLMOD would only fail on it.
-    options.backend = FactorizationBackend::umfpack;
+    // The augmented matrix is indefinite: CHOLMOD would only fail on it. MUMPS factorises it
+    // as it is, symmetric indefinite LDL^T (SYM = 2) with 2x2 pivots.
+    if (options.backend != FactorizationBackend::mumps) options.backend = FactorizationBackend::umfpack;
     // UMFPACK's symmetric strategy (its choice for this symmetric pattern) wants diagonal
     // pivots, which here are the small -g and (mu/g) M: delayed pivots fill the factor densely
     // (5 s per factor at 9000 unknowns); the unsymmetric strategy pivots across the blocks.

@@ -75,4 +75,28 @@ if "$cli" ssm "$root/data/configs/ssmtool-vonkarman-beam.yaml" --set ssm.output=
   echo "an unknown output accepted" >&2; exit 1
 fi
 grep -q "tip_w" "$work/bad.log"
+# solver.backend: the same SSM on MUMPS (complex symmetric LDL^T of the strain-form augmented
+# matrices) as on UMFPACK: the backbone agrees to rounding (both solves are backward stable and the
+# beam's bordered systems are well conditioned: 1e-9 relative leaves three orders of room).
+if "$cli" ssm "$root/data/configs/ssmtool-vonkarman-beam.yaml" --set solver.backend=mumps --set ssm.validation.frequencies=0 \
+     --set ssm.validation.free_decay=false --out "$work/mumps" 2> "$work/mumps.log"; then
+  python3 - "$work" <<'PY'
+import json, sys
+work = sys.argv[1]
+a = json.load(open(f"{work}/beam/results.json"))
+b = json.load(open(f"{work}/mumps/results.json"))
+assert a["solver"]["backend"] == "automatic" and b["solver"]["backend"] == "mumps", (a["solver"], b["solver"])
+assert len(a["backbone"]) == len(b["backbone"]) > 0
+for p, q in zip(a["backbone"], b["backbone"]):
+    for key in ("frequency_rad_s", "damping"):
+        assert abs(p[key] - q[key]) <= 1e-9 * abs(p[key]), (key, p, q)
+PY
+else
+  grep -q "configured without MUMPS" "$work/mumps.log" || { cat "$work/mumps.log" >&2; exit 1; }
+  echo "ssm end-to-end: this build has no MUMPS, solver.backend=mumps is refused as it should be"
+fi
+if "$cli" ssm "$root/data/configs/ssmtool-vonkarman-beam.yaml" --set solver.backend=petsc --out "$work/bad" 2> "$work/bad.log"; then
+  echo "an unknown solver backend accepted" >&2; exit 1
+fi
+grep -q "solver.backend" "$work/bad.log"
 echo "ssm end-to-end: ok"
