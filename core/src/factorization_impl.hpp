@@ -32,6 +32,9 @@ struct FaultInjection {
   int analyze_failures = 0, factorize_failures = 0;
   InjectedFault kind = InjectedFault::backend_error;
   FactorizationBackend backend = FactorizationBackend::automatic;
+  /// > 0: MUMPS's working memory cap ICNTL(23) (MB) of every MUMPS factorisation, for a real
+  /// out-of-memory from MUMPS itself (INFOG(1) = -19) rather than an injected one.
+  int mumps_working_memory_mb = 0;
 };
 FaultInjection& fault_injection();
 

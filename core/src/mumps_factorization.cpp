@@ -76,7 +76,7 @@ MUMPS_INT infog(const Struc& id, int i) { return id.infog[i - 1]; }
 /// MUMPS reports large counts negated, in millions.
 double count_of(MUMPS_INT v) { return v >= 0 ? static_cast<double>(v) : -1e6 * static_cast<double>(v); }
 constexpr double megabyte = 1024.0 * 1024.0;
-std::string mb_text(double mb) { return to_display(std::round(mb * 10) / 10) + " MB"; }
+std::string mb_text(double mb) { return to_display(mb < 10 ? std::round(mb * 100) / 100 : std::round(mb)) + " MB"; }
 
 /// What MUMPS said after one call, for from_mumps().
 struct MumpsStatus {
@@ -105,8 +105,12 @@ void from_mumps(const MumpsStatus& s, const char* phase) {
       throw OutOfMemoryError(where + "out of memory: an allocation of " + to_display(entries) + " entries (about " +
                              mb_text(entries * static_cast<double>(s.scalar_bytes) / megabyte) + ") failed" + estimate + code);
     }
-    case -19:
-      throw OutOfMemoryError(where + "out of memory: ICNTL(23) allows " + std::to_string(s.detail) + " MB too little" + estimate + code);
+    case -19: {  // INFO(2): the entries that did not fit (negative: millions)
+      const double entries = count_of(s.detail);
+      throw OutOfMemoryError(where + "out of memory: the working memory allowed (ICNTL(23)) is " + to_display(entries) +
+                             " entries (about " + mb_text(entries * static_cast<double>(s.scalar_bytes) / megabyte) +
+                             ") short of what the factorisation needs" + estimate + code);
+    }
     case -8:
     case -9:
     case -11:
@@ -265,6 +269,7 @@ class MumpsFactorization final : public FactorizationImpl<Scalar> {
     if (!instance_) analyse_instance(a);
     auto& id = instance_->id();
     load_values(a);
+    icntl(id, 23) = fault_injection().mumps_working_memory_mb;  // 0: MUMPS's own estimate decides
     MumpsStatus s = instance_->run(2);
     for (int retry = 0; retry < 2 && work_array_too_small(s.status); ++retry) {
       icntl(id, 14) = std::max<MUMPS_INT>(2 * icntl(id, 14), 40);

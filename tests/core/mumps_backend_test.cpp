@@ -10,6 +10,8 @@
 
 #include "test_matrices.hpp"
 
+#include "../../core/src/factorization_impl.hpp"
+
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -269,3 +271,26 @@ TEST_F(MumpsBackend, SiblingsOnTwoThreadsTakeTurns) {
 }
 
 }  // namespace
+
+// MUMPS out of memory (a real one: its working memory capped at 1 MB through ICNTL(23)): an
+// OutOfMemoryError (no retry can help) naming MUMPS, the shortfall and the analysis' estimate.
+TEST_F(MumpsBackend, OutOfMemoryNamesWhatMumpsAskedFor) {
+  struct Cap {
+    Cap() { ssmkit::detail::fault_injection().mumps_working_memory_mb = 1; }
+    ~Cap() { ssmkit::detail::fault_injection() = {}; }
+  } cap;
+  const Pair q = plate(30);  // 900 unknowns: a few MB of factor
+  const Eigen::SparseMatrix<cd> a = shifted(q, 2.0 * q.lambda1);
+  ssmkit::SparseFactorization<cd> f(FactorizationBackend::mumps);
+  f.set_symmetric(true);
+  f.analyze(a);
+  try {
+    f.factorize(a);
+    ADD_FAILURE() << "a factorisation within 1 MB";
+  } catch (const ssmkit::detail::OutOfMemoryError& e) {
+    std::cout << "  " << e.what() << '\n';
+    EXPECT_THAT(e.what(), AllOf(HasSubstr("MUMPS factorisation: out of memory"), HasSubstr("MB) short"),
+                                HasSubstr("the analysis estimated"), HasSubstr("INFOG(1) = -19")));
+  }
+  EXPECT_FALSE(f.factorized());
+}
