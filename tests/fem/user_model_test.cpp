@@ -91,7 +91,7 @@ TEST(UserModelConfig, ErrorsNameFileLineAndKey) {
               AllOf(HasSubstr("u.yaml:4: model.stifness = K.mtx"), HasSubstr("unknown key"), HasSubstr("stiffness")));
   EXPECT_THAT(error("model:\n  stiffness: K.mtx\n"), AllOf(HasSubstr("u.yaml:2: model.mass = (missing)")));
   EXPECT_THAT(error("model: {mass: M.mtx, stiffness: K.mtx}\nelement: von_karman_beam\n"),
-              AllOf(HasSubstr("u.yaml:2: element"), HasSubstr("unknown key; expected one of {model, ssm}")));
+              AllOf(HasSubstr("u.yaml:2: element"), HasSubstr("unknown key; expected one of {model, solver, ssm}")));
   EXPECT_THAT(error("model: {mass: M.mtx, stiffness: K.mtx, damping: {type: none, beta: 1}}\n"),
               AllOf(HasSubstr("u.yaml:1: model.damping.beta = 1"), HasSubstr("only for damping type rayleigh")));
   EXPECT_THAT(error("model: {mass: M.mtx, stiffness: K.mtx, damping: {type: rayleigh, beta: -1}}\n"),
