@@ -32,10 +32,13 @@ struct ShiftedSolverOptions {
   /// to UMFPACK when CHOLMOD finds the matrix indefinite), UMFPACK otherwise.
   /// cholmod: real shifts must give SPD matrices (error otherwise); complex shifts use UMFPACK.
   /// umfpack: UMFPACK for every shift.
-  /// mumps: MUMPS for every shift (complex symmetric LDL^T for symmetric K, C, M: about half the
-  /// time and memory of complex UMFPACK at 10^5 DOF, bench_mumps_factor). Needs a build with
-  /// SSMKIT_WITH_MUMPS (validate() says so otherwise). MUMPS calls are serialised process-wide
-  /// (MPI is initialised MPI_THREAD_SERIALIZED): siblings on several threads take turns.
+  /// mumps: MUMPS for every shift (complex symmetric LDL^T for symmetric K, C, M: on the
+  /// 101,406-DOF plate at 2 lambda_1, 0.77x the CPU time and 0.52x the factor memory of complex
+  /// UMFPACK, bench_mumps_factor). Needs a build with SSMKIT_WITH_MUMPS (validate() says so
+  /// otherwise). MUMPS calls are serialised process-wide (MPI is initialised
+  /// MPI_THREAD_SERIALIZED): siblings on several threads take turns. Its rcond is a condition
+  /// estimate (SparseFactorization::rcond), smaller than UMFPACK's pivot ratio of the same matrix
+  /// (that plate: 5.4e-9 against 5.1e-5), and min_rcond applies to it as it is.
   FactorizationBackend backend = FactorizationBackend::automatic;
   /// > 0. Cached factors beyond it are evicted, least recently used first, before a new factor
   /// is computed (its size estimated by the last factor of its arithmetic) and after; the
