@@ -23,11 +23,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <exception>
 #include <filesystem>
 #include <iostream>
 #include <limits>
+#include <mutex>
 #include <numbers>
 #include <optional>
+#include <thread>
 
 namespace ssmkit::cli {
 namespace {
@@ -70,10 +73,10 @@ struct Design {
   double fit_s = 0, check_s = 0;
 };
 
+/// The fit of one design on its ROM (the full-model check follows, check_design).
 template <class Model>
-Design design(const Model& rom, const control::PeriodicFeedbackLaw& law, const control::PeriodicReference& reference,
-              control::PeriodicTrackingOptions options, const control::MechanicalLoop& loop, const ControlJobConfig& cfg,
-              const std::string& label, const Progress& say) {
+Design fit_design(const Model& rom, const control::PeriodicFeedbackLaw& law, const control::PeriodicReference& reference,
+                  const control::PeriodicTrackingOptions& options, const std::string& label, const Progress& say) {
   Design d;
   const auto t0 = Clock::now();
   d.fit = control::fit_periodic_tracking(rom, law, reference, options);
@@ -86,18 +89,28 @@ Design design(const Model& rom, const control::PeriodicFeedbackLaw& law, const c
   if (!d.fitted) {
     d.status = "fit failed";
     d.message = s.message;
-    return d;
   }
+  return d;
+}
+
+/// The full model in closed loop from rest with a fitted design; tracking after the transient.
+void check_design(Design& d, const control::PeriodicFeedbackLaw& law, const control::PeriodicReference& reference,
+                  const control::MechanicalLoop& loop, const ControlJobConfig& cfg, const std::string& label, const Progress& say) {
+  if (!d.fitted) return;
   const double T = 2 * std::numbers::pi / law.omega;
   const int n = cfg.check.periods * cfg.check.samples_per_period;
   const Eigen::VectorXd times = Eigen::VectorXd::LinSpaced(n + 1, 0.0, cfg.check.periods * T);
   control::MechanicalClosedLoopOptions lo;
   lo.relative_tolerance = cfg.check.relative_tolerance;
-  // Errors are judged against A: an absolute tolerance rtol * A keeps every component (tip ~ A,
-  // rotations ~ A / L, the slaved membrane motion ~ A^2 / L) accurate to ~rtol of the tracked scale.
-  lo.absolute_tolerance = cfg.check.relative_tolerance * reference.cosines().cwiseAbs().maxCoeff();
+  // Errors are judged against A: absolute tolerances rtol A on displacements and rotations and
+  // rtol A Omega on velocities (MechanicalClosedLoopOptions.displacement_scale) keep every component
+  // (tip ~ A, rotations ~ A / L, the slaved membrane motion ~ A^2 / L) accurate to ~rtol of the tracked scale.
+  lo.displacement_scale = reference.cosines().cwiseAbs().maxCoeff();
   lo.divergence_bound = cfg.check.divergence_bound;
-  const Eigen::VectorXd rest = Eigen::VectorXd::Zero(loop.plant.dofs());
+  const int dofs = loop.plant.dofs();
+  lo.progress_interval = 5 * T;
+  lo.progress = [&say, &label, dofs](const ssmkit::OdeProgress& p) { say("    " + label + " design, full model: " + control::progress_line(p, dofs)); };
+  const Eigen::VectorXd rest = Eigen::VectorXd::Zero(dofs);
   say(fmt::format("  {} design on the full model: {} periods from rest ...", label, cfg.check.periods));
   const auto t1 = Clock::now();
   d.run = control::simulate_mechanical_closed_loop(loop, law, d.fit.coefficients, rest, rest, times, lo);
@@ -107,7 +120,7 @@ Design design(const Model& rom, const control::PeriodicFeedbackLaw& law, const c
     d.message = d.run.summary.message;
     say(fmt::format("  {} design on the full model: {} at t = {:.4g} s ({}; {:.1f} s)", label, d.status, d.run.summary.reached_time,
                     d.message, d.check_s));
-    return d;
+    return;
   }
   d.checked = true;
   d.status = "ok";
@@ -115,7 +128,39 @@ Design design(const Model& rom, const control::PeriodicFeedbackLaw& law, const c
   say(fmt::format("  {} design on the full model: tracking RMSE {:.3g} % of A, peak |u| {:.4g} ({} steps, {} factorisations, {:.1f} s)",
                   label, 100 * d.performance.relative_rmse, d.performance.peak_control, d.run.summary.steps,
                   d.run.summary.factorizations, d.check_s));
-  return d;
+}
+
+/// Both designs' full-model checks, on two threads when the machine has two cores (each run is
+/// one CVODE integration with its own factorisations; the plant is shared read-only).
+void check_both(Design& a, const std::string& label_a, Design& b, const std::string& label_b, const control::PeriodicFeedbackLaw& law,
+                const control::PeriodicReference& reference, const control::MechanicalLoop& loop, const ControlJobConfig& cfg,
+                const Progress& say) {
+  std::mutex lines;
+  const Progress locked = [&](const std::string& line) {
+    std::lock_guard<std::mutex> lock(lines);
+    say(line);
+  };
+  if (std::thread::hardware_concurrency() < 2 || !a.fitted || !b.fitted) {
+    check_design(a, law, reference, loop, cfg, label_a, locked);
+    check_design(b, law, reference, loop, cfg, label_b, locked);
+    return;
+  }
+  std::exception_ptr error;
+  std::thread other([&] {
+    try {
+      check_design(b, law, reference, loop, cfg, label_b, locked);
+    } catch (...) {
+      error = std::current_exception();
+    }
+  });
+  try {
+    check_design(a, law, reference, loop, cfg, label_a, locked);
+  } catch (...) {
+    other.join();
+    throw;
+  }
+  other.join();
+  if (error) std::rethrow_exception(error);
 }
 
 json design_json(const Design& d, const control::PeriodicFeedbackLaw& law) {
@@ -317,11 +362,12 @@ json run_control_job(const ControlJobArguments& args, std::ostream& log, std::os
       if (gain_index >= 0) ff[gain_index] = gain;
       lo.initial_coefficients = ff;
     }
-    Design lin = design(linear, law, reference, lo, loop, cfg, "linear ROM", say);
+    Design lin = fit_design(linear, law, reference, lo, "linear ROM", say);
     control::PeriodicTrackingOptions ss = fo;
     ss.initial_coefficients = lin.fit.coefficients;  // the linear design is the SSM fit's start
     if (lin.fit.initial_state.size() == ssm_rom.dimension()) ss.initial_state = lin.fit.initial_state;
-    Design ssm_design = design(ssm_rom, law, reference, ss, loop, cfg, "SSM ROM", say);
+    Design ssm_design = fit_design(ssm_rom, law, reference, ss, "SSM ROM", say);
+    check_both(ssm_design, "SSM ROM", lin, "linear ROM", law, reference, loop, cfg, say);
 
     cases.push_back({{"reference_amplitude", A}, {"ssm", design_json(ssm_design, law)}, {"linear", design_json(lin, law)}});
     rmse_ssm.push_back(number_or_null(ssm_design.checked, ssm_design.performance.relative_rmse));

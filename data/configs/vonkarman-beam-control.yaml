@@ -31,7 +31,7 @@ control:
   feedback_velocities: [tip_w]     # ... y1 = tip velocity (collocated with the force: damping)
   tracked: tip_w                   # tracks z*(t) = A cos(Omega t)
   master_modes: [1]                # the 2-D slow SSM of the first bending mode
-  ssm_order: 5                     # autonomous SSM order
+  ssm_order: 7                     # autonomous SSM order (its invariance residual < 1 % up to ~6 mm of tip amplitude)
   parametric_order: 3              # O(eps) part, orders in p
   modes: 10
   threads: 0
@@ -44,10 +44,10 @@ control:
     gain_regularization: 0.01
   reference:
     frequency: 1.0                 # Omega = 1.0 w_1
-    amplitudes: [0.0005, 0.001, 0.002, 0.004, 0.008]   # m at the tip: small (linear) to large (nonlinear damping and stiffening)
+    amplitudes: [0.001, 0.003, 0.006]   # m at the tip: small (linear) to large (the damping grows 7x by 6 mm); the SSM's reach ends near 6 mm
   fit:
     steps_per_period: 200
-    periodicity_weight: 10
+    periodicity_weight: 1000        # the orbit closes to < 1e-6 of A (weight 10 left 1.3e-6 at 6 mm: a failed fit)
     effort_bound: 0                # N; 0: no bound on the peak force
     effort_weight: 10
     max_iterations: 100
@@ -55,5 +55,5 @@ control:
     periods: 20                    # from rest; at 5 % damping the transient is e^-5.3 (0.5 %) of the start when measuring begins
     measure_periods: 3
     samples_per_period: 64
-    relative_tolerance: 1.0e-7
+    relative_tolerance: 1.0e-6     # with displacement_scale = A: tightening 10x moves the tip by ~5e-5 of A
     divergence_bound: 1.0          # m at the tip
