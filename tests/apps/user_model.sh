@@ -156,7 +156,7 @@ sed 's/^  stiffness: K.mtx/  stiffness: K.mtx\n  stifness: K.mtx/' "$cfg" > "$wo
 fails unknown "unknown.yaml:$((mass_line + 2)): model.stifness = K.mtx: unknown key; expected one of \{amplitude_scale, damping, force, loads, mass, outputs, stiffness\}" \
   ssm "$work/files/unknown.yaml" --out "$work/bad"
 fails output "model.outputs\[0\].dof = 31: need a DOF index in 1..30" ssm "$cfg" --set "model.outputs=[{name: tip_w, dof: 31}]" --out "$work/bad"
-fails mixed "element = von_karman_beam: unknown key; expected one of \{model, solver, ssm\}" \
+fails mixed "element = von_karman_beam: unknown key; expected one of \{control, model, solver, ssm\}" \
   ssm "$cfg" --set element=von_karman_beam --out "$work/bad"
 grep -v "^  force: \|^  amplitude_scale: " "$cfg" > "$work/files/linear.yaml"
 fails linear "linear.yaml: model.amplitude_scale = \(not given\): need a typical output amplitude > 0 for a model without a nonlinear force" \
