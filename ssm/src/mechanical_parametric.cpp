@@ -238,19 +238,8 @@ ParametricPart MechanicalSsmBuilder::parametric(const MechanicalSsm& e, const st
       }
     }
     // One factorisation and block solve per (shift, kept set), shared by every forcing.
-    std::vector<std::vector<std::size_t>> groups;
-    std::vector<bool> done(items.size(), false);
-    for (std::size_t g = 0; g < items.size(); ++g) {
-      if (done[g]) continue;
-      std::vector<std::size_t> group;
-      for (std::size_t h = g; h < items.size(); ++h)
-        if (!done[h] && items[h].J == items[g].J &&
-            std::abs(items[h].shift - items[g].shift) <= 1e-13 * std::max(1.0, std::abs(items[g].shift))) {
-          group.push_back(h);
-          done[h] = true;
-        }
-      groups.push_back(std::move(group));
-    }
+    // (an absolute floor of 1: the shift 0 of a constant forcing at p^0)
+    const std::vector<std::vector<std::size_t>> groups = detail::group_by_shift(items, 1.0);
     std::vector<detail::BorderedSolver::Result> results(groups.size());
     const double held_mb = (static_cast<double>(nf * S1) * 2.0 * static_cast<double>(n) * sizeof(cd) +
                             (composer ? static_cast<double>(composer->bytes()) : 0.0)) / kMb + e.displacement().size() * 2.0 * sizeof(cd) / kMb;

@@ -454,18 +454,7 @@ MechanicalSsm MechanicalSsmBuilder::compute() {
     }
     st.solved = static_cast<long>(items.size());
     // Group by (shift, kept set): one factorisation and one block solve each.
-    std::vector<std::vector<std::size_t>> groups;
-    std::vector<bool> done(items.size(), false);
-    for (std::size_t g = 0; g < items.size(); ++g) {
-      if (done[g]) continue;
-      std::vector<std::size_t> group;
-      for (std::size_t h = g; h < items.size(); ++h)
-        if (!done[h] && items[h].J == items[g].J && std::abs(items[h].shift - items[g].shift) <= 1e-13 * std::abs(items[g].shift)) {
-          group.push_back(h);
-          done[h] = true;
-        }
-      groups.push_back(std::move(group));
-    }
+    const std::vector<std::vector<std::size_t>> groups = detail::group_by_shift(items);
     st.shifts = static_cast<long>(groups.size());
     // The groups are independent (their right-hand sides come from lower orders only): each
     // lane (a sibling ShiftedSolver on its own thread) takes the next group, and the results

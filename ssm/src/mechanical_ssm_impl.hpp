@@ -77,6 +77,27 @@ inline void run_on_lanes(int lanes, std::size_t count, const std::vector<bool>& 
     if (e) std::rethrow_exception(e);
 }
 
+/// Indices of items grouped by (kept set J, shift): items h and g share a group when their J are
+/// equal and |shift_h - shift_g| <= 1e-13 max(floor, |shift_g|). One factorisation and one block
+/// solve serve a group. Item needs members `shift` and `J`.
+template <class Item>
+std::vector<std::vector<std::size_t>> group_by_shift(const std::vector<Item>& items, double floor = 0) {
+  std::vector<std::vector<std::size_t>> groups;
+  std::vector<bool> done(items.size(), false);
+  for (std::size_t g = 0; g < items.size(); ++g) {
+    if (done[g]) continue;
+    std::vector<std::size_t> group;
+    for (std::size_t h = g; h < items.size(); ++h)
+      if (!done[h] && items[h].J == items[g].J &&
+          std::abs(items[h].shift - items[g].shift) <= 1e-13 * std::max(floor, std::abs(items[g].shift))) {
+        group.push_back(h);
+        done[h] = true;
+      }
+    groups.push_back(std::move(group));
+  }
+  return groups;
+}
+
 }  // namespace ssmkit::ssm::detail
 
 namespace ssmkit::ssm {
