@@ -54,6 +54,8 @@
 
 #include <algorithm>
 #include <chrono>
+#include <csignal>
+#include <cstring>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -403,6 +405,12 @@ json run_case(const BenchCase& c, int threads, double budget_mb) {
   out["one_factorization_s"] = one_factor;
   out["limit_s"] = limit;
   out["limit_ratio"] = base.seconds / limit;
+  // What each shift's factorisation cost in the run (the line assumes they cost alike).
+  json shift_factors = json::array();
+  for (const ShiftAccuracy& r : builder->shift_records())
+    shift_factors.push_back({{"abs_solver_shift", std::abs(r.shift)}, {"seconds", r.factor_seconds},
+                             {"nonzeros", r.factor_nonzeros}, {"rcond", r.rcond}});
+  out["shift_factors"] = shift_factors;
   out["factorizations"] = base.stats.factorizations;
   out["solves"] = base.stats.solves;
   out["distinct_shifts"] = base.shifts;
@@ -682,8 +690,12 @@ json spawn_case(const BenchCase& c, const BenchArguments& args, const fs::path& 
     if (errno != EINTR) return {{"name", c.name}, {"failed", "lost the case process"}};
     if (ssmkit::cli::interrupt_signal() != 0) kill(pid, SIGTERM);
   }
-  if (WIFSIGNALED(status))
-    return {{"name", c.name}, {"failed", fmt::format("killed by signal {} (out of memory?)", WTERMSIG(status))}};
+  if (WIFSIGNALED(status)) {
+    // SIGKILL is what the kernel's out-of-memory killer sends; any other signal is the case's own fault.
+    const int sig = WTERMSIG(status);
+    return {{"name", c.name},
+            {"failed", fmt::format("killed by signal {} ({}{})", sig, strsignal(sig), sig == SIGKILL ? ": out of memory?" : "")}};
+  }
   if (WEXITSTATUS(status) != 0) return {{"name", c.name}, {"failed", fmt::format("exit status {} (its error is above)", WEXITSTATUS(status))}};
   std::ifstream in(case_file);
   if (!in) return {{"name", c.name}, {"failed", "the case wrote no result"}};

@@ -14,7 +14,11 @@ bool tune_allocator() {
   // value is refused. Setting it also switches off glibc's own adjustment of the threshold.
   const bool threshold = mallopt(M_MMAP_THRESHOLD, 32 * 1024 * 1024) == 1;
   const bool trim = mallopt(M_TRIM_THRESHOLD, 1 << 30) == 1;
-  return threshold && trim;
+  // Blocks above the threshold would still be mapped afresh each time: at 10^5 DOF a factor's
+  // blocks are 50-400 MB. No mmap at all puts them on the heap too (thread arenas fall back to
+  // the main one for blocks larger than their 64 MB heaps), where the next factorisation reuses them.
+  const bool no_mmap = mallopt(M_MMAP_MAX, 0) == 1;
+  return threshold && trim && no_mmap;
 #else
   return false;
 #endif

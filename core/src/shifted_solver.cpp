@@ -223,7 +223,11 @@ struct ShiftedSolver::Impl {
       stats.factor_seconds += seconds_since(t0);
       throw Error("ShiftedSolver: K + s C + s^2 M at s = " + shift_text(s) + " cannot be factorised: " + error.what());
     }
-    stats.factor_seconds += seconds_since(t0);
+    const double seconds = seconds_since(t0);
+    stats.factor_seconds += seconds;
+    ShiftAccuracy& r = accuracies[e.record];
+    r.factor_seconds = seconds;
+    r.factor_nonzeros = e.real ? e.real->factor_nonzeros() : e.complex->factor_nonzeros();
     return e;
   }
 

@@ -269,6 +269,7 @@ MechanicalSsmBuilder::MechanicalSsmBuilder(MechanicalSsmBuilder&&) noexcept = de
 MechanicalSsmBuilder& MechanicalSsmBuilder::operator=(MechanicalSsmBuilder&&) noexcept = default;
 
 ShiftedSolverStats MechanicalSsmBuilder::solver_stats() const { return impl_->op->stats(); }
+std::vector<ShiftAccuracy> MechanicalSsmBuilder::shift_records() const { return impl_->op->records(); }
 double MechanicalSsmBuilder::factorisation_seconds(std::complex<double> s) const { return impl_->op->factorisation_seconds(s); }
 ShiftedSolver& MechanicalSsmBuilder::solver() { return impl_->op->solver(); }
 bool MechanicalSsmBuilder::strain_form() const { return impl_->op->strain_form(); }

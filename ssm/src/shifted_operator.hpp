@@ -105,6 +105,13 @@ class ShiftedOperator {
     for (const ShiftedSolver& s : siblings_) t += s.stats();
     return t;
   }
+  /// The per-shift records of every lane, lane 0 first (ShiftedSolver::accuracies). In strain
+  /// form a record's shift is the augmented solver's t = mu / g (solver_shift), not s.
+  [[nodiscard]] std::vector<ShiftAccuracy> records() const {
+    std::vector<ShiftAccuracy> all = solver_->accuracies();
+    for (const ShiftedSolver& s : siblings_) all.insert(all.end(), s.accuracies().begin(), s.accuracies().end());
+    return all;
+  }
   /// Drops the cached factors of every lane.
   void clear() {
     solver_->clear();

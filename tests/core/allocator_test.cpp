@@ -18,3 +18,22 @@ TEST(Allocator, TuningTakesEffectOnGlibc) {
   EXPECT_FALSE(ssmkit::tune_allocator());
 #endif
 }
+
+#if defined(__GLIBC__) && !defined(__SANITIZE_ADDRESS__)
+#include <malloc.h>
+
+#include <cstring>
+#include <memory>
+
+// A factor's blocks at 10^5 DOF are 50-400 MB, above the 32 MB ceiling of the mmap threshold:
+// after tuning they must still come from the heap (mallinfo2's hblkhd counts mmapped bytes).
+TEST(Allocator, LargeBlocksComeFromTheHeap) {
+  ASSERT_TRUE(ssmkit::tune_allocator());
+  const std::size_t mapped_before = mallinfo2().hblkhd;
+  constexpr std::size_t bytes = 96u << 20;  // 96 MB, three times the threshold's ceiling
+  std::unique_ptr<char, decltype(&std::free)> block(static_cast<char*>(std::malloc(bytes)), &std::free);
+  ASSERT_NE(block, nullptr);
+  std::memset(block.get(), 1, 4096);
+  EXPECT_EQ(mallinfo2().hblkhd, mapped_before);
+}
+#endif

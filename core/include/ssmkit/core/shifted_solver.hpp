@@ -109,6 +109,10 @@ struct ShiftAccuracy {
   double rcond = 0;                 ///< of the latest factor
   double worst_backward_error = 0;  ///< over every column solved at this shift (or its conjugate)
   long solves = 0, rhs_columns = 0, refined_columns = 0;
+  /// The latest factorisation at this shift: its seconds (forming the shifted matrix included)
+  /// and its factor's nonzeros (SparseFactorization::factor_nonzeros): what one shift costs.
+  double factor_seconds = 0;
+  long factor_nonzeros = 0;
 };
 
 /// Solves (K + s C + s^2 M) X = Y for real or complex s. C or M may be empty (0x0 = zero).

@@ -283,6 +283,10 @@ class MechanicalSsmBuilder {
   [[nodiscard]] double factorisation_seconds(std::complex<double> s) const;
   /// The shifted solves so far, every thread's solver added up (seconds: work summed over threads).
   [[nodiscard]] ShiftedSolverStats solver_stats() const;
+  /// Every shift factorised so far on every thread's solver, with its factor's seconds,
+  /// nonzeros and rcond (ShiftAccuracy). In strain form a record's shift is the augmented
+  /// solver's t = (alpha s + s^2) / ((1 + beta s) g), not s.
+  [[nodiscard]] std::vector<ShiftAccuracy> shift_records() const;
   /// The shared solver of K + s C + s^2 M (for invariance residuals: its s = 0 is K). In strain
   /// form it is the solver of the augmented matrix (size rows(B) + N): use the builder's
   /// linear_force / static_solve instead.
