@@ -166,5 +166,13 @@ expect_status -eq
 [ "$(installed_by_apt)" = "libmumps-dev libopenmpi-dev openmpi-bin " ] || fail "apt-get install asked for '$(installed_by_apt)'"
 expect_output "libmumps-dev libopenmpi-dev openmpi-bin"
 
+# 9. The BLAS the factorisations run on (OpenBLAS, threaded build) is in the list: missing, it is
+#    installed like the others.
+scenario openblas_missing 0 yes libopenblas0-pthread
+run_setup setup
+expect_status -eq
+[ "$(installed_by_apt)" = "libopenblas0-pthread " ] || fail "apt-get install asked for '$(installed_by_apt)'"
+expect_output "installing: libopenblas0-pthread"
+
 if [ "$failures" -ne 0 ]; then echo "$failures first-run checks failed"; exit 1; fi
 echo "first-run set-up: all scenarios OK"
