@@ -332,16 +332,17 @@ json run_case(const BenchCase& c, int threads, double budget_mb) {
   // Each lane is a thread with its stack and its own malloc arena: the terms above left 1-2 MB
   // per lane unaccounted on the 10^3-DOF cases; 4 MB a lane.
   const double lanes_mb = 4.0 * me.lanes;
-  // A factorisation needs more than its factor while it runs (UMFPACK's working memory): the
-  // probe's rise of the high-water mark above what is held now bounds that (at 101,406 DOF it was
-  // 416 MB for a 390 MB factor; below the mmap threshold freed blocks stay resident and it is ~0).
+  // A factorisation needs more than its factor while it runs (UMFPACK's frontal matrices): the
+  // backend's own count of the probe's peak (SparseFactorization::peak_megabytes). The rise of the
+  // high-water mark above what is held now cannot show it: the heap keeps freed blocks resident
+  // (allocator.hpp), so the probe's working memory is in "held" once it is done.
   const double held_mb = current_rss_mb(), high_water_mb = cli::peak_rss_mb();
-  const double factor_peak_mb = std::max(me.factor_mb, high_water_mb - held_mb);
+  const double factor_peak_mb = std::max({me.factor_mb, me.factorization_peak_mb, high_water_mb - held_mb});
   const double estimate_mb = std::max(high_water_mb, held_mb + holds * me.coefficients_mb + me.workspace_mb +
                                                          me.lanes * factor_peak_mb + lanes_mb + first_order_mb);
   const json estimate = {{"held_rss_mb", held_mb}, {"high_water_mb", high_water_mb}, {"coefficients_mb", me.coefficients_mb},
                          {"coefficient_sets", holds}, {"workspace_mb", me.workspace_mb}, {"factor_mb", me.factor_mb},
-                         {"factor_peak_mb", factor_peak_mb}, {"lanes", me.lanes}, {"lane_overhead_mb", lanes_mb}, {"first_order_factor_mb", first_order_mb}, {"estimate_mb", estimate_mb}};
+                         {"factorization_peak_mb", me.factorization_peak_mb}, {"factor_peak_mb", factor_peak_mb}, {"lanes", me.lanes}, {"lane_overhead_mb", lanes_mb}, {"first_order_factor_mb", first_order_mb}, {"estimate_mb", estimate_mb}};
   if (estimate_mb > budget_mb) return skip(estimate, estimate_mb);
 
   const SsmRun base = run_ssm(sys, spectrum, master, mo, &ssm_result, &builder);

@@ -55,6 +55,9 @@ class FactorizationImpl {
   virtual bool factorized() const = 0;
   virtual long factor_nonzeros() const = 0;
   virtual double factor_megabytes() const = 0;
+  /// The most memory the last numeric factorisation held at once (its factor and its working
+  /// memory), as the backend reports it; backends that report none give factor_megabytes().
+  virtual double peak_megabytes() const { return factor_megabytes(); }
   virtual FactorizationBackend backend() const = 0;
   /// The backend's cheap reciprocal condition estimate of the factorised matrix (NaN before).
   virtual double rcond() const = 0;

@@ -366,6 +366,7 @@ class MumpsFactorization final : public FactorizationImpl<Scalar> {
     n_ = pattern_->n;
     nonzeros_ = static_cast<long>(count_of(infog(id, 29)));
     factor_mb_ = (count_of(infog(id, 9)) * sizeof(Scalar) + count_of(infog(id, 10)) * sizeof(MUMPS_INT)) / megabyte;
+    peak_mb_ = static_cast<double>(infog(id, 22)) * 1e6 / megabyte;  // INFOG(22): MB (10^6 bytes) used, all ranks
     factorized_ = true;
     rcond_ = infog(id, 28) > 0 ? 0.0 : estimate_rcond(a);
   }
@@ -382,6 +383,7 @@ class MumpsFactorization final : public FactorizationImpl<Scalar> {
   bool factorized() const override { return factorized_; }
   long factor_nonzeros() const override { return factorized_ ? nonzeros_ : 0; }
   double factor_megabytes() const override { return factorized_ ? factor_mb_ : 0; }
+  double peak_megabytes() const override { return factorized_ ? std::max(peak_mb_, factor_mb_) : 0; }
   FactorizationBackend backend() const override { return FactorizationBackend::mumps; }
   double rcond() const override { return factorized_ ? rcond_ : std::numeric_limits<double>::quiet_NaN(); }
 
@@ -504,7 +506,7 @@ class MumpsFactorization final : public FactorizationImpl<Scalar> {
   std::vector<Scalar> values_;  // of the entries handed to MUMPS, during one call
   Eigen::Index n_ = 0;
   long nonzeros_ = 0;
-  double factor_mb_ = 0, rcond_ = std::numeric_limits<double>::quiet_NaN();
+  double factor_mb_ = 0, peak_mb_ = 0, rcond_ = std::numeric_limits<double>::quiet_NaN();
 };
 
 }  // namespace

@@ -60,6 +60,7 @@ struct ShiftedSolver::Impl {
     std::optional<SparseFactorization<std::complex<double>>> complex;
     double mb = 0;
     std::size_t record = 0;  // index into accuracies
+    double peak_mb = 0;      // what the factorisation held while it ran (peak_megabytes)
   };
 
   ShiftedSolverOptions options;
@@ -170,6 +171,8 @@ struct ShiftedSolver::Impl {
           f.factorize(a);
           e.real.emplace(std::move(f));
           e.mb = e.real->factor_megabytes();
+        e.peak_mb = e.real->peak_megabytes();
+          e.peak_mb = e.real->peak_megabytes();
           check_factor(e, *e.real);
         } else {
           const Eigen::SparseMatrix<std::complex<double>> a = complex_matrix(s);
@@ -179,6 +182,8 @@ struct ShiftedSolver::Impl {
           f.factorize(a);
           e.complex.emplace(std::move(f));
           e.mb = e.complex->factor_megabytes();
+        e.peak_mb = e.complex->peak_megabytes();
+          e.peak_mb = e.complex->peak_megabytes();
           check_factor(e, *e.complex);
         }
       } else if (s.imag() == 0) {
@@ -208,6 +213,7 @@ struct ShiftedSolver::Impl {
           e.real.emplace(std::move(f));
         }
         e.mb = e.real->factor_megabytes();
+        e.peak_mb = e.real->peak_megabytes();
         check_factor(e, *e.real);
       } else {
         const Eigen::SparseMatrix<std::complex<double>> a = complex_matrix(s);
@@ -217,6 +223,7 @@ struct ShiftedSolver::Impl {
         f.factorize(a);
         e.complex.emplace(std::move(f));
         e.mb = e.complex->factor_megabytes();
+        e.peak_mb = e.complex->peak_megabytes();
         check_factor(e, *e.complex);
       }
     } catch (const Error& error) {
@@ -257,6 +264,7 @@ struct ShiftedSolver::Impl {
     last_mb = cache.front().mb;
     stats.cached_mb += last_mb;
     stats.largest_factor_mb = std::max(stats.largest_factor_mb, last_mb);
+    stats.largest_factorization_peak_mb = std::max(stats.largest_factorization_peak_mb, cache.front().peak_mb);
     evict_until(options.memory_budget_mb, 1);
     return cache.front();
   }
@@ -430,6 +438,7 @@ ShiftedSolverStats& ShiftedSolverStats::operator+=(const ShiftedSolverStats& o) 
   refined_columns += o.refined_columns;
   refinement_steps += o.refinement_steps;
   largest_factor_mb = std::max(largest_factor_mb, o.largest_factor_mb);
+  largest_factorization_peak_mb = std::max(largest_factorization_peak_mb, o.largest_factorization_peak_mb);
   return *this;
 }
 

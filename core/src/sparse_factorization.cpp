@@ -221,6 +221,10 @@ class CheckedFactorization final : public FactorizationImpl<Scalar> {
     if (!inner_->factorized()) return 0;
     return inner_->factor_megabytes() + static_cast<double>(values_.size()) * sizeof(Scalar) / (1024.0 * 1024.0);
   }
+  double peak_megabytes() const override {
+    if (!inner_->factorized()) return 0;
+    return inner_->peak_megabytes() + static_cast<double>(values_.size()) * sizeof(Scalar) / (1024.0 * 1024.0);
+  }
   FactorizationBackend backend() const override { return inner_->backend(); }
   double rcond() const override { return inner_->rcond(); }
   Eigen::Index rows() const { return pattern_ ? pattern_->n : 0; }
@@ -366,6 +370,10 @@ long SparseFactorization<Scalar>::factor_nonzeros() const {
 template <class Scalar>
 double SparseFactorization<Scalar>::factor_megabytes() const {
   return impl_->factor_megabytes();
+}
+template <class Scalar>
+double SparseFactorization<Scalar>::peak_megabytes() const {
+  return impl_->peak_megabytes();
 }
 
 template class SparseFactorization<double>;

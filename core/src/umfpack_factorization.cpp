@@ -187,6 +187,9 @@ class UmfpackFactorization final : public FactorizationImpl<Scalar> {
     }
     n_ = a.rows();
     rcond_ = info[UMFPACK_RCOND];  // min |U_ii| / max |U_ii| of the scaled matrix
+    // UMFPACK's own count of the most memory the symbolic and numeric objects held at once, in
+    // Units (UMFPACK_SIZE_OF_UNIT bytes): the factor plus the frontal matrices' working memory.
+    peak_mb_ = info[UMFPACK_PEAK_MEMORY] * info[UMFPACK_SIZE_OF_UNIT] / (1024.0 * 1024.0);
     int lnz = 0, unz = 0;
     from_umfpack(Api::lunz(numeric_.get(), &lnz, &unz), "get_lunz");
     nonzeros_ = static_cast<long>(lnz) + unz;
@@ -212,6 +215,7 @@ class UmfpackFactorization final : public FactorizationImpl<Scalar> {
     const double bytes = static_cast<double>(nonzeros_) * (sizeof(Scalar) + sizeof(int));  // L + U values and indices
     return bytes / (1024.0 * 1024.0);
   }
+  double peak_megabytes() const override { return numeric_ ? std::max(peak_mb_, factor_megabytes()) : 0; }
   FactorizationBackend backend() const override { return FactorizationBackend::umfpack; }
   double rcond() const override { return numeric_ ? rcond_ : std::numeric_limits<double>::quiet_NaN(); }
 
@@ -222,6 +226,7 @@ class UmfpackFactorization final : public FactorizationImpl<Scalar> {
   UmfpackHandle<Scalar, false> numeric_;
   Eigen::Index n_ = 0;
   long nonzeros_ = 0;
+  double peak_mb_ = 0;
   double rcond_ = std::numeric_limits<double>::quiet_NaN();
 };
 

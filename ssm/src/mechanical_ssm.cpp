@@ -13,6 +13,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <tuple>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -302,7 +303,7 @@ SsmMemoryEstimate MechanicalSsmBuilder::memory_estimate(std::complex<double> shi
   const Impl& d = *impl_;
   SsmMemoryEstimate e;
   e.coefficients_mb = estimated_memory_mb();
-  e.factor_mb = d.op->factor_megabytes(shift);
+  std::tie(e.factor_mb, e.factorization_peak_mb) = d.op->factor_megabytes(shift);
   // The most distinct shifts an order can have: its multi-indices (conjugates share a factor,
   // so half of them, rounded up, bound the groups of an order that has complex pairs).
   const int dim = static_cast<int>(d.master.size());

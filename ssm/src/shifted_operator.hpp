@@ -26,6 +26,7 @@
 #include <cmath>
 #include <complex>
 #include <optional>
+#include <utility>
 #include <vector>
 
 namespace ssmkit::ssm::detail {
@@ -165,11 +166,12 @@ class ShiftedOperator {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }
 
-  /// MB held by one factor at s (ShiftedSolverStats::largest_factor_mb of a fresh sibling).
-  [[nodiscard]] double factor_megabytes(std::complex<double> s) const {
+  /// One factorisation at s on a fresh sibling: the MB its factor holds and the MB it held
+  /// while it ran (ShiftedSolverStats::largest_factor_mb, largest_factorization_peak_mb).
+  [[nodiscard]] std::pair<double, double> factor_megabytes(std::complex<double> s) const {
     ShiftedSolver probe = solver_->sibling();
     probe.factor(solver_shift(s));
-    return probe.stats().largest_factor_mb;
+    return {probe.stats().largest_factor_mb, probe.stats().largest_factorization_peak_mb};
   }
 
   /// The shift the solver sees for s: s itself, or t = mu / g of the augmented strain form.

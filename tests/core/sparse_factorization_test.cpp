@@ -221,6 +221,20 @@ TEST_P(EveryBackend, SolvesTheSquareLaplacianToRounding) {
   const Eigen::MatrixXd reference = Eigen::MatrixXd(k).llt().solve(b);  // dense Cholesky
   EXPECT_LT((x - reference).norm() / reference.norm(), 1e-12);  // cond(K) ~ 150: forward error ~ cond eps
   EXPECT_GT(f.factor_megabytes(), 0);
+  EXPECT_GE(f.peak_megabytes(), f.factor_megabytes());  // the factor is held at the peak too
+}
+
+// UMFPACK's frontal matrices live only while it factorises: its peak (UMFPACK_PEAK_MEMORY) is
+// above the factor it keeps. The memory estimate of `ssmkit bench` counts on that difference.
+TEST(SparseFactorization, UmfpackPeakCountsItsWorkingMemory) {
+  const auto k = ssmkit::test::laplacian_2d(60);
+  SparseFactorization<std::complex<double>> f(FactorizationBackend::umfpack, false);
+  Eigen::SparseMatrix<std::complex<double>> a = k.cast<std::complex<double>>();
+  f.factorize(a);
+  EXPECT_GT(f.peak_megabytes(), f.factor_megabytes());
+  EXPECT_LT(f.peak_megabytes(), 20 * f.factor_megabytes());  // the same order: working memory, not a unit error
+  SparseFactorization<std::complex<double>> empty(FactorizationBackend::umfpack, false);
+  EXPECT_EQ(empty.peak_megabytes(), 0);
 }
 
 INSTANTIATE_TEST_SUITE_P(SparseFactorization, EveryBackend,

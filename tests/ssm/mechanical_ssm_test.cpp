@@ -323,7 +323,9 @@ TEST(MechanicalSsm, MemoryEstimateMeasuresTheFactorsTheExpansionHolds) {
   EXPECT_EQ(e.coefficients_mb, builder.estimated_memory_mb());
   EXPECT_GT(e.workspace_mb, 0.0);
   EXPECT_LT(e.workspace_mb, 2 * e.coefficients_mb);
-  EXPECT_DOUBLE_EQ(e.total_mb(), e.coefficients_mb + e.workspace_mb + e.lanes * e.factor_mb);
+  // A factorisation holds its working memory on top of the factor while it runs.
+  EXPECT_GE(e.factorization_peak_mb, e.factor_mb);
+  EXPECT_DOUBLE_EQ(e.total_mb(), e.coefficients_mb + e.workspace_mb + e.lanes * e.factorization_peak_mb);
   const MechanicalSsm ssm = builder.compute();
   int lanes = 1;
   for (const OrderStatistics& st : ssm.statistics()) lanes = std::max(lanes, st.threads);
@@ -331,6 +333,8 @@ TEST(MechanicalSsm, MemoryEstimateMeasuresTheFactorsTheExpansionHolds) {
   const double largest = builder.solver_stats().largest_factor_mb;
   ASSERT_GT(largest, 0.0);
   EXPECT_NEAR(e.factor_mb / largest, 1.0, 0.1) << e.factor_mb << " MB probe, " << largest << " MB largest";
+  const double largest_peak = builder.solver_stats().largest_factorization_peak_mb;
+  EXPECT_NEAR(e.factorization_peak_mb / largest_peak, 1.0, 0.1) << e.factorization_peak_mb << " MB probe, " << largest_peak << " MB largest";
 }
 
 // The ablations of `ssmkit bench` compute the same SSM another way: solving both members of each

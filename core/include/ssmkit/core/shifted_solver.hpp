@@ -91,6 +91,8 @@ struct ShiftedSolverStats {
   double worst_backward_error = 0, smallest_rcond = std::numeric_limits<double>::infinity();
   long refined_columns = 0, refinement_steps = 0;
   double largest_factor_mb = 0;  ///< the largest factor made so far (SparseFactorization::factor_megabytes)
+  /// The largest memory any factorisation so far held while it ran (SparseFactorization::peak_megabytes).
+  double largest_factorization_peak_mb = 0;
 
   /// Adds another solver's record (siblings working in parallel): counts, seconds (work, not
   /// wall time) and cached MB add up; the worst backward error, smallest rcond and largest

@@ -126,6 +126,10 @@ class SparseFactorization {
   /// Memory held by the numeric factor (from its nonzeros, values + indices) plus the values
   /// of A kept for the check of every solve, in MB.
   double factor_megabytes() const;
+  /// The most memory the last factorisation held at once, its working memory included, as the
+  /// backend counts it (UMFPACK_PEAK_MEMORY, MUMPS INFOG(22); CHOLMOD: factor_megabytes()),
+  /// plus the kept values of A, in MB; >= factor_megabytes(). 0 before factorize().
+  double peak_megabytes() const;
 
  private:
   explicit SparseFactorization(std::unique_ptr<detail::FactorizationImpl<Scalar>> impl);

@@ -105,8 +105,13 @@ struct SsmMemoryEstimate {
   double coefficients_mb = 0;  ///< MechanicalSsmBuilder::estimated_memory_mb()
   double workspace_mb = 0;     ///< right-hand sides and compositions of the widest order: twice its coefficients
   double factor_mb = 0;        ///< one factor (L + U values and indices, and the matrix kept for the solve checks)
+  /// What one factorisation holds while it runs (factor + the backend's working memory,
+  /// SparseFactorization::peak_megabytes): >= factor_mb.
+  double factorization_peak_mb = 0;
   int lanes = 1;               ///< factors held at once: the threads compute() plans (threads, shifts per order, backend, BLAS)
-  [[nodiscard]] double total_mb() const { return coefficients_mb + workspace_mb + lanes * factor_mb; }
+  [[nodiscard]] double total_mb() const {
+    return coefficients_mb + workspace_mb + lanes * std::max(factor_mb, factorization_peak_mb);
+  }
 };
 
 class MechanicalSsmBuilder;
