@@ -34,6 +34,15 @@ BlasInfo blas_info() {
   return info;
 }
 
+int set_blas_threads(int threads) {
+  const auto get = lookup<GetInt>("openblas_get_num_threads");
+  const auto set = lookup<SetThreads>("openblas_set_num_threads");
+  if (!get || !set) return 1;
+  const int previous = get();
+  set(threads < 1 ? 1 : threads);
+  return previous;
+}
+
 SingleThreadedBlas::SingleThreadedBlas() {
   const auto get = lookup<GetInt>("openblas_get_num_threads");
   const auto set = lookup<SetThreads>("openblas_set_num_threads");

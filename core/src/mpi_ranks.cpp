@@ -1,14 +1,17 @@
 // serve_worker_ranks() and the ranks' queries (mpi_ranks.hpp); the MPI side is mpi_session.cpp.
 #include <ssmkit/core/mpi_ranks.hpp>
 
+#include <ssmkit/core/blas.hpp>
 #include <ssmkit/core/error.hpp>
 
 #include "mpi_session.hpp"
 
+#include <algorithm>
 #include <cstdlib>
 #include <ctime>
 #include <fstream>
 #include <string>
+#include <thread>
 
 namespace ssmkit {
 
@@ -57,6 +60,16 @@ int launcher_world_size() {
 std::optional<int> serve_worker_ranks() {
   const int launched = launcher_world_size();
   if (launched <= 1) return std::nullopt;  // one process: MPI (if ever) starts with the first MUMPS object
+  // OpenBLAS starts a thread per core in every rank: P ranks on one machine would run P times
+  // the cores. Each rank gets its share of the machine's threads, unless the user set a count.
+  if (!std::getenv("OPENBLAS_NUM_THREADS") && !std::getenv("OMP_NUM_THREADS")) {
+    int local = 0;
+    for (const char* name : {"OMPI_COMM_WORLD_LOCAL_SIZE", "MPI_LOCALNRANKS", "MV2_COMM_WORLD_LOCAL_SIZE"})
+      if ((local = environment_int(name)) > 0) break;
+    if (local <= 0) local = launched;
+    const int cores = static_cast<int>(std::thread::hardware_concurrency());
+    set_blas_threads(std::max(1, cores / local));
+  }
 #ifdef SSMKIT_HAVE_MUMPS
   const detail::MpiWorld& world = detail::start_served_world();
   if (world.rank != 0) return detail::run_worker_loop();

@@ -29,6 +29,11 @@ struct BlasInfo {
 /// Looked up once per call (cheap: three symbol look-ups).
 BlasInfo blas_info();
 
+/// Sets OpenBLAS's thread count (>= 1) for the rest of the process and returns the previous one;
+/// a no-op returning 1 for any other BLAS. serve_worker_ranks() (mpi_ranks.hpp) calls it so that
+/// P ranks on one machine share its cores instead of each starting a thread per core.
+int set_blas_threads(int threads);
+
 /// While alive: OpenBLAS's own thread count is 1 (restored on destruction), so that callers
 /// running BLAS on their own threads neither oversubscribe the cores nor queue on OpenBLAS's
 /// pool. A no-op for any other BLAS. Not reentrant across threads: create it on the thread that
