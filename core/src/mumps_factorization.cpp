@@ -188,8 +188,8 @@ class MumpsInstance {
   }
   ~MumpsInstance() {
     if (!live_ || mpi_finalized()) return;
-    id_.job = -2;
     std::lock_guard<std::mutex> lock(mumps_call_mutex());
+    id_.job = -2;
     WorkerMessage m;
     m.command = WorkerCommand::destroy;
     m.handle = handle_;
@@ -202,21 +202,28 @@ class MumpsInstance {
 
   typename Api::Struc& id() { return id_; }
   const typename Api::Struc& id() const { return id_; }
-  MumpsStatus run(int job) {
+  /// One MUMPS call. Everything it reads or writes in id_ is touched under the call mutex:
+  /// `setup(id)` before it (the call's own inputs: right-hand sides, ICNTL), `cleanup(id)` after
+  /// it, and the status is read before the mutex is released. Two threads calling on one
+  /// instance (two solves on one factor, solve() being const) then take turns instead of
+  /// overwriting each other's id_.rhs or reading the other's INFOG.
+  template <class Setup = void (*)(typename Api::Struc&), class Cleanup = void (*)(typename Api::Struc&)>
+  MumpsStatus run(int job, Setup setup = [](typename Api::Struc&) {}, Cleanup cleanup = [](typename Api::Struc&) {}) {
+    std::lock_guard<std::mutex> lock(mumps_call_mutex());
     id_.job = job;
-    {
-      std::lock_guard<std::mutex> lock(mumps_call_mutex());
-      WorkerMessage m;
-      m.command = WorkerCommand::call;
-      m.handle = handle_;
-      m.is_complex = real ? 0 : 1;
-      m.job = job;
-      std::copy(std::begin(id_.icntl), std::end(id_.icntl), m.icntl);
-      std::copy(std::begin(id_.cntl), std::end(id_.cntl), m.cntl);
-      tell_workers(m);
-      Api::call(&id_);
-    }
-    return MumpsStatus{infog(id_, 1), infog(id_, 2), count_of(infog(id_, 17)), icntl(id_, 14), sizeof(Scalar)};
+    setup(id_);
+    WorkerMessage m;
+    m.command = WorkerCommand::call;
+    m.handle = handle_;
+    m.is_complex = real ? 0 : 1;
+    m.job = job;
+    std::copy(std::begin(id_.icntl), std::end(id_.icntl), m.icntl);
+    std::copy(std::begin(id_.cntl), std::end(id_.cntl), m.cntl);
+    tell_workers(m);
+    Api::call(&id_);
+    const MumpsStatus s{infog(id_, 1), infog(id_, 2), count_of(infog(id_, 17)), icntl(id_, 14), sizeof(Scalar)};
+    cleanup(id_);
+    return s;
   }
 
  private:
@@ -342,6 +349,9 @@ class MumpsFactorization final : public FactorizationImpl<Scalar> {
     analyse_instance(a);  // now: analysis errors surface in analyze(), and ordering_used() is known
   }
 
+  // analyze() and factorize() set id.a, ICNTL(14) and ICNTL(23) before run() takes the call
+  // mutex: they are not const, so the caller holds this object alone (no solve() runs on it), and
+  // another instance's call never touches this id_.
   void factorize(const Sparse& a) override {
     factorized_ = false;
     if (pattern_->sym != 0) check_symmetric(a);
@@ -438,15 +448,23 @@ class MumpsFactorization final : public FactorizationImpl<Scalar> {
   }
 
   /// x <- A^{-1} x (transpose: A^{-T} x), `columns` columns in place.
+  /// The right-hand side, its shape and ICNTL(9) are set inside the locked call (run()): solve()
+  /// is const and may be called from two threads on one factor.
   void backend_solve(Scalar* x, Eigen::Index columns, bool transpose) const {
-    auto& id = instance_->id();
-    id.rhs = reinterpret_cast<Value*>(x);
-    id.nrhs = static_cast<MUMPS_INT>(columns);
-    id.lrhs = static_cast<MUMPS_INT>(n_);
-    icntl(id, 9) = transpose ? 2 : 1;
-    const MumpsStatus s = instance_->run(3);
-    id.rhs = nullptr;
-    icntl(id, 9) = 1;
+    using Struc = typename Mumps<Scalar>::Struc;
+    const MUMPS_INT n = static_cast<MUMPS_INT>(n_);
+    const MumpsStatus s = instance_->run(
+        3,
+        [&](Struc& id) {
+          id.rhs = reinterpret_cast<Value*>(x);
+          id.nrhs = static_cast<MUMPS_INT>(columns);
+          id.lrhs = n;
+          icntl(id, 9) = transpose ? 2 : 1;
+        },
+        [](Struc& id) {
+          id.rhs = nullptr;
+          icntl(id, 9) = 1;
+        });
     from_mumps(s, "solve");
   }
 

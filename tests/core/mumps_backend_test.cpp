@@ -319,4 +319,27 @@ TEST_F(MumpsBackend, EigenSolverShiftInvertOperatorOnMumpsMatchesClosedForm) {
   EXPECT_THAT(r.summary.message, HasSubstr("MUMPS"));
 }
 
+/// MumpsFactorization::solve is const: two threads solving on one factor take turns inside
+/// MUMPS, each with its own right-hand side (id.rhs is set under the call mutex).
+TEST_F(MumpsBackend, TwoThreadsSolvingOnOneFactorGetTheirOwnSolutions) {
+  const Pair q = plate(10);
+  Eigen::SparseMatrix<cd> a = shifted(q, 2.0 * q.lambda1);
+  a.makeCompressed();
+  const auto f = ssmkit::detail::make_mumps_factorization<cd>(false);  // LU (SYM = 0)
+  f->analyze(a);
+  f->factorize(a);
+  const Eigen::Index n = a.rows();
+  const Eigen::MatrixXcd b1 = random_block(n, 2, 31), b2 = random_block(n, 3, 32);
+  const auto residual = [&](const Eigen::MatrixXcd& x, const Eigen::MatrixXcd& b) { return (a * x - b).norm() / b.norm(); };
+  for (int round = 0; round < 200; ++round) {  // racing, 5 runs of 5 failed
+    Eigen::MatrixXcd x1(n, 2), x2(n, 3);
+    std::thread t([&] { f->solve(b2.data(), x2.data(), 3); });
+    f->solve(b1.data(), x1.data(), 2);
+    t.join();
+    // Unrefined LU solves of a well-conditioned matrix (cond_2 < 1e4 here): residual ~ cond eps.
+    ASSERT_LT(residual(x1, b1), 1e-10) << "round " << round;
+    ASSERT_LT(residual(x2, b2), 1e-10) << "round " << round;
+  }
+}
+
 }  // namespace
