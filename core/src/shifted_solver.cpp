@@ -4,18 +4,30 @@
 
 #include "factorization_impl.hpp"
 
+#include <ssmkit/core/mpi_ranks.hpp>
 #include <ssmkit/core/symmetry.hpp>
 
+#include <time.h>
+
 #include <chrono>
+#include <condition_variable>
 #include <list>
 #include <mutex>
 #include <optional>
+#include <type_traits>
 
 namespace ssmkit {
 namespace {
 
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+/// CPU time of the whole process (every thread: the BLAS's own included).
+double process_cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
 
 std::string shift_text(std::complex<double> s) {
   if (s.imag() == 0) return to_display(s.real());
@@ -34,6 +46,7 @@ void ShiftedSolverOptions::validate() const {
   v.require(refinement_steps >= 0 && refinement_steps <= 10, "refinement_steps", refinement_steps, "in [0, 10]");
   v.require(backend != FactorizationBackend::mumps || mumps_available(), "backend", to_string(backend),
             "a backend of this build (configured without MUMPS: SSMKIT_WITH_MUMPS=OFF)");
+  v.require(auto_probe_min_size >= 1, "auto_probe_min_size", auto_probe_min_size, ">= 1 unknowns");
   v.throw_if_any("ShiftedSolverOptions");
 }
 
@@ -51,6 +64,14 @@ struct ShiftedSolver::Shared {
   // MUMPS: the pattern and its ordering (each MUMPS instance runs its own symbolic phase on them).
   std::optional<SparseFactorization<double>> mumps_real_proto;
   std::optional<SparseFactorization<std::complex<double>>> mumps_complex_proto;
+  // backend = automatic's probe, one per arithmetic for the whole family: `probing` while one
+  // sibling measures (the others wait on `auto_decided`), then `choice` for good.
+  struct AutoState {
+    std::optional<AutoBackendChoice> choice;
+    bool probing = false;
+  };
+  AutoState auto_real, auto_complex;
+  std::condition_variable auto_decided;
 };
 
 struct ShiftedSolver::Impl {
@@ -156,6 +177,126 @@ struct ShiftedSolver::Impl {
                   to_display(r.rcond) + ")");
   }
 
+  /// backend = automatic measures UMFPACK against MUMPS (ShiftedSolverOptions.auto_probe_min_size).
+  bool probes() const {
+    return options.backend == FactorizationBackend::automatic && mumps_available() && n >= options.auto_probe_min_size;
+  }
+
+  template <class Scalar>
+  static constexpr bool is_real = std::is_same_v<Scalar, double>;
+  template <class Scalar>
+  std::optional<SparseFactorization<Scalar>>& lu_proto(FactorizationBackend backend) const {
+    Shared& sh = *shared;
+    if constexpr (is_real<Scalar>) return backend == FactorizationBackend::mumps ? sh.mumps_real_proto : sh.real_lu_proto;
+    else return backend == FactorizationBackend::mumps ? sh.mumps_complex_proto : sh.complex_proto;
+  }
+  template <class Scalar>
+  static std::optional<SparseFactorization<Scalar>>& slot(Entry& e) {
+    if constexpr (is_real<Scalar>) return e.real;
+    else return e.complex;
+  }
+
+  /// A numeric LU (or MUMPS LDL^T) of a on `backend`, from the analysis shared with the siblings.
+  template <class Scalar>
+  SparseFactorization<Scalar> factor_on(FactorizationBackend backend, const Eigen::SparseMatrix<Scalar>& a) {
+    auto f = fresh_shared(lu_proto<Scalar>(backend), a, backend);
+    f.set_refinement_steps(options.refinement_steps);
+    ++stats.factorizations;
+    f.factorize(a);
+    return f;
+  }
+
+  /// The LU of a shift CHOLMOD does not take: UMFPACK, or what automatic's probe chose (the
+  /// probe made now, when this family has not decided and no sibling is deciding).
+  template <class Scalar>
+  void factor_lu(Entry& e, const Eigen::SparseMatrix<Scalar>& a) {
+    if (!probes()) {
+      slot<Scalar>(e).emplace(factor_on(FactorizationBackend::umfpack, a));
+      return;
+    }
+    Shared& sh = *shared;
+    Shared::AutoState& state = is_real<Scalar> ? sh.auto_real : sh.auto_complex;
+    std::optional<FactorizationBackend> decided;
+    {
+      std::unique_lock<std::mutex> lock(sh.mutex);
+      sh.auto_decided.wait(lock, [&] { return !state.probing; });
+      if (state.choice) decided = state.choice->backend;
+      else state.probing = true;  // ours to decide
+    }
+    if (decided) {
+      slot<Scalar>(e).emplace(factor_on(*decided, a));
+      return;
+    }
+    // Releases the claim however the probe ends: a probe that threw leaves the family undecided.
+    struct Claim {
+      Shared& sh;
+      Shared::AutoState& state;
+      std::optional<AutoBackendChoice> decided;
+      ~Claim() {
+        {
+          std::lock_guard<std::mutex> lock(sh.mutex);
+          if (decided) state.choice = std::move(decided);
+          state.probing = false;
+        }
+        sh.auto_decided.notify_all();
+      }
+    } claim{sh, state, std::nullopt};
+    claim.decided = probe(e, a);
+  }
+
+  /// Factorises a with UMFPACK and with MUMPS, keeps the chosen factor in e (the other is
+  /// dropped) and returns the decision (ShiftedSolverOptions.backend, automatic).
+  template <class Scalar>
+  AutoBackendChoice probe(Entry& e, const Eigen::SparseMatrix<Scalar>& a) {
+    constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+    AutoBackendChoice c;
+    c.complex_shifts = !is_real<Scalar>;
+    c.shift = e.s;
+    ++stats.auto_probes;
+    std::optional<SparseFactorization<Scalar>> lu, mumps;
+    std::string lu_error, mumps_error;
+    const auto measure = [&](FactorizationBackend backend, std::optional<SparseFactorization<Scalar>>& f, double& seconds,
+                             double& cpu, double& mb, std::string& error) {
+      try {
+        auto g = fresh_shared(lu_proto<Scalar>(backend), a, backend);  // the one-time analysis is not timed
+        g.set_refinement_steps(options.refinement_steps);
+        ++stats.factorizations;
+        const auto t0 = Clock::now();
+        const double c0 = process_cpu_seconds();
+        g.factorize(a);
+        cpu = process_cpu_seconds() - c0;
+        seconds = seconds_since(t0);
+        mb = g.factor_megabytes();
+        stats.largest_factor_mb = std::max(stats.largest_factor_mb, mb);
+        f.emplace(std::move(g));
+      } catch (const Error& x) {
+        seconds = cpu = nan;
+        error = to_string(backend) + ": " + x.what();
+      }
+    };
+    measure(FactorizationBackend::umfpack, lu, c.umfpack_seconds, c.umfpack_cpu_seconds, c.umfpack_mb, lu_error);
+    measure(FactorizationBackend::mumps, mumps, c.mumps_seconds, c.mumps_cpu_seconds, c.mumps_mb, mumps_error);
+    if (!lu && !mumps) throw Error(lu_error + "; " + mumps_error);
+    if (lu && mumps) {
+      // One rank: CPU time, which other processes on the machine do not inflate (at a load of
+      // 3.5 on 2 cores the wall times of the 101,406-DOF plate came out equal, their CPU times
+      // not). Several ranks: wall time (the other ranks' CPU is not seen here).
+      c.by_cpu_time = factorization_ranks() == 1;
+      const bool mumps_faster = c.by_cpu_time ? c.mumps_cpu_seconds < c.umfpack_cpu_seconds : c.mumps_seconds < c.umfpack_seconds;
+      const double faster_mb = mumps_faster ? c.mumps_mb : c.umfpack_mb, other_mb = mumps_faster ? c.umfpack_mb : c.mumps_mb;
+      // The budget caches none of the faster's factors but one of the other's: the faster would
+      // be factorised again at every return to a shift.
+      c.by_memory = faster_mb > options.memory_budget_mb && other_mb <= options.memory_budget_mb;
+      const bool take_mumps = c.by_memory ? !mumps_faster : mumps_faster;
+      c.backend = take_mumps ? FactorizationBackend::mumps : FactorizationBackend::umfpack;
+    } else {
+      c.backend = mumps ? FactorizationBackend::mumps : FactorizationBackend::umfpack;
+      c.failure = mumps ? lu_error : mumps_error;
+    }
+    slot<Scalar>(e) = std::move(c.backend == FactorizationBackend::mumps ? mumps : lu);
+    return c;
+  }
+
   Entry make_entry(std::complex<double> s) {
     Entry e{s, std::nullopt, std::nullopt, 0, 0};
     const auto t0 = Clock::now();
@@ -200,22 +341,12 @@ struct ShiftedSolver::Impl {
             ++stats.cholmod_fallbacks;
           }
         }
-        if (!e.real) {
-          auto f = fresh_shared(shared->real_lu_proto, a);
-          f.set_refinement_steps(options.refinement_steps);
-          ++stats.factorizations;
-          f.factorize(a);
-          e.real.emplace(std::move(f));
-        }
+        if (!e.real) factor_lu(e, a);
         e.mb = e.real->factor_megabytes();
         check_factor(e, *e.real);
       } else {
         const Eigen::SparseMatrix<std::complex<double>> a = complex_matrix(s);
-        auto f = fresh_shared(shared->complex_proto, a);
-        f.set_refinement_steps(options.refinement_steps);
-        ++stats.factorizations;
-        f.factorize(a);
-        e.complex.emplace(std::move(f));
+        factor_lu(e, a);
         e.mb = e.complex->factor_megabytes();
         check_factor(e, *e.complex);
       }
@@ -302,7 +433,7 @@ ShiftedSolver::ShiftedSolver(Eigen::SparseMatrix<double> K, Eigen::SparseMatrix<
   sh.n = n;
   sh.symmetric = is_symmetric(K) && is_symmetric(C) && is_symmetric(M);
   d.symmetric = sh.symmetric;
-  if (sh.symmetric && options.backend == FactorizationBackend::mumps) {
+  if (sh.symmetric && (options.backend == FactorizationBackend::mumps || d.probes())) {
     // MUMPS's LDL^T reads one triangle and checks the other equals it: hand it the symmetric
     // parts (within symmetry_tolerance of K, C, M), exactly symmetric at every shift, where
     // the check on K + s C + s^2 M alone could fail near an eigenvalue (the sum cancels, the
@@ -426,6 +557,7 @@ ShiftedSolverStats& ShiftedSolverStats::operator+=(const ShiftedSolverStats& o) 
   refined_columns += o.refined_columns;
   refinement_steps += o.refinement_steps;
   largest_factor_mb = std::max(largest_factor_mb, o.largest_factor_mb);
+  auto_probes += o.auto_probes;
   return *this;
 }
 
@@ -443,6 +575,7 @@ ShiftedSolverStats ShiftedSolverStats::since(const ShiftedSolverStats& before) c
   d.cholmod_fallbacks -= before.cholmod_fallbacks;
   d.refined_columns -= before.refined_columns;
   d.refinement_steps -= before.refinement_steps;
+  d.auto_probes -= before.auto_probes;
   return d;
 }
 
@@ -452,5 +585,11 @@ const ShiftAccuracy* ShiftedSolver::accuracy(std::complex<double> s) const {
 }
 
 const std::vector<ShiftAccuracy>& ShiftedSolver::accuracies() const { return impl_->accuracies; }
+
+std::optional<AutoBackendChoice> ShiftedSolver::auto_choice(bool complex_shifts) const {
+  Shared& sh = *impl_->shared;
+  std::lock_guard<std::mutex> lock(sh.mutex);
+  return complex_shifts ? sh.auto_complex.choice : sh.auto_real.choice;
+}
 
 }  // namespace ssmkit

@@ -319,6 +319,206 @@ TEST_F(MumpsBackend, EigenSolverShiftInvertOperatorOnMumpsMatchesClosedForm) {
   EXPECT_THAT(r.summary.message, HasSubstr("MUMPS"));
 }
 
+// ---- backend = automatic: the probe of UMFPACK against MUMPS (ShiftedSolverOptions.auto_probe_min_size)
+
+ShiftedSolverOptions probing_from(Eigen::Index min_size) {
+  ShiftedSolverOptions o;  // backend = automatic
+  o.auto_probe_min_size = min_size;
+  return o;
+}
+
+/// K - s^2 M (C = 0, M negated): real s = 2 w_1 gives the symmetric indefinite K - 4 w_1^2 M
+/// (between the plate's first two eigenvalues), which CHOLMOD refuses. (K + s C + s^2 M of the
+/// damped pair itself is positive definite at every real s: no mode is overdamped.)
+Pair undamped_negated(const Pair& p) { return Pair{p.K, Sparse(p.K.rows(), p.K.cols()), -p.M, p.lambda1}; }
+
+/// Below the threshold automatic is what it was: CHOLMOD for an SPD real shift, UMFPACK after a
+/// CHOLMOD fallback and for complex shifts, no probe, and the very numbers of UMFPACK by name
+/// (the same factorisation of the same matrix: bit for bit).
+TEST(AutoBackend, BelowTheThresholdNothingChanges) {
+  const Pair q = plate(12), u = undamped_negated(q);
+  const Eigen::Index n = q.K.rows();
+  ShiftedSolver automatic(q.K, q.C, q.M, probing_from(n + 1));
+  ShiftedSolver umfpack(q.K, q.C, q.M, on(FactorizationBackend::umfpack));
+  ShiftedSolver automatic_u(u.K, u.C, u.M, probing_from(n + 1));
+  ShiftedSolver umfpack_u(u.K, u.C, u.M, on(FactorizationBackend::umfpack));
+  const cd z = 2.0 * q.lambda1;
+  const double spd = 0, indefinite = 2 * std::abs(q.lambda1);
+  const Eigen::MatrixXcd b = random_block(n, 3, 21);
+  const Eigen::MatrixXd br = b.real();
+  EXPECT_EQ(automatic.solve(z, b), umfpack.solve(z, b));
+  EXPECT_EQ(automatic_u.solve(indefinite, br), umfpack_u.solve(indefinite, br));
+  automatic.solve(spd, br);
+  EXPECT_EQ(automatic.accuracy(z)->backend, FactorizationBackend::umfpack);
+  EXPECT_EQ(automatic.accuracy(spd)->backend, FactorizationBackend::cholmod);
+  EXPECT_EQ(automatic_u.accuracy(indefinite)->backend, FactorizationBackend::umfpack);
+  EXPECT_EQ(automatic_u.stats().cholmod_fallbacks, 1);
+  EXPECT_EQ(automatic_u.stats().factorizations, 2);  // CHOLMOD's attempt and the LU
+  EXPECT_EQ(automatic.stats().factorizations, 2);
+  for (const ShiftedSolver* s : {&automatic, &automatic_u}) {
+    EXPECT_EQ(s->stats().auto_probes, 0);
+    EXPECT_FALSE(s->auto_choice(true));
+    EXPECT_FALSE(s->auto_choice(false));
+  }
+  // The default threshold (50,000 unknowns) is far above this plate.
+  ShiftedSolver by_default(q.K, q.C, q.M);
+  by_default.factor(z);
+  EXPECT_EQ(by_default.stats().auto_probes, 0);
+  EXPECT_EQ(by_default.accuracy(z)->backend, FactorizationBackend::umfpack);
+}
+
+/// A build without MUMPS has nothing to probe: any threshold leaves automatic at UMFPACK.
+TEST(AutoBackend, WithoutMumpsThereIsNoProbe) {
+  if (ssmkit::mumps_available()) GTEST_SKIP() << "this build has MUMPS: AutoBackend.OneProbeDecidesForTheWholeFamily covers it";
+  const Pair q = plate(10);
+  ShiftedSolver automatic(q.K, q.C, q.M, probing_from(1));
+  const cd z = 2.0 * q.lambda1;
+  automatic.factor(z);
+  EXPECT_EQ(automatic.accuracy(z)->backend, FactorizationBackend::umfpack);
+  EXPECT_EQ(automatic.stats().factorizations, 1);
+  EXPECT_EQ(automatic.stats().auto_probes, 0);
+  EXPECT_FALSE(automatic.auto_choice());
+}
+
+/// Whether the probe's deciding measure (CPU time on one rank, wall time on several) had MUMPS faster.
+bool mumps_was_faster(const ssmkit::AutoBackendChoice& c) {
+  return c.by_cpu_time ? c.mumps_cpu_seconds < c.umfpack_cpu_seconds : c.mumps_seconds < c.umfpack_seconds;
+}
+
+/// Solutions of `solver` at s equal those of the backend chosen by name, within the bound of the
+/// file's header (2 cond_2 eta sqrt(n), eta the larger measured backward error).
+void expect_same_as_by_name(ShiftedSolver& solver, const Pair& p, cd s, FactorizationBackend backend) {
+  ShiftedSolver named(p.K, p.C, p.M, on(backend));
+  const Eigen::MatrixXcd b = random_block(p.K.rows(), 4, 23);
+  const Eigen::MatrixXcd x = solver.solve(s, b), xn = named.solve(s, b);
+  const double eta = std::max({solver.accuracy(s)->worst_backward_error, named.accuracy(s)->worst_backward_error, eps});
+  const Eigen::SparseMatrix<cd> a = shifted(p, s);
+  EXPECT_LT((x - xn).norm() / xn.norm(), 2 * cond2(a) * eta * std::sqrt(static_cast<double>(a.rows()))) << "s = " << s;
+  EXPECT_EQ(named.accuracy(s)->backend, backend);
+}
+
+/// Above the threshold: the first complex shift is factorised by both backends (two
+/// factorisations, one probe), the decision is one of the two and serves every later complex
+/// shift of the solver and of its sibling; real SPD shifts stay on CHOLMOD, and the first real
+/// indefinite one (after CHOLMOD's fallback) is probed once for the real shifts.
+TEST_F(MumpsBackend, OneProbeDecidesForTheWholeFamily) {
+  const Pair q = plate(14);
+  ShiftedSolver solver(q.K, q.C, q.M, probing_from(100));
+  ShiftedSolver sibling = solver.sibling();
+  const cd z1 = 2.0 * q.lambda1, z2 = 3.0 * q.lambda1 + cd(0, 5), z3 = 4.0 * q.lambda1;
+  solver.factor(z1);
+  EXPECT_EQ(solver.stats().auto_probes, 1);
+  EXPECT_EQ(solver.stats().factorizations, 2);  // UMFPACK and MUMPS at z1
+  const std::optional<ssmkit::AutoBackendChoice> choice = solver.auto_choice();
+  ASSERT_TRUE(choice);
+  EXPECT_TRUE(choice->complex_shifts);
+  EXPECT_EQ(choice->shift, z1);
+  EXPECT_THAT(choice->backend, testing::AnyOf(FactorizationBackend::umfpack, FactorizationBackend::mumps));
+  EXPECT_GT(choice->umfpack_seconds, 0);
+  EXPECT_GT(choice->mumps_seconds, 0);
+  EXPECT_GT(choice->umfpack_cpu_seconds, 0);
+  EXPECT_GT(choice->mumps_cpu_seconds, 0);
+  EXPECT_TRUE(choice->by_cpu_time);  // one rank
+  EXPECT_GT(choice->umfpack_mb, 0);
+  EXPECT_GT(choice->mumps_mb, 0);
+  EXPECT_FALSE(choice->by_memory);  // the default budget holds both
+  EXPECT_TRUE(choice->failure.empty());
+  // The faster was kept (the budget did not intervene), and only it is cached.
+  EXPECT_EQ(choice->backend, mumps_was_faster(*choice) ? FactorizationBackend::mumps : FactorizationBackend::umfpack);
+  EXPECT_EQ(solver.accuracy(z1)->backend, choice->backend);
+  EXPECT_DOUBLE_EQ(solver.stats().cached_mb, choice->backend == FactorizationBackend::mumps ? choice->mumps_mb : choice->umfpack_mb);
+  std::cout << "  probe at n = " << q.K.rows() << ": umfpack " << choice->umfpack_cpu_seconds << " s CPU, " << choice->umfpack_mb
+            << " MB; mumps " << choice->mumps_cpu_seconds << " s CPU, " << choice->mumps_mb << " MB: " << to_string(choice->backend)
+            << '\n';
+
+  // Later complex shifts, here and on the sibling: the chosen backend, one factorisation each, no probe.
+  expect_same_as_by_name(solver, q, z1, choice->backend);
+  expect_same_as_by_name(solver, q, z2, choice->backend);
+  expect_same_as_by_name(sibling, q, z3, choice->backend);
+  EXPECT_EQ(solver.stats().factorizations, 3);
+  EXPECT_EQ(solver.stats().auto_probes, 1);
+  EXPECT_EQ(sibling.stats().factorizations, 1);
+  EXPECT_EQ(sibling.stats().auto_probes, 0);
+  EXPECT_EQ(sibling.accuracy(z3)->backend, choice->backend);
+  EXPECT_EQ(solver.accuracy(z2)->backend, choice->backend);
+  ASSERT_TRUE(sibling.auto_choice());
+  EXPECT_EQ(sibling.auto_choice()->backend, choice->backend);
+
+  // A real SPD shift is CHOLMOD's: no probe.
+  const Eigen::MatrixXd br = random_block(q.K.rows(), 2, 24).real();
+  sibling.solve(0.0, br);
+  EXPECT_EQ(sibling.accuracy(0.0)->backend, FactorizationBackend::cholmod);
+  EXPECT_EQ(sibling.stats().factorizations, 2);
+  EXPECT_FALSE(solver.auto_choice(false));
+}
+
+/// Real shifts CHOLMOD refuses (symmetric indefinite) probe once for the real shifts of the
+/// family, apart from the complex decision.
+TEST_F(MumpsBackend, RealIndefiniteShiftsProbeOnceForTheirOwn) {
+  const Pair u = undamped_negated(plate(12));
+  ShiftedSolver solver(u.K, u.C, u.M, probing_from(100));
+  ShiftedSolver sibling = solver.sibling();
+  const double s1 = 2 * std::abs(u.lambda1), s2 = 2.2 * std::abs(u.lambda1);
+  const Eigen::MatrixXd b = random_block(u.K.rows(), 2, 25).real();
+  const Eigen::MatrixXd x1 = solver.solve(s1, b);
+  EXPECT_EQ(solver.stats().cholmod_fallbacks, 1);
+  EXPECT_EQ(solver.stats().auto_probes, 1);
+  EXPECT_EQ(solver.stats().factorizations, 3);  // CHOLMOD's attempt, then UMFPACK and MUMPS
+  const std::optional<ssmkit::AutoBackendChoice> c = solver.auto_choice(false);
+  ASSERT_TRUE(c);
+  EXPECT_FALSE(c->complex_shifts);
+  EXPECT_EQ(c->shift, cd(s1));
+  EXPECT_FALSE(solver.auto_choice(true));  // no complex shift yet
+  EXPECT_EQ(solver.accuracy(s1)->backend, c->backend);
+  const Eigen::SparseMatrix<double> a1 = u.K + (s1 * s1) * u.M;
+  EXPECT_LT((a1 * x1 - b).norm() / b.norm(), 1e-12);  // as in RealShiftsAndTheConjugateReuseTheirFactor
+  EXPECT_LE(solver.accuracy(s1)->worst_backward_error, 64 * eps);  // LU and LDL^T are backward stable here
+  const Eigen::MatrixXd x2 = sibling.solve(s2, b);
+  EXPECT_EQ(sibling.stats().auto_probes, 0);
+  EXPECT_EQ(sibling.stats().factorizations, 2);  // CHOLMOD's attempt, then the chosen LU
+  EXPECT_EQ(sibling.accuracy(s2)->backend, c->backend);
+  const Eigen::SparseMatrix<double> a2 = u.K + (s2 * s2) * u.M;
+  EXPECT_LT((a2 * x2 - b).norm() / b.norm(), 1e-12);
+}
+
+/// Two siblings reaching their first complex shift at once on two threads: one probes, the
+/// other waits for its decision, so the family makes exactly one decision.
+TEST_F(MumpsBackend, SiblingsOnTwoThreadsMakeOneDecision) {
+  const Pair q = plate(12);
+  ShiftedSolver first(q.K, q.C, q.M, probing_from(100));
+  ShiftedSolver second = first.sibling();
+  const cd z1 = 2.0 * q.lambda1, z2 = 3.0 * q.lambda1;
+  std::thread t([&] { second.factor(z2); });
+  first.factor(z1);
+  t.join();
+  EXPECT_EQ(first.stats().auto_probes + second.stats().auto_probes, 1);
+  EXPECT_EQ(first.stats().factorizations + second.stats().factorizations, 3);
+  ASSERT_TRUE(first.auto_choice());
+  EXPECT_EQ(first.accuracy(z1)->backend, first.auto_choice()->backend);
+  EXPECT_EQ(second.accuracy(z2)->backend, first.auto_choice()->backend);
+}
+
+/// The memory rule: with a budget between the two factors' sizes, the probe keeps the factor
+/// that fits, and says it overruled the clock exactly when the other was faster.
+TEST_F(MumpsBackend, ProbeKeepsTheFactorTheBudgetHolds) {
+  const Pair q = plate(14);
+  ShiftedSolver measure(q.K, q.C, q.M, probing_from(100));
+  const cd z = 2.0 * q.lambda1;
+  measure.factor(z);
+  const ssmkit::AutoBackendChoice sizes = *measure.auto_choice();
+  ASSERT_NE(sizes.umfpack_mb, sizes.mumps_mb);  // factor sizes are deterministic; the two differ
+  ShiftedSolverOptions tight = probing_from(100);
+  tight.memory_budget_mb = 0.5 * (sizes.umfpack_mb + sizes.mumps_mb);
+  ShiftedSolver solver(q.K, q.C, q.M, tight);
+  solver.factor(z);
+  const ssmkit::AutoBackendChoice c = *solver.auto_choice();
+  const FactorizationBackend smaller = c.mumps_mb < c.umfpack_mb ? FactorizationBackend::mumps : FactorizationBackend::umfpack;
+  const bool smaller_faster = (smaller == FactorizationBackend::mumps) == mumps_was_faster(c);
+  EXPECT_EQ(c.backend, smaller);
+  EXPECT_EQ(c.by_memory, !smaller_faster);
+  EXPECT_EQ(solver.accuracy(z)->backend, smaller);
+}
+
 /// MumpsFactorization::solve is const: two threads solving on one factor take turns inside
 /// MUMPS, each with its own right-hand side (id.rhs is set under the call mutex).
 TEST_F(MumpsBackend, TwoThreadsSolvingOnOneFactorGetTheirOwnSolutions) {

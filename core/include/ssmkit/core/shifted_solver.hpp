@@ -6,6 +6,8 @@
 //  - real s uses a real factorisation (CHOLMOD when K, C, M are symmetric (is_symmetric) and the shifted
 //    matrix is positive definite, real UMFPACK otherwise), complex s complex UMFPACK; with the
 //    mumps backend every s goes to MUMPS, LDL^T (SYM = 2) when K, C, M are symmetric, LU otherwise;
+//    the automatic backend on a large matrix (auto_probe_min_size) times UMFPACK against MUMPS at
+//    the first such shift and keeps the faster for the solver and its siblings (auto_choice());
 //  - every solve checks itself (sparse_factorization.hpp): the backward error of each column
 //    after refinement and the factor's rcond estimate are kept per shift (accuracy(s)) and in
 //    the stats; a shift whose factor has rcond < min_rcond (numerically singular) or whose
@@ -23,13 +25,33 @@
 #include <complex>
 #include <limits>
 #include <memory>
+#include <optional>
+#include <string>
 #include <vector>
 
 namespace ssmkit {
 
 struct ShiftedSolverOptions {
   /// automatic: CHOLMOD for real shifts of symmetric K, C, M when positive definite (falls back
-  /// to UMFPACK when CHOLMOD finds the matrix indefinite), UMFPACK otherwise.
+  /// to an LU when CHOLMOD finds the matrix indefinite); every other shift an LU, UMFPACK unless
+  /// the probe below chose MUMPS. The probe, when this build has MUMPS and n >=
+  /// auto_probe_min_size: the first shift of each arithmetic (complex; real and not taken by
+  /// CHOLMOD) that needs an LU is factorised by UMFPACK and by MUMPS (LDL^T, SYM = 2, for
+  /// symmetric K, C, M), each numeric factorisation timed (MUMPS's per-instance symbolic phase
+  /// included, the one-time shared analyses not), and the faster factor kept, by the process's
+  /// CPU time on one rank (other processes' load does not inflate it; other threads of this
+  /// process working meanwhile do), by wall time on several MPI ranks (mpi_ranks.hpp), unless
+  /// it alone exceeds memory_budget_mb and the other's does not: then the other. The
+  /// decision is shared by the solver and all its siblings (one per arithmetic and family, made
+  /// by whichever sibling gets there first while the others wait for it), so later shifts and
+  /// results do not depend on the thread count; auto_choice() reports it. A backend whose probe
+  /// factorisation throws loses; when both throw, the shift fails and the next one probes again.
+  /// Caveats: the probe holds both factors at once, one measurement each is noisy (a near tie
+  /// can go either way), and it times one factorisation alone, while MUMPS calls are serialised (below):
+  /// siblings on T threads factorise MUMPS shifts one at a time, UMFPACK ones side by side.
+  /// With the probe on, symmetric K, C, M are replaced by their symmetric parts (within
+  /// symmetry_tolerance of them), as for mumps, whichever backend wins.
+  /// Below auto_probe_min_size, or without MUMPS, automatic is UMFPACK for every LU, as before.
   /// cholmod: real shifts must give SPD matrices (error otherwise); complex shifts use UMFPACK.
   /// umfpack: UMFPACK for every shift.
   /// mumps: MUMPS for every shift (complex symmetric LDL^T for symmetric K, C, M: on the
@@ -74,6 +96,20 @@ struct ShiftedSolverOptions {
   /// One symbolic analysis per arithmetic, shared by every shift. false: every factorisation
   /// analyses the pattern anew (an ablation of bench).
   bool reuse_analysis = true;
+  /// >= 1. backend = automatic probes UMFPACK against MUMPS (above) for n >= this many unknowns.
+  /// The probe costs, once, MUMPS's analysis and one more factorisation; it pays when MUMPS's
+  /// saving per later factorisation, times the shifts an SSM factorises (10-30), exceeds that.
+  /// von Karman plate at s = 2 lambda_1, wall seconds UMFPACK / MUMPS per factorisation over 1-4
+  /// runs, and the probe's extra cost over UMFPACK's first analysis and factorisation
+  /// (bench_mumps_factor --auto-only 1 --auto-min-size 1, load 2-3.5 on 2 cores: noisy):
+  ///   9,606 DOF 0.095-0.26 / 0.095-0.10;  21,606: 0.27 / 0.24-0.26, +0.7 s;  38,406: 0.54 / 0.51,
+  ///   +1.1 s;  60,006: 0.90-1.11 / 0.78-0.96 (one run of four MUMPS slower), +1.5 s;
+  ///   101,406: 1.76-2.00 / 1.43-1.51 (CPU 2.96-3.18 / 2.57-2.62; one run at load 3.5: 2.30 / 2.31), +2.6 s.
+  /// Below ~5e4 the difference is within the noise and the probe never pays back; from there
+  /// MUMPS's lead grows (15-25% at 1e5), and where it is still a near tie either pick costs
+  /// little. Small problems (every test) stay deterministic; tests lower it to exercise the
+  /// probe on small matrices.
+  Eigen::Index auto_probe_min_size = 50000;
   void validate() const;
 };
 
@@ -91,6 +127,9 @@ struct ShiftedSolverStats {
   double worst_backward_error = 0, smallest_rcond = std::numeric_limits<double>::infinity();
   long refined_columns = 0, refinement_steps = 0;
   double largest_factor_mb = 0;  ///< the largest factor made so far (SparseFactorization::factor_megabytes)
+  /// Probes of backend = automatic this solver ran (ShiftedSolverOptions.auto_probe_min_size):
+  /// each made two factorisations, both counted in factorizations and factor_seconds.
+  long auto_probes = 0;
 
   /// Adds another solver's record (siblings working in parallel): counts, seconds (work, not
   /// wall time) and cached MB add up; the worst backward error, smallest rcond and largest
@@ -109,6 +148,23 @@ struct ShiftAccuracy {
   double rcond = 0;                 ///< of the latest factor
   double worst_backward_error = 0;  ///< over every column solved at this shift (or its conjugate)
   long solves = 0, rhs_columns = 0, refined_columns = 0;
+};
+
+/// What backend = automatic chose by measurement (ShiftedSolverOptions.auto_probe_min_size)
+/// for the shifts of one arithmetic, shared by a solver and its siblings.
+struct AutoBackendChoice {
+  bool complex_shifts = true;      ///< complex shifts; false: real shifts that CHOLMOD did not take
+  std::complex<double> shift;      ///< the probed shift
+  FactorizationBackend backend = FactorizationBackend::umfpack;  ///< umfpack or mumps
+  /// Wall time of each numeric factorisation of the probe (MUMPS: its instance's symbolic phase
+  /// and rcond estimate included); NaN when that backend's factorisation threw.
+  double umfpack_seconds = 0, mumps_seconds = 0;
+  /// The CPU time of this process during each (all its threads, the BLAS's included); NaN likewise.
+  double umfpack_cpu_seconds = 0, mumps_cpu_seconds = 0;
+  bool by_cpu_time = true;  ///< CPU time decided (one rank); false: wall time (several MPI ranks)
+  double umfpack_mb = 0, mumps_mb = 0;  ///< factor memory (SparseFactorization::factor_megabytes); 0 when it threw
+  bool by_memory = false;  ///< the faster was refused: its factor exceeds memory_budget_mb, the other's does not
+  std::string failure;     ///< the error of the backend that threw, if one did
 };
 
 /// Solves (K + s C + s^2 M) X = Y for real or complex s. C or M may be empty (0x0 = zero).
@@ -142,6 +198,11 @@ class ShiftedSolver {
   const ShiftAccuracy* accuracy(std::complex<double> s) const;
   /// Every shift factorised so far, in order of first factorisation.
   const std::vector<ShiftAccuracy>& accuracies() const;
+  /// The decision of backend = automatic's probe for complex shifts (complex_shifts = true) or
+  /// for real shifts CHOLMOD did not take, made by this solver or a sibling; nullopt while no
+  /// probe of that arithmetic has decided (none ran: another backend, no MUMPS, n below
+  /// auto_probe_min_size, no such shift yet). Safe while siblings work.
+  [[nodiscard]] std::optional<AutoBackendChoice> auto_choice(bool complex_shifts = true) const;
 
  private:
   struct Impl;
