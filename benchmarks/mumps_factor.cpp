@@ -8,7 +8,10 @@
 //    --rhs columns and its backward error (after SparseFactorization's refinement);
 //  - through ShiftedSolver (what the SSM sees: the matrix on the union pattern, the checks,
 //    MUMPS's rcond estimate): the first factor(s) (with the analysis) and a later one;
-//  - the lever's ratios mumps / umfpack of each.
+//  - the lever's ratios mumps / umfpack of each;
+//  - "auto": what ShiftedSolverOptions.backend = automatic decides at s with its default
+//    threshold (auto_probe_min_size): each backend's probe time and factor MB and the choice
+//    (null below the threshold; --auto-min-size N replaces it). --auto-only 1 measures this alone.
 // On P ranks (mpirun -np P: rank 0 runs the benchmark, ranks 1..P-1 serve MUMPS, mpi_ranks.hpp)
 // MUMPS's factorisations and solves span every rank; UMFPACK runs on rank 0 alone (the workers
 // idle, without spinning). "peak_rss_mb_per_rank" is each rank's resident peak (VmHWM): rank 0
@@ -17,7 +20,7 @@
 // the wall time of P ranks says little, and the largest rank's CPU is what it would be with a
 // core per rank (MPI waits busily inside MUMPS, so a waiting rank's time counts too).
 // Usage:
-//   build/benchmarks/bench_mumps_factor [--cells 40] [--rhs 8] [--repeats 1]
+//   build/benchmarks/bench_mumps_factor [--cells 40] [--rhs 8] [--repeats 1] [--auto-only 0] [--auto-min-size 50000]
 //   mpirun -np 2 --oversubscribe --bind-to none build/benchmarks/bench_mumps_factor --cells 130
 // (40 cells per side: 10,086 DOF; 130: 101,406.) Prints one JSON object; no assertions. The
 // machine's load average before and after is in the output: other processes inflate wall time,
@@ -190,6 +193,31 @@ nlohmann::json through_shifted_solver(ssmkit::FactorizationBackend backend, cons
           {"rcond", solver.accuracy(s)->rcond}};
 }
 
+/// The probe of backend = automatic at s (default options): the decision, or null below the threshold.
+nlohmann::json auto_decision(const ssmkit::MechanicalSystem& sys, cd s, Eigen::Index min_size) {
+  using namespace ssmkit;
+  ShiftedSolverOptions options;
+  options.auto_probe_min_size = min_size;
+  ShiftedSolver solver(sys.K, sys.C, sys.M, options);
+  const auto t0 = Clock::now();
+  solver.factor(s);
+  const double wall = seconds_since(t0);
+  const std::optional<AutoBackendChoice> c = solver.auto_choice();
+  if (!c) return {{"chosen", nullptr}, {"min_size", min_size}, {"first_factor_s", wall}};
+  return {{"chosen", to_string(c->backend)},
+          {"umfpack_s", c->umfpack_seconds},
+          {"mumps_s", c->mumps_seconds},
+          {"umfpack_cpu_s", c->umfpack_cpu_seconds},
+          {"mumps_cpu_s", c->mumps_cpu_seconds},
+          {"by_cpu_time", c->by_cpu_time},
+          {"umfpack_mb", c->umfpack_mb},
+          {"mumps_mb", c->mumps_mb},
+          {"by_memory", c->by_memory},
+          {"failure", c->failure},
+          {"probe_with_analyses_s", wall},
+          {"factorizations", solver.stats().factorizations}};
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -201,7 +229,8 @@ int main(int argc, char** argv) {
     std::cerr << "bench_mumps_factor: " << e.what() << '\n';
     return 1;
   }
-  int cells = 40, rhs = 8, repeats = 1;
+  int cells = 40, rhs = 8, repeats = 1, auto_only = 0;
+  long auto_min_size = ssmkit::ShiftedSolverOptions{}.auto_probe_min_size;
   for (int i = 1; i < argc; i += 2) {
     const std::string key = argv[i];
     if (i + 1 >= argc) {
@@ -211,8 +240,10 @@ int main(int argc, char** argv) {
     if (key == "--cells") cells = std::stoi(argv[i + 1]);
     else if (key == "--rhs") rhs = std::stoi(argv[i + 1]);
     else if (key == "--repeats") repeats = std::stoi(argv[i + 1]);
+    else if (key == "--auto-only") auto_only = std::stoi(argv[i + 1]);
+    else if (key == "--auto-min-size") auto_min_size = std::stol(argv[i + 1]);
     else {
-      std::cerr << "bench_mumps_factor: unknown option " << key << " (--cells, --rhs, --repeats)\n";
+      std::cerr << "bench_mumps_factor: unknown option " << key << " (--cells, --rhs, --repeats, --auto-only, --auto-min-size)\n";
       return 2;
     }
   }
@@ -246,6 +277,20 @@ int main(int argc, char** argv) {
     for (Eigen::Index i = 0; i < b.size(); ++i) b.data()[i] = cd(g(rng), g(rng));
     std::cerr << "bench_mumps_factor: " << sys.dof() << " DOF, s = " << s << ", load " << load_before << '\n';
 
+    const nlohmann::json automatic = auto_decision(sys, s, auto_min_size);
+    std::cerr << "bench_mumps_factor: auto: " << automatic.dump() << '\n';
+    if (auto_only) {
+      std::cout << nlohmann::json{{"benchmark", "mumps_factor"},
+                                  {"dof", sys.dof()},
+                                  {"shift", {s.real(), s.imag()}},
+                                  {"auto", automatic},
+                                  {"ranks", factorization_ranks()},
+                                  {"load_average_before", load_before},
+                                  {"load_average_after", loadavg()}}
+                       .dump(2)
+                << '\n';
+      return 0;
+    }
     nlohmann::json d = nlohmann::json::object(), via = nlohmann::json::object();
     for (const FactorizationBackend backend : {FactorizationBackend::mumps, FactorizationBackend::umfpack}) {
       d[to_string(backend)] = direct(backend, a, b, repeats);
@@ -266,6 +311,7 @@ int main(int argc, char** argv) {
         {"relative_asymmetry_K", relative_asymmetry(sys.K)},
         {"direct", d},
         {"shifted_solver", via},
+        {"auto", automatic},
         {"mumps_over_umfpack",
          {{"factor_s", ratio(d, "factor_s")},
           {"factor_cpu_s", ratio(d, "factor_cpu_s")},

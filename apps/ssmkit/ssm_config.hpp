@@ -42,7 +42,10 @@ struct SsmJobConfig {
   int modes = 10;
   double memory_budget_mb = 16384;
   int threads = 0;
-  std::string solver_backend = "auto";  ///< the `solver.backend` key
+  /// The `solver.backend` key: auto (ShiftedSolverOptions.backend = automatic: CHOLMOD for SPD
+  /// real shifts, otherwise UMFPACK, or from auto_probe_min_size = 50,000 DOF whichever of UMFPACK
+  /// and MUMPS factorised the first shift faster; MUMPS on several ranks), cholmod, umfpack, mumps.
+  std::string solver_backend = "auto";
   struct Forcing {
     bool enabled = false;
     std::string load;
