@@ -278,9 +278,10 @@ struct ShiftedSolver::Impl {
     measure(FactorizationBackend::mumps, mumps, c.mumps_seconds, c.mumps_cpu_seconds, c.mumps_mb, mumps_error);
     if (!lu && !mumps) throw Error(lu_error + "; " + mumps_error);
     if (lu && mumps) {
-      // One rank: CPU time, which other processes on the machine do not inflate (at a load of
-      // 3.5 on 2 cores the wall times of the 101,406-DOF plate came out equal, their CPU times
-      // not). Several ranks: wall time (the other ranks' CPU is not seen here).
+      // One rank: CPU time, which other processes on the machine inflate far less than wall
+      // time (at a load of 3.5 on 2 cores one run's wall times of the 101,406-DOF plate came out
+      // equal, 2.30 / 2.31 s, where quieter runs gave 2.0 / 1.5). Several ranks: wall time (the
+      // other ranks' CPU is not seen here).
       c.by_cpu_time = factorization_ranks() == 1;
       const bool mumps_faster = c.by_cpu_time ? c.mumps_cpu_seconds < c.umfpack_cpu_seconds : c.mumps_seconds < c.umfpack_seconds;
       const double faster_mb = mumps_faster ? c.mumps_mb : c.umfpack_mb, other_mb = mumps_faster ? c.umfpack_mb : c.mumps_mb;
