@@ -410,7 +410,8 @@ json run_case(const BenchCase& c, int threads, double budget_mb) {
   json shift_factors = json::array();
   for (const ShiftAccuracy& r : builder->shift_records())
     shift_factors.push_back({{"abs_solver_shift", std::abs(r.shift)}, {"seconds", r.factor_seconds},
-                             {"nonzeros", r.factor_nonzeros}, {"rcond", r.rcond}});
+                             {"nonzeros", r.factor_nonzeros}, {"rcond", r.rcond},
+                             {"backend", to_string(r.backend)}});
   out["shift_factors"] = shift_factors;
   out["factorizations"] = base.stats.factorizations;
   out["solves"] = base.stats.solves;

@@ -47,6 +47,7 @@ void ShiftedSolverOptions::validate() const {
   v.require(backend != FactorizationBackend::mumps || mumps_available(), "backend", to_string(backend),
             "a backend of this build (configured without MUMPS: SSMKIT_WITH_MUMPS=OFF)");
   v.require(auto_probe_min_size >= 1, "auto_probe_min_size", auto_probe_min_size, ">= 1 unknowns");
+  v.require(auto_concurrency >= 1, "auto_concurrency", auto_concurrency, ">= 1 factorisations at once");
   v.throw_if_any("ShiftedSolverOptions");
 }
 
@@ -284,7 +285,10 @@ struct ShiftedSolver::Impl {
       // equal, 2.30 / 2.31 s, where quieter runs gave 2.0 / 1.5). Several ranks: wall time (the
       // other ranks' CPU is not seen here).
       c.by_cpu_time = factorization_ranks() == 1;
-      const bool mumps_faster = c.by_cpu_time ? c.mumps_cpu_seconds < c.umfpack_cpu_seconds : c.mumps_seconds < c.umfpack_seconds;
+      // MUMPS's factorisations take turns: auto_concurrency of them cost that many times one.
+      const double turns = options.auto_concurrency;
+      const bool mumps_faster = c.by_cpu_time ? turns * c.mumps_cpu_seconds < c.umfpack_cpu_seconds
+                                              : turns * c.mumps_seconds < c.umfpack_seconds;
       const double faster_mb = mumps_faster ? c.mumps_mb : c.umfpack_mb, other_mb = mumps_faster ? c.umfpack_mb : c.mumps_mb;
       // The budget caches none of the faster's factors but one of the other's: the faster would
       // be factorised again at every return to a shift.

@@ -252,6 +252,15 @@ MechanicalSsmBuilder::MechanicalSsmBuilder(const MechanicalSystem& system, const
   d.C = system.C.rows() == 0 ? Eigen::SparseMatrix<double>(n, n) : system.C;
   ShiftedSolverOptions so = d.options.solver;
   so.memory_budget_mb = std::min(so.memory_budget_mb, d.options.memory_budget_mb);
+  // The lanes factorise side by side, MUMPS's calls take turns: with L lanes MUMPS must be L
+  // times faster than UMFPACK to pay, the probe's charge (auto_concurrency). It never was at
+  // 10^4-10^5 DOF (0.58-1.0x UMFPACK's time), and the probe costs a factorisation and MUMPS's
+  // analysis: the 101,406-DOF plate's 2-D SSM to O(7) on 2 threads took 18.4 s with it (UMFPACK
+  // kept) against 15.0 s without (bench_ssm_large --case plate2d --backend auto|umfpack). So on
+  // several lanes automatic is UMFPACK without a probe; on one lane the probe decides.
+  const int lanes = d.planned_lanes(1 << 20);
+  so.auto_concurrency = std::max(so.auto_concurrency, lanes);
+  if (lanes > 1 && so.backend == FactorizationBackend::automatic) so.auto_probe_min_size = std::numeric_limits<Eigen::Index>::max();
   const StrainForm& sf = d.options.strain;
   if (sf.enabled()) {
     check_strain_form(system, sf);

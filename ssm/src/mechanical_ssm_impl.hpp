@@ -151,7 +151,10 @@ struct MechanicalSsmBuilder::Impl {
   int lanes_for(int groups, double coefficients_mb) {
     int want = options.threads > 0 ? options.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
     want = std::max(1, std::min(want, groups));
-    if (want > 1 && options.solver.backend == FactorizationBackend::mumps) {
+    const auto chosen = op->solver().auto_choice(true);
+    const bool mumps = options.solver.backend == FactorizationBackend::mumps ||
+                       (chosen && chosen->backend == FactorizationBackend::mumps);
+    if (want > 1 && mumps) {
       // MUMPS calls are serialised process-wide (MPI_THREAD_SERIALIZED, core/src/mpi_session.hpp):
       // more lanes would only wait for each other and hold more factors.
       if (!mumps_lane_said)

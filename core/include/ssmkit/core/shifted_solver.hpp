@@ -46,9 +46,10 @@ struct ShiftedSolverOptions {
   /// by whichever sibling gets there first while the others wait for it), so later shifts and
   /// results do not depend on the thread count; auto_choice() reports it. A backend whose probe
   /// factorisation throws loses; when both throw, the shift fails and the next one probes again.
-  /// Caveats: the probe holds both factors at once, one measurement each is noisy (a near tie
-  /// can go either way), and it times one factorisation alone, while MUMPS calls are serialised (below):
-  /// siblings on T threads factorise MUMPS shifts one at a time, UMFPACK ones side by side.
+  /// MUMPS calls are serialised (below): siblings on T threads factorise MUMPS shifts one at a
+  /// time, UMFPACK ones side by side, so MUMPS's time is charged auto_concurrency times.
+  /// Caveats: the probe holds both factors at once, and one measurement each is noisy (a near
+  /// tie can go either way).
   /// With the probe on, symmetric K, C, M are replaced by their symmetric parts (within
   /// symmetry_tolerance of them), as for mumps, whichever backend wins.
   /// Below auto_probe_min_size, or without MUMPS, automatic is UMFPACK for every LU, as before.
@@ -110,6 +111,11 @@ struct ShiftedSolverOptions {
   /// little. Small problems (every test) stay deterministic; tests lower it to exercise the
   /// probe on small matrices.
   Eigen::Index auto_probe_min_size = 50000;
+  /// >= 1. How many factorisations the caller runs at once (sibling solvers on their own
+  /// threads; MechanicalSsmBuilder sets its threads). The automatic probe charges MUMPS, whose
+  /// calls take turns, this many times its measured time: on the 101,406-DOF plate's 2-D SSM to
+  /// O(7) on 2 threads MUMPS, 0.8x UMFPACK's time alone, made the SSM 24.1 s against 15.0 s.
+  int auto_concurrency = 1;
   void validate() const;
 };
 
