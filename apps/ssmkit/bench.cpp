@@ -11,7 +11,9 @@
 // backbone and forced response curve of the 2-D cases), peak RSS, factorisations, solves, invariance residual at 0.1 thickness, and the
 // physical-limit line measured in the same process: one numeric factorisation at a
 // representative shift (2 lambda_1) times the distinct shifts, plus the solves' work;
-// limit_ratio = SSM time / that line (below 1 with several threads: the line is serial work).
+// limit_ratio = SSM time / that line. The line's factorisation runs alone, on the BLAS's own
+// threads (OpenBLAS: every core), the SSM's lanes side by side on one BLAS thread each: with
+// several lanes the ratio can fall below 1.
 // Cases flagged for ablations also run, on the same model in the same process, (a) without
 // conjugate symmetry, conjugate factor reuse and symbolic reuse, (b) one 2N x 2N first-order
 // factorisation at the same shift against the N x N one, (c) the force as global COO tensors
