@@ -34,6 +34,7 @@
 #include <sstream>
 #include <optional>
 #include <limits>
+#include <map>
 
 namespace ssmkit::cli {
 namespace {
@@ -293,6 +294,19 @@ json run_ssm_job(const SsmJobArguments& args, std::ostream& log) {
   results["factorizations"] = factorizations;
   results["solves"] = solves;
   results["solver"] = {{"backend", to_string(mo.solver.backend)}, {"ranks", factorization_ranks()}};
+  // What factorised the shifts (automatic resolves per shift), and automatic's measured choice.
+  std::map<std::string, long> used;
+  for (const ShiftAccuracy& r : builder.shift_records()) ++used[to_string(r.backend)];
+  results["solver"]["shifts_by_backend"] = used;
+  json probes = json::array();
+  for (const bool complex_shifts : {true, false})
+    if (const auto c = builder.solver().auto_choice(complex_shifts))
+      probes.push_back({{"complex_shifts", c->complex_shifts}, {"shift", complex_json(c->shift)},
+                        {"chosen", to_string(c->backend)}, {"umfpack_s", c->umfpack_seconds}, {"mumps_s", c->mumps_seconds},
+                        {"umfpack_cpu_s", c->umfpack_cpu_seconds}, {"mumps_cpu_s", c->mumps_cpu_seconds},
+                        {"by_cpu_time", c->by_cpu_time}, {"umfpack_mb", c->umfpack_mb}, {"mumps_mb", c->mumps_mb},
+                        {"by_memory", c->by_memory}, {"failure", c->failure}});
+  results["solver"]["auto_probes"] = probes;
   json worst = json::array();
   for (const auto& w : ssm.worst_solves())
     worst.push_back({{"shift", complex_json(w.shift)}, {"multi_index", w.multi_index}, {"kept", w.kept},

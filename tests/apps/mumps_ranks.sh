@@ -34,7 +34,12 @@ python3 - "$work" <<'PY'
 import json, math, sys
 work = sys.argv[1]
 a = json.load(open(f"{work}/one/results.json"))
-assert a["solver"] == {"backend": "mumps", "ranks": 1}, a["solver"]
+def solver_is(s, ranks):
+    # Every shift factorised by MUMPS, no automatic probe (the backend was chosen by name).
+    assert (s["backend"], s["ranks"]) == ("mumps", ranks), s
+    assert set(s["shifts_by_backend"]) == {"mumps"} and s["shifts_by_backend"]["mumps"] > 0, s
+    assert s["auto_probes"] == [], s
+solver_is(a["solver"], 1)
 def relative(x, y):
     assert len(x) == len(y) > 0, (len(x), len(y))
     d = math.sqrt(sum((p["re"] - q["re"]) ** 2 + (p["im"] - q["im"]) ** 2 for p, q in zip(x, y)))
@@ -42,7 +47,7 @@ def relative(x, y):
     return d / n
 for run in ("two", "hand"):
     b = json.load(open(f"{work}/{run}/results.json"))
-    assert b["solver"] == {"backend": "mumps", "ranks": 2}, (run, b["solver"])
+    solver_is(b["solver"], 2)
     for key in ("output_coefficients", "normal_form_gamma"):
         r = relative(a[key], b[key])
         print(f"mumps ranks: {run}: {key}: {len(a[key])} coefficients, 1 vs 2 ranks relative difference {r:.3e}")

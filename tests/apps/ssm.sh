@@ -86,6 +86,10 @@ work = sys.argv[1]
 a = json.load(open(f"{work}/beam/results.json"))
 b = json.load(open(f"{work}/mumps/results.json"))
 assert a["solver"]["backend"] == "automatic" and b["solver"]["backend"] == "mumps", (a["solver"], b["solver"])
+# The strain form's augmented solves are LUs: automatic is UMFPACK there (no probe at this size),
+# and mumps by name puts every shift on MUMPS.
+assert set(a["solver"]["shifts_by_backend"]) == {"umfpack"} and a["solver"]["auto_probes"] == [], a["solver"]
+assert set(b["solver"]["shifts_by_backend"]) == {"mumps"} and b["solver"]["auto_probes"] == [], b["solver"]
 assert len(a["backbone"]) == len(b["backbone"]) > 0
 for p, q in zip(a["backbone"], b["backbone"]):
     for key in ("frequency_rad_s", "damping"):

@@ -18,7 +18,9 @@ namespace ssmkit {
 
 /// First thing in main(): std::nullopt on the driver (rank 0, or a process of its own: go on),
 /// the exit status on ranks 1..P-1 after the driver quit (return it from main). Throws
-/// ssmkit::Error on every rank when launched with P > 1 ranks by a build without MUMPS.
+/// ssmkit::Error on every rank when launched with P > 1 ranks by a build without MUMPS. Under
+/// P > 1 ranks it first gives each rank cores / (ranks on this machine) OpenBLAS threads
+/// (set_blas_threads, blas.hpp) unless OPENBLAS_NUM_THREADS or OMP_NUM_THREADS is set.
 std::optional<int> serve_worker_ranks();
 
 /// Ranks each MUMPS factorisation spans: 1 in a process of its own, P on the driver of a
