@@ -24,7 +24,11 @@ void from_umfpack(int status, const char* call) {
     case UMFPACK_WARNING_singular_matrix:
       throw Error(where + "matrix is singular (a zero pivot in the LU factorisation)");
     case UMFPACK_ERROR_out_of_memory:
-      throw OutOfMemoryError(where + "out of memory");
+      // Also what the int version (umfpack_di/zi) says when its workspace would pass 2^31 units.
+      throw OutOfMemoryError(where + "out of memory (or its 32-bit workspace index overflowed, ~16 GB)" +
+                             (mumps_available() ? "; MUMPS's LDL^T (ShiftedSolverOptions.backend / solver.backend: mumps) "
+                                                  "holds about half the factor of a complex LU"
+                                                : ""));
     case UMFPACK_ERROR_invalid_matrix:
       throw Error(where + "invalid matrix (column pointers or row indices inconsistent)");
     case UMFPACK_ERROR_different_pattern:
