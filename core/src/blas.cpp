@@ -44,19 +44,12 @@ int set_blas_threads(int threads) {
 }
 
 SingleThreadedBlas::SingleThreadedBlas() {
-  const auto get = lookup<GetInt>("openblas_get_num_threads");
-  const auto set = lookup<SetThreads>("openblas_set_num_threads");
-  if (!get || !set) return;
-  const int threads = get();
-  if (threads > 1) {
-    saved_ = threads;
-    set(1);
-  }
+  const int threads = set_blas_threads(1);  // 1 for any other BLAS: nothing to restore
+  if (threads > 1) saved_ = threads;
 }
 
 SingleThreadedBlas::~SingleThreadedBlas() {
-  if (saved_ == 0) return;
-  if (const auto set = lookup<SetThreads>("openblas_set_num_threads")) set(saved_);
+  if (saved_ != 0) set_blas_threads(saved_);
 }
 
 }  // namespace ssmkit

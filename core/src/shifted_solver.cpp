@@ -303,6 +303,15 @@ struct ShiftedSolver::Impl {
     return c;
   }
 
+  /// The new factor's size, working memory and nonzeros into e and its record; then check_factor.
+  template <class Scalar>
+  void record_factor(Entry& e, const SparseFactorization<Scalar>& f) {
+    e.mb = f.factor_megabytes();
+    e.peak_mb = f.peak_megabytes();
+    check_factor(e, f);  // finds or makes the record first
+    accuracies[e.record].factor_nonzeros = f.factor_nonzeros();
+  }
+
   Entry make_entry(std::complex<double> s) {
     Entry e{s, std::nullopt, std::nullopt, 0, 0};
     const auto t0 = Clock::now();
@@ -310,25 +319,11 @@ struct ShiftedSolver::Impl {
       if (options.backend == FactorizationBackend::mumps) {
         // Every shift on MUMPS: LDL^T for symmetric K, C, M (fresh() sets it), LU otherwise.
         if (s.imag() == 0) {
-          const Eigen::SparseMatrix<double> a = real_matrix(s.real());
-          auto f = fresh_shared(shared->mumps_real_proto, a, FactorizationBackend::mumps);
-          f.set_refinement_steps(options.refinement_steps);
-          ++stats.factorizations;
-          f.factorize(a);
-          e.real.emplace(std::move(f));
-          e.mb = e.real->factor_megabytes();
-          e.peak_mb = e.real->peak_megabytes();
-          check_factor(e, *e.real);
+          e.real.emplace(factor_on(FactorizationBackend::mumps, real_matrix(s.real())));
+          record_factor(e, *e.real);
         } else {
-          const Eigen::SparseMatrix<std::complex<double>> a = complex_matrix(s);
-          auto f = fresh_shared(shared->mumps_complex_proto, a, FactorizationBackend::mumps);
-          f.set_refinement_steps(options.refinement_steps);
-          ++stats.factorizations;
-          f.factorize(a);
-          e.complex.emplace(std::move(f));
-          e.mb = e.complex->factor_megabytes();
-          e.peak_mb = e.complex->peak_megabytes();
-          check_factor(e, *e.complex);
+          e.complex.emplace(factor_on(FactorizationBackend::mumps, complex_matrix(s)));
+          record_factor(e, *e.complex);
         }
       } else if (s.imag() == 0) {
         const Eigen::SparseMatrix<double> a = real_matrix(s.real());
@@ -350,15 +345,10 @@ struct ShiftedSolver::Impl {
           }
         }
         if (!e.real) factor_lu(e, a);
-        e.mb = e.real->factor_megabytes();
-        e.peak_mb = e.real->peak_megabytes();
-        check_factor(e, *e.real);
+        record_factor(e, *e.real);
       } else {
-        const Eigen::SparseMatrix<std::complex<double>> a = complex_matrix(s);
-        factor_lu(e, a);
-        e.mb = e.complex->factor_megabytes();
-        e.peak_mb = e.complex->peak_megabytes();
-        check_factor(e, *e.complex);
+        factor_lu(e, complex_matrix(s));
+        record_factor(e, *e.complex);
       }
     } catch (const Error& error) {
       stats.factor_seconds += seconds_since(t0);
@@ -366,9 +356,7 @@ struct ShiftedSolver::Impl {
     }
     const double seconds = seconds_since(t0);
     stats.factor_seconds += seconds;
-    ShiftAccuracy& r = accuracies[e.record];
-    r.factor_seconds = seconds;
-    r.factor_nonzeros = e.real ? e.real->factor_nonzeros() : e.complex->factor_nonzeros();
+    accuracies[e.record].factor_seconds = seconds;
     return e;
   }
 
