@@ -1,18 +1,14 @@
-// Helpers shared by the benchmarks (benchmarks/*.cpp): timers, peak memory, test matrices.
+// Helpers shared by the benchmarks (benchmarks/*.cpp): peak memory, test matrices (timers:
+// ssmkit/core/timing.hpp).
 #pragma once
 
 #include <Eigen/SparseCore>
 
 #include <sys/resource.h>
 
-#include <chrono>
 #include <vector>
 
 namespace ssmkit::bench {
-
-using Clock = std::chrono::steady_clock;
-
-inline double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 /// Peak resident set size of this process (MB; Linux reports kilobytes).
 inline double peak_rss_mb() {

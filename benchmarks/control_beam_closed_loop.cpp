@@ -20,6 +20,7 @@
 #include "bench_support.hpp"
 
 #include <ssmkit/control/mechanical_closed_loop.hpp>
+#include <ssmkit/core/timing.hpp>
 #include <ssmkit/fem/model.hpp>
 
 #include <nlohmann/json.hpp>
@@ -39,11 +40,11 @@ int main(int argc, char** argv) {
   const double a = argc > 5 ? std::atof(argv[5]) : 0.05;
   const double g = argc > 6 ? std::atof(argv[6]) : -0.2;
   const double frequency_scale = argc > 7 ? std::atof(argv[7]) : 0;  // 0: Omega
-  const auto t0 = bench::Clock::now();
+  const auto t0 = Clock::now();
   const fem::FemModel model = fem::build_model(fem::load_model_config(
       std::string(SSMKIT_SOURCE_DIR) + "/data/configs/ssmtool-vonkarman-beam.yaml",
       {"mesh.elements=" + std::to_string(elements)}));
-  const double build_s = bench::seconds_since(t0);
+  const double build_s = seconds_since(t0);
   const int n = static_cast<int>(model.system.dof());
   int tip = -1;
   for (int k = 0; k < model.system.outputs.outerSize() && tip < 0; ++k)
@@ -78,9 +79,9 @@ int main(int argc, char** argv) {
     options.progress = [&, name](const OdeProgress& p) {
       std::cerr << name << ": " << control::progress_line(p, n) << '\n';
     };
-    const auto start = bench::Clock::now();
+    const auto start = Clock::now();
     Run r{control::simulate_mechanical_closed_loop(the_loop, law, D, zero, zero, times, options), 0};
-    r.seconds = bench::seconds_since(start);
+    r.seconds = seconds_since(start);
     return r;
   };
   auto report = [&](const Run& r) {

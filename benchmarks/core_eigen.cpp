@@ -7,6 +7,7 @@
 #include <ssmkit/core/eigen_solver.hpp>
 #include <ssmkit/core/shifted_solver.hpp>
 #include <ssmkit/core/sparse_factorization.hpp>
+#include <ssmkit/core/timing.hpp>
 
 #include <nlohmann/json.hpp>
 #include <unsupported/Eigen/KroneckerProduct>
@@ -14,7 +15,6 @@
 #include <sys/resource.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <iostream>
@@ -26,8 +26,8 @@
 
 namespace {
 
-using ssmkit::bench::Clock;
-using ssmkit::bench::seconds_since;
+using ssmkit::Clock;
+using ssmkit::seconds_since;
 
 using ssmkit::bench::tridiagonal;
 

@@ -3,6 +3,7 @@
 // For each model: assembly time (M, K, von Kármán force), mechanism check (sparse LDL^T of K),
 // peak RSS after it, one f(x) and one K_t(x) evaluation (median of --repeat), memory of the
 // force representation per DOF.
+#include <ssmkit/core/timing.hpp>
 #include <ssmkit/fem/model.hpp>
 
 #include <nlohmann/json.hpp>
@@ -10,7 +11,6 @@
 #include <sys/resource.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cstring>
 #include <iostream>
 #include <random>
@@ -18,9 +18,8 @@
 
 namespace {
 
-double seconds_since(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
+using ssmkit::Clock;
+using ssmkit::seconds_since;
 
 double peak_rss_mb() {
   rusage usage{};
@@ -32,7 +31,7 @@ template <class F>
 double median_seconds(int repeat, F&& f) {
   std::vector<double> t;
   for (int i = 0; i < repeat; ++i) {
-    const auto start = std::chrono::steady_clock::now();
+    const auto start = Clock::now();
     f();
     t.push_back(seconds_since(start));
   }
@@ -45,7 +44,7 @@ nlohmann::json measure(const std::string& name, const ssmkit::fem::ModelConfig& 
   no_check.check_positive_definite = false;
   const ssmkit::fem::FemModel model = ssmkit::fem::build_model(config, no_check);
   const double rss_after_assembly = peak_rss_mb();
-  const auto check_start = std::chrono::steady_clock::now();
+  const auto check_start = Clock::now();
   ssmkit::fem::require_positive_definite_stiffness(model.system.K);
   const double check_seconds = seconds_since(check_start);
   const Eigen::Index n = model.system.dof();

@@ -9,6 +9,7 @@
 // difference of the two results, and the splitting counts; per composer the bytes kept per index.
 // Orders above --generic-max-order skip the generic composer (it is the slow reference).
 #include <ssmkit/core/splittings.hpp>
+#include <ssmkit/core/timing.hpp>
 #include <ssmkit/fem/model.hpp>
 
 #include <nlohmann/json.hpp>
@@ -17,7 +18,6 @@
 #include <time.h>
 
 #include <algorithm>
-#include <chrono>
 #include <complex>
 #include <cstring>
 #include <iostream>
@@ -26,7 +26,8 @@
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
+using ssmkit::Clock;
+using ssmkit::seconds_since;
 
 // The machine is shared: CPU seconds of this (single-threaded) process are the figure to
 // compare; wall seconds are reported beside them.
@@ -44,7 +45,7 @@ struct Stopwatch {
     const double cpu_start = cpu_seconds();
     f();
     cpu += cpu_seconds() - cpu_start;
-    wall += std::chrono::duration<double>(Clock::now() - start).count();
+    wall += seconds_since(start);
   }
 };
 

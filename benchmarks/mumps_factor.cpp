@@ -30,6 +30,7 @@
 #include <ssmkit/core/mpi_ranks.hpp>
 #include <ssmkit/core/shifted_solver.hpp>
 #include <ssmkit/core/symmetry.hpp>
+#include <ssmkit/core/timing.hpp>
 #include <ssmkit/fem/model.hpp>
 #include <ssmkit/fem/model_config.hpp>
 #include <ssmkit/ssm/mechanical_spectrum.hpp>
@@ -40,6 +41,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <complex>
 #include <ctime>
 #include <fstream>
@@ -54,8 +56,8 @@
 namespace {
 
 using cd = std::complex<double>;
-using ssmkit::bench::Clock;
-using ssmkit::bench::seconds_since;
+using ssmkit::Clock;
+using ssmkit::seconds_since;
 
 double thread_cpu_seconds() {
   timespec t{};

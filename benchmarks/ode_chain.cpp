@@ -6,10 +6,10 @@
 //
 // Run: build/benchmarks/bench_ode_chain [N = 1000] [T = 1]   (a few seconds; cost grows ~ N T)
 #include <ssmkit/core/ode.hpp>
+#include <ssmkit/core/timing.hpp>
 
 #include <nlohmann/json.hpp>
 
-#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <iostream>
@@ -19,6 +19,8 @@ namespace {
 
 using Sparse = Eigen::SparseMatrix<double>;
 using Eigen::VectorXd;
+using ssmkit::Clock;
+using ssmkit::seconds_since;
 
 /// tridiag(off, diag, off) of size n.
 Sparse tridiagonal(int n, double diag, double off) {
@@ -46,10 +48,6 @@ Sparse difference_operator(int n) {
   Sparse d(n + 1, n);
   d.setFromTriplets(t.begin(), t.end());
   return d;
-}
-
-double seconds_since(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
 nlohmann::json describe(const ssmkit::Trajectory& tr, double seconds) {
@@ -133,10 +131,10 @@ int main(int argc, char** argv) {
   options.relative_tolerance = 1e-7;
   options.absolute_tolerance = 1e-8;
 
-  auto start = std::chrono::steady_clock::now();
+  auto start = Clock::now();
   const auto a = ssmkit::integrate(mech, x0, v0, times, options);
   const double mech_seconds = seconds_since(start);
-  start = std::chrono::steady_clock::now();
+  start = Clock::now();
   const auto b = ssmkit::integrate(first, z0, times, options);
   const double first_seconds = seconds_since(start);
 

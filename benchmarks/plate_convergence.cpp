@@ -5,13 +5,13 @@
 // Prints JSON. Run: build/benchmarks/bench_plate_convergence [max_cells (default 64)] [max_static_cells (default 64)]
 #include <ssmkit/core/eigen_solver.hpp>
 #include <ssmkit/core/sparse_factorization.hpp>
+#include <ssmkit/core/timing.hpp>
 #include <ssmkit/fem/assembly.hpp>
 #include <ssmkit/fem/dof_map.hpp>
 #include <ssmkit/fem/plate_model.hpp>
 
 #include <nlohmann/json.hpp>
 
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -19,14 +19,12 @@
 #include <numbers>
 
 using namespace ssmkit::fem;
+using ssmkit::Clock;
+using ssmkit::seconds_since;
 
 namespace {
 
 constexpr double kE = 70e9, kNu = 0.33, kRho = 2700, kH = 0.01;
-
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
 
 struct Plate {
   RectangleMesh mesh;
@@ -42,7 +40,7 @@ Plate plate(int cells) {
   DofMap dofs(mesh.mesh.node_count(), 6, plate_fixed_dofs(mesh, "simply-supported"));
   ShellTriangleOptions so;
   so.thickness = kH;
-  const auto t0 = std::chrono::steady_clock::now();
+  const auto t0 = Clock::now();
   Assembly a = assemble(mesh.mesh, shell_triangle_factory({kE, kNu, kRho}, so), dofs);
   const double t = seconds_since(t0);
   return {std::move(mesh), std::move(dofs), std::move(a), t};
@@ -93,7 +91,7 @@ int main(int argc, char** argv) {
     row["cells"] = cells;
     row["free_dof"] = p.dofs.free_count();
     row["assembly_seconds"] = p.assembly_seconds;
-    const auto t0 = std::chrono::steady_clock::now();
+    const auto t0 = Clock::now();
     const double w1 = lowest_frequency(p.assembly);
     row["eigen_seconds"] = seconds_since(t0);
     const double error = std::abs(w1 - exact) / exact;
@@ -102,7 +100,7 @@ int main(int argc, char** argv) {
     if (previous_error > 0) row["omega_1_observed_order"] = std::log2(previous_error / error);
     previous_error = error;
     if (cells >= 8 && cells <= max_static) {
-      const auto t1 = std::chrono::steady_clock::now();
+      const auto t1 = Clock::now();
       const double w = centre_deflection(p, q, cells);
       row["static_seconds"] = seconds_since(t1);
       row["static_centre_w_over_h"] = w / kH;

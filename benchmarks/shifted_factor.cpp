@@ -15,6 +15,7 @@
 #include <ssmkit/core/allocator.hpp>
 #include <ssmkit/core/blas.hpp>
 #include <ssmkit/core/shifted_solver.hpp>
+#include <ssmkit/core/timing.hpp>
 #include <ssmkit/fem/model.hpp>
 #include <ssmkit/fem/model_config.hpp>
 #include <ssmkit/ssm/mechanical_spectrum.hpp>
@@ -35,8 +36,8 @@
 namespace {
 
 using cd = std::complex<double>;
-using ssmkit::bench::Clock;
-using ssmkit::bench::seconds_since;
+using ssmkit::Clock;
+using ssmkit::seconds_since;
 
 struct Timing {
   double factor_s = 0, factor_cpu_s = 0, solve_s = 0, mb = 0, backward_error = 0;

@@ -9,12 +9,12 @@
 // B - A X alone (the same product, timed here), the backward error and the refined columns.
 // Prints one JSON object; no assertions.
 #include <ssmkit/core/sparse_factorization.hpp>
+#include <ssmkit/core/timing.hpp>
 
 #include <nlohmann/json.hpp>
 #include <unsupported/Eigen/KroneckerProduct>
 
 #include <algorithm>
-#include <chrono>
 #include <complex>
 #include <cstring>
 #include <iostream>
@@ -26,9 +26,9 @@
 
 namespace {
 
-using ssmkit::bench::Clock;
+using ssmkit::Clock;
 using cd = std::complex<double>;
-using ssmkit::bench::seconds_since;
+using ssmkit::seconds_since;
 
 using ssmkit::bench::tridiagonal;
 

@@ -22,6 +22,7 @@
 #include <ssmkit/core/allocator.hpp>
 #include <ssmkit/core/blas.hpp>
 #include <ssmkit/core/mpi_ranks.hpp>
+#include <ssmkit/core/timing.hpp>
 #include <ssmkit/fem/model.hpp>
 #include <ssmkit/ssm/mechanical_control.hpp>
 #include <ssmkit/ssm/mechanical_spectrum.hpp>
@@ -31,7 +32,6 @@
 
 #include <sys/resource.h>
 
-#include <chrono>
 #include <cstring>
 #include <iostream>
 #include <numeric>
@@ -41,8 +41,9 @@
 #include "bench_support.hpp"
 
 namespace {
+using ssmkit::Clock;
 using ssmkit::bench::peak_rss_mb;
-using ssmkit::bench::seconds_since;
+using ssmkit::seconds_since;
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -101,7 +102,7 @@ int main(int argc, char** argv) {
   if (plate) overrides = {"mesh.nx=" + std::to_string(cells), "mesh.ny=" + std::to_string(cells)};
   else overrides = {"mesh.elements=" + std::to_string(elements)};
   try {
-    const auto t0 = std::chrono::steady_clock::now();
+    const auto t0 = Clock::now();
     const fem::ModelConfig cfg = fem::load_model_config(config, overrides);
     fem::BuildOptions build;
     build.check_positive_definite = false;
@@ -122,7 +123,7 @@ int main(int argc, char** argv) {
     if (rayleigh) so.rayleigh = ssm::RayleighDamping{cfg.damping.alpha, cfg.damping.beta};
     if (quadratic) so.damping = ssm::DampingModel::non_proportional;
     if (backend == FactorizationBackend::mumps) so.backend = backend;  // the eigen solver's operator too, as ssmkit ssm does
-    const auto t1 = std::chrono::steady_clock::now();
+    const auto t1 = Clock::now();
     ssm::MechanicalSpectrum spectrum = ssm::mechanical_spectrum(system, so, model.strain_operator);
     double fastest = 0;
     for (int m : modes) fastest = std::max(fastest, spectrum.frequencies(m));
@@ -143,7 +144,7 @@ int main(int argc, char** argv) {
     const bool strain_form = rayleigh && model.strain_operator.rows() > 0;
     if (strain_form) mo.strain = {model.strain_operator, cfg.damping.alpha, cfg.damping.beta};
     ssm::MechanicalSsmBuilder builder(system, spectrum, ssm::eigenvalues_of_modes(spectrum, modes), mo);
-    const auto t2 = std::chrono::steady_clock::now();
+    const auto t2 = Clock::now();
     const ssm::MechanicalSsm ssm = builder.compute();
     const double ssm_s = seconds_since(t2);
     nlohmann::json per_order = nlohmann::json::array();
@@ -181,7 +182,7 @@ int main(int argc, char** argv) {
       ssm::ParametricPartOptions po;
       po.order = control_order;
       po.progress = mo.progress;
-      const auto t3 = std::chrono::steady_clock::now();
+      const auto t3 = Clock::now();
       const ssm::MechanicalControlledModel rom = ssm::controlled_model(builder, ssm, law, ports, po);
       const double control_s = seconds_since(t3);
       const auto& cs = rom.statistics();

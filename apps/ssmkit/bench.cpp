@@ -55,7 +55,6 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <chrono>
 #include <csignal>
 #include <cstring>
 #include <cmath>
@@ -73,8 +72,8 @@ namespace {
 
 namespace fs = std::filesystem;
 using json = nlohmann::json;
-using ssmkit::cli::Clock;
-using ssmkit::cli::seconds_since;
+using ssmkit::Clock;
+using ssmkit::seconds_since;
 using cd = std::complex<double>;
 
 

@@ -1,20 +1,19 @@
 #include "model_source.hpp"
 
+#include <ssmkit/core/timing.hpp>
 #include <ssmkit/fem/model_config.hpp>
-
-#include <chrono>
 
 namespace ssmkit::cli {
 
 ModelSource::ModelSource(const std::string& text, const std::string& path, const std::vector<std::string>& overrides,
                          const fem::BuildOptions& build) {
-  const auto start = std::chrono::steady_clock::now();
+  const auto start = Clock::now();
   if (fem::is_user_model_config(fem::apply_config_overrides(text, path, overrides))) {
     user_.emplace(fem::load_user_model(fem::parse_user_model_config(text, path, overrides)));
   } else {
     built_.emplace(fem::build_model(fem::parse_model_config(text, path, overrides), build));
   }
-  seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  seconds_ = seconds_since(start);
 }
 
 const Eigen::SparseMatrix<double>& ModelSource::strain_operator() const {

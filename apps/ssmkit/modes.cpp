@@ -16,6 +16,7 @@
 #include "output_files.hpp"
 
 #include <ssmkit/core/eigen_solver.hpp>
+#include <ssmkit/core/timing.hpp>
 #include <ssmkit/fem/model.hpp>
 #include <ssmkit/fem/model_io.hpp>
 
@@ -23,7 +24,6 @@
 #include <nlohmann/json.hpp>
 
 
-#include <chrono>
 #include <cmath>
 #include <complex>
 #include <filesystem>
@@ -39,6 +39,8 @@ struct ModesArguments {
   std::string out = "ssmkit-modes";
 };
 
+using ssmkit::Clock;
+using ssmkit::seconds_since;
 using ssmkit::cli::peak_rss_mb;
 
 void progress(const std::string& message) { std::cerr << "ssmkit modes: " << message << std::endl; }
@@ -65,11 +67,11 @@ void run_modes(const ModesArguments& args) {
   const std::string factorization = strain_form ? "strain-form QR" : "cholesky";
   progress(fmt::format("computing the {} slowest eigenpairs (shift-invert Lanczos about 0, K factorised by {})", args.count,
                        factorization));
-  const auto start = std::chrono::steady_clock::now();
+  const auto start = Clock::now();
   const ssmkit::SymmetricEigenResult eig = strain_form
                                                ? ssmkit::symmetric_eigenpairs_strain_form(strain_operator, s.M, options)
                                                : ssmkit::symmetric_eigenpairs(s.K, s.M, options);
-  const double eigen_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double eigen_seconds = seconds_since(start);
   progress(fmt::format("{} ({} of {} converged, {} solves, max relative residual {:.2e}) in {:.3f} s",
                        eig.summary.converged ? "converged" : "NOT converged", eig.summary.converged_count,
                        eig.summary.requested, eig.summary.solves, eig.summary.max_relative_residual, eigen_seconds));

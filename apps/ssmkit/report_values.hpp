@@ -1,20 +1,17 @@
-// Small values the commands report in their results.json: elapsed time, peak memory, complex numbers.
+// Small values the commands report in their results.json: peak memory, complex numbers (elapsed
+// time: ssmkit/core/timing.hpp, included here for the commands).
 #pragma once
+
+#include <ssmkit/core/timing.hpp>
 
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
 #include <sys/resource.h>
 
-#include <chrono>
 #include <complex>
 
 namespace ssmkit::cli {
-
-using Clock = std::chrono::steady_clock;
-
-/// Seconds since t0 (steady clock).
-inline double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 /// Peak resident set size of this process in MB (Linux reports kilobytes).
 inline double peak_rss_mb() {

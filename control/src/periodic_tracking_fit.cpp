@@ -4,12 +4,12 @@
 #include "model_types.hpp"
 
 #include <ssmkit/core/error.hpp>
+#include <ssmkit/core/timing.hpp>
 
 #include <ceres/ceres.h>
 #include <ceres/manifold.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <memory>
 #include <numbers>
@@ -123,7 +123,7 @@ struct PeriodResiduals {
 template <ReducedModel M>
 PeriodicTrackingResult fit_periodic_tracking(const M& model, const PeriodicFeedbackLaw& law, const PeriodicReference& reference,
                                              const PeriodicTrackingOptions& options) {
-  const auto start = std::chrono::steady_clock::now();
+  const auto start = Clock::now();
   const int d = model.dimension(), np = model.parameter_count(), N = full_dimension_of(model);
   law.validate();
   require(np >= 1, "model.parameter_count()", np, ">= 1 control coefficient");
@@ -243,7 +243,7 @@ PeriodicTrackingResult fit_periodic_tracking(const M& model, const PeriodicFeedb
     s.stable = orbit.converged && orbit.stable;
     s.max_floquet_modulus = orbit.max_floquet_modulus;
   }
-  s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  s.seconds = seconds_since(start);
   return result;
 }
 

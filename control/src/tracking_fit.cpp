@@ -4,11 +4,11 @@
 #include "model_types.hpp"
 
 #include <ssmkit/core/error.hpp>
+#include <ssmkit/core/timing.hpp>
 
 #include <ceres/ceres.h>
 
 #include <algorithm>
-#include <chrono>
 #include <limits>
 #include <cmath>
 #include <numbers>
@@ -121,7 +121,7 @@ struct TrackingResiduals {
 template <ReducedModel M>
 FitResult fit_tracking_law(const M& model, const PeriodicReference& reference, const TrackingObjective& objective,
                            const FitOptions& options) {
-  const auto start = std::chrono::steady_clock::now();
+  const auto start = Clock::now();
   const int np = model.parameter_count();
   require(np >= 1, "model.parameter_count()", np, ">= 1 control coefficient to fit");
   objective.validate(full_dimension_of(model));
@@ -182,7 +182,7 @@ FitResult fit_tracking_law(const M& model, const PeriodicReference& reference, c
     }
     result.summary.mean_divergence = integral / ((probe.steps - probe.last_period_begin) * probe.h);
   }
-  result.summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  result.summary.seconds = seconds_since(start);
   return result;
 }
 

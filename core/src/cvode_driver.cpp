@@ -4,12 +4,12 @@
 #include "sundials_handles.hpp"
 
 #include <ssmkit/core/error.hpp>
+#include <ssmkit/core/timing.hpp>
 
 #include <cvode/cvode_ls.h>
 #include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
-#include <chrono>
 #include <cmath>
 #include <exception>
 #include <string>
@@ -46,12 +46,12 @@ struct Session {
   std::exception_ptr callback_error;  // re-thrown after CVode returns
   std::string cvode_message;          // the last message CVODE wanted to print
   std::string note;                   // our own diagnosis (e.g. a failed factorisation)
-  std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
+  Clock::time_point start = Clock::now();
   double max_wall_seconds = 0;        // 0: no limit
   bool wall_time_exceeded = false;
   double reached = 0;                 // the last output time reached
   [[nodiscard]] double elapsed() const {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return seconds_since(start);
   }
 };
 

@@ -8,20 +8,18 @@
 #include <ssmkit/core/eigen_solver.hpp>
 #include <ssmkit/core/krylov_schur.hpp>
 #include <ssmkit/core/shifted_solver.hpp>
+#include <ssmkit/core/timing.hpp>
 
 #include <Eigen/Eigenvalues>
 
 #include <algorithm>
-#include <chrono>
 #include <limits>
 #include <numeric>
 
 namespace ssmkit {
 namespace {
 
-using Clock = std::chrono::steady_clock;
 using cd = std::complex<double>;
-double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 }  // namespace
 

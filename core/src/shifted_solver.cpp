@@ -6,10 +6,10 @@
 
 #include <ssmkit/core/mpi_ranks.hpp>
 #include <ssmkit/core/symmetry.hpp>
+#include <ssmkit/core/timing.hpp>
 
 #include <time.h>
 
-#include <chrono>
 #include <condition_variable>
 #include <list>
 #include <mutex>
@@ -18,9 +18,6 @@
 
 namespace ssmkit {
 namespace {
-
-using Clock = std::chrono::steady_clock;
-double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 /// CPU time of the whole process (every thread: the BLAS's own included).
 double process_cpu_seconds() {

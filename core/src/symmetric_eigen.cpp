@@ -8,6 +8,7 @@
 #include <ssmkit/core/eigen_solver.hpp>
 #include <ssmkit/core/shifted_solver.hpp>
 #include <ssmkit/core/symmetry.hpp>
+#include <ssmkit/core/timing.hpp>
 
 #include "factorization_impl.hpp"
 #include "krylov_sizes.hpp"
@@ -16,16 +17,12 @@
 #include <Spectra/SymGEigsShiftSolver.h>
 
 #include <algorithm>
-#include <chrono>
 #include <limits>
 #include <numeric>
 #include <optional>
 
 namespace ssmkit {
 namespace {
-
-using Clock = std::chrono::steady_clock;
-double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 std::string size_text(const Eigen::SparseMatrix<double>& a) { return std::to_string(a.rows()) + "x" + std::to_string(a.cols()); }
 

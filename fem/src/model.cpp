@@ -1,13 +1,13 @@
 #include <ssmkit/fem/model.hpp>
 
 #include <ssmkit/core/error.hpp>
+#include <ssmkit/core/timing.hpp>
 #include "shortest_number.hpp"
 #include <ssmkit/fem/beam_element.hpp>
 #include <ssmkit/fem/beam_mesh.hpp>
 #include <ssmkit/fem/plate_model.hpp>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 
 namespace ssmkit::fem {
@@ -94,7 +94,7 @@ Eigen::Index node_at(const Mesh& mesh, double x, double y, const std::string& ke
 
 FemModel build_model(const ModelConfig& config, const BuildOptions& options) {
   config.validate();
-  const auto start = std::chrono::steady_clock::now();
+  const auto start = Clock::now();
   Discretisation d = discretise(config);
   DofMap dofs(d.mesh.node_count(), d.dofs_per_node, d.fixed);
   FemModel model{config, std::move(d.mesh), d.components, std::move(dofs), {}, nullptr, {}, 0.0, {}};
@@ -145,7 +145,7 @@ FemModel build_model(const ModelConfig& config, const BuildOptions& options) {
   } catch (const Error& e) {
     throw Error(src + "boundary = " + config.boundary + ": " + e.what());
   }
-  model.assembly_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  model.assembly_seconds = seconds_since(start);
   return model;
 }
 

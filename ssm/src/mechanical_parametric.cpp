@@ -21,10 +21,8 @@
 namespace ssmkit::ssm {
 
 using detail::cd;
-using detail::Clock;
 using detail::kMb;
 using detail::multi_index_text;
-using detail::seconds_since;
 
 namespace {
 

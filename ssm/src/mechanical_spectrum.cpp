@@ -8,12 +8,12 @@
 #include <ssmkit/core/shifted_solver.hpp>
 #include <ssmkit/core/sparse_factorization.hpp>
 #include <ssmkit/core/symmetry.hpp>
+#include <ssmkit/core/timing.hpp>
 
 #include <Eigen/Eigenvalues>
 
 #include <algorithm>
 #include <array>
-#include <chrono>
 #include <cmath>
 #include <complex>
 #include <limits>
@@ -152,11 +152,11 @@ std::vector<Eigen::VectorXcd> basis_of(const std::vector<QuadraticMode>& modes, 
 // One N x N solve with K + s C + s^2 M per application, nothing of size 2N but the vectors.
 QuadraticModes quadratic_modes(ShiftedSolver& solver, const Quadratic& q, int count, cd shift, double tolerance,
                                int max_iterations) {
-  const auto t0 = std::chrono::steady_clock::now();
+  const auto t0 = Clock::now();
   const Eigen::Index n = q.M.rows();
   const bool real_shift = shift.imag() == 0;
   const long solves_before = solver.stats().solves;
-  const auto t_factor = std::chrono::steady_clock::now();
+  const auto t_factor = Clock::now();
   try {
     solver.factor(shift);
   } catch (const Error& e) {
@@ -171,7 +171,7 @@ QuadraticModes quadratic_modes(ShiftedSolver& solver, const Quadratic& q, int co
   }
   QuadraticModes out;
   EigenSummary& summary = out.summary;
-  summary.factor_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_factor).count();
+  summary.factor_seconds = seconds_since(t_factor);
   summary.requested = count;
   const Eigen::SparseMatrix<cd> Cc = q.C.cast<cd>(), Mc = q.M.cast<cd>();
   const auto apply = [&](const Eigen::VectorXcd& z) -> Eigen::VectorXcd {
@@ -262,7 +262,7 @@ QuadraticModes quadratic_modes(ShiftedSolver& solver, const Quadratic& q, int co
     summary.message = "not converged: the Ritz estimates met the tolerance but the quadratic residuals do not (" + residual_check +
                       "); a tolerance below their rounding floor cannot be met";
   summary.message += "; ncv = " + std::to_string(ks.ncv) + " vectors of length 2N";
-  summary.total_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  summary.total_seconds = seconds_since(t0);
   out.modes = std::move(found);
   return out;
 }
@@ -305,7 +305,7 @@ void MechanicalSpectrumOptions::validate(Eigen::Index n) const {
 
 MechanicalSpectrum mechanical_spectrum(const MechanicalSystem& system, const MechanicalSpectrumOptions& options,
                                        const Eigen::SparseMatrix<double>& strain_operator) {
-  const auto t0 = std::chrono::steady_clock::now();
+  const auto t0 = Clock::now();
   system.validate();
   const Eigen::Index n = system.dof();
   options.validate(n);
@@ -541,7 +541,7 @@ MechanicalSpectrum mechanical_spectrum(const MechanicalSystem& system, const Mec
   } else {
     s.fastest_decay_method = "not computed (bound_fastest_decay = false)";
   }
-  s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  s.seconds = seconds_since(t0);
   return s;
 }
 

@@ -15,7 +15,6 @@
 #include <algorithm>
 #include <tuple>
 #include <atomic>
-#include <chrono>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -27,11 +26,9 @@
 namespace ssmkit::ssm {
 
 using detail::cd;
-using detail::Clock;
 using detail::kMb;
 using detail::multi_index_text;
 using detail::run_on_lanes;
-using detail::seconds_since;
 
 namespace {
 void check_strain_form(const MechanicalSystem& system, const StrainForm& sf) {

@@ -6,6 +6,7 @@
 
 #include <ssmkit/core/blas.hpp>
 #include <ssmkit/core/error.hpp>
+#include <ssmkit/core/timing.hpp>
 
 #include "bordered_solver.hpp"
 #include "shifted_operator.hpp"
@@ -14,7 +15,6 @@
 
 #include <algorithm>
 #include <atomic>
-#include <chrono>
 #include <complex>
 #include <exception>
 #include <functional>
@@ -27,11 +27,8 @@
 namespace ssmkit::ssm::detail {
 
 using cd = std::complex<double>;
-using Clock = std::chrono::steady_clock;
 
 inline constexpr double kMb = 1024.0 * 1024.0;
-
-inline double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 inline std::string multi_index_text(std::span<const int> m) {
   std::string s = "(";

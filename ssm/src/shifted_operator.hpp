@@ -17,12 +17,12 @@
 
 #include <ssmkit/core/error.hpp>
 #include <ssmkit/core/shifted_solver.hpp>
+#include <ssmkit/core/timing.hpp>
 
 #include <Eigen/Core>
 #include <Eigen/SparseCore>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <complex>
 #include <optional>
@@ -161,9 +161,9 @@ class ShiftedOperator {
     const std::complex<double> t = solver_shift(s);
     probe.factor(t);  // a first factor: the analysis if nobody made it yet
     probe.clear();
-    const auto t0 = std::chrono::steady_clock::now();
+    const auto t0 = Clock::now();
     probe.factor(t);
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return seconds_since(t0);
   }
 
   /// One factorisation at s on a fresh sibling: the MB its factor holds and the MB it held

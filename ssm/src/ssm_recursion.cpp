@@ -11,10 +11,10 @@
 
 #include <ssmkit/core/error.hpp>
 #include <ssmkit/core/multi_index_set.hpp>
+#include <ssmkit/core/timing.hpp>
 
 #include "cohomological_solver.hpp"
 
-#include <chrono>
 #include <cmath>
 #include <map>
 
@@ -39,7 +39,7 @@ class SsmBuilder {
       : sys_(system), master_(master), law_(law), opt_(options), eps_order_(eps_order) {}
 
   SsmExpansion run(const Spectrum& spectrum) {
-    const auto t0 = std::chrono::steady_clock::now();
+    const auto t0 = Clock::now();
     const int N = sys_.dimension(), d = master_.dimension(), np = law_.parameter_count();
     const int Hlaw = law_.max_harmonic(), H = eps_order_ * Hlaw, P = opt_.order;
     require(d <= 63, "master dimension", d, "at most 63");
@@ -241,7 +241,7 @@ class SsmBuilder {
     e.summary_.coefficients = solved;
     e.summary_.factorizations = solver.factorizations();
     e.summary_.min_rcond = solver.min_rcond();
-    e.summary_.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    e.summary_.seconds = seconds_since(t0);
     return e;
   }
 

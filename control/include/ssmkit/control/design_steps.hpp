@@ -15,11 +15,11 @@
 #include <ssmkit/control/feedback_law.hpp>
 #include <ssmkit/control/periodic_reference.hpp>
 #include <ssmkit/control/tracking_fit.hpp>
+#include <ssmkit/core/timing.hpp>
 #include <ssmkit/ssm/mechanical_spectrum.hpp>
 
 #include <Eigen/Core>
 
-#include <chrono>
 #include <optional>
 #include <utility>
 
@@ -71,8 +71,6 @@ template <class Build, class Fit>
 auto design_with_gain_in_linear_part(Build&& build, Fit&& fit, int gain_index, const Eigen::VectorXd& start,
                                      double start_gain, int passes) {
   using Model = std::decay_t<decltype(build(0.0))>;
-  using Clock = std::chrono::steady_clock;
-  const auto seconds = [](Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); };
   LinearGainDesign<Model> d;
   Eigen::VectorXd total = start;
   d.linear_gain = start_gain;
@@ -80,12 +78,12 @@ auto design_with_gain_in_linear_part(Build&& build, Fit&& fit, int gain_index, c
     if (pass > 0) d.linear_gain = total[gain_index];
     auto t0 = Clock::now();
     d.model.emplace(build(d.linear_gain));
-    d.build_s += seconds(t0);
+    d.build_s += seconds_since(t0);
     t0 = Clock::now();
     Eigen::VectorXd D = total;
     D[gain_index] -= d.linear_gain;
     d.fit = fit(*d.model, D);
-    d.fit_s += seconds(t0);
+    d.fit_s += seconds_since(t0);
     total = d.fit.coefficients;
     total[gain_index] += d.linear_gain;
     d.passes = pass + 1;
