@@ -1,11 +1,9 @@
 // The order-by-order composition of a polynomial force with a polynomial displacement field:
-// the splittings of a multi-index, the generic ForceComposer (NonlinearForce::make_composer)
-// and compose_force_order, each against the Taylor coefficients of f(x(p)) obtained
-// independently by a discrete Cauchy integral over a torus of sample points.
-#include "series_test_support.hpp"
-
+// the splittings of a multi-index and the generic ForceComposer (NonlinearForce::make_composer),
+// against the Taylor coefficients of f(x(p)) obtained independently by a discrete Cauchy
+// integral over a torus of sample points.
 #include <ssmkit/core/error.hpp>
-#include <ssmkit/core/force_composition.hpp>
+#include <ssmkit/core/multi_index_set.hpp>
 #include <ssmkit/core/splittings.hpp>
 #include <ssmkit/core/tensor_force.hpp>
 
@@ -16,6 +14,7 @@
 #include <complex>
 #include <memory>
 #include <numbers>
+#include <random>
 #include <set>
 
 namespace {
@@ -36,6 +35,16 @@ TensorForce random_tensor_force(int n, std::mt19937& rng) {
         for (int l = k; l < n; ++l) cubic.push_back({i, j, k, l, u(rng)});
       }
   return TensorForce(n, std::move(quadratic), std::move(cubic));
+}
+
+// rows x set.size() random complex coefficients, zero outside total orders [low, high].
+Eigen::MatrixXcd random_coefficients(const MultiIndexSet& set, Eigen::Index rows, int low, int high, std::mt19937& rng) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Eigen::MatrixXcd c = Eigen::MatrixXcd::Zero(rows, set.size());
+  for (Eigen::Index i = 0; i < set.size(); ++i)
+    if (set.order(i) >= low && set.order(i) <= high)
+      for (Eigen::Index r = 0; r < rows; ++r) c(r, i) = {u(rng), u(rng)};
+  return c;
 }
 
 // Taylor coefficients of F(p) = f(x(p)) for every index of `set`, from samples on the torus
@@ -124,13 +133,13 @@ TEST(Splittings, EveryOrderedPairAndTripleOnceAgainstBruteForce) {
 class GenericComposer : public ::testing::TestWithParam<int> {};
 
 // The generic composer fed order by order (compose m, then add x_m, as the SSM recursion
-// does) and compose_force_order on the whole field both give the Cauchy coefficients.
+// does) gives the Cauchy coefficients.
 TEST_P(GenericComposer, MatchesCauchyCoefficientsOfTheComposedForce) {
   const int d = GetParam(), order = 5, n = 4;
   std::mt19937 rng(70 + d);
   const TensorForce f = random_tensor_force(n, rng);
   const auto set = std::make_shared<const MultiIndexSet>(d, order);
-  const Eigen::MatrixXcd x = ssmkit::test::random_coefficients<Complex>(*set, n, 1, order, rng);
+  const Eigen::MatrixXcd x = random_coefficients(*set, n, 1, order, rng);
   const double rho = 0.5;
   double scale = 0;
   const Eigen::MatrixXcd reference = cauchy_coefficients(f, *set, x, rho, scale);
@@ -140,19 +149,15 @@ TEST_P(GenericComposer, MatchesCauchyCoefficientsOfTheComposedForce) {
   const auto tolerance = [&](int k) { return 1e-12 * scale / std::pow(rho, k); };
 
   const auto composer = f.make_composer();
-  const ssmkit::PolynomialMap<Complex> field(set, x);
   ssmkit::Splittings s;
   Eigen::VectorXcd out(n);
   for (int k = 1; k <= order; ++k) {
-    const Eigen::MatrixXcd by_order = k >= 2 ? ssmkit::compose_force_order(f, field, k) : Eigen::MatrixXcd();
     for (const Eigen::Index m : set->of_order(k)) {
       if (k >= 2) {
         ssmkit::splittings(*set, m, s);
         composer->compose(m, s.pairs, s.triples, out);
         const Eigen::VectorXcd expected = reference.col(m);
         EXPECT_LT((out - expected).norm(), tolerance(k)) << "composer, index " << m << ", |expected| " << expected.norm();
-        EXPECT_LT((by_order.col(m - set->of_order(k).front()) - expected).norm(), tolerance(k))
-            << "compose_force_order, index " << m;
         EXPECT_GT(expected.norm(), 1e3 * tolerance(k)) << "index " << m << ": the check must resolve the coefficient";
       }
       composer->add(m, x.col(m));

@@ -347,50 +347,6 @@ TEST(SelfCheckingNumerics, SymmetricEigenTooTightToleranceIsNotConverged) {
   EXPECT_GT(r.summary.max_backward_error, options.tolerance);
 }
 
-// The same for the complex Krylov-Schur solver: recomputed residual, and too few restarts.
-TEST(SelfCheckingNumerics, GeneralEigenResidualIsRecomputedAndTested) {
-  const int n = 120;
-  const Sparse k = ssmkit::test::laplacian_1d(n), m = ssmkit::test::lumped_mass_1d(n);
-  Sparse c = 0.02 * m + 1e-4 * k;
-  // First-order pencil A v = lambda B v, A = [-K 0; 0 M], B = [C M; M 0].
-  std::vector<Eigen::Triplet<double>> ta, tb;
-  const auto put = [](std::vector<Eigen::Triplet<double>>& t, const Sparse& s, int r0, int c0, double f) {
-    for (int j = 0; j < s.outerSize(); ++j)
-      for (Sparse::InnerIterator it(s, j); it; ++it) t.emplace_back(r0 + it.row(), c0 + it.col(), f * it.value());
-  };
-  put(ta, k, 0, 0, -1);
-  put(ta, m, n, n, 1);
-  put(tb, c, 0, 0, 1);
-  put(tb, m, 0, n, 1);
-  put(tb, m, n, 0, 1);
-  Sparse a(2 * n, 2 * n), b(2 * n, 2 * n);
-  a.setFromTriplets(ta.begin(), ta.end());
-  b.setFromTriplets(tb.begin(), tb.end());
-  ssmkit::GeneralEigenOptions options;
-  options.count = 4;
-  options.shift = cd(0, 5.0);
-  const auto r = ssmkit::general_eigenpairs(a, b, options);
-  ASSERT_TRUE(r.summary.converged) << r.summary.message;
-  double worst = 0;
-  for (int j = 0; j < r.eigenvalues.size(); ++j)
-    worst = std::max(worst, pair_backward_error(a, b, Eigen::VectorXcd(r.vectors.col(j)), r.eigenvalues(j)));
-  EXPECT_NEAR(r.summary.max_backward_error, worst, 16 * eps);
-  EXPECT_LE(r.summary.max_backward_error, options.tolerance);
-
-  // Below eps: the Ritz estimates may claim it, the recomputed residual cannot meet it.
-  options.tolerance = 1e-17;
-  const auto tight = ssmkit::general_eigenpairs(a, b, options);
-  EXPECT_FALSE(tight.summary.converged);
-  EXPECT_THAT(tight.summary.message, HasSubstr("not converged"));
-
-  options.tolerance = 1e-10;
-  options.max_iterations = 1;
-  options.krylov_dimension = 6;
-  const auto few = ssmkit::general_eigenpairs(a, b, options);
-  EXPECT_FALSE(few.summary.converged);
-  EXPECT_THAT(few.summary.message, HasSubstr("not converged"));
-}
-
 // ---- Mechanical CVODE path ----------------------------------------------------------------------
 
 /// A 3-DOF chain M x'' + C x' + K x + f(x) = g(t) with a cubic spring force.

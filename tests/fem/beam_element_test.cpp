@@ -1,7 +1,8 @@
 // The von Kármán beam element and the VonKarmanForce against independent computations.
 #include "beam_fixture.hpp"
 
-#include <ssmkit/core/force_composition.hpp>
+#include <ssmkit/core/multi_index_set.hpp>
+#include <ssmkit/core/splittings.hpp>
 #include <ssmkit/core/tensor_force.hpp>
 #include <ssmkit/fem/assembly.hpp>
 #include <ssmkit/fem/beam_element.hpp>
@@ -192,44 +193,63 @@ TEST(NonlinearForce, CompositionCoefficientMatchesPolynomialExpansion) {
   EXPECT_LT(composed.imag().norm(), 1e-14 * composed.real().norm());
 }
 
-TEST(NonlinearForce, ComposeForceOrderMatchesUnivariateExpansionAndTheHook) {
-  // One variable: W(p) = X1 p + X2 p^2 + X3 p^3, f(W(p)) a degree-9 polynomial whose
-  // coefficients of p^2 .. p^4 (they need W up to order 3) are read off by exact interpolation.
+TEST(NonlinearForce, ComposerMatchesUnivariateExpansionAndTheHook) {
+  // The force's own composer (make_composer: the quadrature-point one the SSM builder uses), fed
+  // order by order as the recursion feeds it. One variable: W(p) = X1 p + X2 p^2 + X3 p^3,
+  // f(W(p)) a degree-9 polynomial whose coefficients of p^2 .. p^4 (they need W up to order 3)
+  // are read off by exact interpolation.
   const FemModel model = build_model(testing::beam_config(4));
   const Eigen::Index n = model.dofs.free_count();
   std::mt19937 rng(8);
-  auto set1 = std::make_shared<const MultiIndexSet>(1, 4);
-  Eigen::MatrixXcd c = Eigen::MatrixXcd::Zero(n, set1->size());
-  for (int order = 1; order <= 3; ++order) c.col(set1->index_of({order})) = sample_state(static_cast<int>(n), rng, 1e-2).cast<std::complex<double>>();
-  const PolynomialMap<std::complex<double>> w(set1, c);
+  const MultiIndexSet set1(1, 4);
+  Eigen::MatrixXcd c = Eigen::MatrixXcd::Zero(n, set1.size());
+  for (int order = 1; order <= 3; ++order) c.col(set1.index_of({order})) = sample_state(static_cast<int>(n), rng, 1e-2).cast<std::complex<double>>();
   Eigen::MatrixXd vandermonde(10, 10), values(10, n);
   for (int k = 0; k < 10; ++k) {
     const double p = std::cos(M_PI * (k + 0.5) / 10);
     for (int d = 0; d < 10; ++d) vandermonde(k, d) = std::pow(p, d);
     Eigen::VectorXd x = Eigen::VectorXd::Zero(n);
-    for (int order = 1; order <= 3; ++order) x += c.col(set1->index_of({order})).real() * std::pow(p, order);
+    for (int order = 1; order <= 3; ++order) x += c.col(set1.index_of({order})).real() * std::pow(p, order);
     values.row(k) = (*model.force)(x).transpose();
   }
   const Eigen::MatrixXd poly = vandermonde.partialPivLu().solve(values);
-  for (int k = 2; k <= 4; ++k) {
-    const Eigen::MatrixXcd composed = compose_force_order(*model.force, w, k);
-    ASSERT_EQ(composed.cols(), 1);
-    // interpolation is exact; the 10-point Vandermonde solve costs ~cond(V) ~ 1e3 times rounding
-    EXPECT_LT((composed.col(0).real() - poly.row(k).transpose()).norm(), 1e-9 * poly.row(k).norm()) << "order " << k;
+  const auto composer = model.force->make_composer();
+  Splittings s;
+  Eigen::VectorXcd composed(n);
+  for (int k = 1; k <= 4; ++k) {
+    const Eigen::Index m = set1.index_of({k});
+    if (k >= 2) {
+      splittings(set1, m, s);
+      composer->compose(m, s.pairs, s.triples, composed);
+      // interpolation is exact; the 10-point Vandermonde solve costs ~cond(V) ~ 1e3 times rounding
+      EXPECT_LT((composed.real() - poly.row(k).transpose()).norm(), 1e-9 * poly.row(k).norm()) << "order " << k;
+    }
+    composer->add(m, c.col(m));
   }
   // two variables: order-3 coefficient of p1 p2^2 against the explicit pair/triple hook
-  auto set2 = std::make_shared<const MultiIndexSet>(2, 3);
-  Eigen::MatrixXcd c2 = Eigen::MatrixXcd::Random(n, set2->size()) * 1e-2;
+  const MultiIndexSet set2(2, 3);
+  Eigen::MatrixXcd c2 = Eigen::MatrixXcd::Random(n, set2.size()) * 1e-2;
   c2.col(0).setZero();
-  const PolynomialMap<std::complex<double>> w2(set2, c2);
-  const Eigen::MatrixXcd order3 = compose_force_order(*model.force, w2, 3);
-  const int e1 = static_cast<int>(set2->index_of({1, 0})), e2 = static_cast<int>(set2->index_of({0, 1}));
-  const int m11 = static_cast<int>(set2->index_of({1, 1})), m02 = static_cast<int>(set2->index_of({0, 2}));
+  const auto composer2 = model.force->make_composer();
+  const Eigen::Index target = set2.index_of({1, 2});
+  Eigen::VectorXcd order3(n);
+  for (int k = 1; k <= 3; ++k)
+    for (const Eigen::Index m : set2.of_order(k)) {
+      if (k >= 2) {
+        splittings(set2, m, s);
+        composer2->compose(m, s.pairs, s.triples, composed);
+        if (m == target) order3 = composed;
+      }
+      composer2->add(m, c2.col(m));
+    }
+  const int e1 = static_cast<int>(set2.index_of({1, 0})), e2 = static_cast<int>(set2.index_of({0, 1}));
+  const int m11 = static_cast<int>(set2.index_of({1, 1})), m02 = static_cast<int>(set2.index_of({0, 2}));
   const std::array<std::array<int, 2>, 4> pairs{{{e1, m02}, {m02, e1}, {e2, m11}, {m11, e2}}};
   const std::array<std::array<int, 3>, 3> triples{{{e1, e2, e2}, {e2, e1, e2}, {e2, e2, e1}}};
   const Eigen::VectorXcd expected = composition_coefficient(*model.force, c2, pairs, triples);
-  const Eigen::Index column = set2->index_of({1, 2}) - set2->of_order(3).front();
-  EXPECT_LT((order3.col(column) - expected).norm(), 1e-13 * expected.norm());
+  // the same finite sums, grouped differently (pointwise products at the quadrature points vs
+  // multilinear forms): they agree to rounding, 1e-12 relative as in von_karman_composer_test
+  EXPECT_LT((order3 - expected).norm(), 1e-12 * expected.norm());
 }
 
 }  // namespace

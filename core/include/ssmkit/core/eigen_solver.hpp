@@ -8,8 +8,6 @@
 //    shift 0 only. K is never formed: a Q-less sparse QR of B (SuiteSparseQR) gives K = E R^T R E^T,
 //    accurate to eps cond(B) = eps sqrt(cond K) where a Cholesky of K loses eps cond(K) -- the
 //    difference between 1e-9 and garbage for the slowest modes of a 10^5-DOF Hermite beam.
-//  - general_eigenpairs: A v = lambda B v nearest a complex shift, by a complex Krylov-Schur
-//    (restarted Arnoldi) iteration on (A - sigma B)^{-1} B with a complex UMFPACK factorisation.
 // Non-convergence is reported in EigenSummary (converged = false), not thrown; bad input throws
 // ssmkit::Error. converged is never the Krylov iteration's word alone: every returned pair's
 // residual is recomputed from the input matrices (max_backward_error) and must meet the
@@ -72,24 +70,5 @@ SymmetricEigenResult symmetric_eigenpairs(const Eigen::SparseMatrix<double>& K, 
 SymmetricEigenResult symmetric_eigenpairs_strain_form(const Eigen::SparseMatrix<double>& B,
                                                       const Eigen::SparseMatrix<double>& M,
                                                       const SymmetricEigenOptions& options = {});
-
-struct GeneralEigenOptions {
-  int count = 6;                      ///< number of eigenpairs, 1..n-2
-  std::complex<double> shift = 0.0;   ///< sigma: the pairs nearest it are computed; must not be an eigenvalue (finite)
-  double tolerance = 1e-10;           ///< relative Ritz residual tolerance and bound on max_backward_error, in (0, 1)
-  int max_iterations = 1000;          ///< Krylov-Schur restarts, >= 1
-  int krylov_dimension = 0;           ///< 0: automatic (max(2 count + 1, count + 20), at most n); else count < ncv <= n
-  void validate(Eigen::Index n) const;
-};
-
-struct GeneralEigenResult {
-  Eigen::VectorXcd eigenvalues;  ///< sorted by distance to shift
-  Eigen::MatrixXcd vectors;      ///< unit 2-norm columns
-  EigenSummary summary;
-};
-
-/// The `count` eigenpairs of A v = lambda B v nearest a complex shift (B may be singular).
-GeneralEigenResult general_eigenpairs(const Eigen::SparseMatrix<double>& A, const Eigen::SparseMatrix<double>& B,
-                                      const GeneralEigenOptions& options = {});
 
 }  // namespace ssmkit

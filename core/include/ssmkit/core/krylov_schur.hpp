@@ -7,7 +7,7 @@
 //  - converged: the Ritz residual |b^T y| / ||y|| <= tolerance |nu| for the nev leading values
 //    (nev = count + guard pairs, so a multiple eigenvalue at the edge of the wanted set is not lost).
 // The Ritz residual is the operator's; callers recompute the true residual of their own problem
-// (general_eigenpairs: A v - lambda B v; mechanical_spectrum: the quadratic pencil).
+// (mechanical_spectrum: the quadratic pencil).
 #pragma once
 
 #include <Eigen/Core>

@@ -8,7 +8,7 @@
 // f2(x, x) = quadratic part, f3(x, x, x) = cubic part. The interface exposes exactly those forms
 // (complex arguments, since SSM coefficients are complex); composition_coefficient() below is the
 // hook that sums them for one multi-index once the caller has enumerated its splittings;
-// compose_force_order() (force_composition.hpp) does it for a whole order of a PolynomialMap.
+// make_composer() gives the order-by-order composer the SSM recursion uses (force_composer.hpp).
 #pragma once
 
 #include <ssmkit/core/force_composer.hpp>
