@@ -2,4 +2,6 @@ ssmkit_add_library(fem)
 if(NOT TARGET ssmkit_fem)
   return()
 endif()
-target_link_libraries(ssmkit_fem PUBLIC ssmkit::core PRIVATE yaml-cpp fmt::fmt)
+# yaml-cpp is public: the config reader (config_reader.hpp) reads YAML nodes for every section of a
+# config, the ones fem reads and those of the commands.
+target_link_libraries(ssmkit_fem PUBLIC ssmkit::core yaml-cpp PRIVATE fmt::fmt)

@@ -367,8 +367,7 @@ json run_case(const BenchCase& c, int threads, double budget_mb) {
     // The forced response curve of the same normal form at the config's forcing (its ssm.forcing:
     // load, eps, harmonic, Omega range about w_1), to the backbone's amplitude: the eps-part at
     // p^0 (one more factorisation, at i Omega) and the polar fixed points.
-    std::ifstream in(case_config_file(c));
-    const cli::SsmJobConfig sc = cli::parse_ssm_config(std::string(std::istreambuf_iterator<char>(in), {}), case_config_file(c));
+    const cli::SsmJobConfig sc = cli::parse_ssm_config(fem::load_config(case_config_file(c)));
     if (sc.forcing.enabled) {
       t = Clock::now();
       const auto& names = sys.actuator_names;

@@ -35,10 +35,13 @@
 //       samples_per_period: 64      # stored outputs per period (>= 8)
 //       relative_tolerance: 1e-7    # CVODE (0 < rtol < 1)
 //       divergence_bound: 1.0       # |y| beyond this (output units) is a diverged loop (> 0)
-// Every key is checked; unknown keys and bad values are errors naming the file and the key.
+// Every key is checked (fem/config_reader.hpp): unknown keys, keys given twice and bad values are
+// errors naming the file, the line and the key.
 // Output names are those of the model's outputs:/actuators: lists (fem/model_config.hpp): a DOF
 // that does not exist or is constrained is an error of the model build, naming that entry.
 #pragma once
+
+#include <ssmkit/fem/config_reader.hpp>
 
 #include <string>
 #include <vector>
@@ -86,9 +89,10 @@ struct ControlJobConfig {
   [[nodiscard]] double law_frequency() const { return law.frequency > 0 ? law.frequency : reference.frequency; }
 };
 
-/// Reads the `control` section of the YAML text (after overrides). Throws ssmkit::Error naming the
-/// file and key for a missing section, unknown keys and bad values (a law frequency other than the
-/// reference's: the law cannot track a reference of another period).
-ControlJobConfig parse_control_config(const std::string& yaml_text, const std::string& source);
+/// Reads the `control` section of a config (fem/config_reader.hpp: read once, overrides applied).
+/// Throws ssmkit::Error naming the file, line and key for a missing section, unknown keys and bad
+/// values (a law frequency other than the reference's: the law cannot track a reference of
+/// another period).
+ControlJobConfig parse_control_config(const fem::ConfigTree& config);
 
 }  // namespace ssmkit::cli

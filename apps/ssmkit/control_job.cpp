@@ -204,14 +204,14 @@ json run_control_job(const ControlJobArguments& args, std::ostream& log, std::os
   // ---- configuration ----------------------------------------------------------------------------
   const bool embedded = args.config.empty();
   const std::string source = embedded ? "(embedded default = data/configs/vonkarman-beam-control.yaml)" : args.config;
-  const std::string raw = embedded ? std::string(default_control_config()) : fem::read_config_text(args.config);
-  const std::string text = fem::apply_config_overrides(raw, source, args.overrides);
-  const ControlJobConfig cfg = parse_control_config(text, source);
+  const fem::ConfigTree config = embedded ? fem::parse_config(std::string(default_control_config()), source, args.overrides)
+                                          : fem::load_config(args.config, args.overrides);
+  const ControlJobConfig cfg = parse_control_config(config);
 
   // ---- model --------------------------------------------------------------------------------------
   fem::BuildOptions build;
   build.check_positive_definite = false;  // the eigen solver factorises K and reports a singular one
-  const ModelSource model(raw, source, args.overrides, build);
+  const ModelSource model(config, build);
   const MechanicalSystem& sys = model.system();
   const Eigen::Index N = sys.dof();
   timings["assembly_s"] = model.setup_seconds();

@@ -16,6 +16,7 @@
 #include "output_files.hpp"
 
 #include <ssmkit/core/error.hpp>
+#include <ssmkit/fem/config_reader.hpp>
 #include <ssmkit/fem/model.hpp>
 #include <ssmkit/fem/model_config.hpp>
 #include <ssmkit/fem/user_model.hpp>
@@ -55,17 +56,18 @@ void progress(const std::string& message) { std::cerr << "ssmkit export: " << me
 void run_export(const ExportArguments& args) {
   using namespace ssmkit;
   fem::UserModelExportOptions options;
-  options.damping = args.damping;
+  const auto damping = fem::named(args.damping, {fem::DampingType::rayleigh, fem::DampingType::matrix});
+  require(damping.has_value(), "--damping", args.damping, "rayleigh or matrix");
+  options.damping = *damping;
   options.validate();
   cli::check_output_folder(args.out);  // before any computation
   cli::OutputRecord record(args.out);
-  const std::string raw = fem::read_config_text(args.config);
-  const std::string text = fem::apply_config_overrides(raw, args.config, args.overrides);
-  if (fem::is_user_model_config(text))
+  const fem::ConfigTree config = fem::load_config(args.config, args.overrides);
+  if (config.is_user_model())
     throw Error(args.config + ": model", "(a user's model)", "a config of a model fem builds (element: ...); a user's model is files already");
   fem::BuildOptions build;
   build.check_positive_definite = false;  // as `ssmkit ssm` and `ssmkit modes` build it
-  const fem::FemModel model = fem::build_model(fem::parse_model_config(raw, args.config, args.overrides), build);
+  const fem::FemModel model = fem::build_model(fem::read_model_config(config), build);
   progress(fmt::format("{}: {} free DOF, nnz(K) = {}; writing the matrices and the tensor force", model.config.element,
                        model.system.dof(), model.system.K.nonZeros()));
   const fem::UserModelConfig exported = fem::export_user_model(model, args.out, options);
@@ -74,7 +76,7 @@ void run_export(const ExportArguments& args) {
   for (const auto& o : args.overrides) yaml += " --set " + o;
   yaml += "\n# Run:       ssmkit ssm " + exported.source + " --out OUT   (or ssmkit modes; no mesh, so no VTU)\n" + kKeys;
   yaml += fem::user_model_yaml(exported);
-  const YAML::Node root = YAML::Load(text);
+  const YAML::Node& root = config.root;
   for (const char* section : {"ssm", "solver"}) {
     if (!root[section]) continue;
     YAML::Emitter out;

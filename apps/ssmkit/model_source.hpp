@@ -5,6 +5,7 @@
 #pragma once
 
 #include <ssmkit/core/mechanical_system.hpp>
+#include <ssmkit/fem/config_reader.hpp>
 #include <ssmkit/fem/model.hpp>
 #include <ssmkit/fem/user_model.hpp>
 
@@ -16,10 +17,9 @@ namespace ssmkit::cli {
 
 class ModelSource {
  public:
-  /// Reads the config at `path` (text = its content, before overrides), applies `overrides` and
-  /// builds or reads the model. Throws ssmkit::Error naming the file, line and key.
-  ModelSource(const std::string& text, const std::string& path, const std::vector<std::string>& overrides,
-              const fem::BuildOptions& build = {});
+  /// Builds the model of a config (read once, overrides applied: fem::load_config) or reads a
+  /// user's model's files. Throws ssmkit::Error naming the file, line and key.
+  explicit ModelSource(const fem::ConfigTree& config, const fem::BuildOptions& build = {});
 
   const MechanicalSystem& system() const { return built_ ? built_->system : user_->system; }
   /// The built model (mesh, DOF map, strain operator), or null for a user's model.
@@ -28,7 +28,7 @@ class ModelSource {
   /// The element fem built, or "user_model".
   std::string element() const { return built_ ? built_->config.element : "user_model"; }
   /// none | rayleigh | matrix (C given as a matrix; built models have none or rayleigh).
-  const std::string& damping_type() const { return built_ ? built_->config.damping.type : user_->config.damping.type; }
+  fem::DampingType damping_type() const { return built_ ? built_->config.damping.type : user_->config.damping.type; }
   double rayleigh_alpha() const { return built_ ? built_->config.damping.alpha : user_->config.damping.alpha; }
   double rayleigh_beta() const { return built_ ? built_->config.damping.beta : user_->config.damping.beta; }
   /// B with K = B^T B (the beam), or 0 x 0.

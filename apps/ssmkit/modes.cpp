@@ -52,7 +52,7 @@ void run_modes(const ModesArguments& args) {
   ssmkit::cli::OutputRecord record(args.out);
   ssmkit::fem::BuildOptions build;
   build.check_positive_definite = false;  // the eigen solver factorises K anyway and reports a singular K
-  const ssmkit::cli::ModelSource source(ssmkit::fem::read_config_text(args.config), args.config, args.overrides, build);
+  const ssmkit::cli::ModelSource source(ssmkit::fem::load_config(args.config, args.overrides), build);
   const ssmkit::fem::FemModel* model = source.mesh_model();  // null for a user's model
   const auto& s = source.system();
   progress(fmt::format("{} ({}): {} free DOF, nnz(K) = {}, {} in {:.3f} s", source.description(), args.config, s.dof(), s.K.nonZeros(),
@@ -90,7 +90,7 @@ void run_modes(const ModesArguments& args) {
     // strain form (phi^T (K phi) from the assembled K loses eps lambda_max ||phi||^2 to rounding,
     // more than lambda_1 itself at 10^4 beam elements).
     double c = 0;
-    if (source.damping_type() == "rayleigh")
+    if (source.damping_type() == ssmkit::fem::DampingType::rayleigh)
       c = source.rayleigh_alpha() * phi.dot(s.M * phi) +
           source.rayleigh_beta() * (strain_form ? (strain_operator * phi).squaredNorm() : phi.dot(s.K * phi));
     else if (s.C.rows())

@@ -20,12 +20,17 @@
 //   solver:
 //     backend: auto                # auto | cholmod | umfpack | mumps: the shifted factorisations of the SSM
 //                                  # (ShiftedSolverOptions.backend; auto = ShiftedSolver's automatic choice)
-// Every key is checked; unknown keys and bad values are errors naming the file and the key.
+// Every key is checked (fem/config_reader.hpp): unknown keys, keys given twice and bad values are
+// errors naming the file, the line and the key.
 // The model is the config's built one (element: ..., fem/model_config.hpp) or a user's model
 // given by files (model: M, K, C, force, loads, outputs; fem/user_model.hpp; `ssmkit export`
 // writes one): ssm.output and ssm.forcing.load then name an entry of model.outputs and
 // model.loads, and ssm.vtu is skipped (no mesh).
 #pragma once
+
+#include <ssmkit/core/sparse_factorization.hpp>
+#include <ssmkit/fem/config_reader.hpp>
+#include <ssmkit/ssm/ssm_expansion.hpp>
 
 #include <string>
 #include <vector>
@@ -37,7 +42,7 @@ struct SsmJobConfig {
   std::vector<int> master_modes{1};
   std::vector<double> master_frequency_range;
   std::vector<int> orders{3, 5, 7};
-  std::string style = "normal_form";
+  ssm::ParametrizationStyle style = ssm::ParametrizationStyle::normal_form;
   std::string output;
   int modes = 10;
   double memory_budget_mb = 16384;
@@ -45,7 +50,7 @@ struct SsmJobConfig {
   /// The `solver.backend` key: auto (ShiftedSolverOptions.backend = automatic: CHOLMOD for SPD
   /// real shifts, otherwise UMFPACK, or from auto_probe_min_size = 50,000 DOF whichever of UMFPACK
   /// and MUMPS factorised the first shift faster; MUMPS on several ranks), cholmod, umfpack, mumps.
-  std::string solver_backend = "auto";
+  FactorizationBackend solver_backend = FactorizationBackend::automatic;
   struct Forcing {
     bool enabled = false;
     std::string load;
@@ -67,7 +72,8 @@ struct SsmJobConfig {
   [[nodiscard]] int max_order() const;
 };
 
-/// Reads the `ssm` section of the YAML text (after overrides); a missing section gives the defaults.
-SsmJobConfig parse_ssm_config(const std::string& yaml_text, const std::string& source);
+/// Reads the `ssm` and `solver` sections of a config (fem/config_reader.hpp: read once, overrides
+/// applied); a missing section gives the defaults.
+SsmJobConfig parse_ssm_config(const fem::ConfigTree& config);
 
 }  // namespace ssmkit::cli

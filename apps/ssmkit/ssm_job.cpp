@@ -160,14 +160,13 @@ json run_ssm_job(const SsmJobArguments& args, std::ostream& log) {
   const fs::path out = args.out;
 
   // ---- configuration ---------------------------------------------------------------------
-  const std::string raw = fem::read_config_text(args.config);
-  const std::string text = fem::apply_config_overrides(raw, args.config, args.overrides);
-  const SsmJobConfig cfg = parse_ssm_config(text, args.config);
+  const fem::ConfigTree config = fem::load_config(args.config, args.overrides);
+  const SsmJobConfig cfg = parse_ssm_config(config);
   // Several ranks: every factorisation on MUMPS, re-launched under mpirun before any output.
   // --ranks 0: as mpirun started this program (1 without it).
   const int ranks = args.ranks == 0 ? factorization_ranks() : args.ranks;
-  require(ranks == 1 || cfg.solver_backend == "auto" || cfg.solver_backend == "mumps", "--ranks", ranks,
-          "1 with solver.backend = " + cfg.solver_backend + " (only MUMPS factorisations span several ranks: set "
+  require(ranks == 1 || cfg.solver_backend == FactorizationBackend::automatic || cfg.solver_backend == FactorizationBackend::mumps,
+          "--ranks", ranks, "1 with solver.backend = " + to_string(cfg.solver_backend) + " (only MUMPS factorisations span several ranks: set "
           "solver.backend to mumps or auto)");
   run_on_ranks(ranks);
   check_output_folder(out);
@@ -178,7 +177,7 @@ json run_ssm_job(const SsmJobArguments& args, std::ostream& log) {
   // A model fem builds, or a user's model read from its files (model_source.hpp).
   fem::BuildOptions build;
   build.check_positive_definite = false;  // the eigen solver factorises K and reports a singular one
-  const ModelSource model(raw, args.config, args.overrides, build);
+  const ModelSource model(config, build);
   say(fmt::format("{} ({})", model.description(), args.config));
   const MechanicalSystem& sys = model.system();
   const Eigen::Index n = sys.dof();
@@ -195,11 +194,9 @@ json run_ssm_job(const SsmJobArguments& args, std::ostream& log) {
   const std::string output_name = sys.output_names.empty() ? "output" : sys.output_names[static_cast<std::size_t>(output_row)];
 
   // solver.backend: every factorisation of the job (eigen solver and SSM); several ranks mean MUMPS.
-  const FactorizationBackend backend = cfg.solver_backend == "mumps"     ? FactorizationBackend::mumps
-                                       : cfg.solver_backend == "umfpack" ? FactorizationBackend::umfpack
-                                       : cfg.solver_backend == "cholmod" ? FactorizationBackend::cholmod
-                                       : ranks > 1                       ? FactorizationBackend::mumps
-                                                                         : FactorizationBackend::automatic;
+  const FactorizationBackend backend = cfg.solver_backend != FactorizationBackend::automatic ? cfg.solver_backend
+                                       : ranks > 1 ? FactorizationBackend::mumps
+                                                   : FactorizationBackend::automatic;
 
   // ---- spectrum ---------------------------------------------------------------------------
   const auto t_spec = Clock::now();
@@ -231,7 +228,7 @@ json run_ssm_job(const SsmJobArguments& args, std::ostream& log) {
   // ---- the SSM ----------------------------------------------------------------------------
   ssm::MechanicalSsmOptions mo;
   mo.order = P;
-  mo.style = cfg.style == "graph" ? ssm::ParametrizationStyle::graph : ssm::ParametrizationStyle::normal_form;
+  mo.style = cfg.style;
   mo.memory_budget_mb = cfg.memory_budget_mb;
   mo.threads = cfg.threads;
   mo.solver.backend = backend;
@@ -262,7 +259,7 @@ json run_ssm_job(const SsmJobArguments& args, std::ostream& log) {
   results["master_modes"] = mm;
   results["order"] = P;
   results["orders"] = cfg.orders;
-  results["style"] = cfg.style;
+  results["style"] = ssm::to_string(cfg.style);
   json res = json::array();
   for (const auto& i : resonances.outer.items)
     res.push_back({{"kind", "outer"}, {"multi_index", i.multi_index}, {"eigenvalue_index", i.eigenvalue},
@@ -273,7 +270,7 @@ json run_ssm_job(const SsmJobArguments& args, std::ostream& log) {
     res.push_back({{"kind", "inner"}, {"multi_index", i.multi_index}, {"eigenvalue_index", i.eigenvalue},
                    {"combination", complex_json(i.combination)}, {"eigenvalue", complex_json(i.target)},
                    {"relative_distance", i.relative_distance}, {"small_divisor", std::abs(i.combination - i.target)},
-                   {"kept_in_reduced_dynamics", cfg.style == "normal_form"}});
+                   {"kept_in_reduced_dynamics", cfg.style == ssm::ParametrizationStyle::normal_form}});
   results["resonances"] = {{"items", res},
                            {"outer_check_complete", resonances.complete},
                            {"covered_frequency_rad_s", resonances.covered_frequency},

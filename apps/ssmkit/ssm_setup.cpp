@@ -21,7 +21,7 @@ int index_of_name(const std::vector<std::string>& names, const std::string& name
 ssm::MechanicalSpectrumOptions spectrum_options(const ModelSource& model, int count) {
   ssm::MechanicalSpectrumOptions so;
   so.count = static_cast<int>(std::min<Eigen::Index>(count, model.system().dof() - 1));
-  if (model.damping_type() == "rayleigh") so.rayleigh = ssm::RayleighDamping{model.rayleigh_alpha(), model.rayleigh_beta()};
+  if (model.damping_type() == fem::DampingType::rayleigh) so.rayleigh = ssm::RayleighDamping{model.rayleigh_alpha(), model.rayleigh_beta()};
   return so;
 }
 
@@ -44,9 +44,9 @@ void cover_spectrum(const ModelSource& model, ssm::MechanicalSpectrumOptions& op
 ssm::StrainForm strain_form(const ModelSource& model) {
   ssm::StrainForm strain;
   // The slow bending components of a fine beam keep their digits only in strain form (cond K ~ N^4).
-  if (model.strain_operator().rows() > 0 && (model.damping_type() == "rayleigh" || model.damping_type() == "none")) {
+  if (model.strain_operator().rows() > 0 && (model.damping_type() == fem::DampingType::rayleigh || model.damping_type() == fem::DampingType::none)) {
     strain.B = model.strain_operator();
-    if (model.damping_type() == "rayleigh") {
+    if (model.damping_type() == fem::DampingType::rayleigh) {
       strain.alpha = model.rayleigh_alpha();
       strain.beta = model.rayleigh_beta();
     }

@@ -49,7 +49,7 @@ Discretisation plate(const ModelConfig& c) {
   mesh.length_y = c.geometry.length_y;
   mesh.cells_x = c.mesh.nx;
   mesh.cells_y = c.mesh.ny;
-  mesh.diagonal = diagonal_from_string(c.mesh.diagonal, c.source + ": mesh.diagonal");
+  mesh.diagonal = c.mesh.diagonal;
   const RectangleMesh rectangle = rectangle_triangle_mesh(mesh);
   d.fixed = plate_fixed_dofs(rectangle, c.boundary, c.source + ": boundary");
   d.mesh = rectangle.mesh;
@@ -102,7 +102,7 @@ FemModel build_model(const ModelConfig& config, const BuildOptions& options) {
   MechanicalSystem& s = model.system;
   s.M = std::move(a.M);
   s.K = std::move(a.K);
-  if (config.damping.type == "rayleigh") s.C = config.damping.alpha * s.M + config.damping.beta * s.K;
+  if (config.damping.type == DampingType::rayleigh) s.C = config.damping.alpha * s.M + config.damping.beta * s.K;
   else s.C = Eigen::SparseMatrix<double>(s.M.rows(), s.M.cols());
   model.force = a.force;
   s.force = a.force;
@@ -114,7 +114,7 @@ FemModel build_model(const ModelConfig& config, const BuildOptions& options) {
   for (std::size_t i = 0; i < config.actuators.size(); ++i) {
     const ActuatorConfig& ac = config.actuators[i];
     const std::string key = src + "actuators[" + std::to_string(i) + "]";
-    if (ac.type == "uniform") {
+    if (ac.type == ActuatorType::uniform) {
       s.actuators.col(i) = ac.magnitude * model.transverse_load;
     } else {
       const Eigen::Index node = node_at(model.mesh, ac.x, ac.y, key + ".x");

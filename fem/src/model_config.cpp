@@ -2,7 +2,8 @@
 #include <ssmkit/fem/plate_model.hpp>
 
 #include <ssmkit/core/error.hpp>
-#include "config_reader.hpp"
+#include <ssmkit/fem/config_reader.hpp>
+
 #include "shortest_number.hpp"
 
 #include <yaml-cpp/yaml.h>
@@ -19,51 +20,21 @@ namespace ssmkit::fem {
 namespace {
 
 using detail::join;
-using detail::Reader;
 using detail::shortest;
 
 bool contains(const std::vector<std::string>& names, const std::string& name) {
   return std::find(names.begin(), names.end(), name) != names.end();
 }
 
-// Applies one override to a mapping root; returns its key path.
-std::string apply_override(YAML::Node& root, const std::string& source, const std::string& assignment) {
-  const auto eq = assignment.find('=');
-  if (eq == std::string::npos || eq == 0)
-    throw Error(source + ": --set", assignment, "need key.path=value, e.g. mesh.elements=35000");
-  const std::string key = assignment.substr(0, eq), value = assignment.substr(eq + 1);
-  std::vector<std::string> parts;
-  std::stringstream in(key);
-  for (std::string part; std::getline(in, part, '.');) {
-    if (part.empty()) throw Error(source + ": --set", assignment, "need key.path=value with non-empty key parts");
-    parts.push_back(part);
-  }
-  YAML::Node parsed;
-  try {
-    parsed = YAML::Load(value);
-  } catch (const YAML::Exception&) {
-    throw Error(source + ": --set " + key, value, "need a YAML scalar or flow value");
-  }
-  // yaml-cpp nodes are handles: walk by reassigning references into the tree.
-  std::vector<YAML::Node> chain{root};
-  for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
-    YAML::Node next = chain.back()[parts[i]];
-    if (next.IsDefined() && !next.IsMap())
-      throw Error(source + ": --set " + key, value, "'" + parts[i] + "' is not a section that can hold '" + parts[i + 1] + "'");
-    chain.push_back(next);
-  }
-  chain.back()[parts.back()] = parsed;
-  return key;
-}
-
-ModelConfig read(const YAML::Node& root, const std::string& source, const std::vector<std::string>& overridden) {
+ModelConfig read(const ConfigTree& config) {
+  const YAML::Node& root = config.root;
   ModelConfig c;
-  c.source = source;
-  Reader r(source, overridden, c.origins);
+  c.source = config.source;
+  ConfigReader r(config, c.origins);
   // "ssm", "solver" and "control" are the sections of `ssmkit ssm` and `ssmkit control` (apps/ssmkit/ssm_config.cpp,
   // control_config.cpp), read there.
   if (root["model"])
-    r.fail(root["model"], "model", Reader::show(root["model"]),
+    r.fail(root["model"], "model", ConfigReader::show(root["model"]),
            "a user's model given by files (user_model.hpp, load_user_model), not a model fem builds");
   r.require_map(root, "(root)", {"element", "element_variant", "geometry", "material", "mesh", "boundary", "damping", "actuators",
                                  "outputs", "ssm", "solver", "control"});
@@ -71,12 +42,12 @@ ModelConfig read(const YAML::Node& root, const std::string& source, const std::v
   if (!contains(element_names(), c.element))
     r.fail(root["element"], "element", c.element, "unknown element; expected one of {" + join(element_names()) + "}");
   const bool beam = c.element == "von_karman_beam";
-  if (root["element_variant"]) {
-    if (beam) r.fail(root["element_variant"], "element_variant", Reader::show(root["element_variant"]), "only for element von_karman_plate");
+  if (r.given(root["element_variant"])) {
+    if (beam) r.fail(root["element_variant"], "element_variant", ConfigReader::show(root["element_variant"]), "only for element von_karman_plate");
     c.element_variant = r.text(root["element_variant"], "element_variant", c.element_variant);
   }
 
-  if (root["geometry"]) {
+  if (r.given(root["geometry"])) {
     const YAML::Node g = root["geometry"];
     r.require_map(g, "geometry", beam ? std::set<std::string>{"length", "width", "thickness"}
                                       : std::set<std::string>{"length_x", "length_y", "thickness"});
@@ -86,44 +57,45 @@ ModelConfig read(const YAML::Node& root, const std::string& source, const std::v
     c.geometry.length_x = r.real(g["length_x"], "geometry.length_x", c.geometry.length_x);
     c.geometry.length_y = r.real(g["length_y"], "geometry.length_y", c.geometry.length_y);
   }
-  if (root["material"]) {
+  if (r.given(root["material"])) {
     const YAML::Node m = root["material"];
     r.require_map(m, "material", {"youngs_modulus", "poisson_ratio", "density"});
     c.material.youngs_modulus = r.real(m["youngs_modulus"], "material.youngs_modulus", c.material.youngs_modulus);
     c.material.poisson_ratio = r.real(m["poisson_ratio"], "material.poisson_ratio", c.material.poisson_ratio);
     c.material.density = r.real(m["density"], "material.density", c.material.density);
   }
-  if (root["mesh"]) {
+  if (r.given(root["mesh"])) {
     const YAML::Node m = root["mesh"];
     r.require_map(m, "mesh", beam ? std::set<std::string>{"elements"} : std::set<std::string>{"nx", "ny", "diagonal"});
     c.mesh.elements = r.integer(m["elements"], "mesh.elements", c.mesh.elements);
     c.mesh.nx = r.integer(m["nx"], "mesh.nx", c.mesh.nx);
     c.mesh.ny = r.integer(m["ny"], "mesh.ny", c.mesh.ny);
-    c.mesh.diagonal = r.text(m["diagonal"], "mesh.diagonal", c.mesh.diagonal);
+    c.mesh.diagonal = r.choice(m["diagonal"], "mesh.diagonal", c.mesh.diagonal, {Diagonal::falling, Diagonal::rising, Diagonal::alternating});
   }
   if (!beam) c.boundary = "simply-supported";
   c.boundary = r.text(root["boundary"], "boundary", c.boundary);
-  if (root["damping"]) {
+  if (r.given(root["damping"])) {
     const YAML::Node d = root["damping"];
     r.require_map(d, "damping", {"type", "alpha", "beta"});
-    c.damping.type = r.text(d["type"], "damping.type", c.damping.type);
+    c.damping.type = r.choice(d["type"], "damping.type", c.damping.type, {DampingType::rayleigh, DampingType::none});
     c.damping.alpha = r.real(d["alpha"], "damping.alpha", c.damping.alpha);
     c.damping.beta = r.real(d["beta"], "damping.beta", c.damping.beta);
   }
   const auto list = [&](const char* name) {
     const YAML::Node n = root[name];
-    if (n.IsDefined() && !n.IsSequence()) r.fail(n, name, Reader::show(n), "need a list of mappings");
-    if (n.IsDefined()) r.record(n, name);
+    if (!r.given(n)) return YAML::Node(YAML::NodeType::Sequence);
+    if (!n.IsSequence()) r.fail(n, name, ConfigReader::show(n), "need a list of mappings");
+    r.record(n, name);
     return n;
   };
   const YAML::Node actuators = list("actuators");
-  for (std::size_t i = 0; actuators && i < actuators.size(); ++i) {
+  for (std::size_t i = 0; i < actuators.size(); ++i) {
     const std::string key = "actuators[" + std::to_string(i) + "]";
     const YAML::Node a = actuators[i];
     r.require_map(a, key, {"name", "type", "magnitude", "x", "y", "direction"});
     ActuatorConfig ac;
-    ac.type = r.text(a["type"], key + ".type", ac.type);
-    ac.name = r.text(a["name"], key + ".name", ac.type + std::to_string(i));
+    ac.type = r.choice(a["type"], key + ".type", ac.type, {ActuatorType::uniform, ActuatorType::point});
+    ac.name = r.text(a["name"], key + ".name", to_string(ac.type) + std::to_string(i));
     ac.magnitude = r.real(a["magnitude"], key + ".magnitude", ac.magnitude);
     ac.x = r.real(a["x"], key + ".x", ac.x);
     ac.y = r.real(a["y"], key + ".y", ac.y);
@@ -131,7 +103,7 @@ ModelConfig read(const YAML::Node& root, const std::string& source, const std::v
     c.actuators.push_back(ac);
   }
   const YAML::Node outputs = list("outputs");
-  for (std::size_t i = 0; outputs && i < outputs.size(); ++i) {
+  for (std::size_t i = 0; i < outputs.size(); ++i) {
     const std::string key = "outputs[" + std::to_string(i) + "]";
     const YAML::Node o = outputs[i];
     r.require_map(o, key, {"name", "x", "y", "direction"});
@@ -147,6 +119,17 @@ ModelConfig read(const YAML::Node& root, const std::string& source, const std::v
 }
 
 }  // namespace
+
+std::string to_string(DampingType type) {
+  switch (type) {
+    case DampingType::none: return "none";
+    case DampingType::rayleigh: return "rayleigh";
+    case DampingType::matrix: return "matrix";
+  }
+  return "unknown";
+}
+
+std::string to_string(ActuatorType type) { return type == ActuatorType::point ? "point" : "uniform"; }
 
 std::vector<std::string> element_names() { return {"von_karman_beam", "von_karman_plate"}; }
 std::vector<std::string> element_variant_names() { return {"consistent", "yafec_trishell"}; }
@@ -188,8 +171,6 @@ void ModelConfig::validate() const {
     positive(geometry.length_y, "geometry.length_y", "a side length (m)");
     v.require(mesh.nx >= 1, at("mesh.nx"), mesh.nx, "need at least 1 cell along x");
     v.require(mesh.ny >= 1, at("mesh.ny"), mesh.ny, "need at least 1 cell along y");
-    v.require(mesh.diagonal == "falling" || mesh.diagonal == "rising" || mesh.diagonal == "alternating", at("mesh.diagonal"),
-              mesh.diagonal, "need falling, rising or alternating");
   }
   positive(geometry.thickness, "geometry.thickness", "a thickness (m)");
   positive(material.youngs_modulus, "material.youngs_modulus", "a Young's modulus (Pa)");
@@ -198,17 +179,17 @@ void ModelConfig::validate() const {
             at("material.poisson_ratio"), material.poisson_ratio, "need a Poisson ratio in (-1, 0.5)");
   v.require(contains(boundary_names(element), boundary), at("boundary"), boundary,
             "unknown boundary condition for " + element + "; expected one of {" + join(boundary_names(element)) + "}");
-  v.require(damping.type == "rayleigh" || damping.type == "none", at("damping.type"), damping.type, "need rayleigh or none");
+  v.require(damping.type == DampingType::rayleigh || damping.type == DampingType::none, at("damping.type"), to_string(damping.type),
+            "need rayleigh or none (a built model's C is Rayleigh or zero)");
   check(std::isfinite(damping.alpha) && damping.alpha >= 0, at("damping.alpha"), damping.alpha, "need a mass coefficient >= 0 (1/s)");
   check(std::isfinite(damping.beta) && damping.beta >= 0, at("damping.beta"), damping.beta, "need a stiffness coefficient >= 0 (s)");
   const auto components = beam ? std::vector<std::string>{"u", "w", "theta"} : std::vector<std::string>{"u", "v", "w", "thx", "thy", "thz"};
   for (std::size_t i = 0; i < actuators.size(); ++i) {
     const auto& a = actuators[i];
     const std::string key = "actuators[" + std::to_string(i) + "]";
-    v.require(a.type == "uniform" || a.type == "point", at(key + ".type"), a.type, "need uniform or point");
     check(std::isfinite(a.magnitude) && a.magnitude != 0, at(key + ".magnitude"), a.magnitude, "need a finite non-zero magnitude");
     check(std::isfinite(a.x) && std::isfinite(a.y), at(key + ".x"), a.x, "need finite coordinates");
-    if (a.type == "point")
+    if (a.type == ActuatorType::point)
       v.require(contains(components, a.direction), at(key + ".direction"), a.direction, "need one of {" + join(components) + "}");
   }
   for (std::size_t i = 0; i < outputs.size(); ++i) {
@@ -220,37 +201,12 @@ void ModelConfig::validate() const {
   v.throw_if_any("model configuration");
 }
 
-YAML::Node detail::load_with_overrides(const std::string& yaml_text, const std::string& source, const std::vector<std::string>& overrides,
-                               std::vector<std::string>& overridden) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml_text);
-  } catch (const YAML::Exception& e) {  // ParserException, DeepRecursion (nesting too deep), ...
-    throw Error(source + ":" + std::to_string(e.mark.is_null() ? 1 : e.mark.line + 1) + ": YAML", "(unparsable)", "need valid YAML: " + e.msg);
-  }
-  // An empty file is more likely a truncated write or a wrong path than a request for defaults.
-  if (root.IsNull())
-    throw Error(source + ":1: (root)", "(empty)", "need a mapping of model keys (write {} for the built-in defaults)");
-  if (!root.IsMap()) {
-    const std::string line = root.Mark().is_null() ? "1" : std::to_string(root.Mark().line + 1);
-    throw Error(source + ":" + line + ": (root)", Reader::show(root), "need a mapping of model keys (element, geometry, ...)");
-  }
-  for (const auto& o : overrides) overridden.push_back(apply_override(root, source, o));
-  return root;
+ModelConfig read_model_config(const ConfigTree& config) {
+  return read_config(config, [&] { return read(config); });
 }
 
 ModelConfig parse_model_config(const std::string& yaml_text, const std::string& source, const std::vector<std::string>& overrides) {
-  return detail::parse_with_overrides(yaml_text, source, overrides,
-                                      [](const YAML::Node& root, const std::string& src, const std::vector<std::string>& overridden) {
-                                        return read(root, src, overridden);
-                                      });
-}
-
-std::string apply_config_overrides(const std::string& yaml_text, const std::string& source, const std::vector<std::string>& overrides) {
-  std::vector<std::string> overridden;
-  YAML::Emitter out;
-  out << detail::load_with_overrides(yaml_text, source, overrides, overridden);
-  return out.c_str();
+  return read_model_config(parse_config(yaml_text, source, overrides));
 }
 
 std::string read_config_text(const std::string& path) {
@@ -262,7 +218,7 @@ std::string read_config_text(const std::string& path) {
 }
 
 ModelConfig load_model_config(const std::string& path, const std::vector<std::string>& overrides) {
-  return parse_model_config(read_config_text(path), path, overrides);
+  return read_model_config(load_config(path, overrides));
 }
 
 }  // namespace ssmkit::fem

@@ -8,13 +8,6 @@
 
 namespace ssmkit::fem {
 
-Diagonal diagonal_from_string(const std::string& name, const std::string& field) {
-  if (name == "falling") return Diagonal::falling;
-  if (name == "rising") return Diagonal::rising;
-  if (name == "alternating") return Diagonal::alternating;
-  throw Error(field, "\"" + name + "\"", "expected one of falling, rising, alternating");
-}
-
 std::string to_string(Diagonal diagonal) {
   switch (diagonal) {
     case Diagonal::falling: return "falling";

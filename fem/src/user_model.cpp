@@ -5,7 +5,8 @@
 #include <ssmkit/core/tensor_force.hpp>
 #include <ssmkit/fem/model_io.hpp>
 
-#include "config_reader.hpp"
+#include <ssmkit/fem/config_reader.hpp>
+
 #include "shortest_number.hpp"
 
 #include <yaml-cpp/yaml.h>
@@ -21,76 +22,78 @@ namespace ssmkit::fem {
 namespace {
 
 namespace fs = std::filesystem;
-using detail::Reader;
 using detail::shortest;
 
 std::string size_text(const Eigen::SparseMatrix<double>& a) { return std::to_string(a.rows()) + " x " + std::to_string(a.cols()); }
 
 const std::set<std::string> kModelKeys{"mass", "stiffness", "damping", "force", "loads", "outputs", "amplitude_scale"};
 
-UserModelConfig read(const YAML::Node& root, const std::string& source, const std::vector<std::string>& overridden) {
+UserModelConfig read(const ConfigTree& config) {
+  const YAML::Node& root = config.root;
   UserModelConfig c;
-  c.source = source;
-  c.folder = fs::path(source).parent_path().string();
-  Reader r(source, overridden, c.origins);
+  c.source = config.source;
+  c.folder = fs::path(config.source).parent_path().string();
+  ConfigReader r(config, c.origins);
   // "ssm", "solver" and "control" are the sections of `ssmkit ssm` and `ssmkit control` (apps/ssmkit), read there.
   r.require_map(root, "(root)", {"model", "ssm", "solver", "control"});
   const YAML::Node m = root["model"];
   r.require_map(m, "model", kModelKeys);
   for (const char* key : {"mass", "stiffness"})
-    if (!m[key]) r.fail(m, std::string("model.") + key, "(missing)", std::string("need the Matrix Market file of ") + (key[0] == 'm' ? "M" : "K"));
+    if (!r.given(m[key])) r.fail(m, std::string("model.") + key, "(missing)", std::string("need the Matrix Market file of ") + (key[0] == 'm' ? "M" : "K"));
   c.mass = r.text(m["mass"], "model.mass", c.mass);
   c.stiffness = r.text(m["stiffness"], "model.stiffness", c.stiffness);
   c.force = r.text(m["force"], "model.force", c.force);
-  if (m["damping"]) {
+  if (r.given(m["damping"])) {
     const YAML::Node d = m["damping"];
     r.require_map(d, "model.damping", {"type", "alpha", "beta", "file"});
-    c.damping.type = r.text(d["type"], "model.damping.type", c.damping.type);
-    const auto only_for = [&](const char* key, const char* type) {
-      if (d[key] && c.damping.type != type)
-        r.fail(d[key], std::string("model.damping.") + key, Reader::show(d[key]), std::string("only for damping type ") + type);
+    c.damping.type = r.choice(d["type"], "model.damping.type", c.damping.type, {DampingType::none, DampingType::rayleigh, DampingType::matrix});
+    const auto only_for = [&](const char* key, DampingType type) {
+      if (r.given(d[key]) && c.damping.type != type)
+        r.fail(d[key], std::string("model.damping.") + key, ConfigReader::show(d[key]), "only for damping type " + to_string(type));
     };
-    only_for("alpha", "rayleigh");
-    only_for("beta", "rayleigh");
-    only_for("file", "matrix");
+    only_for("alpha", DampingType::rayleigh);
+    only_for("beta", DampingType::rayleigh);
+    only_for("file", DampingType::matrix);
     c.damping.alpha = r.real(d["alpha"], "model.damping.alpha", c.damping.alpha);
     c.damping.beta = r.real(d["beta"], "model.damping.beta", c.damping.beta);
     c.damping.file = r.text(d["file"], "model.damping.file", c.damping.file);
   }
-  if (m["amplitude_scale"]) {
+  if (r.given(m["amplitude_scale"])) {
     c.amplitude_scale = r.real(m["amplitude_scale"], "model.amplitude_scale", 0.0);
     if (!(std::isfinite(c.amplitude_scale) && c.amplitude_scale > 0))
-      r.fail(m["amplitude_scale"], "model.amplitude_scale", Reader::show(m["amplitude_scale"]), "need an output amplitude > 0");
+      r.fail(m["amplitude_scale"], "model.amplitude_scale", ConfigReader::show(m["amplitude_scale"]), "need an output amplitude > 0");
   }
   const auto list = [&](const char* name) {
     const YAML::Node n = m[name];
     const std::string key = std::string("model.") + name;
-    if (n.IsDefined() && !n.IsSequence()) r.fail(n, key, Reader::show(n), "need a list of mappings");
-    if (n.IsDefined()) r.record(n, key);
+    if (!r.given(n)) return YAML::Node(YAML::NodeType::Sequence);
+    if (!n.IsSequence()) r.fail(n, key, ConfigReader::show(n), "need a list of mappings");
+    r.record(n, key);
     return n;
   };
   const YAML::Node loads = list("loads");
-  for (std::size_t i = 0; loads && i < loads.size(); ++i) {
+  for (std::size_t i = 0; i < loads.size(); ++i) {
     const std::string key = "model.loads[" + std::to_string(i) + "]";
     const YAML::Node l = loads[i];
     r.require_map(l, key, {"name", "file", "dof", "magnitude"});
-    if (l["file"].IsDefined() == l["dof"].IsDefined())
-      r.fail(l, key, Reader::show(l), "need exactly one of file (a Matrix Market N x 1 load) or dof (with magnitude)");
-    if (l["magnitude"] && !l["dof"]) r.fail(l["magnitude"], key + ".magnitude", Reader::show(l["magnitude"]), "only with dof");
+    if (r.given(l["file"]) == r.given(l["dof"]))
+      r.fail(l, key, ConfigReader::show(l), "need exactly one of file (a Matrix Market N x 1 load) or dof (with magnitude)");
+    if (r.given(l["magnitude"]) && !r.given(l["dof"]))
+      r.fail(l["magnitude"], key + ".magnitude", ConfigReader::show(l["magnitude"]), "only with dof");
     UserLoadConfig lc;
     lc.name = r.text(l["name"], key + ".name", "load" + std::to_string(i + 1));
     lc.file = r.text(l["file"], key + ".file", lc.file);
     lc.dof = r.integer(l["dof"], key + ".dof", 0);
-    if (l["dof"] && lc.dof < 1) r.fail(l["dof"], key + ".dof", Reader::show(l["dof"]), "need a DOF index >= 1 (1-based)");
+    if (r.given(l["dof"]) && lc.dof < 1) r.fail(l["dof"], key + ".dof", ConfigReader::show(l["dof"]), "need a DOF index >= 1 (1-based)");
     lc.magnitude = r.real(l["magnitude"], key + ".magnitude", lc.magnitude);
     c.loads.push_back(lc);
   }
   const YAML::Node outputs = list("outputs");
-  for (std::size_t i = 0; outputs && i < outputs.size(); ++i) {
+  for (std::size_t i = 0; i < outputs.size(); ++i) {
     const std::string key = "model.outputs[" + std::to_string(i) + "]";
     const YAML::Node o = outputs[i];
     r.require_map(o, key, {"name", "dof"});
-    if (!o["dof"]) r.fail(o, key + ".dof", "(missing)", "need the DOF index (1-based) the output reads");
+    if (!r.given(o["dof"])) r.fail(o, key + ".dof", "(missing)", "need the DOF index (1-based) the output reads");
     UserOutputConfig oc;
     oc.dof = r.integer(o["dof"], key + ".dof", 0);
     oc.name = r.text(o["name"], key + ".name", "dof" + std::to_string(oc.dof));
@@ -128,13 +131,11 @@ void UserModelConfig::validate() const {
   v.require(!mass.empty(), at("model.mass"), "(empty)", "need the Matrix Market file of M");
   v.require(!stiffness.empty(), at("model.stiffness"), "(empty)", "need the Matrix Market file of K");
   const auto& d = damping;
-  v.require(d.type == "none" || d.type == "rayleigh" || d.type == "matrix", at("model.damping.type"), d.type,
-            "need none, rayleigh or matrix");
   if (!(std::isfinite(d.alpha) && d.alpha >= 0))
     v.add(at("model.damping.alpha"), shortest(d.alpha), "need a mass coefficient >= 0 (1/s)");
   if (!(std::isfinite(d.beta) && d.beta >= 0))
     v.add(at("model.damping.beta"), shortest(d.beta), "need a stiffness coefficient >= 0 (s)");
-  v.require(d.type != "matrix" || !d.file.empty(), at("model.damping.file"), "(empty)", "need the Matrix Market file of C");
+  v.require(d.type != DampingType::matrix || !d.file.empty(), at("model.damping.file"), "(empty)", "need the Matrix Market file of C");
   if (!(std::isfinite(amplitude_scale) && amplitude_scale >= 0))
     v.add(at("model.amplitude_scale"), shortest(amplitude_scale), "need an output amplitude > 0 (0: not given)");
   std::set<std::string> names;
@@ -169,15 +170,16 @@ bool is_user_model_config(const std::string& yaml_text) {
   }
 }
 
+UserModelConfig read_user_model_config(const ConfigTree& config) {
+  return read_config(config, [&] { return read(config); });
+}
+
 UserModelConfig parse_user_model_config(const std::string& yaml_text, const std::string& source, const std::vector<std::string>& overrides) {
-  return detail::parse_with_overrides(yaml_text, source, overrides,
-                                      [](const YAML::Node& root, const std::string& src, const std::vector<std::string>& overridden) {
-                                        return read(root, src, overridden);
-                                      });
+  return read_user_model_config(parse_config(yaml_text, source, overrides));
 }
 
 UserModelConfig load_user_model_config(const std::string& path, const std::vector<std::string>& overrides) {
-  return parse_user_model_config(read_config_text(path), path, overrides);
+  return read_user_model_config(load_config(path, overrides));
 }
 
 UserModel load_user_model(const UserModelConfig& config, const MatrixMarketOptions& options) {
@@ -213,10 +215,10 @@ UserModel load_user_model(const UserModelConfig& config, const MatrixMarketOptio
   square(s.M, "model.mass", config.mass);
   s.K = matrix("model.stiffness", config.stiffness);
   square(s.K, "model.stiffness", config.stiffness);
-  if (config.damping.type == "matrix") {
+  if (config.damping.type == DampingType::matrix) {
     s.C = matrix("model.damping.file", config.damping.file);
     square(s.C, "model.damping.file", config.damping.file);
-  } else if (config.damping.type == "rayleigh") {
+  } else if (config.damping.type == DampingType::rayleigh) {
     s.C = config.damping.alpha * s.M + config.damping.beta * s.K;
   } else {
     s.C = Eigen::SparseMatrix<double>(n, n);
@@ -264,7 +266,8 @@ UserModel load_user_model(const UserModelConfig& config, const MatrixMarketOptio
 }
 
 void UserModelExportOptions::validate() const {
-  require(damping == "rayleigh" || damping == "matrix", "UserModelExportOptions.damping", damping, "need rayleigh or matrix");
+  require(damping == DampingType::rayleigh || damping == DampingType::matrix, "UserModelExportOptions.damping", to_string(damping),
+          "need rayleigh or matrix");
 }
 
 UserModelConfig export_user_model(const FemModel& model, const std::string& folder, const UserModelExportOptions& options) {
@@ -279,10 +282,10 @@ UserModelConfig export_user_model(const FemModel& model, const std::string& fold
   write_matrix_market(c.resolve(c.mass), s.M, "mass matrix M" + what);
   c.stiffness = "K.mtx";
   write_matrix_market(c.resolve(c.stiffness), s.K, "stiffness matrix K" + what);
-  if (model.config.damping.type == "rayleigh" && options.damping == "rayleigh") {
-    c.damping = {"rayleigh", model.config.damping.alpha, model.config.damping.beta, ""};
-  } else if (options.damping == "matrix" || model.config.damping.type != "none") {
-    c.damping = {"matrix", 0.0, 0.0, "C.mtx"};
+  if (model.config.damping.type == DampingType::rayleigh && options.damping == DampingType::rayleigh) {
+    c.damping = {DampingType::rayleigh, model.config.damping.alpha, model.config.damping.beta, ""};
+  } else if (options.damping == DampingType::matrix || model.config.damping.type != DampingType::none) {
+    c.damping = {DampingType::matrix, 0.0, 0.0, "C.mtx"};
     write_matrix_market(c.resolve(c.damping.file), s.C, "damping matrix C" + what);
   }
   if (s.force) {
@@ -331,10 +334,10 @@ std::string user_model_yaml(const UserModelConfig& c) {
   out << YAML::BeginMap << YAML::Key << "model" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "mass" << YAML::Value << c.mass;
   out << YAML::Key << "stiffness" << YAML::Value << c.stiffness;
-  out << YAML::Key << "damping" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "type" << YAML::Value << c.damping.type;
-  if (c.damping.type == "rayleigh")
+  out << YAML::Key << "damping" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "type" << YAML::Value << to_string(c.damping.type);
+  if (c.damping.type == DampingType::rayleigh)
     out << YAML::Key << "alpha" << YAML::Value << number(c.damping.alpha) << YAML::Key << "beta" << YAML::Value << number(c.damping.beta);
-  if (c.damping.type == "matrix") out << YAML::Key << "file" << YAML::Value << c.damping.file;
+  if (c.damping.type == DampingType::matrix) out << YAML::Key << "file" << YAML::Value << c.damping.file;
   out << YAML::EndMap;
   if (!c.force.empty()) out << YAML::Key << "force" << YAML::Value << c.force;
   if (!c.loads.empty()) {

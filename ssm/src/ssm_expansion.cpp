@@ -8,6 +8,8 @@ namespace ssmkit::ssm {
 
 using cd = std::complex<double>;
 
+std::string to_string(ParametrizationStyle style) { return style == ParametrizationStyle::graph ? "graph" : "normal_form"; }
+
 std::size_t SsmExpansion::slot(int h) const {
   require(h >= -max_harmonic_ && h <= max_harmonic_, "SsmExpansion harmonic", h,
           "|h| <= " + std::to_string(max_harmonic_));

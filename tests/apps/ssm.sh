@@ -103,4 +103,24 @@ if "$cli" ssm "$root/data/configs/ssmtool-vonkarman-beam.yaml" --set solver.back
   echo "an unknown solver backend accepted" >&2; exit 1
 fi
 grep -q "solver.backend" "$work/bad.log"
+# A key given twice in one mapping names both lines (a YAML reader would silently keep one).
+cp "$root/data/configs/ssmtool-vonkarman-beam.yaml" "$work/twice.yaml"
+first=$(grep -n '^mesh:' "$work/twice.yaml" | cut -d: -f1)
+printf 'mesh:\n  elements: 5\n' >> "$work/twice.yaml"
+again=$(grep -n '^mesh:' "$work/twice.yaml" | tail -1 | cut -d: -f1)
+if "$cli" ssm "$work/twice.yaml" --out "$work/bad" 2> "$work/bad.log"; then
+  echo "a key given twice accepted" >&2; exit 1
+fi
+grep -q "twice.yaml:$again: mesh = .*lines $first and $again" "$work/bad.log" || { cat "$work/bad.log" >&2; exit 1; }
+# The overrides reach both readers of the file, the model (mesh) and the ssm: section (orders,
+# style; null removes the forcing).
+"$cli" ssm "$root/data/configs/ssmtool-vonkarman-beam.yaml" --set mesh.elements=8 --set ssm.orders=[3] --set ssm.style=graph \
+  --set ssm.forcing=null --set ssm.validation.free_decay=false --no-plots --out "$work/set" 2> "$work/set.log"
+python3 - "$work" <<'PY'
+import json, sys
+r = json.load(open(f"{sys.argv[1]}/set/results.json"))
+assert r["dof"] == 24 and r["orders"] == [3] and r["order"] == 3 and r["style"] == "graph", (r["dof"], r["orders"], r["style"])
+assert r["overrides"] == ["mesh.elements=8", "ssm.orders=[3]", "ssm.style=graph", "ssm.forcing=null", "ssm.validation.free_decay=false"], r["overrides"]
+assert not r["frc"], "forcing=null still computed a forced response"
+PY
 echo "ssm end-to-end: ok"

@@ -1,5 +1,6 @@
 // Structured rectangle meshes: counts, orientation, total area, edge node sets, the DOF count
 // of SSMTool's vonKarmanPlate example, and bad input.
+#include <ssmkit/fem/config_reader.hpp>
 #include <ssmkit/fem/plate_mesh.hpp>
 #include <ssmkit/fem/plate_model.hpp>
 
@@ -134,13 +135,10 @@ TEST(PlateMesh, BadInputNamesTheFieldAndTheExpectation) {
   o.length_x = 0;
   o.cells_y = -2;
   EXPECT_THAT(message(o), HasSubstr("2 problems"));
-  EXPECT_THROW(diagonal_from_string("diagonal"), Error);
-  try {
-    diagonal_from_string("zigzag", "plate.mesh.diagonal");
-  } catch (const Error& e) {
-    EXPECT_THAT(e.what(), HasSubstr("plate.mesh.diagonal = \"zigzag\": expected one of falling, rising, alternating"));
-  }
-  EXPECT_EQ(diagonal_from_string("alternating"), Diagonal::alternating);
+  // the names a config gives (read by the config reader, which names the alternatives of a bad one)
+  const auto diagonals = {Diagonal::falling, Diagonal::rising, Diagonal::alternating};
+  for (const Diagonal d : diagonals) EXPECT_EQ(named(to_string(d), diagonals), d);
+  EXPECT_FALSE(named("zigzag", diagonals).has_value());
 }
 
 }  // namespace

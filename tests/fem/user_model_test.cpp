@@ -65,7 +65,7 @@ TEST(UserModelConfig, ReadsEveryKey) {
   EXPECT_EQ(c.mass, "M.mtx");
   EXPECT_EQ(c.resolve(c.stiffness), "/data/K.mtx");
   EXPECT_EQ(c.resolve("/abs/K.mtx"), "/abs/K.mtx");
-  EXPECT_EQ(c.damping.type, "rayleigh");
+  EXPECT_EQ(c.damping.type, DampingType::rayleigh);
   EXPECT_EQ(c.damping.alpha, 0.5);
   EXPECT_EQ(c.damping.beta, 0.25);
   EXPECT_EQ(c.force, "f.coo");
@@ -165,7 +165,7 @@ TEST(UserModel, ExportedBeamReadsBackAsTheSameSystem) {
   const FemModel beam = build_model(testing::beam_config(6));
   const std::string dir = folder("user_model_export");
   UserModelExportOptions options;
-  options.damping = "matrix";
+  options.damping = DampingType::matrix;
   const UserModelConfig exported = export_user_model(beam, dir, options);
   write_text(dir + "/model.yaml", user_model_yaml(exported));
   const UserModel back = load_user_model(load_user_model_config(dir + "/model.yaml"));
@@ -189,7 +189,7 @@ TEST(UserModel, ExportedBeamReadsBackAsTheSameSystem) {
   EXPECT_LT((fa - fb).norm(), 1e-12 * fa.norm());
   // The exported rayleigh form instead keeps alpha, beta exactly.
   const UserModelConfig rayleigh = export_user_model(beam, folder("user_model_export_rayleigh"));
-  EXPECT_EQ(rayleigh.damping.type, "rayleigh");
+  EXPECT_EQ(rayleigh.damping.type, DampingType::rayleigh);
   EXPECT_EQ(rayleigh.damping.beta, beam.config.damping.beta);
   const UserModelConfig again = parse_user_model_config(user_model_yaml(rayleigh), rayleigh.source);
   EXPECT_EQ(again.damping.beta, beam.config.damping.beta);
@@ -198,7 +198,7 @@ TEST(UserModel, ExportedBeamReadsBackAsTheSameSystem) {
 
 TEST(UserModel, PointActuatorBecomesADofLoad) {
   ModelConfig c = testing::beam_config(4);
-  c.actuators = {ActuatorConfig{"tip", "point", 2.5, 1.0, 0.0, "w"}};
+  c.actuators = {ActuatorConfig{"tip", ActuatorType::point, 2.5, 1.0, 0.0, "w"}};
   c.outputs = {OutputConfig{"tip_w", 1.0, 0.0, "w"}};
   const FemModel beam = build_model(c);
   const UserModelConfig exported = export_user_model(beam, folder("user_model_point"));

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <ssmkit/core/error.hpp>
+#include <ssmkit/fem/config_reader.hpp>
 #include <ssmkit/fem/model_config.hpp>
 #include <ssmkit/fem/model_io.hpp>
 #include <ssmkit/fem/user_model.hpp>
@@ -55,12 +56,14 @@ inline void parse(Kind kind, std::string_view bytes) {
       (void)fem::read_tensor_force(in, "fuzz.coo");
       break;
     }
-    case Kind::model_config:  // a built model's config, or a user's model (model: files, not opened)
-      if (fem::is_user_model_config(text))
-        (void)fem::parse_user_model_config(text, "fuzz.yaml", overrides_in(text));
+    case Kind::model_config: {  // a built model's config, or a user's model (model: files, not opened), as the commands read it
+      const fem::ConfigTree config = fem::parse_config(text, "fuzz.yaml", overrides_in(text));
+      if (config.is_user_model())
+        (void)fem::read_user_model_config(config);
       else
-        (void)fem::parse_model_config(text, "fuzz.yaml", overrides_in(text));
+        (void)fem::read_model_config(config);
       break;
+    }
   }
 }
 

@@ -1,20 +1,24 @@
 // A finite-element model definition, read from YAML (data/configs/*.yaml). Every key is
 // checked: unknown keys, wrong types and out-of-range values throw ssmkit::Error naming the
 // file, the line, the key, the value and what was expected ("beam.yaml:7: mesh.elements = 0:
-// need at least 1 element"). The root must be a non-empty mapping. Overrides "a.b=value" (the CLI's
-// --set mesh.elements=35000) are applied to the YAML tree before validation.
+// need at least 1 element"); config_reader.hpp states the rules every section of the file is read
+// by (a key given twice, a key without a value, overrides "a.b=value" such as the CLI's
+// --set mesh.elements=35000, applied to the tree before validation).
 // A config whose root holds `model:` describes a user's model given by files (Matrix Market M,
 // K, C, a COO tensor force, loads and outputs by DOF) instead of one fem builds: user_model.hpp
 // reads it (is_user_model_config tells them apart); parse_model_config rejects it by name.
 #pragma once
 
 #include <ssmkit/fem/material.hpp>
+#include <ssmkit/fem/plate_mesh.hpp>
 
 #include <map>
 #include <string>
 #include <vector>
 
 namespace ssmkit::fem {
+
+struct ConfigTree;  // config_reader.hpp
 
 struct GeometryConfig {
   double length = 1.0;      ///< beam length L (m), > 0
@@ -28,20 +32,30 @@ struct MeshConfig {
   int elements = 10;  ///< beam: number of elements, >= 1
   int nx = 10;        ///< plate: cells along x (each split into 2 triangles), >= 1
   int ny = 10;        ///< plate: cells along y, >= 1
-  std::string diagonal = "falling";  ///< plate: falling | rising | alternating (plate_mesh.hpp)
+  Diagonal diagonal = Diagonal::falling;  ///< plate: falling | rising | alternating (plate_mesh.hpp)
 };
 
+/// How C is given: none (C = 0), rayleigh (C = alpha M + beta K), matrix (a user's model's file).
+enum class DampingType { none, rayleigh, matrix };
+/// "none" | "rayleigh" | "matrix", the names configs use.
+std::string to_string(DampingType type);
+
 struct DampingConfig {
-  std::string type = "rayleigh";  ///< "rayleigh" (C = alpha M + beta K) or "none"
+  DampingType type = DampingType::rayleigh;  ///< rayleigh or none (a built model has no C matrix)
   double alpha = 0.0;             ///< 1/s, >= 0
   double beta = 0.0;              ///< s, >= 0
 };
 
-/// A load or actuator: "uniform" transverse load (per unit length/area) or "point" force at
-/// the node at (x, y) in DOF `direction`.
+/// A uniform transverse load (per unit length/area) or a point force at a node.
+enum class ActuatorType { uniform, point };
+/// "uniform" | "point", the names configs use.
+std::string to_string(ActuatorType type);
+
+/// A load or actuator: a `uniform` transverse load or a `point` force at the node at (x, y) in
+/// DOF `direction`.
 struct ActuatorConfig {
   std::string name;
-  std::string type = "uniform";  ///< uniform | point
+  ActuatorType type = ActuatorType::uniform;
   double magnitude = 1.0;        ///< N/m (beam) or N/m^2 (plate) for uniform, N or N m for point
   double x = 0, y = 0;           ///< point: node coordinates (m)
   std::string direction = "w";   ///< point: DOF component (beam u, w, theta; plate u, v, w, thx, thy, thz)
@@ -74,16 +88,15 @@ struct ModelConfig {
   void validate() const;
 };
 
-/// Reads and validates a YAML model file; `overrides` are "key.path=value" strings.
+/// Reads and validates the model keys of a config (its other sections, `ssm:`, `solver:`,
+/// `control:`, are left to their readers). A root holding `model:` (a user's model) is an error.
+ModelConfig read_model_config(const ConfigTree& config);
+/// read_model_config(load_config(path, overrides)); `overrides` are "key.path=value" strings.
 ModelConfig load_model_config(const std::string& path, const std::vector<std::string>& overrides = {});
 /// The same from YAML text (source names it in messages).
 ModelConfig parse_model_config(const std::string& yaml_text, const std::string& source,
                                const std::vector<std::string>& overrides = {});
 
-/// The YAML text after the "key.path=value" overrides (same rules as load_model_config), for
-/// readers of other sections of the same file (the `ssm` section of `ssmkit ssm`).
-std::string apply_config_overrides(const std::string& yaml_text, const std::string& source,
-                                   const std::vector<std::string>& overrides);
 /// The whole text of a config file; throws ssmkit::Error naming the path when it cannot be read.
 std::string read_config_text(const std::string& path);
 

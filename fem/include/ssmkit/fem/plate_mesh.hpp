@@ -19,8 +19,7 @@ namespace ssmkit::fem {
 
 enum class Diagonal { falling, rising, alternating };
 
-/// "falling" | "rising" | "alternating"; throws ssmkit::Error naming the field otherwise.
-Diagonal diagonal_from_string(const std::string& name, const std::string& field = "mesh.diagonal");
+/// "falling" | "rising" | "alternating", the names configs use (model_config.hpp reads them).
 std::string to_string(Diagonal diagonal);
 
 struct RectangleMeshOptions {

@@ -41,7 +41,7 @@
 namespace ssmkit::fem {
 
 struct UserDampingConfig {
-  std::string type = "none";  ///< none | rayleigh | matrix
+  DampingType type = DampingType::none;
   double alpha = 0.0;         ///< rayleigh: 1/s, >= 0
   double beta = 0.0;          ///< rayleigh: s, >= 0
   std::string file;           ///< matrix: Matrix Market file
@@ -81,10 +81,14 @@ struct UserModelConfig {
 
 /// True when the YAML text's root is a mapping with a `model` key (a user's model); false for
 /// anything else, including unparsable text (the built-model reader then reports it).
+/// ConfigTree::is_user_model() says the same of a parsed config.
 bool is_user_model_config(const std::string& yaml_text);
 
-/// Reads and validates the `model:` section; `overrides` are "key.path=value" strings as for
-/// parse_model_config (e.g. model.mass=M2.mtx). The folder is the one of `source`.
+/// Reads and validates the `model:` section of a config (its `ssm:`, `solver:`, `control:` are
+/// left to their readers). The folder is the one of config.source.
+UserModelConfig read_user_model_config(const ConfigTree& config);
+/// read_user_model_config(parse_config(...)); `overrides` are "key.path=value" strings as for
+/// parse_model_config (e.g. model.mass=M2.mtx).
 UserModelConfig parse_user_model_config(const std::string& yaml_text, const std::string& source,
                                         const std::vector<std::string>& overrides = {});
 UserModelConfig load_user_model_config(const std::string& path, const std::vector<std::string>& overrides = {});
@@ -104,7 +108,7 @@ UserModel load_user_model(const UserModelConfig& config, const MatrixMarketOptio
 struct UserModelExportOptions {
   /// rayleigh: the generated config holds the built model's alpha, beta (the same C to
   /// rounding, and `ssmkit ssm` uses them exactly); matrix: C is written to C.mtx.
-  std::string damping = "rayleigh";
+  DampingType damping = DampingType::rayleigh;  ///< rayleigh or matrix
   void validate() const;
 };
 

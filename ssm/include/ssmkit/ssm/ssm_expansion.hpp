@@ -13,6 +13,7 @@
 #include <Eigen/Core>
 
 #include <complex>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -22,6 +23,8 @@ enum class ParametrizationStyle {
   graph,        ///< every master component into R: W has no master component beyond order 1, p = U_E^* B z
   normal_form,  ///< only (near-)resonant components into R (the simplest reduced dynamics)
 };
+/// "graph" | "normal_form", the names configs and results.json use.
+std::string to_string(ParametrizationStyle style);
 
 struct SsmOptions {
   int order = 5;      ///< Taylor order in p, 1..60
