@@ -50,7 +50,8 @@ int main(int argc, char** argv) {
     for (Eigen::SparseMatrix<double>::InnerIterator it(model.system.outputs, k); it; ++it) tip = static_cast<int>(it.col());
 
   control::MechanicalLoop loop;
-  loop.plant = control::MechanicalPlant::of(model.system);
+  loop.plant = MechanicalOde::of(model.system);
+  loop.plant.strain = {};  // the assembled K, C; the "strain" run below puts the strain form back
   loop.actuators = {control::Actuator::point_force(n, tip, 1.0, "tip force")};
   loop.feedback = control::OutputMap::of_dofs(n, {{control::OutputKind::velocity, tip}});
   loop.observed = control::OutputMap::of_dofs(n, {{control::OutputKind::displacement, tip}});
@@ -126,7 +127,7 @@ int main(int argc, char** argv) {
   const Run r2 = run("refined", refined, loop);
   out["refined"] = report(r2);
   control::MechanicalLoop strain_loop = loop;
-  strain_loop.plant.strain = {model.strain_operator, model.config.damping.alpha, model.config.damping.beta};
+  strain_loop.plant.strain = {model.system.strain.B, model.config.damping.alpha, model.config.damping.beta};
   const Run r3 = run("strain", after, strain_loop);
   out["strain"] = report(r3);
   if (r1.result.summary.success && r3.result.summary.success) {

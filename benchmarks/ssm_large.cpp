@@ -123,12 +123,12 @@ int main(int argc, char** argv) {
     if (quadratic) so.damping = ssm::DampingModel::non_proportional;
     if (backend == FactorizationBackend::mumps) so.backend = backend;  // the eigen solver's operator too, as ssmkit ssm does
     const auto t1 = std::chrono::steady_clock::now();
-    ssm::MechanicalSpectrum spectrum = ssm::mechanical_spectrum(system, so, model.strain_operator);
+    ssm::MechanicalSpectrum spectrum = ssm::mechanical_spectrum(system, so, model.system.strain.B);
     double fastest = 0;
     for (int m : modes) fastest = std::max(fastest, spectrum.frequencies(m));
     if (spectrum.covered_frequency < 1.1 * order * fastest) {
       so.cover_frequency = 1.1 * order * fastest;
-      spectrum = ssm::mechanical_spectrum(system, so, model.strain_operator);
+      spectrum = ssm::mechanical_spectrum(system, so, model.system.strain.B);
     }
     const double spectrum_s = seconds_since(t1);
     std::cerr << "bench_ssm_large: " << spectrum.mode_count() << " modes in " << spectrum_s << " s: " << spectrum.method << "\n";
@@ -140,8 +140,8 @@ int main(int argc, char** argv) {
     mo.progress = [](const std::string& line) { std::cerr << "bench_ssm_large: " << line << '\n'; };
     // The beam's shifted solves in strain form (K = B^T B; cond(K) ~ 1e18 at 35000 Hermite elements).
     // Not with a dashpot: C is not alpha M + beta K then.
-    const bool strain_form = rayleigh && model.strain_operator.rows() > 0;
-    if (strain_form) mo.strain = {model.strain_operator, cfg.damping.alpha, cfg.damping.beta};
+    const bool strain_form = rayleigh && model.system.strain.B.rows() > 0;
+    if (strain_form) mo.strain = {model.system.strain.B, cfg.damping.alpha, cfg.damping.beta};
     ssm::MechanicalSsmBuilder builder(system, spectrum, ssm::eigenvalues_of_modes(spectrum, modes), mo);
     const auto t2 = std::chrono::steady_clock::now();
     const ssm::MechanicalSsm ssm = builder.compute();

@@ -43,6 +43,7 @@
 #include <ssmkit/fem/model_config.hpp>
 #include <ssmkit/fem/von_karman_force.hpp>
 #include <ssmkit/ssm/mechanical_spectrum.hpp>
+#include <ssmkit/ssm/study.hpp>
 #include <ssmkit/ssm/mechanical_ssm.hpp>
 #include <ssmkit/ssm/polar_dynamics.hpp>
 #include <ssmkit/ssm/ssm_response.hpp>
@@ -290,24 +291,21 @@ json run_case(const BenchCase& c, int threads, double budget_mb) {
   if (const double held = current_rss_mb(); held > budget_mb) return skip({{"assembled_rss_mb", held}}, held);
 
   t = Clock::now();
-  ssm::MechanicalSpectrumOptions so;
+  ssm::SpectrumForOrderOptions so;  // the study's cover rule: modes up to 1.1 x order x the fastest master
+  so.order = c.order;
   so.count = 10;
-  so.rayleigh = ssm::RayleighDamping{cfg.damping.alpha, cfg.damping.beta};
-  ssm::MechanicalSpectrum spectrum = ssm::mechanical_spectrum(sys, so, model.strain_operator);
-  double fastest = 0;
-  for (int m : c.modes) fastest = std::max(fastest, spectrum.frequencies(m));
-  if (spectrum.frequencies(spectrum.mode_count() - 1) < 1.1 * c.order * fastest) {
-    so.cover_frequency = 1.1 * c.order * fastest;
-    spectrum = ssm::mechanical_spectrum(sys, so, model.strain_operator);
-  }
+  so.master_modes = c.modes;
+  so.max_count = 200;
+  const ssm::StudySpectrum study_spectrum = ssm::spectrum_for_order(sys, so);
+  const ssm::MechanicalSpectrum& spectrum = study_spectrum.spectrum;
   stages["eigen_s"] = seconds_since(t);
   out["modes_computed"] = spectrum.mode_count();
 
   ssm::MechanicalSsmOptions mo;
   mo.order = c.order;
   mo.threads = threads;
-  if (model.strain_operator.rows() > 0) mo.strain = {model.strain_operator, cfg.damping.alpha, cfg.damping.beta};
-  const std::vector<int> master = ssm::eigenvalues_of_modes(spectrum, c.modes);
+  mo.strain = sys.strain;
+  const std::vector<int>& master = study_spectrum.master;
   std::optional<ssm::MechanicalSsm> ssm_result;
   auto builder = std::make_unique<ssm::MechanicalSsmBuilder>(sys, spectrum, master, mo);
 
@@ -330,7 +328,7 @@ json run_case(const BenchCase& c, int threads, double budget_mb) {
   const int holds = c.ablations || c.tensor_ablation ? 2 : 1;  // the ablations keep the first expansion while they run theirs
   // (b): one 2N x 2N factor (on the 9,606-DOF plate 1.17e6 nonzeros, 23 MB, where the N x N
   // factor holds 24.7 MB), with its matrix and triplets: two N x N factors' worth.
-  const double first_order_mb = c.ablations && model.strain_operator.rows() == 0 ? 2 * me.factor_mb : 0.0;
+  const double first_order_mb = c.ablations && model.system.strain.B.rows() == 0 ? 2 * me.factor_mb : 0.0;
   // Each lane is a thread with its stack and its own malloc arena: the terms above left 1-2 MB
   // per lane unaccounted on the 10^3-DOF cases; 4 MB a lane.
   const double lanes_mb = 4.0 * me.lanes;
@@ -442,7 +440,7 @@ json run_case(const BenchCase& c, int threads, double budget_mb) {
     ab["a_no_reuse"] = {{"what", "no conjugate symmetry of the coefficients, no conjugate factor reuse, a symbolic analysis per factorisation"},
                         {"ssm_s", no_reuse.seconds}, {"factorizations", no_reuse.stats.factorizations},
                         {"reference_s", reference_s}, {"ratio", no_reuse.seconds / reference_s}};
-    if (model.strain_operator.rows() == 0) {
+    if (model.system.strain.B.rows() == 0) {
       long nnz2 = 0;
       const double two_n = first_order_factorisation_seconds(sys, s_rep, nnz2);
       const double ratio = two_n / one_factor;

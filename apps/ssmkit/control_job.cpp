@@ -18,6 +18,7 @@
 #include <ssmkit/fem/model_config.hpp>
 #include <ssmkit/ssm/mechanical_control.hpp>
 #include <ssmkit/ssm/mechanical_ssm.hpp>
+#include <ssmkit/ssm/study.hpp>
 
 #include <fmt/format.h>
 
@@ -107,7 +108,7 @@ void check_design(Design& d, const control::PeriodicFeedbackLaw& law, const cont
   // (tip ~ A, rotations ~ A / L, the slaved membrane motion ~ A^2 / L) accurate to ~rtol of the tracked scale.
   lo.displacement_scale = reference.cosines().cwiseAbs().maxCoeff();
   lo.divergence_bound = cfg.check.divergence_bound;
-  const int dofs = loop.plant.dofs();
+  const int dofs = static_cast<int>(loop.plant.dof());
   lo.progress_interval = 5 * T;
   lo.progress = [&say, &label, dofs](const ssmkit::OdeProgress& p) { say("    " + label + " design, full model: " + control::progress_line(p, dofs)); };
   const Eigen::VectorXd rest = Eigen::VectorXd::Zero(dofs);
@@ -233,25 +234,21 @@ json run_control_job(const ControlJobArguments& args, std::ostream& log, std::os
 
   // ---- spectrum -----------------------------------------------------------------------------------
   record.checkpoint("the spectrum");
-  const auto t_spec = Clock::now();
-  const int max_master = *std::max_element(cfg.master_modes.begin(), cfg.master_modes.end());
-  ssm::MechanicalSpectrumOptions so = spectrum_options(model, std::max(cfg.modes, max_master + 1));
-  ssm::MechanicalSpectrum spectrum = compute_spectrum(model, so, say);
-  std::vector<int> master_modes;
-  double fastest_master = 0;
-  for (int m : cfg.master_modes) {
-    require(m - 1 < spectrum.mode_count(), source + ": control.master_modes", m,
-            "a computed mode 1.." + std::to_string(spectrum.mode_count()) + " (raise control.modes)");
-    master_modes.push_back(m - 1);
-    fastest_master = std::max(fastest_master, spectrum.frequencies(m - 1));
-  }
-  cover_spectrum(model, so, spectrum, cfg.ssm_order, fastest_master, say);
-  timings["spectrum_s"] = seconds_since(t_spec);
-  const std::vector<int> master = ssm::eigenvalues_of_modes(spectrum, master_modes);
+  ssm::SpectrumForOrderOptions so;
+  so.order = cfg.ssm_order;
+  so.count = cfg.modes;
+  so.master_modes.clear();
+  for (int m : cfg.master_modes) so.master_modes.push_back(m - 1);
+  so.where = source + ": control";
+  so.progress = say;
+  const ssm::StudySpectrum study_spectrum = ssm::spectrum_for_order(sys, so);
+  const ssm::MechanicalSpectrum& spectrum = study_spectrum.spectrum;
+  const std::vector<int>& master_modes = study_spectrum.master_modes;
+  timings["spectrum_s"] = study_spectrum.seconds;
   const double w1 = spectrum.frequencies(master_modes.front());
   say(fmt::format("{} modes, {:.6g} .. {:.6g} rad/s in {:.2f} s (assembly {:.2f} s); first master w = {:.6g} rad/s, zeta = {:.3g}",
                   spectrum.mode_count(), spectrum.frequencies(0), spectrum.frequencies(spectrum.mode_count() - 1),
-                  seconds_since(t_spec), model.setup_seconds(), w1, spectrum.damping_ratios(master_modes.front())));
+                  study_spectrum.seconds, model.setup_seconds(), w1, spectrum.damping_ratios(master_modes.front())));
 
   // ---- the autonomous SSM -------------------------------------------------------------------------
   record.checkpoint("the SSM");
@@ -259,14 +256,13 @@ json run_control_job(const ControlJobArguments& args, std::ostream& log, std::os
   mo.order = cfg.ssm_order;
   mo.threads = cfg.threads;
   mo.progress = say;
-  mo.strain = strain_form(model);
-  ssm::MechanicalSsmBuilder builder(sys, spectrum, master, mo);
-  say(builder.resonance_report().summary());
-  const auto t_ssm = Clock::now();
-  const ssm::MechanicalSsm autonomous = builder.compute();
-  timings["ssm_s"] = seconds_since(t_ssm);
+  const ssm::SsmStudy study = ssm::study_ssm(sys, study_spectrum, mo);
+  ssm::MechanicalSsmBuilder& builder = *study.builder;
+  const ssm::MechanicalSsm& autonomous = study.ssm;
+  const std::vector<int>& master = study_spectrum.master;
+  timings["ssm_s"] = study.seconds;
   const ShiftedSolverStats ssm_work = builder.solver_stats();
-  say(fmt::format("SSM of order {} in {:.2f} s", cfg.ssm_order, seconds_since(t_ssm)));
+  say(fmt::format("SSM of order {} in {:.2f} s", cfg.ssm_order, study.seconds));
 
   // ---- the law and the two ROMs -------------------------------------------------------------------
   const double omega = cfg.law_frequency() * w1;
@@ -316,7 +312,7 @@ json run_control_job(const ControlJobArguments& args, std::ostream& log, std::os
 
   // ---- the full model's loop ----------------------------------------------------------------------
   control::MechanicalLoop loop;
-  loop.plant = control::MechanicalPlant::of(sys, mo.strain);  // the linear force through B, as in the SSM (0.27 % on omega_1 at 10^4 beam DOF)
+  loop.plant = MechanicalOde::of(sys);  // the linear force through B, as in the SSM (0.27 % on omega_1 at 10^4 beam DOF)
   loop.actuators = {control::Actuator::distributed(ports.inputs.col(0), cfg.actuator)};
   loop.feedback.displacement = ports.Hx;
   loop.feedback.velocity = ports.Hv;

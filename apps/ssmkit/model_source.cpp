@@ -17,11 +17,6 @@ ModelSource::ModelSource(const std::string& text, const std::string& path, const
   seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
-const Eigen::SparseMatrix<double>& ModelSource::strain_operator() const {
-  static const Eigen::SparseMatrix<double> none;
-  return built_ ? built_->strain_operator : none;
-}
-
 std::string ModelSource::description() const {
   if (built_) return built_->config.element + (built_->config.element == "von_karman_plate" ? " [" + built_->config.element_variant + "]" : "");
   const auto& c = user_->config;

@@ -22,19 +22,11 @@ class ModelSource {
               const fem::BuildOptions& build = {});
 
   const MechanicalSystem& system() const { return built_ ? built_->system : user_->system; }
-  /// The built model (mesh, DOF map, strain operator), or null for a user's model.
+  /// The built model (mesh, DOF map), or null for a user's model.
   const fem::FemModel* mesh_model() const { return built_ ? &*built_ : nullptr; }
   bool is_user_model() const { return user_.has_value(); }
   /// The element fem built, or "user_model".
   std::string element() const { return built_ ? built_->config.element : "user_model"; }
-  /// none | rayleigh | matrix (C given as a matrix; built models have none or rayleigh).
-  const std::string& damping_type() const { return built_ ? built_->config.damping.type : user_->config.damping.type; }
-  double rayleigh_alpha() const { return built_ ? built_->config.damping.alpha : user_->config.damping.alpha; }
-  double rayleigh_beta() const { return built_ ? built_->config.damping.beta : user_->config.damping.beta; }
-  /// B with K = B^T B (the beam), or 0 x 0.
-  const Eigen::SparseMatrix<double>& strain_operator() const;
-  /// A typical output amplitude: the thickness of a built model, a user's model.amplitude_scale (0: not given).
-  double amplitude_scale() const { return built_ ? built_->config.geometry.thickness : user_->config.amplitude_scale; }
   /// Seconds to assemble (built) or read the files (user).
   double setup_seconds() const { return seconds_; }
   /// "von_karman_beam (N free DOF)" or "user model M.mtx, K.mtx, ..." for progress lines.

@@ -60,7 +60,7 @@ void run_modes(const ModesArguments& args) {
 
   ssmkit::SymmetricEigenOptions options;
   options.count = args.count;
-  const Eigen::SparseMatrix<double>& strain_operator = source.strain_operator();
+  const Eigen::SparseMatrix<double>& strain_operator = s.strain.B;
   const bool strain_form = strain_operator.rows() > 0;
   const std::string factorization = strain_form ? "strain-form QR" : "cholesky";
   progress(fmt::format("computing the {} slowest eigenpairs (shift-invert Lanczos about 0, K factorised by {})", args.count,
@@ -88,9 +88,9 @@ void run_modes(const ModesArguments& args) {
     // strain form (phi^T (K phi) from the assembled K loses eps lambda_max ||phi||^2 to rounding,
     // more than lambda_1 itself at 10^4 beam elements).
     double c = 0;
-    if (source.damping_type() == "rayleigh")
-      c = source.rayleigh_alpha() * phi.dot(s.M * phi) +
-          source.rayleigh_beta() * (strain_form ? (strain_operator * phi).squaredNorm() : phi.dot(s.K * phi));
+    if (s.rayleigh)
+      c = s.rayleigh->alpha * phi.dot(s.M * phi) +
+          s.rayleigh->beta * (strain_form ? (strain_operator * phi).squaredNorm() : phi.dot(s.K * phi));
     else if (s.C.rows())
       c = phi.dot(s.C * phi);
     const double zeta = omega > 0 ? c / (2 * omega) : 0.0;

@@ -13,23 +13,12 @@ namespace ssmkit::control {
 
 using Sparse = Eigen::SparseMatrix<double>;
 
-MechanicalPlant MechanicalPlant::of(const MechanicalSystem& system, StrainForm strain) {
-  MechanicalPlant plant;
-  plant.M = system.M;
-  plant.C = system.C;
-  plant.K = system.K;
-  plant.strain = std::move(strain);
-  if (const auto force = system.force) {
-    plant.force = [force](const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> f) { force->evaluate(x, f); };
-    plant.force_tangent = [force](const Eigen::Ref<const Eigen::VectorXd>& x) { return force->tangent(x); };
-  }
-  return plant;
-}
-
 void MechanicalLoop::validate(const PeriodicFeedbackLaw& law) const {
-  const int n = plant.dofs();
+  const int n = static_cast<int>(plant.dof());
   require(n >= 1 && plant.M.cols() == n, "MechanicalLoop.plant.M.size",
           std::to_string(plant.M.rows()) + "x" + std::to_string(plant.M.cols()), "a square matrix of size >= 1");
+  require(!plant.external && !plant.external_tangent && plant.output.size() == 0, "MechanicalLoop.plant (external, output)",
+          "set", "empty: the loop supplies the feedback force and the stored outputs");
   if (plant.force && !plant.force_tangent)
     throw Error("MechanicalLoop.plant.force_tangent", "empty", "df/dx whenever a force f(x) is given");
   law.validate();
@@ -86,7 +75,7 @@ MechanicalClosedLoopResult simulate_mechanical_closed_loop(const MechanicalLoop&
   loop.validate(law);
   law.check(D);
   options.validate();
-  const int n = loop.plant.dofs(), m = law.inputs, o = law.outputs;
+  const int n = static_cast<int>(loop.plant.dof()), m = law.inputs, o = law.outputs;
   require(x0.size() == n, "closed loop x0.size()", x0.size(), "the model's " + std::to_string(n) + " DOFs");
   require(v0.size() == n, "closed loop v0.size()", v0.size(), "the model's " + std::to_string(n) + " DOFs");
   require(times.size() >= 2, "times.size()", times.size(), ">= 2 output times");
@@ -124,14 +113,8 @@ MechanicalClosedLoopResult simulate_mechanical_closed_loop(const MechanicalLoop&
     return S;
   };
 
-  MechanicalOde ode;
-  ode.M = loop.plant.M;
-  ode.C = loop.plant.C;
-  ode.K = loop.plant.K;
-  ode.force = loop.plant.force;
-  ode.force_tangent = loop.plant.force_tangent;
+  MechanicalOde ode = loop.plant;
   ode.compensated_linear_force = options.compensated_linear_force;
-  ode.strain = loop.plant.strain;
   Eigen::VectorXd y(o), u(m);
   ode.external = [&](double t, const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& v,
                      Eigen::Ref<Eigen::VectorXd> g) {

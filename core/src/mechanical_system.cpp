@@ -76,6 +76,16 @@ void MechanicalSystem::validate() const {
           "MechanicalSystem.actuator_names.size", actuator_names.size(), "need one name per actuator column or none");
   require(output_names.empty() || static_cast<Eigen::Index>(output_names.size()) == outputs.rows(),
           "MechanicalSystem.output_names.size", output_names.size(), "need one name per output row or none");
+  if (strain.enabled()) {
+    require(strain.B.cols() == n, "MechanicalSystem.strain.B.cols", strain.B.cols(), "need N = " + std::to_string(n));
+    require(std::isfinite(strain.alpha) && std::isfinite(strain.beta), "MechanicalSystem.strain (alpha, beta)",
+            to_display(strain.alpha) + ", " + to_display(strain.beta), "finite Rayleigh coefficients");
+  }
+  if (rayleigh)
+    require(std::isfinite(rayleigh->alpha) && std::isfinite(rayleigh->beta), "MechanicalSystem.rayleigh (alpha, beta)",
+            to_display(rayleigh->alpha) + ", " + to_display(rayleigh->beta), "finite Rayleigh coefficients");
+  require(std::isfinite(amplitude_scale) && amplitude_scale >= 0, "MechanicalSystem.amplitude_scale", amplitude_scale,
+          "a finite typical amplitude >= 0 (0: unknown)");
 }
 
 }  // namespace ssmkit

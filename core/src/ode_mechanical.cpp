@@ -19,6 +19,20 @@
 
 namespace ssmkit {
 
+MechanicalOde MechanicalOde::of(const MechanicalSystem& system) {
+  MechanicalOde ode;
+  ode.M = system.M;
+  ode.C = system.C;
+  ode.K = system.K;
+  ode.strain = system.strain;
+  if (const auto force = system.force) {
+    ode.force = [force](const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> f) { force->evaluate(x, f); };
+    ode.force_tangent = [force](const Eigen::Ref<const Eigen::VectorXd>& x) { return force->tangent(x); };
+  }
+  return ode;
+}
+
+
 namespace {
 
 using Sparse = Eigen::SparseMatrix<double>;

@@ -97,17 +97,24 @@ FemModel build_model(const ModelConfig& config, const BuildOptions& options) {
   const auto start = std::chrono::steady_clock::now();
   Discretisation d = discretise(config);
   DofMap dofs(d.mesh.node_count(), d.dofs_per_node, d.fixed);
-  FemModel model{config, std::move(d.mesh), d.components, std::move(dofs), {}, nullptr, {}, 0.0, {}};
+  FemModel model{config, std::move(d.mesh), d.components, std::move(dofs), {}, nullptr, {}, 0.0};
   Assembly a = assemble(model.mesh, d.factory, model.dofs);
   MechanicalSystem& s = model.system;
   s.M = std::move(a.M);
   s.K = std::move(a.K);
-  if (config.damping.type == "rayleigh") s.C = config.damping.alpha * s.M + config.damping.beta * s.K;
-  else s.C = Eigen::SparseMatrix<double>(s.M.rows(), s.M.cols());
+  if (config.damping.type == "rayleigh") {
+    s.C = config.damping.alpha * s.M + config.damping.beta * s.K;
+    s.rayleigh = RayleighDamping{config.damping.alpha, config.damping.beta};
+  } else {
+    s.C = Eigen::SparseMatrix<double>(s.M.rows(), s.M.cols());
+  }
   model.force = a.force;
   s.force = a.force;
   model.transverse_load = a.transverse_load;
-  model.strain_operator = std::move(a.B);
+  // Built models are undamped or Rayleigh-damped, so C = alpha M + beta K holds through B too.
+  s.strain.B = std::move(a.B);
+  if (s.rayleigh) s.strain.alpha = s.rayleigh->alpha, s.strain.beta = s.rayleigh->beta;
+  s.amplitude_scale = config.geometry.thickness;
   const Eigen::Index n = model.dofs.free_count();
   const std::string src = config.source + ": ";
   s.actuators = Eigen::MatrixXd::Zero(n, static_cast<Eigen::Index>(config.actuators.size()));

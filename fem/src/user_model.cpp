@@ -218,9 +218,11 @@ UserModel load_user_model(const UserModelConfig& config, const MatrixMarketOptio
     square(s.C, "model.damping.file", config.damping.file);
   } else if (config.damping.type == "rayleigh") {
     s.C = config.damping.alpha * s.M + config.damping.beta * s.K;
+    s.rayleigh = RayleighDamping{config.damping.alpha, config.damping.beta};
   } else {
     s.C = Eigen::SparseMatrix<double>(n, n);
   }
+  s.amplitude_scale = config.amplitude_scale;
   if (!config.force.empty()) {
     auto force = std::make_shared<TensorForce>(
         open("model.force", config.force, [](const std::string& path) { return read_tensor_force(path); }));

@@ -33,7 +33,7 @@ struct BeamControlCase {
     ssm::MechanicalSpectrumOptions so;
     so.count = modes;
     so.rayleigh = ssm::RayleighDamping{config.damping.alpha, config.damping.beta};
-    spectrum = ssm::mechanical_spectrum(model.system, so, model.strain_operator);
+    spectrum = ssm::mechanical_spectrum(model.system, so, model.system.strain.B);
     b = Eigen::VectorXd::Unit(n, tip);
     h = b;
     ports = ssm::MechanicalControlPorts::collocated(n, tip);

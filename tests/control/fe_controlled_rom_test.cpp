@@ -68,7 +68,7 @@ TEST(FeControlledRom, PeriodicOrbitPredictsTheFullModelsSteadyState) {
 
   // The full model from rest: 5 % damping settles to 1e-4 in ~30 / (2 pi 0.05) ~ 30 periods; 40 run.
   MechanicalLoop loop;
-  loop.plant = MechanicalPlant::of(model.system);
+  loop.plant = MechanicalOde::of(model.system);
   loop.actuators = {Actuator::point_force(n, tip, 1.0, "tip force")};
   loop.feedback = OutputMap::of_dofs(n, {{OutputKind::displacement, tip}, {OutputKind::velocity, tip}});
   loop.observed = OutputMap::of_dofs(n, {{OutputKind::displacement, tip}});

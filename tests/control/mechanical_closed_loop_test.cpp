@@ -120,7 +120,7 @@ TEST(MechanicalClosedLoop, BeamObserverStoresOnlyOutputsAndMatchesAFullStateRun)
   const int n = static_cast<int>(model.system.dof()), tip = tip_dof(model);
   ASSERT_GE(tip, 0);
   MechanicalLoop loop;
-  loop.plant = MechanicalPlant::of(model.system);
+  loop.plant = MechanicalOde::of(model.system);
   loop.actuators = {Actuator::point_force(n, tip, 1.0, "tip force")};
   loop.feedback = OutputMap::of_dofs(n, {{OutputKind::velocity, tip}});
   loop.observed = OutputMap::of_dofs(n, {{OutputKind::displacement, tip}});

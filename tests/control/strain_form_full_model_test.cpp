@@ -25,7 +25,7 @@ fem::FemModel beam(int elements, const std::vector<std::string>& overrides = {})
 }
 
 StrainForm strain_of(const fem::FemModel& model) {
-  return {model.strain_operator, model.config.damping.alpha, model.config.damping.beta};
+  return {model.system.strain.B, model.config.damping.alpha, model.config.damping.beta};
 }
 
 MechanicalOde ode_of(const fem::FemModel& model, bool strain, bool nonlinear) {
@@ -81,12 +81,12 @@ TEST(StrainFormFullModel, EqualsAssembledFormOnCoarseMeshWithRayleighDamping) {
 // has the power to see the defect it guards against.
 TEST(StrainFormFullModel, FollowsTheStrainFormFirstModeAtTenThousandDof) {
   const fem::FemModel model = beam(3334);
-  ASSERT_GT(model.strain_operator.rows(), 0);
+  ASSERT_GT(model.system.strain.B.rows(), 0);
   const int tip = ssmkit::fixtures::first_output_dof(model);
   ssm::MechanicalSpectrumOptions so;
   so.count = 2;
   so.rayleigh = ssm::RayleighDamping{model.config.damping.alpha, model.config.damping.beta};
-  const ssm::MechanicalSpectrum spectrum = ssm::mechanical_spectrum(model.system, so, model.strain_operator);
+  const ssm::MechanicalSpectrum spectrum = ssm::mechanical_spectrum(model.system, so, model.system.strain.B);
   const std::complex<double> lambda = spectrum.eigenvalues[0];
   const double sigma = lambda.real(), wd = lambda.imag();
   ASSERT_GT(wd, 0);

@@ -31,7 +31,7 @@ TEST(StrainOperator, BeamElementRowsReproduceTheStiffness) {
 TEST(StrainOperator, AssembledBeamOperatorReproducesTheFreeDofStiffness) {
   for (const std::string boundary : {"cantilever", "clamped-clamped", "pinned-pinned"}) {
     const FemModel model = build_model(testing::beam_config(12, boundary));
-    const Eigen::SparseMatrix<double>& B = model.strain_operator;
+    const Eigen::SparseMatrix<double>& B = model.system.strain.B;
     ASSERT_EQ(B.cols(), model.system.dof()) << boundary;
     EXPECT_EQ(B.rows(), 3 * 12) << boundary;  // two bending rows (exact 2-point Gauss) and one membrane row per element
     const Eigen::SparseMatrix<double> btb = B.transpose() * B;
@@ -63,7 +63,7 @@ TEST(StrainOperator, StrainFormRecoversEulerBernoulliAtTenThousandElements) {
   const FemModel model = build_model(testing::beam_config(elements), BuildOptions{false});
   SymmetricEigenOptions options;
   options.count = 3;
-  const SymmetricEigenResult r = symmetric_eigenpairs_strain_form(model.strain_operator, model.system.M, options);
+  const SymmetricEigenResult r = symmetric_eigenpairs_strain_form(model.system.strain.B, model.system.M, options);
   ASSERT_TRUE(r.summary.converged) << r.summary.message;
   ASSERT_EQ(r.eigenvalues.size(), 3);
   const double ei = 70e9 * 1e-9 / 12, rho_a = 2700 * 1e-3;

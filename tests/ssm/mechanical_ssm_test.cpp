@@ -109,7 +109,7 @@ MechanicalSpectrum rayleigh_spectrum(const fem::FemModel& model, int count, doub
   MechanicalSpectrumOptions so;
   so.count = count;
   so.rayleigh = RayleighDamping{0.0, beta};
-  return mechanical_spectrum(model.system, so, model.strain_operator);
+  return mechanical_spectrum(model.system, so, model.system.strain.B);
 }
 
 struct BeamCase {
@@ -117,7 +117,7 @@ struct BeamCase {
   MechanicalSpectrum spectrum = [this] {
     MechanicalSpectrumOptions o;
     o.count = 6;
-    return mechanical_spectrum(model.system, o, model.strain_operator);
+    return mechanical_spectrum(model.system, o, model.system.strain.B);
   }();
 };
 
@@ -435,7 +435,7 @@ TEST(MechanicalSsm, StrainFormMatchesTheAssembledPath) {
   MechanicalSsmOptions o;
   o.order = 5;
   MechanicalSsmBuilder assembled(model.system, spectrum, {0, 1}, o);
-  o.strain.B = model.strain_operator;
+  o.strain.B = model.system.strain.B;
   o.strain.beta = beta;
   MechanicalSsmBuilder strain(model.system, spectrum, {0, 1}, o);
   EXPECT_FALSE(assembled.strain_form());
@@ -479,7 +479,7 @@ TEST(MechanicalSsm, StrainFormOfAnotherSystemIsAClearError) {
   const fem::FemModel model = beam(10, beta);
   const MechanicalSpectrum spectrum = rayleigh_spectrum(model, 4, beta);
   MechanicalSsmOptions o;
-  o.strain.B = 1.01 * model.strain_operator;
+  o.strain.B = 1.01 * model.system.strain.B;
   o.strain.beta = beta;
   try {
     MechanicalSsmBuilder builder(model.system, spectrum, {0, 1}, o);
@@ -487,7 +487,7 @@ TEST(MechanicalSsm, StrainFormOfAnotherSystemIsAClearError) {
   } catch (const Error& e) {
     EXPECT_THAT(e.what(), HasSubstr("strain.B"));
   }
-  o.strain.B = model.strain_operator;
+  o.strain.B = model.system.strain.B;
   o.strain.beta = 2 * beta;
   try {
     MechanicalSsmBuilder builder(model.system, spectrum, {0, 1}, o);

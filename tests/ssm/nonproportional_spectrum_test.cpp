@@ -235,7 +235,7 @@ TEST(NonProportionalSpectrum, BeamWithATipDashpotMatchesTheDenseLinearisation) {
   MechanicalSpectrumOptions o;
   o.count = 6;
   // The strain operator is given: the quadratic path uses the assembled K and says so.
-  const MechanicalSpectrum sp = mechanical_spectrum(sys, o, model.strain_operator);
+  const MechanicalSpectrum sp = mechanical_spectrum(sys, o, model.system.strain.B);
   EXPECT_FALSE(sp.proportional);
   EXPECT_THAT(sp.method, HasSubstr("K assembled"));
   expect_consistent(sys, sp, o.tolerance);

@@ -32,21 +32,11 @@
 
 namespace ssmkit::control {
 
-/// M x'' + C x' + K x + f(x) = (inputs): the plant without control.
-struct MechanicalPlant {
-  Eigen::SparseMatrix<double> M, C, K;  ///< N x N; M symmetric positive definite, C or K may be 0 x 0
-  /// f(x) (zero on entry), may be empty (linear plant); force_tangent df/dx required with it.
-  std::function<void(const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> f)> force;
-  std::function<Eigen::SparseMatrix<double>(const Eigen::Ref<const Eigen::VectorXd>& x)> force_tangent;
-  /// K = B^T B, C = alpha M + beta K through the strain operator (MechanicalOde::strain): the
-  /// linear force through B, as the SSM computes it. Give it whenever the model has one: on a
-  /// fine mesh the assembled K's rounding moves the slow frequencies (-0.27 % at 10^4 beam DOF).
-  StrainForm strain;
-  /// The plant of a system: its M, C, K and its force f(x) with df/dx (none for a linear system,
-  /// force null), the linear force in strain form when `strain` is enabled.
-  [[nodiscard]] static MechanicalPlant of(const MechanicalSystem& system, StrainForm strain = {});
-  [[nodiscard]] int dofs() const { return static_cast<int>(M.rows()); }
-};
+/// M x'' + C x' + K x + f(x) = (inputs): the plant without control is core's mechanical ODE
+/// (MechanicalOde::of(system): M, C, K, f with df/dx, the strain form when the system has one; the
+/// linear force through B as the SSM computes it). The loop supplies the external term (the
+/// feedback force) and the outputs: a plant's own `external` and `output` must be empty.
+using MechanicalPlant = MechanicalOde;
 
 /// Plant, actuators (one per law input), fed-back outputs (one row per law output) and the
 /// outputs to store.

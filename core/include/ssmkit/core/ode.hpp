@@ -158,6 +158,12 @@ struct MechanicalOde {
   /// (-0.27 % at 10^4 beam DOF), so a full model integrated with it resonates elsewhere than its
   /// SSM, which is computed through B. Disabled (the default): K x + C v.
   StrainForm strain;
+
+  /// The ODE of a whole system: its M, C, K, its force f(x) with df/dx (none for a linear system)
+  /// and its strain form (MechanicalSystem::strain; disabled when the system has none). External
+  /// terms and outputs are the caller's to add.
+  [[nodiscard]] static MechanicalOde of(const MechanicalSystem& system);
+  [[nodiscard]] Eigen::Index dof() const { return M.rows(); }
 };
 
 /// states = [x; v] (2N rows), or output * [x; v] when MechanicalOde.output is given.

@@ -20,13 +20,13 @@ struct FemModel {
   Mesh mesh;
   std::vector<std::string> components;     ///< per-node DOF names (u, w, theta / u, v, w, thx, thy, thz)
   DofMap dofs;
-  MechanicalSystem system;                 ///< free DOF; force = the VonKarmanForce below
+  /// Free DOF; force = the VonKarmanForce below; strain = the free-DOF strain operator with
+  /// K = B^T B (rounding) and the Rayleigh coefficients, when the element provides B (the beam;
+  /// not the plate); rayleigh for Rayleigh damping; amplitude_scale = the thickness.
+  MechanicalSystem system;
   std::shared_ptr<VonKarmanForce> force;
   Eigen::VectorXd transverse_load;         ///< free DOF, unit uniform transverse load
   double assembly_seconds = 0;
-  /// Free-DOF strain operator with system.K = B^T B (rounding), for the strain-form eigen solver;
-  /// 0 x 0 when the element provides none (the plate).
-  Eigen::SparseMatrix<double> strain_operator;
 };
 
 struct BuildOptions {

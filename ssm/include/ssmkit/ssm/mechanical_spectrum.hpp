@@ -36,13 +36,7 @@
 
 namespace ssmkit::ssm {
 
-/// C = alpha M + beta K, known exactly: c_k = phi_k^T C phi_k = alpha + beta w_k^2 (phi_k^T K phi_k
-/// from the assembled K loses eps lambda_max(K, M) ||phi||^2 to rounding: at 10^5 beam DOF more
-/// than w_1^2 itself), and proportionality holds by construction.
-struct RayleighDamping {
-  double alpha = 0;  ///< 1/s
-  double beta = 0;   ///< s
-};
+using ssmkit::RayleighDamping;  ///< core/mechanical_system.hpp
 
 /// Which eigen problem gives the damped eigenvalues.
 enum class DampingModel {

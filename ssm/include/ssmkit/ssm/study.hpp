@@ -1,0 +1,209 @@
+// The SSM study of a mechanical system as library calls: what `ssmkit ssm` runs, stage by stage,
+// for any program that has a MechanicalSystem (docs/ARCHITECTURE.md "The SSM study"):
+//   spectrum_for_order      the slow spectrum, grown in one pass until it covers the frequencies an
+//                           order-P SSM of the masters reaches (the outer resonance check needs them);
+//   study_ssm               the SSM to order P (MechanicalSsmBuilder, mechanical_ssm.hpp) on the
+//                           system's strain form when it has one, with its resonance report;
+//   study_reduced_dynamics  per reported order: the normal form's ratio-test radius, the trusted
+//                           domain (invariance residual on the full model), the backbone, the
+//                           invariance residual along it and the forced response of the polar normal form;
+//   check_on_full_model     forced steady states and a free decay of the full model (CVODE) started
+//                           on the SSM, against the reduced model.
+// Each result's to_json() gives the keys `ssmkit ssm` writes into results.json (a JSON object as
+// text: nlohmann/json stays inside the library), so a program of its own reports the same.
+// Errors of bad input are ssmkit::Error naming `where` + the option (the CLI passes the config
+// file and section); numerical outcomes (a forced response that stops early, an integrator that
+// fails) come back in the results.
+#pragma once
+
+#include <ssmkit/core/mechanical_system.hpp>
+#include <ssmkit/core/sparse_factorization.hpp>
+#include <ssmkit/ssm/mechanical_spectrum.hpp>
+#include <ssmkit/ssm/mechanical_ssm.hpp>
+#include <ssmkit/ssm/polar_dynamics.hpp>
+
+#include <Eigen/Core>
+
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace ssmkit::ssm {
+
+/// One line of progress per stage (may be empty).
+using StudyProgress = std::function<void(const std::string&)>;
+
+// ---- spectrum ---------------------------------------------------------------------------------
+
+struct SpectrumForOrderOptions {
+  int order = 5;                       ///< the SSM's highest order P (>= 1): modes up to 1.1 P w_master are computed
+  int count = 6;                       ///< modes computed at least (raised to one past the highest master; <= N - 1)
+  std::vector<int> master_modes{0};    ///< 0-based modes the SSM is built on (ascending frequency), 1..8 of them
+  /// rad/s [low, high]: the masters are every mode in it instead (empty: master_modes).
+  std::vector<double> master_frequency_range;
+  int max_count = 400;                 ///< modes at most when growing towards the cover frequency
+  /// The eigen solver's factorisations: mumps puts them on MUMPS (every rank of a served mpirun);
+  /// any other value keeps the eigen solver's own choice (CHOLMOD for an SPD K - sigma M).
+  FactorizationBackend backend = FactorizationBackend::automatic;
+  std::string where = "SpectrumForOrderOptions";  ///< prefix of error messages (the CLI: "CONFIG: ssm")
+  StudyProgress progress;
+};
+
+struct StudySpectrum {
+  MechanicalSpectrum spectrum;
+  std::vector<int> master_modes;  ///< 0-based modes of the SSM
+  std::vector<int> master;        ///< their eigenvalue indices into spectrum.eigenvalues
+  double seconds = 0;
+  /// eigenvalues, natural_frequencies_rad_s, damping_ratios (every computed mode).
+  [[nodiscard]] std::string to_json() const;
+};
+
+/// The spectrum of `system` (its Rayleigh damping and strain form when it has them) with the
+/// masters and every mode up to 1.1 x order x (the fastest master's frequency). When the first
+/// `count` modes fall short, the eigen solver grows from there (2 count, 4 count, ...) instead of
+/// starting again. Throws ssmkit::Error for masters that are not computed modes, more than 8,
+/// a cover frequency out of reach with max_count modes, or an eigen solve that fails.
+StudySpectrum spectrum_for_order(const MechanicalSystem& system, const SpectrumForOrderOptions& options);
+
+// ---- the SSM ----------------------------------------------------------------------------------
+
+/// The SSM to options.order with the builder kept for what follows (forced parts, residuals,
+/// the full-model checks). The builder holds references to `system` and `spectrum.spectrum`:
+/// both must outlive it. options.strain is taken from the system.
+struct SsmStudy {
+  std::unique_ptr<MechanicalSsmBuilder> builder;
+  MechanicalResonanceReport resonances;
+  MechanicalSsm ssm;
+  bool normal_form = true;  ///< the style (inner resonances are kept in R in normal form)
+  FactorizationBackend backend = FactorizationBackend::automatic;  ///< options.solver.backend
+  double seconds = 0;  ///< of compute()
+  /// spectral_quotient, master_modes, order, resonances, factorizations, solves, solver (backend,
+  /// ranks, shifts_by_backend, auto_probes), worst_solves, timings.per_order.
+  [[nodiscard]] std::string to_json(const StudySpectrum& spectrum) const;
+};
+
+/// Reports the resonances on options.progress before the expansion starts.
+SsmStudy study_ssm(const MechanicalSystem& system, const StudySpectrum& spectrum, MechanicalSsmOptions options);
+
+// ---- reduced dynamics -------------------------------------------------------------------------
+
+/// A cosine load eps shape cos(harmonic Omega t) over Omega in [omega_low, omega_high] w_master.
+struct StudyForcing {
+  Eigen::VectorXd shape;            ///< N: the load's shape (e.g. an actuator column)
+  std::string name = "load";        ///< for progress lines
+  double eps = 1;                   ///< amplitude factor, > 0
+  int harmonic = 1;                 ///< k >= 1 of cos(k Omega t)
+  double omega_low = 0.9;           ///< the range's ends as multiples of the first master's frequency, 0 < low < high
+  double omega_high = 1.1;
+  int points = 200;                 ///< rho samples of the forced response (ForcedResponseOptions.rho_points)
+  int interpolation_nodes = 7;      ///< Chebyshev nodes of the forced part's output row over the range (>= 2)
+};
+
+struct ReducedDynamicsOptions {
+  std::vector<int> orders;          ///< reported orders, each 1..the SSM's order (empty: the SSM's order)
+  int output_row = 0;               ///< the row of system.outputs whose amplitudes are reported
+  double backbone_max_amplitude = 0;  ///< output amplitude the backbone reaches (0: the trusted domain's edge)
+  int backbone_points = 60;         ///< >= 2
+  std::optional<StudyForcing> forcing;
+  double trusted_residual = 1e-2;   ///< the trusted domain: invariance residual of the highest order below this
+  std::string where = "ReducedDynamicsOptions";
+  StudyProgress progress;
+};
+
+/// The reduced dynamics of a 2-D normal-form SSM of a complex pair (polar form rho' = a(rho),
+/// theta' = b(rho)) read at one output. Other SSMs: polar = false and only the output coefficients.
+struct ReducedDynamicsStudy {
+  struct BackbonePoint {
+    int order;
+    double amplitude, frequency, damping, rho;
+  };
+  struct ResidualPoint {
+    int order;
+    double rho, amplitude, relative_residual;
+  };
+  struct FrcPoint {
+    int order;
+    double omega, amplitude;
+    bool stable;
+    int branch;
+    double rho;
+    bool trusted;  ///< rho inside the trusted domain
+  };
+
+  bool polar = false;
+  int order = 0;                    ///< the SSM's (highest) order
+  std::vector<int> orders;
+  int output_row = 0;
+  Eigen::RowVectorXcd output_coefficients;  ///< Y_m = h^T w_m over the SSM's multi-index set
+  std::vector<std::complex<double>> gamma;  ///< normal form gamma_k (polar only)
+  double master_frequency = 0;      ///< rad/s, the first master's
+  double rho_convergence = 0;       ///< ratio-test radius of the normal form's series (inf: none)
+  double rho_trusted = 0, rho_backbone = 0, rho_frc = 0;
+  std::vector<BackbonePoint> backbone;       ///< every order, in order
+  std::vector<ResidualPoint> residuals;      ///< invariance residual at 1/4, 1/2, 1 of the backbone's rho
+  std::vector<FrcPoint> frc;                 ///< every order (empty without forcing)
+  std::vector<std::string> messages;         ///< what a forced-response sweep reported (per order)
+  std::optional<PeriodicLoad> load;
+  PolarNormalForm top_form;                  ///< the highest order's polar form (forcing included)
+  double forced_part_seconds = -1;           ///< < 0: no forced part
+  double seconds = 0;
+
+  /// The points of the highest order.
+  [[nodiscard]] std::vector<BackbonePoint> top_backbone() const;
+  [[nodiscard]] std::vector<FrcPoint> top_frc() const;
+  /// output_coefficients, normal_form_gamma, rho_convergence_estimate, rho_trusted, backbone(_by_order),
+  /// frc(_by_order), invariance_residual, timings.forced_part_s, timings.reduced_dynamics_s.
+  [[nodiscard]] std::string to_json() const;
+};
+
+/// Throws ssmkit::Error for a reported order outside 1..P, an output row out of range, bad
+/// forcing values, or (no nonlinear force and no ratio-test radius) system.amplitude_scale = 0.
+ReducedDynamicsStudy study_reduced_dynamics(const MechanicalSystem& system, const StudySpectrum& spectrum, const SsmStudy& ssm,
+                                            const ReducedDynamicsOptions& options);
+
+// ---- the full model ---------------------------------------------------------------------------
+
+struct FullModelCheckOptions {
+  /// Forced steady states: the stable response's peak and points spread over where it is above
+  /// half the peak (0: none). Each starts on the ROM's orbit and runs `periods` periods; the
+  /// amplitude is measured over the last.
+  int frequencies = 3;
+  int periods = 30;                 ///< >= 2
+  bool free_decay = true;           ///< a free decay from the SSM at half the backbone's amplitude, 5 periods
+  StudyProgress progress;
+  /// Called before each full-model run with what comes next (the CLI stops there on Ctrl-C).
+  std::function<void(const std::string&)> checkpoint;
+};
+
+struct FullModelCheck {
+  struct ForcedSteadyState {
+    double omega, amplitude_rom, amplitude_full, relative_error, rho;
+    bool inside_trusted_domain;
+    int periods;
+    double seconds;
+    bool integrator_success;
+    std::string integrator_message;
+  };
+  struct FreeDecay {
+    double rho0 = 0;
+    int periods = 0;
+    double relative_rms_error = 0, seconds = 0;
+    bool integrator_success = false;
+    Eigen::VectorXd times, full, rom;  ///< the output over the run
+  };
+  std::vector<ForcedSteadyState> forced;
+  bool forced_checked = false;      ///< the forced steady states were attempted (validation.csv is written)
+  std::optional<FreeDecay> free_decay;
+  double seconds = 0;
+  /// validation {forced_steady_states, free_decay}, timings.validation_s.
+  [[nodiscard]] std::string to_json() const;
+};
+
+/// Full-model runs (MechanicalOde::of(system): the strain form when the system has one) against
+/// the reduced dynamics of `reduced` (nothing to check unless it is polar).
+FullModelCheck check_on_full_model(const MechanicalSystem& system, const SsmStudy& ssm, const ReducedDynamicsStudy& reduced,
+                                   const FullModelCheckOptions& options);
+
+}  // namespace ssmkit::ssm

@@ -1,0 +1,433 @@
+// The SSM study's stages (study.hpp). The arithmetic is the one `ssmkit ssm` always ran; only
+// where it lives changed.
+#include <ssmkit/ssm/study.hpp>
+
+#include <ssmkit/core/error.hpp>
+#include <ssmkit/core/ode.hpp>
+#include <ssmkit/ssm/ssm_response.hpp>
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <utility>
+
+namespace ssmkit::ssm {
+namespace {
+
+using cd = std::complex<double>;
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+void say(const StudyProgress& progress, const std::string& line) {
+  if (progress) progress(line);
+}
+
+/// The forced part's output row as a smooth function of Omega: Chebyshev interpolation of
+/// H w1(Omega) on `nodes` frequencies of [lo, hi] (w1 is analytic there: its near-resonant
+/// direction is in R1, the remaining poles are the other eigenvalues, far outside the range).
+class ForcedOutputInterpolant {
+ public:
+  ForcedOutputInterpolant(MechanicalSsmBuilder& builder, const PeriodicLoad& load, const Eigen::SparseMatrix<double>& H, int row,
+                          double lo, double hi, double reference, int nodes)
+      : lo_(lo), hi_(hi) {
+    for (int k = 0; k < nodes; ++k) {
+      const double x = std::cos(std::numbers::pi * (k + 0.5) / nodes);
+      const double omega = 0.5 * (lo + hi) + 0.5 * (hi - lo) * x;
+      const ForcedPart part = builder.forced(load, omega, reference);
+      x_.push_back(x);
+      values_.push_back(output_coefficients(part, H, row));
+      if (k == 0) template_ = part;
+    }
+  }
+  /// A ForcedPart carrying only what orbit_amplitude needs (harmonics, eps) and H w1(Omega).
+  std::pair<ForcedPart, Eigen::RowVectorXcd> at(double omega) const {
+    const double x = (2 * omega - lo_ - hi_) / (hi_ - lo_);
+    Eigen::RowVectorXcd y = Eigen::RowVectorXcd::Zero(values_.front().size());
+    // Lagrange form on the Chebyshev nodes (few nodes: direct is fine and exact at the nodes).
+    for (std::size_t i = 0; i < x_.size(); ++i) {
+      double l = 1;
+      for (std::size_t j = 0; j < x_.size(); ++j)
+        if (j != i) l *= (x - x_[j]) / (x_[i] - x_[j]);
+      y += l * values_[i];
+    }
+    return {template_, y};
+  }
+
+ private:
+  double lo_, hi_;
+  std::vector<double> x_;
+  std::vector<Eigen::RowVectorXcd> values_;
+  ForcedPart template_;
+};
+
+/// The full model under eps g(Omega t) from (x0, v0), the output row sampled over the run; its
+/// amplitude over t >= measure_from.
+struct FullModelRun {
+  double amplitude = 0;
+  Eigen::VectorXd times, output;
+  OdeSummary summary;
+  double seconds = 0;
+};
+
+FullModelRun integrate_full_model(const MechanicalSystem& s, const PeriodicLoad* load, double omega, const Eigen::VectorXd& x0,
+                                  const Eigen::VectorXd& v0, double t_end, int samples, double measure_from, int row) {
+  const auto t0 = Clock::now();
+  MechanicalOde ode = MechanicalOde::of(s);
+  if (load) {
+    ode.external = [load, omega](double t, const Eigen::Ref<const Eigen::VectorXd>&, const Eigen::Ref<const Eigen::VectorXd>&,
+                                 Eigen::Ref<Eigen::VectorXd> g) {
+      g.setZero();
+      for (std::size_t h = 0; h < load->harmonics.size(); ++h) {
+        const int k = load->harmonics[h];
+        const cd e = std::polar(1.0, k * omega * t);
+        g += load->eps * (k == 0 ? 1.0 : 2.0) * (load->coefficients.col(static_cast<Eigen::Index>(h)) * e).real();
+      }
+    };
+  }
+  Eigen::VectorXd times = Eigen::VectorXd::LinSpaced(samples, 0.0, t_end);
+  OdeOptions options;
+  options.relative_tolerance = 1e-9;
+  options.absolute_tolerance = 1e-12 * std::max(1e-300, x0.cwiseAbs().maxCoeff() + v0.cwiseAbs().maxCoeff() / std::max(omega, 1.0));
+  const Trajectory tr = integrate(ode, x0, v0, times, options);
+  FullModelRun run;
+  run.summary = tr.summary;
+  const Eigen::RowVectorXd h = Eigen::RowVectorXd(s.outputs.row(row));
+  run.times = tr.times;
+  run.output = (h * tr.states.topRows(s.dof())).transpose();
+  for (Eigen::Index k = 0; k < run.times.size(); ++k)
+    if (run.times(k) >= measure_from - 1e-12) run.amplitude = std::max(run.amplitude, std::abs(run.output(k)));
+  run.seconds = seconds_since(t0);
+  return run;
+}
+
+/// p = (rho e^{i theta}, rho e^{-i theta}): a point of a 2-D SSM of a complex pair.
+Eigen::VectorXcd pair_point(double rho, double theta) {
+  Eigen::VectorXcd p(2);
+  p << std::polar(rho, theta), std::polar(rho, -theta);
+  return p;
+}
+
+}  // namespace
+
+// ---- spectrum ---------------------------------------------------------------------------------
+
+StudySpectrum spectrum_for_order(const MechanicalSystem& system, const SpectrumForOrderOptions& options) {
+  const auto t0 = Clock::now();
+  const std::string& where = options.where;
+  require(options.order >= 1, where + ".order", options.order, ">= 1");
+  require(!options.master_modes.empty() || !options.master_frequency_range.empty(), where + ".master_modes", "none",
+          "at least one master mode");
+  require(options.master_frequency_range.empty() || options.master_frequency_range.size() == 2, where + ".master_frequency_range",
+          options.master_frequency_range.size(), "two frequencies [low, high] rad/s");
+  for (int m : options.master_modes) require(m >= 0, where + ".master_modes", m + 1, "a mode number >= 1");
+  const Eigen::Index n = system.dof();
+
+  MechanicalSpectrumOptions so;
+  const int highest = options.master_modes.empty() ? 0 : *std::max_element(options.master_modes.begin(), options.master_modes.end());
+  so.count = static_cast<int>(std::min<Eigen::Index>(std::max(options.count, highest + 2), n - 1));
+  so.rayleigh = system.rayleigh;
+  // The eigen solver's shift-invert factorisations on MUMPS too when the SSM's are (its automatic
+  // choice, CHOLMOD for an SPD K - sigma M, serves the cholmod and umfpack settings).
+  if (options.backend == FactorizationBackend::mumps) so.backend = options.backend;
+  const Eigen::SparseMatrix<double>& strain = system.strain.B;
+  say(options.progress, fmt::format("computing the {} slowest modes (shift-invert Lanczos{})", so.count,
+                                    strain.rows() ? ", K in strain form" : ""));
+  StudySpectrum out;
+  out.spectrum = mechanical_spectrum(system, so, strain);
+  MechanicalSpectrum& spectrum = out.spectrum;
+
+  if (!options.master_frequency_range.empty())
+    out.master_modes = modes_in_range(spectrum, options.master_frequency_range[0], options.master_frequency_range[1]);
+  else
+    out.master_modes = options.master_modes;
+  require(out.master_modes.size() <= 8, where + ".master_modes", out.master_modes.size(), "at most 8 modes");
+  double fastest_master = 0;
+  for (int m : out.master_modes) {
+    require(m < spectrum.mode_count(), where + ".master_modes", m + 1,
+            "a computed mode 1.." + std::to_string(spectrum.mode_count()) + " (raise " + where + ".modes)");
+    fastest_master = std::max(fastest_master, spectrum.frequencies(m));
+  }
+
+  // The outer resonance check of an order-P SSM needs every mode up to P times the fastest master.
+  // Growing from where the first solve stopped (2 count, 4 count, ...) gives the spectrum that one
+  // call with cover_frequency would give, without repeating the first count's solve.
+  const double cover = options.order * fastest_master * 1.1;
+  if (spectrum.frequencies(spectrum.mode_count() - 1) < cover) {
+    so.cover_frequency = cover;
+    so.max_count = static_cast<int>(std::min<Eigen::Index>(options.max_count, n - 1));
+    so.count = std::min(so.max_count, 2 * so.count);
+    say(options.progress, fmt::format("order {} reaches {:.6g} rad/s: computing modes up to there for the outer resonance check",
+                                      options.order, cover));
+    spectrum = mechanical_spectrum(system, so, strain);
+  }
+  out.master = eigenvalues_of_modes(spectrum, out.master_modes);
+  out.seconds = seconds_since(t0);
+  return out;
+}
+
+// ---- the SSM ----------------------------------------------------------------------------------
+
+SsmStudy study_ssm(const MechanicalSystem& system, const StudySpectrum& spectrum, MechanicalSsmOptions options) {
+  options.strain = system.strain;
+  SsmStudy out;
+  out.normal_form = options.style == ParametrizationStyle::normal_form;
+  out.backend = options.solver.backend;
+  const StudyProgress progress = options.progress;
+  out.builder = std::make_unique<MechanicalSsmBuilder>(system, spectrum.spectrum, spectrum.master, std::move(options));
+  out.resonances = out.builder->resonance_report();
+  say(progress, out.resonances.summary());
+  const auto t0 = Clock::now();
+  out.ssm = out.builder->compute();
+  out.seconds = seconds_since(t0);
+  return out;
+}
+
+// ---- reduced dynamics -------------------------------------------------------------------------
+
+std::vector<ReducedDynamicsStudy::BackbonePoint> ReducedDynamicsStudy::top_backbone() const {
+  std::vector<BackbonePoint> top;
+  for (const auto& b : backbone)
+    if (b.order == order) top.push_back(b);
+  return top;
+}
+
+std::vector<ReducedDynamicsStudy::FrcPoint> ReducedDynamicsStudy::top_frc() const {
+  std::vector<FrcPoint> top;
+  for (const auto& f : frc)
+    if (f.order == order) top.push_back(f);
+  return top;
+}
+
+ReducedDynamicsStudy study_reduced_dynamics(const MechanicalSystem& system, const StudySpectrum& spectrum, const SsmStudy& study,
+                                            const ReducedDynamicsOptions& options) {
+  const std::string& where = options.where;
+  const MechanicalSsm& ssm = study.ssm;
+  MechanicalSsmBuilder& builder = *study.builder;
+  const int P = ssm.order();
+  ReducedDynamicsStudy r;
+  r.order = P;
+  r.orders = options.orders.empty() ? std::vector<int>{P} : options.orders;
+  for (int o : r.orders) require(o >= 1 && o <= P, where + ".orders", o, "orders 1.." + std::to_string(P) + " (the SSM's order)");
+  require(options.output_row >= 0 && options.output_row < system.outputs.rows(), where + ".output", options.output_row,
+          "an output row 0.." + std::to_string(system.outputs.rows() - 1));
+  require(options.backbone_points >= 2, where + ".backbone.points", options.backbone_points, ">= 2");
+  if (options.forcing) {
+    const StudyForcing& f = *options.forcing;
+    require(f.shape.size() == system.dof(), where + ".forcing.load", f.shape.size(), "a load of N = " + std::to_string(system.dof()));
+    require(std::isfinite(f.eps) && f.eps > 0, where + ".forcing.eps", f.eps, "> 0");
+    require(f.harmonic >= 1, where + ".forcing.harmonic", f.harmonic, ">= 1");
+    require(f.omega_low > 0 && f.omega_high > f.omega_low, where + ".forcing.omega_range", f.omega_low,
+            "0 < low < high (multiples of the first master's frequency)");
+    require(f.interpolation_nodes >= 2, where + ".forcing.interpolation_nodes", f.interpolation_nodes, ">= 2");
+  }
+  r.output_row = options.output_row;
+  r.polar = ssm.dimension() == 2 && ssm.style() == ParametrizationStyle::normal_form && ssm.master_eigenvalues()(0).imag() > 0;
+  if (!r.polar)
+    say(options.progress, "backbone and forced response need a 2-D normal-form SSM of a complex pair: skipped (the SSM itself is written)");
+  const Eigen::RowVectorXcd& Y = r.output_coefficients = output_coefficients(ssm, system.outputs, options.output_row);
+  r.master_frequency = spectrum.spectrum.frequencies(spectrum.master_modes.front());
+  r.rho_convergence = std::numeric_limits<double>::infinity();
+  if (!r.polar) return r;
+
+  r.gamma = normal_form_coefficients(ssm, P).gamma;
+  // rho of a linear output amplitude A: y ~ 2 rho |Y_{e_1}|.
+  const auto rho_of_amplitude = [&](double A) { return A / (2 * std::max(1e-300, std::abs(Y(1)))); };
+  // Ratio test on the normal-form series a + i b = sum gamma_k rho^{2k}: its radius in rho.
+  for (std::size_t k = 0; k + 1 < r.gamma.size(); ++k)
+    if (std::abs(r.gamma[k + 1]) > 0) r.rho_convergence = std::min(r.rho_convergence, std::sqrt(std::abs(r.gamma[k]) / std::abs(r.gamma[k + 1])));
+  // The trusted domain: the largest rho (up to the ratio-test radius) where the highest order's
+  // invariance residual on the full model is below trusted_residual, by bisection in log rho.
+  const auto residual_at = [&](double rho) { return ssm.invariance_residual(builder, pair_point(rho, 0.3), P); };
+  // Without a ratio-test radius the search starts at 10 x the model's typical amplitude.
+  if (!std::isfinite(r.rho_convergence))
+    require(system.amplitude_scale > 0, "MechanicalSystem.amplitude_scale (a user's model: model.amplitude_scale)", "(not given)",
+            "need a typical output amplitude > 0: the normal form's series gives no ratio-test radius to bound the "
+            "search for the SSM's trusted domain");
+  double top = std::isfinite(r.rho_convergence) ? r.rho_convergence : rho_of_amplitude(10 * system.amplitude_scale);
+  double low = top * 1e-4;
+  if (residual_at(top) <= options.trusted_residual) {
+    r.rho_trusted = top;
+  } else {
+    for (int it = 0; it < 14; ++it) {
+      const double mid = std::sqrt(low * top);
+      (residual_at(mid) <= options.trusted_residual ? low : top) = mid;
+    }
+    r.rho_trusted = low;
+  }
+  r.rho_backbone = options.backbone_max_amplitude > 0 ? rho_of_amplitude(options.backbone_max_amplitude) : r.rho_trusted;
+  r.rho_frc = std::isfinite(r.rho_convergence) ? r.rho_convergence : 4 * r.rho_backbone;
+  say(options.progress, fmt::format("normal form: ratio-test radius rho = {:.4g}; invariance residual below {:g} up to rho = {:.4g} "
+                                    "(output amplitude {:.4g}); backbone to rho = {:.4g}",
+                                    r.rho_convergence, options.trusted_residual, r.rho_trusted,
+                                    backbone_amplitude(ssm, Y, r.rho_trusted, P), r.rho_backbone));
+
+  std::optional<ForcedOutputInterpolant> forced_output;
+  cd resonant_forcing = 0;
+  const int harmonic = options.forcing ? options.forcing->harmonic : 1;
+  double lo = 0, hi = 0;
+  if (options.forcing) {
+    const StudyForcing& f = *options.forcing;
+    lo = f.omega_low * r.master_frequency;
+    hi = f.omega_high * r.master_frequency;
+    r.load = PeriodicLoad::cosine(f.shape, f.eps, f.harmonic);
+    say(options.progress, fmt::format("forced part: {} x {} cos({} Omega t), Omega in [{:.6g}, {:.6g}] rad/s", f.eps, f.name,
+                                      f.harmonic, lo, hi));
+    const auto t_forced = Clock::now();
+    forced_output.emplace(builder, *r.load, system.outputs, options.output_row, lo, hi, r.master_frequency, f.interpolation_nodes);
+    // R1's resonant coefficient (the projection phi_1^T c_1: the same for every order and Omega).
+    resonant_forcing = builder.forced(*r.load, r.master_frequency, r.master_frequency).R(0, 0);
+    r.forced_part_seconds = seconds_since(t_forced);
+  }
+
+  const auto t_rom = Clock::now();
+  for (int order : r.orders) {
+    const NormalFormCoefficients nf = normal_form_coefficients(ssm, order);
+    PolarNormalForm form;
+    form.lambda = nf.lambda;
+    form.gamma = nf.gamma;
+    form.harmonic = harmonic;
+    for (const auto& pt : backbone(form, {r.rho_backbone, options.backbone_points}))
+      r.backbone.push_back({order, backbone_amplitude(ssm, Y, pt.rho, order), pt.frequency, pt.damping, pt.rho});
+    // Invariance residual on the full model at three amplitudes along the backbone.
+    for (double fraction : {0.25, 0.5, 1.0}) {
+      const double rho = fraction * r.rho_backbone;
+      const double res = ssm.invariance_residual(builder, pair_point(rho, 0.3), order);
+      r.residuals.push_back({order, rho, backbone_amplitude(ssm, Y, rho, order), res});
+    }
+    if (r.load) {
+      form.forcing = resonant_forcing;
+      ForcedResponseOptions fo;
+      fo.epsilon = r.load->eps;
+      fo.omega_min = lo;
+      fo.omega_max = hi;
+      fo.rho_max = r.rho_frc;
+      fo.rho_points = options.forcing->points;
+      const ForcedResponse frc = forced_response(form, fo);
+      if (!frc.summary.message.empty()) {
+        r.messages.push_back(fmt::format("order {} FRC: {}", order, frc.summary.message));
+        say(options.progress, r.messages.back());
+      }
+      for (std::size_t b = 0; b < frc.branches.size(); ++b)
+        for (const auto& pt : frc.branches[b].points) {
+          const auto [part, Y1] = forced_output->at(pt.omega);
+          const double amp = orbit_amplitude(ssm, Y, part, Y1, pt.rho, pt.psi, order);
+          r.frc.push_back({order, pt.omega, amp, pt.stable, static_cast<int>(b), pt.rho, pt.rho <= r.rho_trusted});
+        }
+    }
+    if (order == P) r.top_form = form;
+  }
+  r.seconds = seconds_since(t_rom);
+  return r;
+}
+
+// ---- the full model ---------------------------------------------------------------------------
+
+FullModelCheck check_on_full_model(const MechanicalSystem& system, const SsmStudy& study, const ReducedDynamicsStudy& reduced,
+                                   const FullModelCheckOptions& options) {
+  require(options.frequencies >= 0, "FullModelCheckOptions.frequencies", options.frequencies, ">= 0");
+  require(options.periods >= 2, "FullModelCheckOptions.periods", options.periods, ">= 2");
+  const MechanicalSsm& ssm = study.ssm;
+  MechanicalSsmBuilder& builder = *study.builder;
+  const int P = reduced.order, row = reduced.output_row;
+  const Eigen::RowVectorXcd& Y = reduced.output_coefficients;
+  const double w_master = reduced.master_frequency;
+  FullModelCheck check;
+  const auto t0 = Clock::now();
+  const std::vector<ReducedDynamicsStudy::FrcPoint> top_frc = reduced.top_frc();
+  const bool top_order_reported = std::find(reduced.orders.begin(), reduced.orders.end(), P) != reduced.orders.end();
+  if (reduced.polar && reduced.load && top_order_reported && options.frequencies > 0) {
+    check.forced_checked = true;
+    // Frequencies: the stable response's peak and points spread over where it is above half the peak.
+    std::vector<std::pair<double, double>> stable;  // (omega, amplitude)
+    for (const auto& f : top_frc)
+      if (f.stable) stable.emplace_back(f.omega, f.amplitude);
+    std::sort(stable.begin(), stable.end());
+    double peak = 0, omega_peak = 0;
+    for (const auto& [w, a] : stable)
+      if (a > peak) peak = a, omega_peak = w;
+    std::vector<double> high;
+    for (const auto& [w, a] : stable)
+      if (a >= 0.5 * peak) high.push_back(w);
+    std::vector<double> omegas;
+    if (!high.empty()) {
+      omegas.push_back(omega_peak);
+      const int extra = options.frequencies - 1;
+      for (int i = 0; i < extra; ++i) omegas.push_back(high[static_cast<std::size_t>((i + 0.5) / extra * (high.size() - 1))]);
+    }
+    const PeriodicLoad& load = *reduced.load;
+    for (double omega : omegas) {
+      // The largest stable fixed point at this Omega.
+      std::optional<FixedPoint> fp;
+      for (const auto& f : fixed_points_at(reduced.top_form, load.eps, omega, reduced.rho_frc))
+        if (f.stable && (!fp || f.rho > fp->rho)) fp = f;
+      if (!fp) continue;
+      if (options.checkpoint) options.checkpoint(fmt::format("the full-model check at Omega = {:.6g} rad/s", omega));
+      const ForcedPart part = builder.forced(load, omega, w_master);
+      const Eigen::RowVectorXcd Y1 = output_coefficients(part, system.outputs, row);
+      const double rom = orbit_amplitude(ssm, Y, part, Y1, fp->rho, fp->psi, P);
+      Eigen::VectorXd x0, v0;
+      orbit_state(ssm, part, fp->rho, fp->psi, P, x0, v0);
+      const double period = 2 * std::numbers::pi / omega;
+      say(options.progress, fmt::format("full model: forced steady state at Omega = {:.6g} rad/s from the ROM's orbit, {} periods",
+                                        omega, options.periods));
+      const FullModelRun run = integrate_full_model(system, &load, omega, x0, v0, options.periods * period, options.periods * 64 + 1,
+                                                    (options.periods - 1) * period, row);
+      const double err = std::abs(run.amplitude - rom) / std::max(1e-300, run.amplitude);
+      const bool inside = fp->rho <= reduced.rho_trusted;
+      say(options.progress, fmt::format("  amplitude ROM {:.6g}, full model {:.6g}: error {:.3g} % ({:.1f} s, {}){}", rom,
+                                        run.amplitude, 100 * err, run.seconds, run.summary.success ? "ok" : run.summary.message,
+                                        inside ? "" : "  [beyond the trusted domain of the SSM]"));
+      check.forced.push_back({omega, rom, run.amplitude, err, fp->rho, inside, options.periods, run.seconds, run.summary.success,
+                              run.summary.message});
+    }
+  }
+  if (reduced.polar && options.free_decay) {
+    // Free decay from the SSM at half the backbone's amplitude: full model vs the polar ROM.
+    FullModelCheck::FreeDecay decay;
+    decay.rho0 = 0.5 * reduced.rho_backbone;
+    Eigen::VectorXcd p0(2);
+    p0 << cd(decay.rho0, 0), cd(decay.rho0, 0);
+    const Eigen::VectorXd x0 = ssm.displacement_at(p0).real(), v0 = ssm.velocity_at(p0).real();
+    decay.periods = 5;
+    const int per = 64;
+    const double T = 2 * std::numbers::pi / w_master;
+    say(options.progress, fmt::format("full model: free decay from the SSM at rho = {:.4g}, {} periods", decay.rho0, decay.periods));
+    const FullModelRun run = integrate_full_model(system, nullptr, w_master, x0, v0, decay.periods * T, decay.periods * per + 1, 0.0, row);
+    // The ROM: rho' = a(rho), theta' = b(rho) by RK4 on the same grid (10 substeps).
+    const PolarNormalForm& form = reduced.top_form;
+    double rho = decay.rho0, theta = 0, err2 = 0, ref2 = 0;
+    const double dt = T / per / 10;
+    decay.times = run.times;
+    decay.full = run.output;
+    decay.rom.resize(run.times.size());
+    for (Eigen::Index k = 0; k < run.times.size(); ++k) {
+      if (k > 0)
+        for (int sub = 0; sub < 10; ++sub) {
+          auto f = [&](double q) { return std::array<double, 2>{form.a(q), form.b(q)}; };
+          const auto k1 = f(rho), k2 = f(rho + 0.5 * dt * k1[0]), k3 = f(rho + 0.5 * dt * k2[0]), k4 = f(rho + dt * k3[0]);
+          rho += dt / 6 * (k1[0] + 2 * k2[0] + 2 * k3[0] + k4[0]);
+          theta += dt / 6 * (k1[1] + 2 * k2[1] + 2 * k3[1] + k4[1]);
+        }
+      const double y_rom = (Y * ssm.monomials(pair_point(rho, theta)))(0).real();
+      err2 += std::pow(y_rom - run.output(k), 2);
+      ref2 += std::pow(run.output(k), 2);
+      decay.rom(k) = y_rom;
+    }
+    decay.relative_rms_error = std::sqrt(err2 / std::max(ref2, 1e-300));
+    decay.seconds = run.seconds;
+    decay.integrator_success = run.summary.success;
+    say(options.progress, fmt::format("  free decay: relative RMS difference ROM vs full model {:.3g} % ({:.1f} s)",
+                                      100 * decay.relative_rms_error, run.seconds));
+    check.free_decay = std::move(decay);
+  }
+  check.seconds = seconds_since(t0);
+  return check;
+}
+
+}  // namespace ssmkit::ssm

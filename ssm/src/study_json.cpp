@@ -1,0 +1,161 @@
+// The study's results as JSON (study.hpp): the one place that names results.json's keys for the
+// spectrum, the SSM, the reduced dynamics and the full-model checks.
+#include <ssmkit/ssm/study.hpp>
+
+#include <ssmkit/core/mpi_ranks.hpp>
+
+#include <nlohmann/json.hpp>
+
+#include <map>
+
+namespace ssmkit::ssm {
+namespace {
+
+using nlohmann::json;
+using cd = std::complex<double>;
+
+json complex_json(cd z) { return {{"re", z.real()}, {"im", z.imag()}}; }
+
+json complex_list(const Eigen::VectorXcd& v) {
+  json list = json::array();
+  for (const auto& z : v) list.push_back(complex_json(z));
+  return list;
+}
+
+std::vector<double> values(const Eigen::VectorXd& v, Eigen::Index count) { return {v.data(), v.data() + count}; }
+
+std::string text(const json& j) { return j.dump(); }
+
+}  // namespace
+
+std::string StudySpectrum::to_json() const {
+  json j;
+  j["eigenvalues"] = complex_list(spectrum.eigenvalues);
+  j["natural_frequencies_rad_s"] = values(spectrum.frequencies, spectrum.mode_count());
+  j["damping_ratios"] = values(spectrum.damping_ratios, spectrum.mode_count());
+  j["timings"] = {{"spectrum_s", seconds}};
+  return text(j);
+}
+
+std::string SsmStudy::to_json(const StudySpectrum& spectrum) const {
+  json j;
+  j["spectral_quotient"] = {{"value", ssm.spectral_quotient()},
+                            {"ratio", ssm.quotient_ratio()},
+                            {"fastest_decay_bound", spectrum.spectrum.fastest_decay_bound},
+                            {"method", spectrum.spectrum.fastest_decay_method}};
+  json mm = json::array();
+  for (std::size_t k = 0; k < spectrum.master.size(); ++k)
+    mm.push_back({{"mode", spectrum.master_modes[k / 2] + 1}, {"eigenvalue", complex_json(ssm.master_eigenvalues()(static_cast<Eigen::Index>(k)))}});
+  j["master_modes"] = mm;
+  j["order"] = ssm.order();
+  json res = json::array();
+  for (const auto& i : resonances.outer.items)
+    res.push_back({{"kind", "outer"}, {"multi_index", i.multi_index}, {"eigenvalue_index", i.eigenvalue},
+                   {"combination", complex_json(i.combination)}, {"eigenvalue", complex_json(i.target)},
+                   {"relative_distance", i.relative_distance}, {"small_divisor", std::abs(i.combination - i.target)},
+                   {"violation", i.violation}});
+  for (const auto& i : resonances.inner)
+    res.push_back({{"kind", "inner"}, {"multi_index", i.multi_index}, {"eigenvalue_index", i.eigenvalue},
+                   {"combination", complex_json(i.combination)}, {"eigenvalue", complex_json(i.target)},
+                   {"relative_distance", i.relative_distance}, {"small_divisor", std::abs(i.combination - i.target)},
+                   {"kept_in_reduced_dynamics", normal_form}});
+  j["resonances"] = {{"items", res},
+                     {"outer_check_complete", resonances.complete},
+                     {"covered_frequency_rad_s", resonances.covered_frequency},
+                     {"needed_frequency_rad_s", resonances.needed_frequency},
+                     {"min_outer_relative_distance", resonances.outer.min_relative_distance}};
+  json per_order = json::array();
+  long factorizations = 0, solves = 0;
+  for (const auto& st : ssm.statistics()) {
+    factorizations += st.factorizations;
+    solves += st.solves;
+    per_order.push_back({{"order", st.order}, {"coefficients", st.coefficients}, {"solved", st.solved}, {"shifts", st.shifts},
+                         {"factorizations", st.factorizations}, {"solves", st.solves}, {"rhs_columns", st.rhs_columns},
+                         {"seconds", st.seconds}, {"factor_s", st.factor_seconds}, {"solve_s", st.solve_seconds},
+                         {"nonlinearity_s", st.nonlinearity_seconds}, {"overhead_ratio", st.overhead_ratio()},
+                         {"max_backward_error", st.max_backward_error}, {"memory_mb", st.memory_mb}});
+  }
+  j["timings"] = {{"per_order", per_order}, {"ssm_s", seconds}};
+  j["factorizations"] = factorizations;
+  j["solves"] = solves;
+  j["solver"] = {{"backend", ssmkit::to_string(backend)}, {"ranks", factorization_ranks()}};
+  // What factorised the shifts (automatic resolves per shift), and automatic's measured choice.
+  std::map<std::string, long> used;
+  for (const ShiftAccuracy& r : builder->shift_records()) ++used[ssmkit::to_string(r.backend)];
+  j["solver"]["shifts_by_backend"] = used;
+  json probes = json::array();
+  for (const bool complex_shifts : {true, false})
+    if (const auto c = builder->solver().auto_choice(complex_shifts))
+      probes.push_back({{"complex_shifts", c->complex_shifts}, {"shift", complex_json(c->shift)},
+                        {"chosen", ssmkit::to_string(c->backend)}, {"umfpack_s", c->umfpack_seconds}, {"mumps_s", c->mumps_seconds},
+                        {"umfpack_cpu_s", c->umfpack_cpu_seconds}, {"mumps_cpu_s", c->mumps_cpu_seconds},
+                        {"by_cpu_time", c->by_cpu_time}, {"umfpack_mb", c->umfpack_mb}, {"mumps_mb", c->mumps_mb},
+                        {"by_memory", c->by_memory}, {"failure", c->failure}});
+  j["solver"]["auto_probes"] = probes;
+  json worst = json::array();
+  for (const auto& w : ssm.worst_solves())
+    worst.push_back({{"shift", complex_json(w.shift)}, {"multi_index", w.multi_index}, {"kept", w.kept},
+                     {"backward_error", w.backward_error}, {"schur_rcond", w.schur_rcond}});
+  j["worst_solves"] = worst;
+  return text(j);
+}
+
+std::string ReducedDynamicsStudy::to_json() const {
+  json j;
+  // The SSM's coefficients a run can be compared by: W's at the output row (Y_m = h^T w_m, every
+  // multi-index in the order of the SSM's multi-index set) and the normal form's gamma_k.
+  j["output_coefficients"] = complex_list(output_coefficients.transpose());
+  if (polar)
+    j["normal_form_gamma"] = complex_list(Eigen::Map<const Eigen::VectorXcd>(gamma.data(), static_cast<Eigen::Index>(gamma.size())));
+  json backbones = json::object(), frcs = json::object(), residual_list = json::array();
+  if (polar) {
+    for (int o : orders) {
+      json bj = json::array();
+      for (const auto& b : backbone)
+        if (b.order == o) bj.push_back({{"amplitude", b.amplitude}, {"frequency_rad_s", b.frequency}, {"damping", b.damping}, {"rho", b.rho}});
+      backbones[std::to_string(o)] = bj;
+      if (load) {
+        json fj = json::array();
+        for (const auto& f : frc)
+          if (f.order == o)
+            fj.push_back({{"omega_rad_s", f.omega}, {"amplitude", f.amplitude}, {"stable", f.stable}, {"branch", f.branch},
+                          {"rho", f.rho}, {"trusted", f.trusted}});
+        frcs[std::to_string(o)] = fj;
+      }
+    }
+    for (const auto& r : residuals)
+      residual_list.push_back({{"order", r.order}, {"rho", r.rho}, {"amplitude", r.amplitude}, {"relative_residual", r.relative_residual}});
+  }
+  const std::string top = std::to_string(order);
+  j["rho_convergence_estimate"] = rho_convergence;
+  j["rho_trusted"] = rho_trusted;
+  j["backbone"] = backbones.contains(top) ? backbones[top] : json::array();
+  j["backbone_by_order"] = backbones;
+  j["frc"] = frcs.contains(top) ? frcs[top] : json::array();
+  j["frc_by_order"] = frcs;
+  j["invariance_residual"] = residual_list;
+  j["timings"] = {{"reduced_dynamics_s", seconds}};
+  if (forced_part_seconds >= 0) j["timings"]["forced_part_s"] = forced_part_seconds;
+  return text(j);
+}
+
+std::string FullModelCheck::to_json() const {
+  json forced_checks = json::array();
+  for (const auto& f : forced)
+    forced_checks.push_back({{"omega_rad_s", f.omega}, {"amplitude_rom", f.amplitude_rom}, {"amplitude_full", f.amplitude_full},
+                             {"relative_error", f.relative_error}, {"rho", f.rho}, {"inside_trusted_domain", f.inside_trusted_domain},
+                             {"periods", f.periods}, {"seconds", f.seconds},
+                             {"integrator_success", f.integrator_success}, {"integrator_message", f.integrator_message}});
+  json validation = json::object();
+  validation["forced_steady_states"] = forced_checks;
+  if (free_decay)
+    validation["free_decay"] = {{"rho0", free_decay->rho0}, {"periods", free_decay->periods},
+                                {"relative_rms_error", free_decay->relative_rms_error}, {"seconds", free_decay->seconds},
+                                {"integrator_success", free_decay->integrator_success}};
+  json j;
+  j["validation"] = validation;
+  j["timings"] = {{"validation_s", seconds}};
+  return text(j);
+}
+
+}  // namespace ssmkit::ssm
