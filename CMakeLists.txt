@@ -5,6 +5,7 @@ project(ssmkit VERSION 0.1.0 DESCRIPTION "Spectral submanifolds of large FE mode
 option(SSMKIT_BUILD_TESTS "Build the GoogleTest suite (registered with CTest)" ON)
 option(SSMKIT_BUILD_BENCHMARKS "Build the benchmarks in benchmarks/" ON)
 option(SSMKIT_BUILD_APPS "Build the ssmkit command-line tool" ON)
+option(SSMKIT_BUILD_EXAMPLES "Build the example programs in examples/" ON)
 option(BUILD_SHARED_LIBS "Build shared libraries" ON)
 option(SSMKIT_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; ASan + UBSan); never a default" OFF)
 # AddressSanitizer + UndefinedBehaviorSanitizer on every ssmkit target (libraries, tool, tests,
@@ -50,6 +51,10 @@ endif()
 
 if(SSMKIT_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
+endif()
+
+if(SSMKIT_BUILD_EXAMPLES)
+  add_subdirectory(examples)
 endif()
 
 if(SSMKIT_BUILD_TESTS)

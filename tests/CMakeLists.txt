@@ -35,6 +35,14 @@ if(SSMKIT_BUILD_APPS)
   endforeach()
 endif()
 
+# The examples against the command-line tool: the same study, the same results.json keys and values.
+if(SSMKIT_BUILD_APPS AND SSMKIT_BUILD_EXAMPLES)
+  add_test(NAME examples.ssm_study
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/examples/ssm_study.sh $<TARGET_FILE:example_ssm_study> $<TARGET_FILE:ssmkit_cli>
+            ${CMAKE_CURRENT_BINARY_DIR}/examples-ssm_study)
+  set_tests_properties(examples.ssm_study PROPERTIES LABELS examples)
+endif()
+
 # Tests of the repository's scripts (tests/scripts/*.sh SCRIPT WORKDIR): the first-run set-up of
 # ./ssmkit with stand-in package tools; they install and build nothing.
 file(GLOB script_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/scripts/*.sh)
@@ -48,6 +56,7 @@ add_test(NAME install.downstream_find_package
   COMMAND ${CMAKE_COMMAND}
     -DSSMKIT_BINARY_DIR=${PROJECT_BINARY_DIR}
     -DDOWNSTREAM_SOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/downstream
+    -DSSMKIT_EXAMPLES_DIR=${PROJECT_SOURCE_DIR}/examples
     -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/downstream-work
     -DCMAKE_BUILD_TYPE=${CMAKE_BUILD_TYPE}
     -DSSMKIT_SANITIZE=${SSMKIT_SANITIZE}

@@ -23,6 +23,8 @@ if(SSMKIT_SANITIZE)
   set(extra "-DCMAKE_EXE_LINKER_FLAGS=-fsanitize=address,undefined" "-DCMAKE_CXX_FLAGS=-fsanitize=address,undefined")
 endif()
 run(${CMAKE_COMMAND} -S "${DOWNSTREAM_SOURCE_DIR}" -B "${WORK_DIR}/build"
-    -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_BUILD_TYPE=${CMAKE_BUILD_TYPE} ${extra})
+    -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_BUILD_TYPE=${CMAKE_BUILD_TYPE} -DSSMKIT_EXAMPLES_DIR=${SSMKIT_EXAMPLES_DIR} ${extra})
 run(${CMAKE_COMMAND} --build "${WORK_DIR}/build")
 run("${WORK_DIR}/build/downstream" "${config}" "${WORK_DIR}/cli/results.json")
+# The example, built against the installed package, on the installed config.
+run("${WORK_DIR}/build/ssm_study" "${config}")

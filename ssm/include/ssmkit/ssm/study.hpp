@@ -39,7 +39,7 @@ using StudyProgress = std::function<void(const std::string&)>;
 
 struct SpectrumForOrderOptions {
   int order = 5;                       ///< the SSM's highest order P (>= 1): modes up to 1.1 P w_master are computed
-  int count = 6;                       ///< modes computed at least (raised to one past the highest master; <= N - 1)
+  int count = 10;                      ///< modes computed at least (raised to one past the highest master; <= N - 1)
   std::vector<int> master_modes{0};    ///< 0-based modes the SSM is built on (ascending frequency), 1..8 of them
   /// rad/s [low, high]: the masters are every mode in it instead (empty: master_modes).
   std::vector<double> master_frequency_range;
@@ -97,7 +97,7 @@ struct StudyForcing {
   int harmonic = 1;                 ///< k >= 1 of cos(k Omega t)
   double omega_low = 0.9;           ///< the range's ends as multiples of the first master's frequency, 0 < low < high
   double omega_high = 1.1;
-  int points = 200;                 ///< rho samples of the forced response (ForcedResponseOptions.rho_points)
+  int points = 2000;                ///< rho samples of the forced response (ForcedResponseOptions.rho_points)
   int interpolation_nodes = 7;      ///< Chebyshev nodes of the forced part's output row over the range (>= 2)
 };
 
