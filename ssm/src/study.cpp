@@ -14,6 +14,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <numeric>
 #include <utility>
 
 namespace ssmkit::ssm {
@@ -190,6 +191,31 @@ SsmStudy study_ssm(const MechanicalSystem& system, const StudySpectrum& spectrum
 
 // ---- reduced dynamics -------------------------------------------------------------------------
 
+std::string MasterRatio::label() const { return std::to_string(ratio_a) + ":" + std::to_string(ratio_b); }
+
+std::vector<MasterRatio> master_ratios(const MechanicalSpectrum& spectrum, const std::vector<int>& master_modes, double tolerance,
+                                       int max_integer) {
+  require(tolerance >= 0 && tolerance < 1, "ReducedDynamicsOptions.ratio_tolerance", tolerance, "in [0, 1)");
+  require(max_integer >= 1, "ReducedDynamicsOptions.max_ratio_integer", max_integer, ">= 1");
+  std::vector<MasterRatio> ratios;
+  for (std::size_t i = 0; i < master_modes.size(); ++i)
+    for (std::size_t k = i + 1; k < master_modes.size(); ++k) {
+      int a = master_modes[i], b = master_modes[k];
+      if (spectrum.frequencies(a) > spectrum.frequencies(b)) std::swap(a, b);
+      const double wa = spectrum.frequencies(a), wb = spectrum.frequencies(b);
+      // The smallest r_b (then r_a) within tolerance: 1:1 before 2:2 (not coprime), 1:3 before 2:5.
+      std::optional<MasterRatio> best;
+      for (int rb = 1; rb <= max_integer && !best; ++rb)
+        for (int ra = 1; ra <= rb && !best; ++ra) {
+          if (std::gcd(ra, rb) != 1) continue;
+          const double detuning = std::abs(rb * wa - ra * wb) / (ra * wb);
+          if (detuning <= tolerance) best = MasterRatio{a + 1, b + 1, ra, rb, detuning};
+        }
+      if (best) ratios.push_back(*best);
+    }
+  return ratios;
+}
+
 std::vector<ReducedDynamicsStudy::BackbonePoint> ReducedDynamicsStudy::top_backbone() const {
   std::vector<BackbonePoint> top;
   for (const auto& b : backbone)
@@ -232,6 +258,14 @@ ReducedDynamicsStudy study_reduced_dynamics(const MechanicalSystem& system, cons
     say(options.progress, "backbone and forced response need a 2-D normal-form SSM of a complex pair: skipped (the SSM itself is written)");
   const Eigen::RowVectorXcd& Y = r.output_coefficients = output_coefficients(ssm, system.outputs, options.output_row);
   r.master_frequency = spectrum.spectrum.frequencies(spectrum.master_modes.front());
+  for (Eigen::Index m = 0; m < ssm.index_set().size(); ++m)
+    for (Eigen::Index j = 0; j < ssm.reduced().rows(); ++j)
+      if (ssm.reduced()(j, m) != 0.0)
+        r.reduced_dynamics.push_back({static_cast<int>(j), ssm.index_set().multi_index(m), ssm.reduced()(j, m)});
+  r.inner_resonances = master_ratios(spectrum.spectrum, spectrum.master_modes, options.ratio_tolerance, options.max_ratio_integer);
+  for (const MasterRatio& q : r.inner_resonances)
+    say(options.progress, fmt::format("inner resonance {} between modes {} and {} (detuning {:.3g} %): its terms are kept in the "
+                                      "reduced dynamics", q.label(), q.mode_a, q.mode_b, 100 * q.detuning));
   r.rho_convergence = std::numeric_limits<double>::infinity();
   if (!r.polar) return r;
 

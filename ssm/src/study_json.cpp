@@ -105,6 +105,14 @@ std::string ReducedDynamicsStudy::to_json() const {
   // The SSM's coefficients a run can be compared by: W's at the output row (Y_m = h^T w_m, every
   // multi-index in the order of the SSM's multi-index set) and the normal form's gamma_k.
   j["output_coefficients"] = complex_list(output_coefficients.transpose());
+  json monomials = json::array();
+  for (const auto& m : reduced_dynamics)
+    monomials.push_back({{"row", m.row}, {"exponents", m.exponents}, {"coefficient", complex_json(m.coefficient)}});
+  j["reduced_dynamics"] = monomials;
+  json ratios = json::array();
+  for (const auto& q : inner_resonances)
+    ratios.push_back({{"modes", {q.mode_a, q.mode_b}}, {"ratio", q.label()}, {"detuning", q.detuning}});
+  j["inner_resonances"] = ratios;
   if (polar)
     j["normal_form_gamma"] = complex_list(Eigen::Map<const Eigen::VectorXcd>(gamma.data(), static_cast<Eigen::Index>(gamma.size())));
   json backbones = json::object(), frcs = json::object(), residual_list = json::array();

@@ -108,12 +108,38 @@ struct ReducedDynamicsOptions {
   int backbone_points = 60;         ///< >= 2
   std::optional<StudyForcing> forcing;
   double trusted_residual = 1e-2;   ///< the trusted domain: invariance residual of the highest order below this
+  /// Inner resonances of the masters are reported as ratios r_a : r_b = w_a : w_b of coprime
+  /// integers up to max_ratio_integer whose relative detuning |r_b w_a - r_a w_b| / (r_a w_b) is
+  /// at most this (0.02: a plate's 1:1 pair 0.5 % apart, a tuned beam's 1:3 at 0.02 %).
+  double ratio_tolerance = 0.02;
+  int max_ratio_integer = 5;        ///< >= 1
   std::string where = "ReducedDynamicsOptions";
   StudyProgress progress;
 };
 
+/// One monomial of the reduced dynamics p_row' = ... + coefficient p^exponents + ... (R of the
+/// SSM; exponents over the master coordinates in the SSM's order: (q_1, conj q_1, q_2, ...)).
+struct ReducedMonomial {
+  int row = 0;
+  std::vector<int> exponents;
+  std::complex<double> coefficient;
+};
+
+/// Two master modes in (near-)resonance w_a : w_b ~ r_a : r_b (1-based mode numbers, w_a < w_b).
+struct MasterRatio {
+  int mode_a = 0, mode_b = 0;
+  int ratio_a = 1, ratio_b = 1;
+  double detuning = 0;  ///< |r_b w_a - r_a w_b| / (r_a w_b)
+  [[nodiscard]] std::string label() const;  ///< "1:3"
+};
+
+/// The master modes' inner resonances: for each pair the smallest-integer ratio within tolerance.
+std::vector<MasterRatio> master_ratios(const MechanicalSpectrum& spectrum, const std::vector<int>& master_modes, double tolerance,
+                                       int max_integer);
+
 /// The reduced dynamics of a 2-D normal-form SSM of a complex pair (polar form rho' = a(rho),
-/// theta' = b(rho)) read at one output. Other SSMs: polar = false and only the output coefficients.
+/// theta' = b(rho)) read at one output. Other SSMs: polar = false; the reduced vector field's
+/// monomials, the masters' ratios and the output coefficients are there for every SSM.
 struct ReducedDynamicsStudy {
   struct BackbonePoint {
     int order;
@@ -134,6 +160,8 @@ struct ReducedDynamicsStudy {
 
   bool polar = false;
   int order = 0;                    ///< the SSM's (highest) order
+  std::vector<ReducedMonomial> reduced_dynamics;  ///< every nonzero coefficient of R, by multi-index then row
+  std::vector<MasterRatio> inner_resonances;      ///< of the master modes (master_ratios)
   std::vector<int> orders;
   int output_row = 0;
   Eigen::RowVectorXcd output_coefficients;  ///< Y_m = h^T w_m over the SSM's multi-index set
@@ -153,7 +181,7 @@ struct ReducedDynamicsStudy {
   /// The points of the highest order.
   [[nodiscard]] std::vector<BackbonePoint> top_backbone() const;
   [[nodiscard]] std::vector<FrcPoint> top_frc() const;
-  /// output_coefficients, normal_form_gamma, rho_convergence_estimate, rho_trusted, backbone(_by_order),
+  /// reduced_dynamics, inner_resonances, output_coefficients, normal_form_gamma, rho_convergence_estimate, rho_trusted, backbone(_by_order),
   /// frc(_by_order), invariance_residual, timings.forced_part_s, timings.reduced_dynamics_s.
   [[nodiscard]] std::string to_json() const;
 };
