@@ -1,0 +1,244 @@
+// Composition of the St. Venant-Kirchhoff force with x(p) = sum_m x_m p^m at the quadrature
+// points (solid_force.hpp). With H(p) = sum_m H_m p^m the Green strain's series is
+// E_m = sym H_m + Q_m, Q_m = 1/2 sum_{(a,b)} H_a^T H_b, and P = S + H S gives
+//     [P - P_lin]_m = S(Q_m) + sum_{(a,b)} H_a S_b        (ordered pairs, |a|, |b| >= 1),
+// S_b = S(sym H_b + Q_b) of an added index. Per index the composer keeps H_m (9 components) and
+// S_m (6; Q_m in its place until add() turns it into S_m), split into real and imaginary parts,
+// component-major, so the pair loop runs over contiguous point ranges in blocks whose
+// accumulators stay in L1. Each unordered pair {a, b} is visited once: both orders summed,
+//     Q += w (H_a^T H_b + H_b^T H_a) / 2,  T += w (H_a S_b + H_b S_a),  w = 1 (a != b), 1/2 (a = b).
+#include "solid_composer.hpp"
+
+#include <ssmkit/core/error.hpp>
+#include "solid_point.hpp"
+
+#include <algorithm>
+#include <complex>
+#include <string>
+#include <vector>
+
+namespace ssmkit::fem {
+namespace {
+
+using Index = Eigen::Index;
+
+#if defined(__GNUC__) && !defined(__clang__)
+#define SSMKIT_IVDEP _Pragma("GCC ivdep")
+#else
+#define SSMKIT_IVDEP
+#endif
+
+constexpr Index kBlock = 96;  // points per block: accumulators 30 x 96 doubles = 23 KB
+constexpr int kH = 9, kS = 6;  // H components (3 i + J), symmetric S components
+// Symmetric component of (J, L): xx, yy, zz, yz, xz, xy.
+constexpr int kSym[3][3] = {{0, 5, 4}, {5, 1, 3}, {4, 3, 2}};
+constexpr int kRow[6] = {0, 1, 2, 1, 0, 0}, kCol[6] = {0, 1, 2, 2, 2, 1};
+
+struct PairTerm {
+  const double* a;
+  const double* b;
+  double weight;
+};
+
+struct Accumulators {
+  double q_re[kS][kBlock], q_im[kS][kBlock], t_re[kH][kBlock], t_im[kH][kBlock];
+  void zero(Index n) {
+    for (int c = 0; c < kS; ++c) std::fill_n(q_re[c], n, 0.0), std::fill_n(q_im[c], n, 0.0);
+    for (int c = 0; c < kH; ++c) std::fill_n(t_re[c], n, 0.0), std::fill_n(t_im[c], n, 0.0);
+  }
+};
+
+// A stored index: [H_re (9 P) | H_im (9 P) | S_re (6 P) | S_im (6 P)], component c of point p at c P + p.
+void pair_kernel(const PairTerm& pair, Index points, Index p0, Index n, Accumulators& acc) {
+  const auto h_re = [&](const double* s, int c) { return s + c * points + p0; };
+  const auto h_im = [&](const double* s, int c) { return s + (kH + c) * points + p0; };
+  const auto s_re = [&](const double* s, int c) { return s + (2 * kH + c) * points + p0; };
+  const auto s_im = [&](const double* s, int c) { return s + (2 * kH + kS + c) * points + p0; };
+  const double half = pair.weight / 2, w = pair.weight;
+  // Q_JL += w/2 sum_i (Ha_iJ Hb_iL + Hb_iJ Ha_iL)
+  for (int c = 0; c < kS; ++c) {
+    const int J = kRow[c], L = kCol[c];
+    double* __restrict qr = acc.q_re[c];
+    double* __restrict qi = acc.q_im[c];
+    for (int i = 0; i < 3; ++i) {
+      const double* __restrict aJr = h_re(pair.a, 3 * i + J);
+      const double* __restrict aJi = h_im(pair.a, 3 * i + J);
+      const double* __restrict aLr = h_re(pair.a, 3 * i + L);
+      const double* __restrict aLi = h_im(pair.a, 3 * i + L);
+      const double* __restrict bJr = h_re(pair.b, 3 * i + J);
+      const double* __restrict bJi = h_im(pair.b, 3 * i + J);
+      const double* __restrict bLr = h_re(pair.b, 3 * i + L);
+      const double* __restrict bLi = h_im(pair.b, 3 * i + L);
+      SSMKIT_IVDEP
+      for (Index q = 0; q < n; ++q) {
+        qr[q] += half * (aJr[q] * bLr[q] - aJi[q] * bLi[q] + bJr[q] * aLr[q] - bJi[q] * aLi[q]);
+        qi[q] += half * (aJr[q] * bLi[q] + aJi[q] * bLr[q] + bJr[q] * aLi[q] + bJi[q] * aLr[q]);
+      }
+    }
+  }
+  // T_iJ += w sum_K (Ha_iK Sb_KJ + Hb_iK Sa_KJ)
+  for (int i = 0; i < 3; ++i)
+    for (int J = 0; J < 3; ++J) {
+      double* __restrict tr = acc.t_re[3 * i + J];
+      double* __restrict ti = acc.t_im[3 * i + J];
+      for (int K = 0; K < 3; ++K) {
+        const int c = kSym[K][J];
+        const double* __restrict ar = h_re(pair.a, 3 * i + K);
+        const double* __restrict ai = h_im(pair.a, 3 * i + K);
+        const double* __restrict br = h_re(pair.b, 3 * i + K);
+        const double* __restrict bi = h_im(pair.b, 3 * i + K);
+        const double* __restrict sar = s_re(pair.a, c);
+        const double* __restrict sai = s_im(pair.a, c);
+        const double* __restrict sbr = s_re(pair.b, c);
+        const double* __restrict sbi = s_im(pair.b, c);
+        SSMKIT_IVDEP
+        for (Index q = 0; q < n; ++q) {
+          tr[q] += w * (ar[q] * sbr[q] - ai[q] * sbi[q] + br[q] * sar[q] - bi[q] * sai[q]);
+          ti[q] += w * (ar[q] * sbi[q] + ai[q] * sbr[q] + br[q] * sai[q] + bi[q] * sar[q]);
+        }
+      }
+    }
+}
+
+class SolidComposer final : public ForceComposer {
+ public:
+  explicit SolidComposer(const SolidForce& force)
+      : force_(force), points_(force.point_count()), acc_(std::make_unique<Accumulators>()) {}
+
+  void add(Index m, const Eigen::Ref<const Eigen::VectorXcd>& x) override {
+    require(x.size() == force_.dof(), "ForceComposer::add coefficient length", x.size(),
+            "need the force's N = " + std::to_string(force_.dof()));
+    require(m >= 0, "ForceComposer::add index", m, "need a non-negative index");
+    Slot& slot = slot_for(m);
+    require(slot.state != State::added, "ForceComposer::add index", m, "an index not added before (each index once)");
+    if (slot.state == State::empty) allocate(slot);  // a linear index: Q_m = 0
+    const LameConstants& l = force_.data().lame;
+    const std::complex<double>* xs = x.data();
+    double* d = slot.data.data();
+    const int per_element = force_.points_per_element();
+    for (Index e = 0; e < force_.element_count(); ++e)
+      for (int g = 0; g < per_element; ++g) {
+        const Index p = e * per_element + g;
+        const Eigen::Matrix3cd H = detail::solid_gradient<std::complex<double>>(force_, e, g, xs);
+        for (int c = 0; c < kH; ++c) {
+          d[c * points_ + p] = H(c / 3, c % 3).real();
+          d[(kH + c) * points_ + p] = H(c / 3, c % 3).imag();
+        }
+        std::complex<double> E[kS];  // sym H + Q_m
+        for (int c = 0; c < kS; ++c)
+          E[c] = (H(kRow[c], kCol[c]) + H(kCol[c], kRow[c])) / 2.0 +
+                 std::complex<double>(d[(2 * kH + c) * points_ + p], d[(2 * kH + kS + c) * points_ + p]);
+        const std::complex<double> trace = E[0] + E[1] + E[2];
+        for (int c = 0; c < kS; ++c) {
+          const std::complex<double> s = 2 * l.mu * E[c] + (c < 3 ? l.lambda * trace : 0.0);
+          d[(2 * kH + c) * points_ + p] = s.real();
+          d[(2 * kH + kS + c) * points_ + p] = s.imag();
+        }
+      }
+    slot.state = State::added;
+  }
+
+  void add_conjugate(Index m, Index source, const Eigen::Ref<const Eigen::VectorXcd>& x,
+                     std::span<const std::array<Index, 2>>, std::span<const std::array<Index, 3>>) override {
+    require(x.size() == force_.dof(), "ForceComposer::add_conjugate coefficient length", x.size(),
+            "need the force's N = " + std::to_string(force_.dof()));
+    const double* from = stored(source);
+    Slot& slot = slot_for(m);  // after stored(): the pointer stays valid while slots_ grows (vectors move)
+    require(slot.state != State::added, "ForceComposer::add_conjugate index", m, "an index not added before (each index once)");
+    const std::size_t size = static_cast<std::size_t>(2 * (kH + kS) * points_);
+    slot.data.assign(from, from + size);
+    // H and S are real-linear in x (Q of the conjugate splittings is conj Q): negate the imaginary parts
+    for (Index k = kH * points_; k < 2 * kH * points_; ++k) slot.data[static_cast<std::size_t>(k)] *= -1;
+    for (Index k = (2 * kH + kS) * points_; k < 2 * (kH + kS) * points_; ++k) slot.data[static_cast<std::size_t>(k)] *= -1;
+    slot.state = State::added;
+  }
+
+  void compose(Index m, std::span<const std::array<Index, 2>> pairs, std::span<const std::array<Index, 3>>,
+               Eigen::Ref<Eigen::VectorXcd> out) override {
+    require(out.size() == force_.dof(), "ForceComposer::compose out length", out.size(),
+            "need the force's N = " + std::to_string(force_.dof()));
+    require(m >= 0, "ForceComposer::compose index", m, "need a non-negative index");
+    terms_.clear();
+    std::size_t forward = 0, backward = 0;
+    for (const auto& [a, b] : pairs) {
+      if (a < b) ++forward;
+      if (a > b) ++backward;
+      if (a <= b) terms_.push_back({stored(a), stored(b), a == b ? 0.5 : 1.0});
+      else
+        (void)stored(a), (void)stored(b);  // checked, counted with (b, a)
+    }
+    require(forward == backward, "ForceComposer::compose pairs",
+            std::to_string(forward) + " with a < b vs " + std::to_string(backward) + " with a > b",
+            "every ordered pair (a, b) together with (b, a)");
+    Slot& slot = slot_for(m);
+    require(slot.state != State::added, "ForceComposer::compose index", m, "an index not added yet (compose before add)");
+    if (slot.state == State::empty) allocate(slot);
+    slot.state = State::composed;
+    double* pending = slot.data.data() + 2 * kH * points_;  // Q_m until add(m)
+    const LameConstants& l = force_.data().lame;
+    const int per_element = force_.points_per_element();
+    std::complex<double>* o = out.data();
+    out.setZero();
+    Accumulators& acc = *acc_;
+    for (Index p0 = 0; p0 < points_; p0 += kBlock) {
+      const Index n = std::min(kBlock, points_ - p0);
+      acc.zero(n);
+      for (const PairTerm& term : terms_) pair_kernel(term, points_, p0, n, acc);
+      for (Index q = 0; q < n; ++q) {
+        const Index p = p0 + q;
+        std::complex<double> Q[kS];
+        for (int c = 0; c < kS; ++c) {
+          pending[c * points_ + p] = acc.q_re[c][q];
+          pending[(kS + c) * points_ + p] = acc.q_im[c][q];
+          Q[c] = {acc.q_re[c][q], acc.q_im[c][q]};
+        }
+        const std::complex<double> trace = Q[0] + Q[1] + Q[2];
+        Eigen::Matrix3cd P;
+        for (int i = 0; i < 3; ++i)
+          for (int J = 0; J < 3; ++J) {
+            const int c = kSym[i][J];
+            P(i, J) = std::complex<double>(acc.t_re[3 * i + J][q], acc.t_im[3 * i + J][q]) + 2 * l.mu * Q[c] +
+                      (i == J ? l.lambda * trace : 0.0);
+          }
+        detail::solid_scatter<std::complex<double>>(force_, p / per_element, static_cast<int>(p % per_element), P, o);
+      }
+    }
+  }
+
+  std::size_t bytes_per_index() const override { return static_cast<std::size_t>(2 * (kH + kS) * points_) * sizeof(double); }
+  std::size_t bytes() const override {
+    std::size_t total = 0;
+    for (const Slot& s : slots_) total += s.data.size() * sizeof(double);
+    return total;
+  }
+
+ private:
+  enum class State { empty, composed, added };
+  struct Slot {
+    State state = State::empty;
+    std::vector<double> data;
+  };
+
+  Slot& slot_for(Index m) {
+    if (m >= static_cast<Index>(slots_.size())) slots_.resize(static_cast<std::size_t>(m) + 1);
+    return slots_[static_cast<std::size_t>(m)];
+  }
+  void allocate(Slot& slot) const { slot.data.assign(static_cast<std::size_t>(2 * (kH + kS) * points_), 0.0); }
+  const double* stored(Index k) const {
+    require(k >= 0 && k < static_cast<Index>(slots_.size()) && slots_[static_cast<std::size_t>(k)].state == State::added,
+            "ForceComposer index", k, "an index added before it is used in a splitting");
+    return slots_[static_cast<std::size_t>(k)].data.data();
+  }
+
+  const SolidForce& force_;
+  Index points_;
+  std::vector<Slot> slots_;
+  std::vector<PairTerm> terms_;
+  std::unique_ptr<Accumulators> acc_;
+};
+
+}  // namespace
+
+std::unique_ptr<ForceComposer> make_solid_composer(const SolidForce& force) { return std::make_unique<SolidComposer>(force); }
+
+}  // namespace ssmkit::fem
