@@ -5,6 +5,7 @@
 #include <ssmkit/fem/beam_element.hpp>
 #include <ssmkit/fem/beam_mesh.hpp>
 #include <ssmkit/fem/plate_model.hpp>
+#include "solid_model.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -94,10 +95,11 @@ Eigen::Index node_at(const Mesh& mesh, double x, double y, const std::string& ke
 
 FemModel build_model(const ModelConfig& config, const BuildOptions& options) {
   config.validate();
+  if (config.element == "solid") return detail::build_solid_model(config, options);
   const auto start = std::chrono::steady_clock::now();
   Discretisation d = discretise(config);
   DofMap dofs(d.mesh.node_count(), d.dofs_per_node, d.fixed);
-  FemModel model{config, std::move(d.mesh), d.components, std::move(dofs), {}, nullptr, {}, 0.0, {}};
+  FemModel model{config, std::move(d.mesh), d.components, std::move(dofs), {}, nullptr, {}, 0.0, {}, nullptr};
   Assembly a = assemble(model.mesh, d.factory, model.dofs);
   MechanicalSystem& s = model.system;
   s.M = std::move(a.M);

@@ -1,5 +1,6 @@
 #include <ssmkit/fem/model_config.hpp>
 #include <ssmkit/fem/plate_model.hpp>
+#include <ssmkit/fem/solid_element.hpp>
 
 #include <ssmkit/core/error.hpp>
 #include "config_reader.hpp"
@@ -13,6 +14,7 @@
 #include <map>
 #include <set>
 #include <sstream>
+#include <type_traits>
 
 namespace ssmkit::fem {
 
@@ -56,6 +58,56 @@ std::string apply_override(YAML::Node& root, const std::string& source, const st
   return key;
 }
 
+// A flow list of three numbers ("mesh.box") into `out`.
+template <class T>
+void read_triple(const Reader& r, const YAML::Node& node, const std::string& key, std::array<T, 3>& out) {
+  if (!node.IsDefined()) return;
+  if (!node.IsSequence() || node.size() != 3) r.fail(node, key, Reader::show(node), "need a list of three numbers [x, y, z]");
+  r.record(node, key);
+  for (std::size_t i = 0; i < 3; ++i) {
+    const std::string k = key + "[" + std::to_string(i) + "]";
+    if constexpr (std::is_same_v<T, int>) out[i] = r.integer(node[i], k, out[i]);
+    else out[i] = r.real(node[i], k, out[i]);
+  }
+}
+
+// The keys of element: solid (model_config.hpp): geometry.thickness (an amplitude scale), the
+// mesh (a box), dirichlet.
+void read_solid(const YAML::Node& root, const Reader& r, ModelConfig& c) {
+  c.geometry.thickness = 0;  // the mesh's smallest side unless given
+  if (root["geometry"]) {
+    const YAML::Node g = root["geometry"];
+    r.require_map(g, "geometry", {"thickness"});
+    c.geometry.thickness = r.real(g["thickness"], "geometry.thickness", c.geometry.thickness);
+  }
+  if (!root["mesh"]) r.fail(root, "mesh", "(missing)", "need mesh: {box: [Lx, Ly, Lz], cells: [nx, ny, nz], element: hex27}");
+  const YAML::Node m = root["mesh"];
+  r.require_map(m, "mesh", {"box", "cells", "element", "force_quadrature"});
+  if (!m["box"]) r.fail(m, "mesh.box", "(missing)", "need the box's sides [Lx, Ly, Lz]");
+  read_triple(r, m["box"], "mesh.box", c.mesh.box);
+  read_triple(r, m["cells"], "mesh.cells", c.mesh.cells);
+  c.mesh.solid_element = r.text(m["element"], "mesh.element", c.mesh.solid_element);
+  c.mesh.force_quadrature = r.integer(m["force_quadrature"], "mesh.force_quadrature", c.mesh.force_quadrature);
+  const YAML::Node d = root["dirichlet"];
+  if (d.IsDefined() && !d.IsSequence()) r.fail(d, "dirichlet", Reader::show(d), "need a list of {group: name, components: [u, v, w]}");
+  if (d.IsDefined()) r.record(d, "dirichlet");
+  for (std::size_t i = 0; d && i < d.size(); ++i) {
+    const std::string key = "dirichlet[" + std::to_string(i) + "]";
+    r.require_map(d[i], key, {"group", "components"});
+    DirichletConfig dc;
+    if (!d[i]["group"]) r.fail(d[i], key + ".group", "(missing)", "need the name (or tag) of a mesh group");
+    dc.group = r.text(d[i]["group"], key + ".group", dc.group);
+    const YAML::Node comps = d[i]["components"];
+    if (comps.IsDefined()) {
+      if (!comps.IsSequence() || comps.size() == 0) r.fail(comps, key + ".components", Reader::show(comps), "need a non-empty list from {u, v, w}");
+      r.record(comps, key + ".components");
+      dc.components.clear();
+      for (std::size_t k = 0; k < comps.size(); ++k) dc.components.push_back(r.text(comps[k], key + ".components[" + std::to_string(k) + "]", ""));
+    }
+    c.dirichlet.push_back(dc);
+  }
+}
+
 ModelConfig read(const YAML::Node& root, const std::string& source, const std::vector<std::string>& overridden) {
   ModelConfig c;
   c.source = source;
@@ -65,18 +117,21 @@ ModelConfig read(const YAML::Node& root, const std::string& source, const std::v
   if (root["model"])
     r.fail(root["model"], "model", Reader::show(root["model"]),
            "a user's model given by files (user_model.hpp, load_user_model), not a model fem builds");
-  r.require_map(root, "(root)", {"element", "element_variant", "geometry", "material", "mesh", "boundary", "damping", "actuators",
-                                 "outputs", "ssm", "solver", "control"});
+  r.require_map(root, "(root)", {"element", "element_variant", "geometry", "material", "mesh", "boundary", "dirichlet", "damping",
+                                 "actuators", "outputs", "ssm", "solver", "control"});
   c.element = r.text(root["element"], "element", c.element);
   if (!contains(element_names(), c.element))
     r.fail(root["element"], "element", c.element, "unknown element; expected one of {" + join(element_names()) + "}");
   const bool beam = c.element == "von_karman_beam";
+  const bool solid = c.element == "solid";
+  if (root["dirichlet"] && !solid) r.fail(root["dirichlet"], "dirichlet", Reader::show(root["dirichlet"]), "only for element solid (beams and plates take boundary)");
   if (root["element_variant"]) {
-    if (beam) r.fail(root["element_variant"], "element_variant", Reader::show(root["element_variant"]), "only for element von_karman_plate");
+    if (beam || solid) r.fail(root["element_variant"], "element_variant", Reader::show(root["element_variant"]), "only for element von_karman_plate");
     c.element_variant = r.text(root["element_variant"], "element_variant", c.element_variant);
   }
 
-  if (root["geometry"]) {
+  if (solid) read_solid(root, r, c);
+  if (root["geometry"] && !solid) {
     const YAML::Node g = root["geometry"];
     r.require_map(g, "geometry", beam ? std::set<std::string>{"length", "width", "thickness"}
                                       : std::set<std::string>{"length_x", "length_y", "thickness"});
@@ -93,7 +148,7 @@ ModelConfig read(const YAML::Node& root, const std::string& source, const std::v
     c.material.poisson_ratio = r.real(m["poisson_ratio"], "material.poisson_ratio", c.material.poisson_ratio);
     c.material.density = r.real(m["density"], "material.density", c.material.density);
   }
-  if (root["mesh"]) {
+  if (root["mesh"] && !solid) {
     const YAML::Node m = root["mesh"];
     r.require_map(m, "mesh", beam ? std::set<std::string>{"elements"} : std::set<std::string>{"nx", "ny", "diagonal"});
     c.mesh.elements = r.integer(m["elements"], "mesh.elements", c.mesh.elements);
@@ -101,7 +156,9 @@ ModelConfig read(const YAML::Node& root, const std::string& source, const std::v
     c.mesh.ny = r.integer(m["ny"], "mesh.ny", c.mesh.ny);
     c.mesh.diagonal = r.text(m["diagonal"], "mesh.diagonal", c.mesh.diagonal);
   }
-  if (!beam) c.boundary = "simply-supported";
+  if (!beam) c.boundary = solid ? "dirichlet" : "simply-supported";
+  if (solid && root["boundary"])
+    r.fail(root["boundary"], "boundary", Reader::show(root["boundary"]), "not for element solid: list dirichlet: [{group: x_min, components: [u, v, w]}]");
   c.boundary = r.text(root["boundary"], "boundary", c.boundary);
   if (root["damping"]) {
     const YAML::Node d = root["damping"];
@@ -120,9 +177,12 @@ ModelConfig read(const YAML::Node& root, const std::string& source, const std::v
   for (std::size_t i = 0; actuators && i < actuators.size(); ++i) {
     const std::string key = "actuators[" + std::to_string(i) + "]";
     const YAML::Node a = actuators[i];
-    r.require_map(a, key, {"name", "type", "magnitude", "x", "y", "direction"});
+    r.require_map(a, key, solid ? std::set<std::string>{"name", "type", "magnitude", "x", "y", "z", "direction"}
+                                : std::set<std::string>{"name", "type", "magnitude", "x", "y", "direction"});
     ActuatorConfig ac;
+    if (solid) ac.type = "point";
     ac.type = r.text(a["type"], key + ".type", ac.type);
+    ac.z = r.real(a["z"], key + ".z", ac.z);
     ac.name = r.text(a["name"], key + ".name", ac.type + std::to_string(i));
     ac.magnitude = r.real(a["magnitude"], key + ".magnitude", ac.magnitude);
     ac.x = r.real(a["x"], key + ".x", ac.x);
@@ -134,9 +194,10 @@ ModelConfig read(const YAML::Node& root, const std::string& source, const std::v
   for (std::size_t i = 0; outputs && i < outputs.size(); ++i) {
     const std::string key = "outputs[" + std::to_string(i) + "]";
     const YAML::Node o = outputs[i];
-    r.require_map(o, key, {"name", "x", "y", "direction"});
+    r.require_map(o, key, solid ? std::set<std::string>{"name", "x", "y", "z", "direction"} : std::set<std::string>{"name", "x", "y", "direction"});
     OutputConfig oc;
     oc.x = r.real(o["x"], key + ".x", oc.x);
+    oc.z = r.real(o["z"], key + ".z", oc.z);
     oc.y = r.real(o["y"], key + ".y", oc.y);
     oc.direction = r.text(o["direction"], key + ".direction", oc.direction);
     oc.name = r.text(o["name"], key + ".name", oc.direction + std::to_string(i));
@@ -148,11 +209,12 @@ ModelConfig read(const YAML::Node& root, const std::string& source, const std::v
 
 }  // namespace
 
-std::vector<std::string> element_names() { return {"von_karman_beam", "von_karman_plate"}; }
+std::vector<std::string> element_names() { return {"von_karman_beam", "von_karman_plate", "solid"}; }
 std::vector<std::string> element_variant_names() { return {"consistent", "yafec_trishell"}; }
 
 std::vector<std::string> boundary_names(const std::string& element) {
   if (element == "von_karman_beam") return {"cantilever", "clamped-clamped", "pinned-pinned", "free"};
+  if (element == "solid") return {"dirichlet"};
   return plate_boundary_names();
 }
 
@@ -179,7 +241,30 @@ void ModelConfig::validate() const {
             "unknown element variant; expected one of {" + join(element_variant_names()) + "}");
   v.require(!beam || element_variant == "consistent", at("element_variant"), element_variant,
             "only von_karman_plate has element variants");
-  if (beam) {
+  const bool solid = element == "solid";
+  if (solid) {
+    const char* axis[3] = {"x", "y", "z"};
+    for (int d = 0; d < 3; ++d) {
+      const std::string i = "[" + std::to_string(d) + "]";
+      check(std::isfinite(mesh.box[d]) && mesh.box[d] > 0, at("mesh.box" + i), mesh.box[d], std::string("need a side length along ") + axis[d] + " > 0");
+      v.require(mesh.cells[d] >= 1 && mesh.cells[d] <= 100000, at("mesh.cells" + i), mesh.cells[d], std::string("need 1..100000 cells along ") + axis[d]);
+    }
+    v.require(contains(solid_kind_names(), mesh.solid_element) ||
+                  contains({"h8", "h20", "h27", "t4", "t10"}, mesh.solid_element),
+              at("mesh.element"), mesh.solid_element, "unknown solid element; expected one of {hex8, hex20, hex27, tet4, tet10} (or h8, h20, h27, t4, t10)");
+    v.require(mesh.force_quadrature >= 0 && mesh.force_quadrature <= 10, at("mesh.force_quadrature"), mesh.force_quadrature,
+              "need 0 (exact for affine elements) or 1..10 Gauss points a direction");
+    check(std::isfinite(geometry.thickness) && geometry.thickness >= 0, at("geometry.thickness"), geometry.thickness,
+          "need an amplitude scale > 0 (0: the mesh's smallest side)");
+    for (std::size_t i = 0; i < dirichlet.size(); ++i) {
+      const std::string key = "dirichlet[" + std::to_string(i) + "]";
+      v.require(!dirichlet[i].group.empty(), at(key + ".group"), dirichlet[i].group, "need the name (or tag) of a mesh group");
+      v.require(!dirichlet[i].components.empty(), at(key + ".components"), "[]", "need a non-empty list from {u, v, w}");
+      for (std::size_t k = 0; k < dirichlet[i].components.size(); ++k)
+        v.require(contains({"u", "v", "w"}, dirichlet[i].components[k]), at(key + ".components[" + std::to_string(k) + "]"),
+                  dirichlet[i].components[k], "need one of {u, v, w}");
+    }
+  } else if (beam) {
     positive(geometry.length, "geometry.length", "a length (m)");
     positive(geometry.width, "geometry.width", "a width (m)");
     v.require(mesh.elements >= 1, at("mesh.elements"), mesh.elements, "need at least 1 element");
@@ -191,7 +276,7 @@ void ModelConfig::validate() const {
     v.require(mesh.diagonal == "falling" || mesh.diagonal == "rising" || mesh.diagonal == "alternating", at("mesh.diagonal"),
               mesh.diagonal, "need falling, rising or alternating");
   }
-  positive(geometry.thickness, "geometry.thickness", "a thickness (m)");
+  if (!solid) positive(geometry.thickness, "geometry.thickness", "a thickness (m)");
   positive(material.youngs_modulus, "material.youngs_modulus", "a Young's modulus (Pa)");
   positive(material.density, "material.density", "a density (kg/m^3)");
   check(std::isfinite(material.poisson_ratio) && material.poisson_ratio > -1 && material.poisson_ratio < 0.5,
@@ -201,21 +286,25 @@ void ModelConfig::validate() const {
   v.require(damping.type == "rayleigh" || damping.type == "none", at("damping.type"), damping.type, "need rayleigh or none");
   check(std::isfinite(damping.alpha) && damping.alpha >= 0, at("damping.alpha"), damping.alpha, "need a mass coefficient >= 0 (1/s)");
   check(std::isfinite(damping.beta) && damping.beta >= 0, at("damping.beta"), damping.beta, "need a stiffness coefficient >= 0 (s)");
-  const auto components = beam ? std::vector<std::string>{"u", "w", "theta"} : std::vector<std::string>{"u", "v", "w", "thx", "thy", "thz"};
+  const auto components = beam    ? std::vector<std::string>{"u", "w", "theta"}
+                          : solid ? std::vector<std::string>{"u", "v", "w"}
+                                  : std::vector<std::string>{"u", "v", "w", "thx", "thy", "thz"};
   for (std::size_t i = 0; i < actuators.size(); ++i) {
     const auto& a = actuators[i];
     const std::string key = "actuators[" + std::to_string(i) + "]";
-    v.require(a.type == "uniform" || a.type == "point", at(key + ".type"), a.type, "need uniform or point");
+    if (solid) v.require(a.type == "point" || a.type == "body", at(key + ".type"), a.type, "need point or body");
+    else v.require(a.type == "uniform" || a.type == "point", at(key + ".type"), a.type, "need uniform or point");
     check(std::isfinite(a.magnitude) && a.magnitude != 0, at(key + ".magnitude"), a.magnitude, "need a finite non-zero magnitude");
     check(std::isfinite(a.x) && std::isfinite(a.y), at(key + ".x"), a.x, "need finite coordinates");
-    if (a.type == "point")
+    check(std::isfinite(a.z), at(key + ".z"), a.z, "need finite coordinates");
+    if (a.type == "point" || a.type == "body")
       v.require(contains(components, a.direction), at(key + ".direction"), a.direction, "need one of {" + join(components) + "}");
   }
   for (std::size_t i = 0; i < outputs.size(); ++i) {
     const auto& o = outputs[i];
     const std::string key = "outputs[" + std::to_string(i) + "]";
     v.require(contains(components, o.direction), at(key + ".direction"), o.direction, "need one of {" + join(components) + "}");
-    check(std::isfinite(o.x) && std::isfinite(o.y), at(key + ".x"), o.x, "need finite coordinates");
+    check(std::isfinite(o.x) && std::isfinite(o.y) && std::isfinite(o.z), at(key + ".x"), o.x, "need finite coordinates");
   }
   v.throw_if_any("model configuration");
 }

@@ -347,7 +347,10 @@ void write_vtu(const std::string& path, const Mesh& mesh, const std::vector<std:
   mesh.validate();
   const Eigen::Index nodes = mesh.node_count(), cells = mesh.element_count(), npe = mesh.connectivity.cols();
   const int dpn = static_cast<int>(components.size());
-  require(npe == 2 || npe == 3, "write_vtu: nodes per element", npe, "need 2 (line) or 3 (triangle)");
+  // VTK cell types by nodes per element; the solids' node order is VTK's (solid_element.hpp)
+  const int type = npe == 2 ? 3 : npe == 3 ? 5 : npe == 4 ? 10 : npe == 8 ? 12 : npe == 10 ? 24 : npe == 20 ? 25 : npe == 27 ? 29 : -1;
+  require(type > 0, "write_vtu: nodes per element", npe,
+          "need 2 (line), 3 (triangle), 4 or 10 (tetrahedron), 8, 20 or 27 (hexahedron)");
   for (const auto& f : fields)
     require(f.values.size() == nodes * dpn, "write_vtu: field " + f.name + " size", f.values.size(),
             "need node_count x components = " + std::to_string(nodes * dpn));
@@ -381,7 +384,7 @@ void write_vtu(const std::string& path, const Mesh& mesh, const std::vector<std:
   out << "</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n";
   for (Eigen::Index e = 0; e < cells; ++e) out << (e + 1) * npe << '\n';
   out << "</DataArray>\n<DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n";
-  for (Eigen::Index e = 0; e < cells; ++e) out << (npe == 2 ? 3 : 5) << '\n';
+  for (Eigen::Index e = 0; e < cells; ++e) out << type << '\n';
   out << "</DataArray>\n</Cells>\n</Piece>\n</UnstructuredGrid>\n</VTKFile>\n";
   if (!out) throw Error("output file", path, "write failed");
 }

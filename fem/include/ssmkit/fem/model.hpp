@@ -7,6 +7,7 @@
 #include <ssmkit/fem/dof_map.hpp>
 #include <ssmkit/fem/mesh.hpp>
 #include <ssmkit/fem/model_config.hpp>
+#include <ssmkit/fem/solid_force.hpp>
 #include <ssmkit/fem/von_karman_force.hpp>
 
 #include <memory>
@@ -20,13 +21,15 @@ struct FemModel {
   Mesh mesh;
   std::vector<std::string> components;     ///< per-node DOF names (u, w, theta / u, v, w, thx, thy, thz)
   DofMap dofs;
-  MechanicalSystem system;                 ///< free DOF; force = the VonKarmanForce below
-  std::shared_ptr<VonKarmanForce> force;
+  MechanicalSystem system;                 ///< free DOF; force = the VonKarmanForce (or SolidForce) below
+  std::shared_ptr<VonKarmanForce> force;   ///< beams and plates; null for element solid
   Eigen::VectorXd transverse_load;         ///< free DOF, unit uniform transverse load
   double assembly_seconds = 0;
   /// Free-DOF strain operator with system.K = B^T B (rounding), for the strain-form eigen solver;
   /// 0 x 0 when the element provides none (the plate).
   Eigen::SparseMatrix<double> strain_operator;
+  /// element solid: the St. Venant-Kirchhoff force (also system.force); null otherwise.
+  std::shared_ptr<SolidForce> solid_force;
 };
 
 struct BuildOptions {

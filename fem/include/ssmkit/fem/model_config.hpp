@@ -10,6 +10,7 @@
 
 #include <ssmkit/fem/material.hpp>
 
+#include <array>
 #include <map>
 #include <string>
 #include <vector>
@@ -19,7 +20,9 @@ namespace ssmkit::fem {
 struct GeometryConfig {
   double length = 1.0;      ///< beam length L (m), > 0
   double width = 1.0;       ///< beam width b (m), > 0
-  double thickness = 1e-3;  ///< beam/plate thickness h (m), > 0
+  /// beam/plate thickness h (m), > 0; solid: a typical output amplitude (`ssmkit ssm` bounds its
+  /// amplitude search with it), 0 = the mesh's smallest bounding-box side
+  double thickness = 1e-3;
   double length_x = 1.0;    ///< plate side along x (m), > 0
   double length_y = 1.0;    ///< plate side along y (m), > 0
 };
@@ -29,6 +32,20 @@ struct MeshConfig {
   int nx = 10;        ///< plate: cells along x (each split into 2 triangles), >= 1
   int ny = 10;        ///< plate: cells along y, >= 1
   std::string diagonal = "falling";  ///< plate: falling | rising | alternating (plate_mesh.hpp)
+  /// solid, built-in box (mesh: {box: [Lx, Ly, Lz], cells: [nx, ny, nz], element: h27}):
+  /// [0, Lx] x [0, Ly] x [0, Lz] in the model's length unit, each > 0 (solid_mesh.hpp, box_mesh)
+  std::array<double, 3> box{1.0, 1.0, 1.0};
+  std::array<int, 3> cells{1, 1, 1};  ///< solid box: cells along x, y, z, >= 1
+  std::string solid_element = "hex27"; ///< solid box: hex8 | hex20 | hex27 | tet4 | tet10 (or h8, h20, h27, t4, t10)
+  /// solid: Gauss points a direction of the force rule, 0 = exact for affine elements (solid_assembly.hpp)
+  int force_quadrature = 0;
+};
+
+/// solid: the nodes of mesh group `group` (box faces x_min, x_max, y_min, y_max, z_min, z_max)
+/// held at zero in the named displacement components.
+struct DirichletConfig {
+  std::string group;
+  std::vector<std::string> components{"u", "v", "w"};  ///< non-empty subset of {u, v, w}
 };
 
 struct DampingConfig {
@@ -38,25 +55,28 @@ struct DampingConfig {
 };
 
 /// A load or actuator: "uniform" transverse load (per unit length/area) or "point" force at
-/// the node at (x, y) in DOF `direction`.
+/// the node at (x, y) in DOF `direction`. Solid: "point" at the node nearest (x, y, z), or
+/// "body", a uniform force per unit volume along `direction` (consistent nodal loads).
 struct ActuatorConfig {
   std::string name;
-  std::string type = "uniform";  ///< uniform | point
-  double magnitude = 1.0;        ///< N/m (beam) or N/m^2 (plate) for uniform, N or N m for point
+  std::string type = "uniform";  ///< uniform | point; solid: point | body
+  double magnitude = 1.0;        ///< N/m (beam) or N/m^2 (plate) for uniform, N or N m for point, force per volume for body
   double x = 0, y = 0;           ///< point: node coordinates (m)
-  std::string direction = "w";   ///< point: DOF component (beam u, w, theta; plate u, v, w, thx, thy, thz)
+  double z = 0;                  ///< solid point: z coordinate
+  std::string direction = "w";   ///< point: DOF component (beam u, w, theta; plate u, v, w, thx, thy, thz; solid u, v, w)
 };
 
-/// An output: the displacement of the node at (x, y) in DOF `direction`.
+/// An output: the displacement of the node at (x, y) in DOF `direction` (solid: of the node
+/// nearest (x, y, z)).
 struct OutputConfig {
   std::string name;
-  double x = 0, y = 0;
+  double x = 0, y = 0, z = 0;
   std::string direction = "w";
 };
 
 struct ModelConfig {
   std::string source = "<built-in>";          ///< file the config came from (for messages)
-  std::string element = "von_karman_beam";    ///< von_karman_beam | von_karman_plate
+  std::string element = "von_karman_beam";    ///< von_karman_beam | von_karman_plate | solid (St. Venant-Kirchhoff, solid_element.hpp)
   /// plate only: "consistent" (ShellTriangle: Allman + DKT, consistent mass and load) or
   /// "yafec_trishell" (YafecShellTriangle: SSMTool's TriShellElement, lumped mass, A/3 load).
   std::string element_variant = "consistent";
@@ -64,6 +84,7 @@ struct ModelConfig {
   Material material;
   MeshConfig mesh;
   std::string boundary = "cantilever";        ///< beam: cantilever | clamped-clamped | pinned-pinned | free; plate: simply-supported | clamped | free
+  std::vector<DirichletConfig> dirichlet;     ///< solid only (instead of boundary)
   DampingConfig damping;
   std::vector<ActuatorConfig> actuators;
   std::vector<OutputConfig> outputs;

@@ -67,7 +67,9 @@ struct NodalField {
   Eigen::VectorXd values;
 };
 
-/// Writes nodes, cells (2 nodes: VTK_LINE, 3 nodes: VTK_TRIANGLE) and, per field, a 3-vector
+/// Writes nodes, cells (2 nodes: VTK_LINE, 3: VTK_TRIANGLE; solids in their VTK order: 4
+/// VTK_TETRA, 10 VTK_QUADRATIC_TETRA, 8 VTK_HEXAHEDRON, 20 VTK_QUADRATIC_HEXAHEDRON, 27
+/// VTK_TRIQUADRATIC_HEXAHEDRON) and, per field, a 3-vector
 /// "displacement" array built from the components named u, v, w (missing ones are 0) plus a
 /// scalar array per remaining component (rotations), named "<field>_<component>".
 void write_vtu(const std::string& path, const Mesh& mesh, const std::vector<std::string>& components,
