@@ -62,16 +62,17 @@ struct ActuatorConfig {
   std::string type = "uniform";  ///< uniform | point; solid: point | body
   double magnitude = 1.0;        ///< N/m (beam) or N/m^2 (plate) for uniform, N or N m for point, force per volume for body
   double x = 0, y = 0;           ///< point: node coordinates (m)
-  double z = 0;                  ///< solid point: z coordinate
   std::string direction = "w";   ///< point: DOF component (beam u, w, theta; plate u, v, w, thx, thy, thz; solid u, v, w)
+  double z = 0;                  ///< solid point: z coordinate
 };
 
 /// An output: the displacement of the node at (x, y) in DOF `direction` (solid: of the node
 /// nearest (x, y, z)).
 struct OutputConfig {
   std::string name;
-  double x = 0, y = 0, z = 0;
+  double x = 0, y = 0;
   std::string direction = "w";
+  double z = 0;  ///< solid only
 };
 
 struct ModelConfig {
