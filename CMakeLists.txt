@@ -35,6 +35,7 @@ find_package(fmt 9 REQUIRED)
 find_package(Threads REQUIRED)
 include(SsmkitSuiteSparse)   # imported targets ssmkit_dep::cholmod, ssmkit_dep::umfpack
 include(SsmkitMumps)         # option SSMKIT_WITH_MUMPS, imported target ssmkit_dep::mumps
+include(SsmkitGmsh)          # option SSMKIT_WITH_GMSH, imported target ssmkit_dep::gmsh
 
 include(SsmkitTarget)        # ssmkit_add_library()
 

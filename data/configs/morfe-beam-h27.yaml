@@ -14,9 +14,12 @@
 # Keys of element solid (every one is checked; unknown keys are errors):
 #   mesh       {box: [Lx, Ly, Lz], cells: [nx, ny, nz], element: hex8 | hex20 | hex27 | tet4 | tet10,
 #               force_quadrature: Gauss points a direction of the nonlinear force, 0 = exact (hex27: 5)}
+#              or {file: part.msh} (Gmsh; groups are its physical groups, by name or tag), or a geometry
+#              Gmsh meshes, {file: part.geo, order: 2} (tetrahedra -> tet10, recombined transfinite -> hex27)
 #   geometry   {thickness: a typical output amplitude for `ssmkit ssm`} (default: the smallest side)
 #   material   youngs_modulus, poisson_ratio (-1..0.5), density (consistent units)
-#   dirichlet  list of {group: x_min | x_max | y_min | y_max | z_min | z_max, components: [u, v, w]}
+#   dirichlet  list of {group: x_min | x_max | y_min | y_max | z_min | z_max (box faces) or a physical
+#              group of the file, components: [u, v, w] (default all)}
 #   damping    type rayleigh | none; C = alpha M + beta K
 #   actuators  list of {type: point, x, y, z, direction (u|v|w), magnitude}  (the node nearest the point)
 #              or {type: body, direction, magnitude}  (a uniform force per unit volume)

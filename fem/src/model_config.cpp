@@ -80,10 +80,21 @@ void read_solid(const YAML::Node& root, const Reader& r, ModelConfig& c) {
     r.require_map(g, "geometry", {"thickness"});
     c.geometry.thickness = r.real(g["thickness"], "geometry.thickness", c.geometry.thickness);
   }
-  if (!root["mesh"]) r.fail(root, "mesh", "(missing)", "need mesh: {box: [Lx, Ly, Lz], cells: [nx, ny, nz], element: hex27}");
+  if (!root["mesh"])
+    r.fail(root, "mesh", "(missing)", "need mesh: {box: [Lx, Ly, Lz], cells: [nx, ny, nz], element: hex27} or mesh: {file: part.msh}");
   const YAML::Node m = root["mesh"];
-  r.require_map(m, "mesh", {"box", "cells", "element", "force_quadrature"});
-  if (!m["box"]) r.fail(m, "mesh.box", "(missing)", "need the box's sides [Lx, Ly, Lz]");
+  r.require_map(m, "mesh", {"box", "cells", "element", "file", "order", "force_quadrature"});
+  c.mesh.order = r.integer(m["order"], "mesh.order", c.mesh.order);
+  if (m["file"]) {
+    for (const char* k : {"box", "cells", "element"})  // the file decides them
+      if (m[k]) r.fail(m[k], std::string("mesh.") + k, Reader::show(m[k]), "only for the built-in box (the file gives the mesh and its element)");
+    c.mesh.file = r.text(m["file"], "mesh.file", c.mesh.file);
+    if (c.mesh.file.empty()) r.fail(m["file"], "mesh.file", "(empty)", "need a mesh file name");
+  } else if (!m["box"]) {
+    r.fail(m, "mesh.box", "(missing)", "need the box's sides [Lx, Ly, Lz] (or mesh.file)");
+  } else if (m["order"]) {
+    r.fail(m["order"], "mesh.order", Reader::show(m["order"]), "only for a geometry file (the box takes mesh.element)");
+  }
   read_triple(r, m["box"], "mesh.box", c.mesh.box);
   read_triple(r, m["cells"], "mesh.cells", c.mesh.cells);
   c.mesh.solid_element = r.text(m["element"], "mesh.element", c.mesh.solid_element);
@@ -252,6 +263,7 @@ void ModelConfig::validate() const {
     v.require(contains(solid_kind_names(), mesh.solid_element) ||
                   contains({"h8", "h20", "h27", "t4", "t10"}, mesh.solid_element),
               at("mesh.element"), mesh.solid_element, "unknown solid element; expected one of {hex8, hex20, hex27, tet4, tet10} (or h8, h20, h27, t4, t10)");
+    v.require(mesh.order == 1 || mesh.order == 2, at("mesh.order"), mesh.order, "need 1 or 2 (the order of a mesh Gmsh generates from a geometry file)");
     v.require(mesh.force_quadrature >= 0 && mesh.force_quadrature <= 10, at("mesh.force_quadrature"), mesh.force_quadrature,
               "need 0 (exact for affine elements) or 1..10 Gauss points a direction");
     check(std::isfinite(geometry.thickness) && geometry.thickness >= 0, at("geometry.thickness"), geometry.thickness,

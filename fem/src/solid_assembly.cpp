@@ -134,7 +134,8 @@ SolidAssembly assemble_solid(const SolidMesh& mesh, const Material& material, co
     } catch (const Error& error) {
       std::string nodes;
       for (int a = 0; a < per; ++a) nodes += (a ? " " : "") + std::to_string(mesh.mesh.connectivity(e, a));
-      throw Error(mesh.source + ": element " + std::to_string(e) + " (nodes " + nodes + "): " + error.what());
+      const std::string id = mesh.element_ids.empty() ? std::to_string(e) : std::to_string(mesh.element_ids[static_cast<std::size_t>(e)]);
+      throw Error(mesh.source + ": element " + id + " (nodes " + nodes + "): " + error.what());
     }
   }
   out.force = std::make_shared<SolidForce>(std::move(data));

@@ -42,8 +42,12 @@ std::array<std::array<std::array<int, 3>, 4>, 6> kuhn_tetrahedra() {
 }  // namespace
 
 const NodeGroup& SolidMesh::group(const std::string& name_or_tag, const std::string& key) const {
+  const auto nonempty = [&](const NodeGroup& g) -> const NodeGroup& {
+    if (g.nodes.empty()) throw Error(key, name_or_tag, "a group with nodes; " + source + "'s group has none of the mesh's nodes");
+    return g;
+  };
   for (const NodeGroup& g : groups)
-    if (!g.name.empty() && g.name == name_or_tag) return g;
+    if (!g.name.empty() && g.name == name_or_tag) return nonempty(g);
   const bool digits = !name_or_tag.empty() && std::all_of(name_or_tag.begin(), name_or_tag.end(), [](char c) { return c >= '0' && c <= '9'; });
   if (digits && name_or_tag.size() < 10) {
     const int tag = std::stoi(name_or_tag);
@@ -55,7 +59,7 @@ const NodeGroup& SolidMesh::group(const std::string& name_or_tag, const std::str
                                             "; name the group instead (groups: " + group_list(groups) + ")");
         found = &g;
       }
-    if (found) return *found;
+    if (found) return nonempty(*found);
   }
   throw Error(key, name_or_tag, "no such group in the mesh " + source + " (groups: " + group_list(groups) + ")");
 }
@@ -64,8 +68,9 @@ void SolidMesh::validate() const {
   mesh.validate();
   require(mesh.connectivity.cols() == solid_node_count(kind), source + ": connectivity width", mesh.connectivity.cols(),
           "need " + std::to_string(solid_node_count(kind)) + " nodes per " + solid_kind_name(kind));
+  require(element_ids.empty() || static_cast<Eigen::Index>(element_ids.size()) == mesh.element_count(), source + ": element ids",
+          element_ids.size(), "need one per element (or none)");
   for (const NodeGroup& g : groups) {
-    require(!g.nodes.empty(), source + ": group", g.name.empty() ? "tag " + std::to_string(g.tag) : g.name, "need at least one node");
     for (Eigen::Index n : g.nodes) require(n >= 0 && n < mesh.node_count(), source + ": group " + g.name + " node", n, "need a mesh node");
   }
 }

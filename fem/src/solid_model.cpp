@@ -1,11 +1,13 @@
 #include "solid_model.hpp"
 
 #include <ssmkit/core/error.hpp>
+#include <ssmkit/fem/gmsh_mesh.hpp>
 #include <ssmkit/fem/solid_assembly.hpp>
 #include <ssmkit/fem/solid_mesh.hpp>
 
 #include <algorithm>
 #include <chrono>
+#include <filesystem>
 #include <string>
 
 namespace ssmkit::fem::detail {
@@ -29,6 +31,11 @@ std::string at(const ModelConfig& c, const std::string& key) {
 }
 
 SolidMesh solid_mesh(const ModelConfig& c) {
+  if (!c.mesh.file.empty()) {
+    const std::filesystem::path file(c.mesh.file);
+    const std::string path = file.is_absolute() ? file.string() : (std::filesystem::path(c.source).parent_path() / file).string();
+    return read_gmsh_mesh(path, at(c, "mesh.file"), c.mesh.order);
+  }
   BoxMeshOptions box;
   box.size = c.mesh.box;
   box.cells = c.mesh.cells;

@@ -37,6 +37,10 @@ struct MeshConfig {
   std::array<double, 3> box{1.0, 1.0, 1.0};
   std::array<int, 3> cells{1, 1, 1};  ///< solid box: cells along x, y, z, >= 1
   std::string solid_element = "hex27"; ///< solid box: hex8 | hex20 | hex27 | tet4 | tet10 (or h8, h20, h27, t4, t10)
+  /// solid from a file (mesh: {file: part.msh}) instead of the box: a mesh Gmsh reads (gmsh_mesh.hpp),
+  /// relative paths from the config's folder; its physical groups (by name or tag) are the groups
+  std::string file;
+  int order = 1;  ///< solid file that is a geometry (.geo, .step): the order Gmsh meshes it with, 1 or 2
   /// solid: Gauss points a direction of the force rule, 0 = exact for affine elements (solid_assembly.hpp)
   int force_quadrature = 0;
 };

@@ -18,7 +18,7 @@ struct NodeGroup {
   std::string name;                  ///< may be empty (a Gmsh physical group without a name)
   int dimension = -1;                ///< 0 points, 1 curves, 2 surfaces, 3 volumes (-1: not given)
   int tag = -1;                      ///< Gmsh physical tag (box faces: 1..6)
-  std::vector<Eigen::Index> nodes;   ///< sorted, unique
+  std::vector<Eigen::Index> nodes;   ///< sorted, unique; may be empty (a group of no mesh node)
 };
 
 struct SolidMesh {
@@ -26,11 +26,13 @@ struct SolidMesh {
   Mesh mesh;                         ///< connectivity: element_count x solid_node_count(kind)
   std::vector<NodeGroup> groups;
   std::string source = "<built-in>"; ///< the file (or "box") for messages
+  std::vector<long> element_ids;     ///< the file's element tags (messages); empty: 0-based indices
 
   /// The group named `name_or_tag`, or the one whose tag it spells (a decimal integer: "3").
-  /// Throws ssmkit::Error naming `key`, the value and the groups the mesh has.
+  /// Throws ssmkit::Error naming `key`, the value and the groups the mesh has, also for a group
+  /// without nodes.
   const NodeGroup& group(const std::string& name_or_tag, const std::string& key) const;
-  /// Throws ssmkit::Error for a bad connectivity width, out-of-range indices or an empty group.
+  /// Throws ssmkit::Error for a bad connectivity width or out-of-range indices.
   void validate() const;
 };
 

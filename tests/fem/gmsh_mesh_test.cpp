@@ -1,0 +1,133 @@
+// Gmsh meshes (gmsh_mesh.hpp): a transfinite hexahedral beam meshed by the Gmsh SDK from a .geo
+// script, written to .msh and read back through a config, is the box generator's mesh (the same
+// eigenvalues); tetrahedra generated from geometry; physical groups by name and tag; bad files.
+#include <ssmkit/core/eigen_solver.hpp>
+#include <ssmkit/core/error.hpp>
+#include <ssmkit/fem/gmsh_mesh.hpp>
+#include <ssmkit/fem/model.hpp>
+#include <ssmkit/fem/solid_assembly.hpp>
+
+#include "../error_message.hpp"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+namespace ssmkit::fem {
+namespace {
+
+using ::testing::AllOf;
+using ::testing::HasSubstr;
+using ssmkit::testing::error_of;
+namespace fs = std::filesystem;
+
+fs::path folder() {
+  const fs::path f = fs::path(SSMKIT_TEST_OUTPUT_DIR) / "gmsh";
+  fs::create_directories(f);
+  return f;
+}
+
+std::string write(const std::string& name, const std::string& text) {
+  const fs::path p = folder() / name;
+  std::ofstream(p) << text;
+  return p.string();
+}
+
+// A 1000 x 10 x 24 beam, 10 x 2 x 2 cells: a transfinite rectangle extruded in 2 layers, both
+// recombined, so Gmsh's hexahedra sit on the box generator's grid. Extrude's list: [top, volume,
+// the sides from lines 1..4], the x = 0 side from line 4, the x = L side from line 2.
+std::string beam_geo(bool hexahedra) {
+  return std::string("L = 1000; W = 10; H = 24;\n"
+                     "Point(1) = {0, 0, 0}; Point(2) = {L, 0, 0}; Point(3) = {L, W, 0}; Point(4) = {0, W, 0};\n"
+                     "Line(1) = {1, 2}; Line(2) = {2, 3}; Line(3) = {3, 4}; Line(4) = {4, 1};\n"
+                     "Curve Loop(1) = {1, 2, 3, 4}; Plane Surface(1) = {1};\n") +
+         (hexahedra ? "Transfinite Curve{1, 3} = 11; Transfinite Curve{2, 4} = 3; Transfinite Surface{1}; Recombine Surface{1};\n"
+                      "out[] = Extrude {0, 0, H} { Surface{1}; Layers{2}; Recombine; };\n"
+                    : "Mesh.MeshSizeMax = 60;\nout[] = Extrude {0, 0, H} { Surface{1}; };\n") +
+         "Physical Volume(\"Volume\", 7) = {out[1]};\n"
+         "Physical Surface(\"Dirichlet\", 8) = {out[5], out[3]};\n"
+         "Physical Surface(\"Top\", 9) = {out[0]};\n";
+}
+
+std::string solid_config(const std::string& mesh) {
+  return "element: solid\n"
+         "mesh: " + mesh + "\n"
+         "material: {youngs_modulus: 160.0e3, poisson_ratio: 0.22, density: 2.32e-3}\n"
+         "dirichlet:\n  - {group: Dirichlet}\n"
+         "outputs:\n  - {name: mid_v, x: 500.0, y: 5.0, z: 12.0, direction: v}\n";
+}
+
+Eigen::VectorXd frequencies(const FemModel& model, int count) {
+  SymmetricEigenOptions o;
+  o.count = count;
+  const SymmetricEigenResult r = symmetric_eigenpairs(model.system.K, model.system.M, o);
+  EXPECT_TRUE(r.summary.converged);
+  return r.eigenvalues.cwiseSqrt();
+}
+
+// The same nodes and elements in another order give the same K and M up to a permutation, so
+// the same eigenvalues to the solver's tolerance (1e-10 on Ritz values: 1e-9 relative on omega).
+TEST(GmshMesh, HexahedraFromGmshAreTheBoxGeneratorsMesh) {
+  ASSERT_TRUE(gmsh_available());
+  const std::string geo = write("beam_h27.geo", beam_geo(true)), msh = (folder() / "beam_h27.msh").string();
+  write_gmsh_mesh(geo, msh, 2);
+  const SolidMesh mesh = read_gmsh_mesh(msh);
+  EXPECT_EQ(mesh.kind, SolidKind::hex27);
+  EXPECT_EQ(mesh.mesh.element_count(), 40);
+  EXPECT_EQ(mesh.mesh.node_count(), 21 * 5 * 5);
+  EXPECT_EQ(mesh.group("Dirichlet", "k").nodes.size(), 50u);
+  EXPECT_EQ(&mesh.group("9", "k"), &mesh.group("Top", "k"));
+  const std::string config = write("beam_h27.yaml", solid_config("{file: beam_h27.msh}"));
+  const FemModel gmsh = build_model(load_model_config(config));
+  EXPECT_EQ(gmsh.system.dof(), 1425);  // MORFE's beam_h27_10x2x2
+  const FemModel box = build_model(parse_model_config(solid_config("{box: [1000.0, 10.0, 24.0], cells: [10, 2, 2], element: h27}") +
+                                                          "", "box.yaml", {"dirichlet=[{group: x_min}, {group: x_max}]"}));
+  const Eigen::VectorXd a = frequencies(gmsh, 4), b = frequencies(box, 4);
+  EXPECT_LT(((a - b).array() / b.array()).abs().maxCoeff(), 1e-9) << a.transpose() << " vs " << b.transpose();
+}
+
+// Tetrahedra Gmsh generates from the geometry, raised to tet10: the flat-faced tetrahedra fill the
+// box exactly (volume to rounding), and the first frequency lies above the converged hex27 value
+// (conforming: an upper bound) within the discretisation error of this coarse mesh (2 %).
+TEST(GmshMesh, TetrahedraGeneratedFromGeometry) {
+  const std::string geo = write("beam_tet.geo", beam_geo(false));
+  const SolidMesh mesh = read_gmsh_mesh(geo, "mesh.file", 2);
+  EXPECT_EQ(mesh.kind, SolidKind::tet10);
+  const SolidAssembly a = assemble_solid(mesh, Material{160e3, 0.22, 2.32e-3}, DofMap(mesh.mesh.node_count(), 3, {}));
+  EXPECT_NEAR(a.volume, 1000.0 * 10 * 24, 1e-9 * 240000);
+  const FemModel tets = build_model(load_model_config(write("beam_tet.yaml", solid_config("{file: beam_tet.geo, order: 2}"))));
+  const FemModel fine = build_model(parse_model_config(solid_config("{box: [1000.0, 10.0, 24.0], cells: [40, 2, 2], element: h27}"), "box.yaml",
+                                                       {"dirichlet=[{group: x_min}, {group: x_max}]"}));
+  const double w = frequencies(tets, 1)(0), reference = frequencies(fine, 1)(0);
+  EXPECT_GT(w, reference * (1 - 1e-9));
+  EXPECT_LT(w, 1.02 * reference);
+}
+
+TEST(GmshMesh, BadFilesAndGroupsAreNamed) {
+  const auto error = [](const std::string& mesh, const std::vector<std::string>& overrides = {}) {
+    const std::string config = write("bad.yaml", solid_config(mesh));
+    return error_of([&] { (void)build_model(load_model_config(config, overrides)); });
+  };
+  EXPECT_THAT(error("{file: missing.msh}"), AllOf(HasSubstr("mesh.file"), HasSubstr("missing.msh"), HasSubstr("no such mesh file")));
+  write("garbage.msh", "this is not a mesh\n");
+  EXPECT_THAT(error("{file: garbage.msh}"), AllOf(HasSubstr("garbage.msh"), HasSubstr("$MeshFormat")));
+  // prisms: a triangulated rectangle extruded in recombined layers
+  write("prisms.geo",
+        "Point(1) = {0, 0, 0}; Point(2) = {1, 0, 0}; Point(3) = {1, 1, 0}; Point(4) = {0, 1, 0};\n"
+        "Line(1) = {1, 2}; Line(2) = {2, 3}; Line(3) = {3, 4}; Line(4) = {4, 1};\n"
+        "Curve Loop(1) = {1, 2, 3, 4}; Plane Surface(1) = {1};\n"
+        "out[] = Extrude {0, 0, 1} { Surface{1}; Layers{2}; Recombine; };\nPhysical Surface(\"Dirichlet\") = {out[5]};\n");
+  EXPECT_THAT(error("{file: prisms.geo}"), AllOf(HasSubstr("prisms.geo"), HasSubstr("Prism")));
+  write("beam_h27.geo", beam_geo(true));
+  EXPECT_THAT(error("{file: beam_h27.geo, order: 2}", {"dirichlet=[{group: Clamp}]"}),
+              AllOf(HasSubstr("dirichlet[0].group = Clamp"), HasSubstr("Dirichlet [tag 8]")));
+  EXPECT_THAT(error("{file: beam_h27.geo, order: 3}"), HasSubstr("mesh.order = 3"));
+  EXPECT_THAT(error("{file: beam_h27.geo, element: h27}"), HasSubstr("mesh.element"));
+}
+
+}  // namespace
+}  // namespace ssmkit::fem
