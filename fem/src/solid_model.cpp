@@ -55,7 +55,7 @@ FemModel build_solid_model(const ModelConfig& config, const BuildOptions& option
     for (Eigen::Index node : group.nodes)
       for (const std::string& name : d.components) fixed.push_back(3 * node + component(name));
   }
-  FemModel model{config, mesh.mesh, kComponents, DofMap(mesh.mesh.node_count(), 3, fixed), {}, nullptr, {}, 0.0, {}, nullptr};
+  FemModel model{config, mesh.mesh, kComponents, DofMap(mesh.mesh.node_count(), 3, fixed), {}, nullptr, {}, 0.0, nullptr};
   if (!(config.geometry.thickness > 0))
     model.config.geometry.thickness = (mesh.mesh.nodes.colwise().maxCoeff() - mesh.mesh.nodes.colwise().minCoeff()).minCoeff();
   SolidAssemblyOptions assembly_options;
@@ -64,8 +64,13 @@ FemModel build_solid_model(const ModelConfig& config, const BuildOptions& option
   MechanicalSystem& s = model.system;
   s.M = std::move(a.M);
   s.K = std::move(a.K);
-  if (config.damping.type == "rayleigh") s.C = config.damping.alpha * s.M + config.damping.beta * s.K;
-  else s.C = Eigen::SparseMatrix<double>(s.M.rows(), s.M.cols());
+  if (config.damping.type == "rayleigh") {
+    s.C = config.damping.alpha * s.M + config.damping.beta * s.K;
+    s.rayleigh = RayleighDamping{config.damping.alpha, config.damping.beta};
+  } else {
+    s.C = Eigen::SparseMatrix<double>(s.M.rows(), s.M.cols());
+  }
+  s.amplitude_scale = model.config.geometry.thickness;  // no strain form: the solid's K is assembled
   model.solid_force = a.force;
   s.force = a.force;
   const Eigen::Index n = model.dofs.free_count();
