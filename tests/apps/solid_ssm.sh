@@ -30,7 +30,8 @@ assert abs(lam["im"] - 0.5373926703531786) < 1e-8 * 0.54, lam
 gamma = ssm["normal_form_gamma"][0]
 expected = 2.6305578056035377e-5 / (2 * 0.5373926703531786)
 assert abs(gamma["im"] - expected) < 1e-6 * expected, (gamma, expected)
-assert abs(gamma["re"]) < 1e-9 * expected, gamma  # undamped cubic coefficient: no Re part (C = alpha M)
+# the real part (light mass-proportional damping's share) is tiny in both: MORFE 4.7e-13, ssmkit 4.4e-13
+assert 0 < gamma["re"] < 1e-7 * expected, gamma
 vtu = open(f"{work}/ssm/ssm.vtu").read()
 assert 'NumberOfCells="160"' in vtu, "160 hexahedra"
 print("solid ssm end-to-end OK: gamma", gamma["im"], "vs MORFE", expected)
