@@ -1,10 +1,11 @@
 // `ssmkit control CONFIG [--set k=v ...] [--out DIR]` and `ssmkit run [--out DIR]` (the embedded
 // default, data/configs/vonkarman-beam-control.yaml): periodic tracking control of a finite-element
 // structure designed on its SSM ROM and, as the baseline, on the linear modal ROM of the same
-// dimension, each design checked on the full model (issue 9):
+// dimension, each design checked on the full model. The job parses the config and calls the
+// stages of ssmkit/ssm/study.hpp and ssmkit/control/study.hpp:
 //   model -> slow spectrum -> autonomous SSM -> the law (velocity gain by the modal formula) ->
-//   the two ROMs -> per reference amplitude: fit_periodic_tracking on each ROM -> the full model
-//   in closed loop from rest (CVODE) -> tracking RMSE after the transient ->
+//   the two ROMs -> per reference amplitude: the fit on each ROM -> the full model in closed loop
+//   from rest (CVODE) -> tracking RMSE after the transient ->
 //   summary table, results.json, sweep.csv, tracking.csv (largest amplitude), PNG plots.
 // A fit that does not converge, a full-model loop that diverges or fails is reported as such
 // (status, message) and its numbers are not printed as results (null in results.json).
