@@ -76,7 +76,7 @@ TEST(MechanicalClosedLoopAccuracy, LinearBeamSteadyStateMatchesTheClosedFormHarm
   // error stays within 100 rtol, and it must fall with the tolerance (BDF's error ~ tolerance):
   // 10^4 x tighter tolerances cut it at least 100x.
   BeamLoop b = beam(40, false);
-  const int n = b.static_cast<int>(loop.plant.dof());
+  const int n = static_cast<int>(b.loop.plant.dof());
   const double a = 0.05, g = -0.2;
   const auto law = PeriodicFeedbackLaw::taylor_fourier(b.omega, 1, 1);
   const Eigen::VectorXd D = law_coefficients(law, a, g);
@@ -119,7 +119,7 @@ TEST(MechanicalClosedLoopAccuracy, NonlinearBeamFromRestAgreesAtTwoTolerances) {
   // 1e-6 and 1e-7 (atol scaled by the tip amplitude) differ by the coarse run's global error,
   // which on this damped loop stays within 100 rtol of the amplitude.
   BeamLoop b = beam(30, true);
-  const int n = b.static_cast<int>(loop.plant.dof());
+  const int n = static_cast<int>(b.loop.plant.dof());
   const auto law = PeriodicFeedbackLaw::taylor_fourier(b.omega, 1, 1);
   const Eigen::VectorXd D = law_coefficients(law, 0.05, -0.2);
   const double T = 2 * std::numbers::pi / b.omega;
@@ -143,7 +143,7 @@ TEST(MechanicalClosedLoopAccuracy, DivergingLoopStopsAndIsReportedAsDiverged) {
   // becomes 2 zeta w - g phi_tip^2 < 0): the tip grows like e^{sigma t}. The run stops at the
   // first output beyond divergence_bound instead of integrating the blow-up to the end.
   BeamLoop b = beam(10, false);
-  const int n = b.static_cast<int>(loop.plant.dof());
+  const int n = static_cast<int>(b.loop.plant.dof());
   const auto law = PeriodicFeedbackLaw::taylor_fourier(b.omega, 1, 1);
   const Eigen::VectorXd D = law_coefficients(law, 0.05, 2.0);
   const double T = 2 * std::numbers::pi / b.omega;
@@ -167,7 +167,7 @@ TEST(MechanicalClosedLoopAccuracy, DivergingLoopStopsAndIsReportedAsDiverged) {
 
 TEST(MechanicalClosedLoopAccuracy, LimitsAndProgressAreReported) {
   BeamLoop b = beam(10, true);
-  const int n = b.static_cast<int>(loop.plant.dof());
+  const int n = static_cast<int>(b.loop.plant.dof());
   const auto law = PeriodicFeedbackLaw::taylor_fourier(b.omega, 1, 1);
   const Eigen::VectorXd D = law_coefficients(law, 0.05, -0.2);
   const double T = 2 * std::numbers::pi / b.omega;
