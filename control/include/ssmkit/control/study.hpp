@@ -10,9 +10,11 @@
 //   tracking_roms      the two reduced models the law is designed on: the SSM ROM (the SSM's O(eps)
 //                      part for the law, ssm::controlled_model) and, as the baseline, the linear
 //                      modal ROM of the same masters;
-//   design_tracking    one law fitted on one ROM for one reference (fit_periodic_tracking);
-//   check_on_full_model  the full model (CVODE) in closed loop from rest with a fitted design, the
-//                      tracking performance after the transient; two designs concurrently;
+//   design_tracking    one law fitted on one ROM for one reference (fit_periodic_tracking with
+//                      tracking_fit_options);
+//   check_on_full_model  the full model (tracking_loop, CVODE) in closed loop from rest with a
+//                      fitted design, the tracking performance after the transient; two designs
+//                      concurrently;
 //   sweep_tracking     per reference amplitude: both designs and their full-model checks.
 // Each result's to_json() gives the keys `ssmkit control` writes into results.json (a JSON object
 // as text: nlohmann/json stays inside the library), the sweep's CSV files come from the sweep.
