@@ -12,7 +12,6 @@
 #include "ssm_setup.hpp"
 
 #include <ssmkit/control/study.hpp>
-#include <ssmkit/core/error.hpp>
 #include <ssmkit/fem/model_config.hpp>
 #include <ssmkit/ssm/study.hpp>
 
