@@ -39,7 +39,7 @@ using StudyProgress = std::function<void(const std::string&)>;
 
 struct SpectrumForOrderOptions {
   int order = 5;                       ///< the SSM's highest order P (>= 1): modes up to 1.1 P w_master are computed
-  int count = 6;                       ///< modes computed at least (raised to one past the highest master; <= N - 1)
+  int count = 10;                      ///< modes computed at least (raised to one past the highest master; <= N - 1)
   std::vector<int> master_modes{0};    ///< 0-based modes the SSM is built on (ascending frequency), 1..8 of them
   /// rad/s [low, high]: the masters are every mode in it instead (empty: master_modes).
   std::vector<double> master_frequency_range;
@@ -97,7 +97,7 @@ struct StudyForcing {
   int harmonic = 1;                 ///< k >= 1 of cos(k Omega t)
   double omega_low = 0.9;           ///< the range's ends as multiples of the first master's frequency, 0 < low < high
   double omega_high = 1.1;
-  int points = 200;                 ///< rho samples of the forced response (ForcedResponseOptions.rho_points)
+  int points = 2000;                ///< rho samples of the forced response (ForcedResponseOptions.rho_points)
   int interpolation_nodes = 7;      ///< Chebyshev nodes of the forced part's output row over the range (>= 2)
 };
 
@@ -108,12 +108,38 @@ struct ReducedDynamicsOptions {
   int backbone_points = 60;         ///< >= 2
   std::optional<StudyForcing> forcing;
   double trusted_residual = 1e-2;   ///< the trusted domain: invariance residual of the highest order below this
+  /// Inner resonances of the masters are reported as ratios r_a : r_b = w_a : w_b of coprime
+  /// integers up to max_ratio_integer whose relative detuning |r_b w_a - r_a w_b| / (r_a w_b) is
+  /// at most this (0.02: a plate's 1:1 pair 0.5 % apart, a tuned beam's 1:3 at 0.02 %).
+  double ratio_tolerance = 0.02;
+  int max_ratio_integer = 5;        ///< >= 1
   std::string where = "ReducedDynamicsOptions";
   StudyProgress progress;
 };
 
+/// One monomial of the reduced dynamics p_row' = ... + coefficient p^exponents + ... (R of the
+/// SSM; exponents over the master coordinates in the SSM's order: (q_1, conj q_1, q_2, ...)).
+struct ReducedMonomial {
+  int row = 0;
+  std::vector<int> exponents;
+  std::complex<double> coefficient;
+};
+
+/// Two master modes in (near-)resonance w_a : w_b ~ r_a : r_b (1-based mode numbers, w_a < w_b).
+struct MasterRatio {
+  int mode_a = 0, mode_b = 0;
+  int ratio_a = 1, ratio_b = 1;
+  double detuning = 0;  ///< |r_b w_a - r_a w_b| / (r_a w_b)
+  [[nodiscard]] std::string label() const;  ///< "1:3"
+};
+
+/// The master modes' inner resonances: for each pair the smallest-integer ratio within tolerance.
+std::vector<MasterRatio> master_ratios(const MechanicalSpectrum& spectrum, const std::vector<int>& master_modes, double tolerance,
+                                       int max_integer);
+
 /// The reduced dynamics of a 2-D normal-form SSM of a complex pair (polar form rho' = a(rho),
-/// theta' = b(rho)) read at one output. Other SSMs: polar = false and only the output coefficients.
+/// theta' = b(rho)) read at one output. Other SSMs: polar = false; the reduced vector field's
+/// monomials, the masters' ratios and the output coefficients are there for every SSM.
 struct ReducedDynamicsStudy {
   struct BackbonePoint {
     int order;
@@ -134,6 +160,8 @@ struct ReducedDynamicsStudy {
 
   bool polar = false;
   int order = 0;                    ///< the SSM's (highest) order
+  std::vector<ReducedMonomial> reduced_dynamics;  ///< every nonzero coefficient of R, by multi-index then row
+  std::vector<MasterRatio> inner_resonances;      ///< of the master modes (master_ratios)
   std::vector<int> orders;
   int output_row = 0;
   Eigen::RowVectorXcd output_coefficients;  ///< Y_m = h^T w_m over the SSM's multi-index set
@@ -153,7 +181,7 @@ struct ReducedDynamicsStudy {
   /// The points of the highest order.
   [[nodiscard]] std::vector<BackbonePoint> top_backbone() const;
   [[nodiscard]] std::vector<FrcPoint> top_frc() const;
-  /// output_coefficients, normal_form_gamma, rho_convergence_estimate, rho_trusted, backbone(_by_order),
+  /// reduced_dynamics, inner_resonances, output_coefficients, normal_form_gamma, rho_convergence_estimate, rho_trusted, backbone(_by_order),
   /// frc(_by_order), invariance_residual, timings.forced_part_s, timings.reduced_dynamics_s.
   [[nodiscard]] std::string to_json() const;
 };
