@@ -12,6 +12,7 @@ root=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
 rm -rf "$work" && mkdir -p "$work"
 "$cli" modes "$root/data/configs/morfe-beam-h27.yaml" --count 2 --out "$work/modes" > "$work/modes.txt"
 "$cli" ssm "$root/data/configs/morfe-beam-h27.yaml" --set 'ssm.orders=[3]' --out "$work/ssm" > "$work/ssm.txt"
+"$cli" ssm "$root/data/configs/morfe-beam-h27.yaml" --set 'ssm.orders=[3]' --set mesh.force_quadrature=3 --out "$work/ssm-q3" > "$work/ssm-q3.txt"
 python3 - "$work" <<'PY'
 import json, math, sys
 work = sys.argv[1]
@@ -30,6 +31,10 @@ assert abs(lam["im"] - 0.5373926703531786) < 1e-8 * 0.54, lam
 gamma = ssm["normal_form_gamma"][0]
 expected = 2.6305578056035377e-5 / (2 * 0.5373926703531786)
 assert abs(gamma["im"] - expected) < 1e-6 * expected, (gamma, expected)
+# with MORFE's own rule (mesh.force_quadrature=3) the difference left is the solvers' (measured 4.7e-9)
+gamma3 = json.load(open(f"{work}/ssm-q3/results.json"))["normal_form_gamma"][0]
+assert abs(gamma3["im"] - expected) < 5e-8 * expected, (gamma3, expected)
+assert abs(gamma3["im"] - expected) < abs(gamma["im"] - expected), (gamma3, gamma)
 # the real part (light mass-proportional damping's share) is tiny in both: MORFE 4.7e-13, ssmkit 4.4e-13
 assert 0 < gamma["re"] < 1e-7 * expected, gamma
 vtu = open(f"{work}/ssm/ssm.vtu").read()
