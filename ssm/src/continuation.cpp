@@ -87,6 +87,10 @@ void SeedOptions::validate() const {
 namespace {
 
 constexpr int kStartIterations = 40;  // damped Newton at the start's mu (continuation.hpp)
+// A branch point's position along a branch crossing it is determined to ~sqrt(eps) (1 + |y|) at best:
+// F is quadratic across the two branches there, so a rounding error e in F moves the corrected point by
+// ~e / (distance to the branch point). A fold within this of it is the same event.
+constexpr double kBranchPointAccuracy = 1e-6;
 
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
@@ -142,6 +146,19 @@ class Scaled {
   double w_;
 };
 
+// Newton's convergence: ||F||_inf <= residual_tolerance and either the last update is small,
+// |dy| <= step_tolerance (1 + |y|), or F is at rounding level, ||F||_inf <= 100 eps ||F_y||_inf (1 + |y|_inf):
+// near a branch point the corrector's matrix is nearly singular and the update is rounding amplified by
+// its inverse, measuring the conditioning rather than the distance to the curve.
+bool converged(const VectorXd& f, const VectorXd& dy, const VectorXd& y, const MatrixXd& j,
+               const ContinuationOptions& o) {
+  const double fn = f.lpNorm<Eigen::Infinity>();
+  if (fn > o.residual_tolerance) return false;
+  if (dy.norm() <= o.step_tolerance * (1 + y.norm())) return true;
+  constexpr double eps = std::numeric_limits<double>::epsilon();
+  return fn <= 100 * eps * j.lpNorm<Eigen::Infinity>() * (1 + y.lpNorm<Eigen::Infinity>());
+}
+
 struct Corrected {
   VectorXd y;
   VectorXd f;
@@ -185,7 +202,7 @@ Corrected correct(const Scaled& s, VectorXd y, const VectorXd& normal, double ta
       c.failure = "the residual is not finite";
       return c;
     }
-    if (f.lpNorm<Eigen::Infinity>() <= o.residual_tolerance && dy.norm() <= o.step_tolerance * (1 + y.norm())) {
+    if (converged(f, dy, y, j, o)) {
       c.iterations = it;
       c.jacobian = s.jacobian(y);
       if (!c.jacobian.allFinite()) {
@@ -212,6 +229,16 @@ VectorXd null_vector(const MatrixXd& j, const VectorXd* reference) {
   VectorXd t = svd.matrixV().col(j.cols() - 1);
   if (reference && t.dot(*reference) < 0) t = -t;
   return t;
+}
+
+// The unit vector nearest `v` in the span of the right singular vectors of F_y's two smallest singular
+// values (its null space at a branch point).
+VectorXd project_on_null_plane(const MatrixXd& j, const VectorXd& v) {
+  const Eigen::JacobiSVD<MatrixXd> svd(j, Eigen::ComputeFullV);
+  const Eigen::Index n = j.rows();
+  const VectorXd v1 = svd.matrixV().col(n - 1), v2 = svd.matrixV().col(n);
+  VectorXd p = v1.dot(v) * v1 + v2.dot(v) * v2;
+  return p / p.norm();
 }
 
 // Sign of the bialternate product det(2 A (.) I) = prod_{i<j} (lambda_i + lambda_j) from A's eigenvalues:
@@ -311,9 +338,10 @@ class Tracer {
  public:
   Tracer(const Scaled& s, const ContinuationOptions& o) : s_(s), o_(o) {}
 
-  // The leg from `start` along start.t. skip_branch_test_first: the start is a branch point (its test is 0
-  // up to rounding), so the first segment's sign change is not a new one.
-  Leg run(const Node& start, bool skip_branch_test_first) const {
+  // The leg from `start` along start.t. start_is_branch_point: the fold and branch-point tests are 0 there up
+  // to rounding (the branch leaving a pitchfork has dmu/ds = 0), so the segments touching the start (the
+  // first, and the last when the branch closes) report neither: what they would find is the start itself.
+  Leg run(const Node& start, bool start_is_branch_point) const {
     Leg leg;
     leg.nodes.push_back(start);
     const Eigen::Index n = s_.n();
@@ -382,7 +410,7 @@ class Tracer {
             (prev.y + tau * chord - start.y).norm() <= 0.25 * std::sqrt(len2) && next->t.dot(start.t) > 0) {
           Node back = start;
           back.arclength = prev.arclength + (start.y - prev.y).norm();
-          detect(leg, prev, back, segment, false);
+          detect(leg, prev, back, segment, start_is_branch_point);
           leg.closed = true;
           finish(leg, ContinuationStop::closed_loop,
                  "came back to the start after " + std::to_string(leg.nodes.size() - 1) +
@@ -390,7 +418,7 @@ class Tracer {
           return leg;
         }
       }
-      detect(leg, prev, *next, segment, skip_branch_test_first && segment == 0);
+      detect(leg, prev, *next, segment, start_is_branch_point && segment == 0);
       const int iterations = next->iterations;
       leg.nodes.push_back(std::move(*next));
       ++leg.summary.points;
@@ -411,10 +439,10 @@ class Tracer {
   }
 
   // Sign changes of the test functions between a and b (consecutive on the leg), each bisected.
-  void detect(Leg& leg, const Node& a, const Node& b, int segment, bool skip_branch) const {
+  void detect(Leg& leg, const Node& a, const Node& b, int segment, bool touches_branch_point) const {
     const std::array<std::pair<BifurcationType, bool>, 3> kinds{
-        {{BifurcationType::fold, o_.detect_folds},
-         {BifurcationType::branch_point, o_.detect_branch_points && !skip_branch},
+        {{BifurcationType::fold, o_.detect_folds && !touches_branch_point},
+         {BifurcationType::branch_point, o_.detect_branch_points && !touches_branch_point},
          {BifurcationType::hopf, o_.detect_hopf}}};
     std::vector<LegEvent> found;
     for (const auto& [type, on] : kinds) {
@@ -434,6 +462,25 @@ class Tracer {
       e.segment = segment;
       found.push_back(std::move(e));
     }
+    // A branch leaving a pitchfork (tangent to mu = const at the branch point) turns in mu there: its fold
+    // is the branch point, reported once, at the fold's position (the fold test is well conditioned there,
+    // the branch point's only to ~sqrt(eps): continuation.hpp).
+    for (LegEvent& b : found) {
+      if (b.bifurcation.type != BifurcationType::branch_point) continue;
+      const double accuracy = kBranchPointAccuracy * (1 + b.bifurcation.u.norm() + std::abs(b.bifurcation.mu));
+      for (LegEvent& f : found) {
+        if (f.bifurcation.type != BifurcationType::fold || !f.bifurcation.located) continue;
+        if (std::abs(b.arclength - f.arclength) > accuracy + f.bifurcation.bracket) continue;
+        const VectorXd t = b.t;
+        b.bifurcation = f.bifurcation;
+        b.bifurcation.type = BifurcationType::branch_point;
+        b.arclength = f.arclength;
+        b.t = t;
+        f.bifurcation.located = false;  // marks it for removal
+        f.bifurcation.bracket = -1;
+      }
+    }
+    std::erase_if(found, [](const LegEvent& f) { return f.bifurcation.bracket < 0; });
     std::sort(found.begin(), found.end(), [](const LegEvent& x, const LegEvent& y) { return x.arclength < y.arclength; });
     for (LegEvent& e : found) leg.events.push_back(std::move(e));
   }
@@ -458,8 +505,12 @@ class Tracer {
     bool located = true;
     std::optional<Node> best;
     double best_sigma = 0;
+    // The predictor interpolates the bracket's corrected ends, not the segment's: near a pitchfork the
+    // crossing branch passes close to the segment's chord, and a corrector started there can land on it.
+    VectorXd y_lo = a.y, y_hi = b.y;
     auto at = [&](double sigma) -> std::optional<Node> {
-      Corrected c = correct(s_, a.y + sigma * chord, d, d.dot(a.y) + sigma * length, o_, o_.max_newton_iterations);
+      const VectorXd predictor = y_lo + (sigma - lo) / (hi - lo) * (y_hi - y_lo);
+      Corrected c = correct(s_, predictor, d, d.dot(a.y) + sigma * length, o_, o_.max_newton_iterations);
       if (!c.converged) return std::nullopt;
       return make_node(c, a.t);
     };
@@ -472,13 +523,15 @@ class Tracer {
         break;
       }
       const int sm = test_of(m->tests, type);
-      best = std::move(m);
-      best_sigma = mid;
       if (sm == 0) {
-        lo = hi = mid;
+        best = std::move(m);
+        best_sigma = lo = hi = mid;
         break;
       }
+      (sm == sign_a ? y_lo : y_hi) = m->y;
       (sm == sign_a ? lo : hi) = mid;
+      best = std::move(m);
+      best_sigma = mid;
     }
     if (located && lo != hi) {
       const double mid = 0.5 * (lo + hi);
@@ -500,7 +553,14 @@ class Tracer {
     e.bifurcation.eigenvalues = best->eigenvalues;
     e.bifurcation.bracket = located ? (hi - lo) * length : length;
     e.bifurcation.located = located;
-    e.t = best->t;
+    if (type == BifurcationType::branch_point) {
+      // F_y's null space is 2-D here and its SVD picks any vector of it: the branch's own tangent is the one
+      // interpolated between the segment's (regular) ends, projected onto that null space.
+      const VectorXd ti = a.t + best_sigma * (b.t - a.t);
+      e.t = project_on_null_plane(best->jacobian, ti);
+    } else {
+      e.t = best->t;
+    }
     e.arclength = a.arclength + best_sigma * (b.arclength - a.arclength);
     return e;
   }
@@ -627,10 +687,9 @@ Corrected newton_at_fixed_mu(const Scaled& s, const VectorXd& u, double mu, cons
       c.failure = "the residual is not finite";
       return c;
     }
-    const double step = lambda * du.norm();
     y = trial;
     f = ft;
-    if (f.lpNorm<Eigen::Infinity>() <= o.residual_tolerance && step <= o.step_tolerance * (1 + y.norm())) {
+    if (converged(f, (lambda * du).eval(), y, j, o)) {
       c.iterations = it;
       c.jacobian = s.jacobian(y);
       c.converged = c.jacobian.allFinite();

@@ -2,16 +2,23 @@
 // tens; one parameter mu, e.g. the forcing frequency or amplitude), with stability and bifurcations:
 //  - the curve is followed in y = (u, w mu), w = parameter_weight, arclength ds^2 = |du|^2 + w^2 dmu^2;
 //  - tangent predictor y + h t, Newton corrector on [F(y); t^T (y - y_prev) - h] = 0 (full Newton,
-//    dense LU); a step is accepted when the corrector converges (both ||F||_inf <= residual_tolerance
-//    and the last update |dy| <= step_tolerance (1 + |y|)), lands within h of the predictor and turns
-//    the tangent by at most max_turn_angle; otherwise h is halved, down to min_step;
+//    dense LU); a step is accepted when the corrector converges (||F||_inf <= residual_tolerance and
+//    either the last update |dy| <= step_tolerance (1 + |y|) or F at rounding level, 100 eps ||F_y|| (1 + |y|):
+//    near a branch point rounding amplified by the nearly singular corrector keeps |dy| from shrinking),
+//    lands within h of the predictor and turns the tangent by at most max_turn_angle; otherwise h is
+//    halved, down to min_step;
 //  - each point carries the eigenvalues of F_u: stable when every real part is < 0 (the fixed point
 //    of the autonomous system u' = F(u, mu) is asymptotically stable);
 //  - test functions between consecutive points, each zero bisected along the curve until the
 //    bracket is shorter than event_tolerance (in arclength): fold (the mu-component of the tangent
 //    changes sign), branch point (det [F_y; t^T] changes sign, t oriented continuously), Hopf (the
 //    bialternate product det(2 F_u (.) I) = prod_{i<j} (lambda_i + lambda_j) changes sign and a complex
-//    pair, not a real pair summing to zero (a neutral saddle), sits on the imaginary axis);
+//    pair, not a real pair summing to zero (a neutral saddle), sits on the imaginary axis). A branch
+//    point is bisected likewise but F is quadratic across the two branches meeting there, so its position
+//    is good only to ~sqrt(eps) (1 + |y|) whatever event_tolerance (unless symmetry keeps the corrector
+//    exact, as on the symmetric branch of a pitchfork); a fold found within 1e-6 (1 + |y|) of a branch
+//    point (the symmetry-breaking branch of a pitchfork has dmu/ds = 0 there) is reported as the branch
+//    point alone, at the fold's better-conditioned position;
 //  - both directions from a start point, each leg ending at a parameter bound (the last point exactly
 //    on it), at max_points, when the step falls below min_step, or when the curve closes (an isola);
 //  - seed_branches finds branches no start point reached (isolas) by Newton from a grid of guesses at
