@@ -616,7 +616,9 @@ ContinuationBranch trace(const Scaled& s, const ContinuationOptions& o, const No
     Bifurcation b = it->bifurcation;
     b.tangent = s.unscaled_tangent(-it->t);
     b.arclength = -it->arclength;
-    b.segment = nb - it->segment - 1;
+    // Leg segment k joins leg nodes k and k + 1, i.e. branch points nb - k and nb - k - 1; the closing
+    // segment (k = nb, back to the start) is the branch's last-to-first one.
+    b.segment = it->segment == nb ? nb : nb - it->segment - 1;
     branch.bifurcations.push_back(std::move(b));
   }
   for (const LegEvent& e : forward.events) {
@@ -643,13 +645,14 @@ void check_callbacks(const ContinuationProblem& problem) {
   v.throw_if_any("ContinuationProblem");
 }
 
-void check_start(const Eigen::VectorXd& u0, double mu0, const ContinuationOptions& o) {
+void check_start(const Eigen::VectorXd& u0, double mu0, const ContinuationOptions& o, const char* context,
+                 const char* u_name, const char* mu_name) {
   Violations v;
-  v.require(u0.size() >= 1, "u0", "a vector of size 0", "at least one unknown");
-  v.require(u0.allFinite(), "u0", "non-finite entries", "finite");
-  v.require(std::isfinite(mu0) && mu0 >= o.mu_min && mu0 <= o.mu_max, "mu0", mu0,
+  v.require(u0.size() >= 1, u_name, "a vector of size 0", "at least one unknown");
+  v.require(u0.allFinite(), u_name, "non-finite entries", "finite");
+  v.require(std::isfinite(mu0) && mu0 >= o.mu_min && mu0 <= o.mu_max, mu_name, mu0,
             "in [mu_min, mu_max] = [" + to_display(o.mu_min) + ", " + to_display(o.mu_max) + "]");
-  v.throw_if_any("continue_branch");
+  v.throw_if_any(context);
 }
 
 // Newton at fixed mu with backtracking on ||F||_2 (seeding from coarse guesses); undamped when damped = false.
@@ -721,7 +724,7 @@ ContinuationBranch continue_branch(const ContinuationProblem& problem, const Eig
                                    const ContinuationOptions& options) {
   options.validate();
   check_callbacks(problem);
-  check_start(u0, mu0, options);
+  check_start(u0, mu0, options, "continue_branch", "u0", "mu0");
   const Scaled s(problem, u0.size(), options.parameter_weight);
   const Corrected c = newton_at_fixed_mu(s, u0, mu0, options, kStartIterations, true);
   if (!c.converged) {
@@ -739,7 +742,7 @@ ContinuationBranch continue_from_branch_point(const ContinuationProblem& problem
   check_callbacks(problem);
   if (point.type != BifurcationType::branch_point)
     throw Error("continue_from_branch_point: point.type", to_string(point.type), "branch_point");
-  check_start(point.u, point.mu, options);
+  check_start(point.u, point.mu, options, "continue_from_branch_point", "point.u", "point.mu");
   const Eigen::Index n = point.u.size();
   if (point.tangent.size() != n + 1)
     throw Error("continue_from_branch_point: point.tangent", "size " + std::to_string(point.tangent.size()),

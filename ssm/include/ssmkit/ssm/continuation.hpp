@@ -98,7 +98,8 @@ struct Bifurcation {
   Eigen::VectorXcd eigenvalues;   ///< of F_u there
   double frequency = 0;           ///< hopf: Im of the critical eigenvalue (> 0), the frequency of the oscillation born there; else 0
   double arclength = 0;           ///< signed, as in ContinuationPoint
-  int segment = 0;                ///< lies between points[segment] and points[segment + 1] of its branch
+  int segment = 0;                ///< lies between points[segment] and points[segment + 1] of its branch (on a
+                                  ///< closed branch segment = points.size() - 1 is the one back to points[0])
   double bracket = 0;             ///< final bisection bracket in arclength (<= event_tolerance when located)
   bool located = false;           ///< false: a corrector inside the bracket failed; the point is the best one found
 };
@@ -135,7 +136,7 @@ struct ContinuationBranch {
   std::vector<ContinuationPoint> points;   ///< ordered by arclength: the backward leg reversed, the start, the forward leg
   std::vector<Bifurcation> bifurcations;   ///< ordered by arclength
   int start_index = 0;                     ///< index of the start point in points
-  bool closed = false;                     ///< an isola: the last point connects back to the first
+  bool closed = false;                     ///< a closed curve (an isola, or a loop through branch points): the last point connects back to the first
   ContinuationSummary summary;
 };
 
@@ -149,8 +150,10 @@ ContinuationBranch continue_branch(const ContinuationProblem& problem, const Eig
 
 /// The other branch through a branch point of `branch` (located by continue_branch): its direction is
 /// the null vector of [F_u | F_mu] there orthogonal to the known branch's tangent; the legs start from
-/// the branch point along +-that direction (forward: + with dmu/ds >= 0). Throws ssmkit::Error when
-/// `point` is not a branch point.
+/// the branch point along +-that direction (forward: + with dmu/ds >= 0). The start point is the branch
+/// point itself (an eigenvalue of F_u is 0 there: its `stable` flag is rounding's), and the segments touching
+/// it report no fold or branch point (they would find the start). Throws ssmkit::Error when `point` is not
+/// a branch point, like continue_branch otherwise.
 ContinuationBranch continue_from_branch_point(const ContinuationProblem& problem, const Bifurcation& point,
                                               const ContinuationOptions& options);
 

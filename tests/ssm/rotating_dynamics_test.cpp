@@ -1,0 +1,241 @@
+// The phase-rotated reduced dynamics of a 2m-D normal form (ssm/rotating_dynamics.hpp): against the
+// non-autonomous normal form it comes from (any time t gives the same field), its Jacobian against central
+// differences, and, continued in Omega and in eps (ssm/continuation.hpp), the forced response of Duffing's
+// cubic normal form against its closed form and against the averaged slow flow's relation.
+#include <ssmkit/ssm/rotating_dynamics.hpp>
+
+#include <ssmkit/ssm/continuation.hpp>
+
+#include "../error_message.hpp"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <complex>
+#include <cstdio>
+#include <random>
+
+namespace {
+
+using cd = std::complex<double>;
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
+using ssmkit::ssm::BifurcationType;
+using ssmkit::ssm::ContinuationOptions;
+using ssmkit::ssm::PhaseRotatedNormalForm;
+using ssmkit::ssm::ResonantMonomial;
+using ssmkit::ssm::RotatingDynamics;
+using ssmkit::testing::error_of;
+using ::testing::HasSubstr;
+
+// A 1:3 form with every kind of kept term: the linear ones, the self and cross cubics, the 1:3 coupling
+// conj(q0)^2 q1 in row 0 and q0^3 in row 1, a quintic |q0|^4 q0, forcing on both.
+PhaseRotatedNormalForm one_to_three() {
+  PhaseRotatedNormalForm f;
+  f.ratios = {1, 3};
+  f.monomials = {
+      {0, {1, 0, 0, 0}, {-0.01, 1.0}},   {0, {2, 1, 0, 0}, {0.02, 0.4}},  {0, {1, 0, 1, 1}, {-0.03, 0.2}},
+      {0, {0, 2, 1, 0}, {0.1, -0.3}},    {0, {3, 2, 0, 0}, {-0.01, 0.05}}, {1, {0, 0, 1, 0}, {-0.03, 3.02}},
+      {1, {0, 0, 2, 1}, {0.0, 0.25}},    {1, {1, 1, 1, 0}, {0.01, -0.1}}, {1, {3, 0, 0, 0}, {0.2, 0.05}},
+  };
+  f.forcing = {{0.3, -0.1}, {0.05, 0.02}};
+  return f;
+}
+
+TEST(RotatingDynamics, IsTheNormalFormSeenFromTheRotatingFrameAtAnyTime) {
+  const PhaseRotatedNormalForm form = one_to_three();
+  const RotatingDynamics dyn(form);
+  const VectorXd x{{0.4, -0.3, 0.2, 0.5}};
+  const double omega = 1.07, eps = 0.8;
+  const VectorXd field = dyn.vector_field(x, omega, eps);
+  double worst = 0;
+  for (double t : {0.0, 0.3, 1.7, 5.2}) {
+    // q_j = w_j e^{i r_j Omega t}; q' from the normal form; w_j' = e^{-i r_j Omega t} q_j' - i r_j Omega w_j.
+    std::vector<cd> w = {{x(0), x(1)}, {x(2), x(3)}}, q(2), dq(2, 0.0);
+    for (int j = 0; j < 2; ++j) q[j] = w[j] * std::exp(cd(0, form.ratios[j] * omega * t));
+    for (const ResonantMonomial& m : form.monomials) {
+      cd v = m.coefficient;
+      for (int l = 0; l < 2; ++l) v *= std::pow(q[l], m.exponents[2 * l]) * std::pow(std::conj(q[l]), m.exponents[2 * l + 1]);
+      dq[m.row] += v;
+    }
+    for (int j = 0; j < 2; ++j) {
+      const cd phase = std::exp(cd(0, form.ratios[j] * omega * t));
+      dq[j] += eps * form.forcing[j] * phase;
+      const cd dw = dq[j] / phase - cd(0, form.ratios[j] * omega) * w[j];
+      worst = std::max({worst, std::abs(dw.real() - field(2 * j)), std::abs(dw.imag() - field(2 * j + 1))});
+    }
+  }
+  std::printf("rotating frame vs normal form over four times: max difference %.2e\n", worst);
+  EXPECT_LT(worst, 1e-14);  // rounding of the products and the phases (|terms| ~ 1)
+}
+
+TEST(RotatingDynamics, JacobianAndParameterDerivativesMatchCentralDifferences) {
+  const RotatingDynamics dyn(one_to_three());
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> uni(-0.6, 0.6);
+  double worst = 0;
+  for (int trial = 0; trial < 5; ++trial) {
+    VectorXd x(4);
+    for (int k = 0; k < 4; ++k) x(k) = uni(rng);
+    x.segment(2 * (trial % 2), 2).setZero();  // a mode at rest too: where the polar form is singular
+    if (trial == 4) x(0) = 0.3;
+    const double omega = 0.9 + 0.05 * trial, eps = 0.5;
+    const MatrixXd j = dyn.jacobian(x, omega, eps);
+    const double h = 1e-6;
+    MatrixXd fd(4, 4);
+    for (int k = 0; k < 4; ++k) {
+      VectorXd xp = x, xm = x;
+      xp(k) += h;
+      xm(k) -= h;
+      fd.col(k) = (dyn.vector_field(xp, omega, eps) - dyn.vector_field(xm, omega, eps)) / (2 * h);
+    }
+    const VectorXd fo = (dyn.vector_field(x, omega + h, eps) - dyn.vector_field(x, omega - h, eps)) / (2 * h);
+    const VectorXd fe = (dyn.vector_field(x, omega, eps + h) - dyn.vector_field(x, omega, eps - h)) / (2 * h);
+    // Central differences of polynomials of degree <= 5 with |x| < 1: error ~ h^2 |f'''| ~ 1e-11, rounding ~ eps / h ~ 1e-10.
+    worst = std::max({worst, (fd - j).lpNorm<Eigen::Infinity>(), (fo - dyn.d_omega(x)).lpNorm<Eigen::Infinity>(),
+                      (fe - dyn.d_epsilon()).lpNorm<Eigen::Infinity>()});
+  }
+  std::printf("Jacobian against central differences: max difference %.2e\n", worst);
+  EXPECT_LT(worst, 1e-8);
+}
+
+// x'' + 2 zeta w x' + w^2 x + kappa x^3 = eps cos(Omega t) on its complex pair (as in polar_dynamics_test):
+// lambda = -zeta w + i w_d, mode scale s = 1 / sqrt(2 i w_d), q' = lambda q + gamma |q|^2 q + eps f e^{i Omega t}
+// with gamma = -3 kappa s^2 |s|^2 = 3 i kappa / (4 w_d^2), f = s / 2, and displacement amplitude X = 2 |s| rho.
+// Fixed points of w' = (lambda - i Omega) w + gamma |w|^2 w + eps f, rho = |w|:
+//   |lambda - i Omega + gamma rho^2|^2 rho^2 = eps^2 |f|^2                                    (NF)
+// and the linearisation dw' = P dw + gamma w^2 conj(dw), P = lambda - i Omega + 2 gamma rho^2, has trace 2 Re P
+// and determinant |P|^2 - |gamma|^2 rho^4 (stable iff both trace < 0 and determinant > 0; folds where it is 0).
+// In X, (NF) is (2 zeta w w_d)^2 + (2 w_d (w_d - Omega) + 3 kappa X^2 / 4)^2 = eps^2 / X^2: the averaged
+// relation (w^2 + 3 kappa X^2 / 4 - Omega^2)^2 + (2 zeta w Omega)^2 = eps^2 / X^2 of the slow flow with
+// Omega^2 - w^2 -> 2 w_d (Omega - w_d) and Omega -> w_d in the damping: the two first-order averagings.
+struct DuffingNormalForm {
+  double w = 1, zeta = 0.02, kappa = 1, eps = 0.02;
+  [[nodiscard]] double wd() const { return w * std::sqrt(1 - zeta * zeta); }
+  [[nodiscard]] cd lambda() const { return {-zeta * w, wd()}; }
+  [[nodiscard]] cd s() const { return 1.0 / std::sqrt(cd(0, 2 * wd())); }
+  [[nodiscard]] cd gamma() const { return -3.0 * kappa * s() * s() * std::norm(s()); }
+  [[nodiscard]] cd f() const { return s() / 2.0; }
+  [[nodiscard]] PhaseRotatedNormalForm form() const {
+    PhaseRotatedNormalForm nf;
+    nf.ratios = {1};
+    nf.monomials = {{0, {1, 0}, lambda()}, {0, {2, 1}, gamma()}};
+    nf.forcing = {f()};
+    return nf;
+  }
+  [[nodiscard]] double relation(double rho, double omega, double e) const {
+    return std::norm(lambda() - cd(0, omega) + gamma() * rho * rho) * rho * rho / (e * e * std::norm(f())) - 1;
+  }
+  [[nodiscard]] double det(double rho, double omega) const {
+    const cd p = lambda() - cd(0, omega) + 2.0 * gamma() * rho * rho;
+    return std::norm(p) - std::norm(gamma()) * std::pow(rho, 4);
+  }
+};
+
+TEST(RotatingDynamics, DuffingNormalFormForcedResponseMatchesItsClosedForm) {
+  const DuffingNormalForm d;
+  const RotatingDynamics dyn(d.form());
+  ContinuationOptions o;
+  o.mu_min = 0.8;
+  o.mu_max = 1.3;
+  o.max_step = 2e-2;
+  o.residual_tolerance = 1e-13;
+  o.step_tolerance = 1e-11;
+  // The linear response at the low end: w = -eps f / (lambda - i Omega).
+  const cd w0 = -d.eps * d.f() / (d.lambda() - cd(0, o.mu_min));
+  const auto branch = ssmkit::ssm::continue_branch(dyn.frequency_response(d.eps), VectorXd{{w0.real(), w0.imag()}}, o.mu_min, o);
+  ASSERT_TRUE(branch.summary.start_converged);
+  EXPECT_EQ(branch.summary.forward.stop, ssmkit::ssm::ContinuationStop::parameter_bound) << branch.summary.message;
+  // Newton's ||F||_inf <= 1e-13 moves a point by <= 1e-13 |J^-1| ~ 1e-13 / (zeta w) = 5e-12, and (NF) by
+  // ~4 |drho| / rho: <= 1e-10 for rho >= 0.2 |w|... measured far below.
+  double relation = 0, trace = 0, det = 0, vdp = 0, vdp_bound_ratio = 0;
+  for (const auto& p : branch.points) {
+    const double rho = dyn.amplitudes(p.u)(0);
+    relation = std::max(relation, std::abs(d.relation(rho, p.mu, d.eps)));
+    trace = std::max(trace, std::abs(p.eigenvalues.sum().real() - 2 * d.lambda().real()));  // Re gamma = 0
+    det = std::max(det, std::abs(p.eigenvalues.prod().real() - d.det(rho, p.mu)) / std::pow(p.eigenvalues.cwiseAbs().maxCoeff(), 2));
+    EXPECT_EQ(p.stable, d.det(rho, p.mu) > 0) << p.mu;
+    // The averaged relation at the same point, relative to eps^2 / X^2: the substitution above leaves
+    // 2 B e + e^2 + 4 zeta^2 w^2 (Omega^2 - w_d^2) with B = 2 w_d (w_d - Omega) + 3 kappa X^2 / 4 (|B| <= eps / X)
+    // and e = zeta^2 w^2 - (Omega - w_d)^2: first-order small near resonance.
+    const double X = 2 * std::abs(d.s()) * rho, om = p.mu;
+    const double avg = std::pow(d.w * d.w + 0.75 * d.kappa * X * X - om * om, 2) + std::pow(2 * d.zeta * d.w * om, 2);
+    const double residual = std::abs(avg * X * X / (d.eps * d.eps) - 1);
+    const double e = d.zeta * d.zeta * d.w * d.w - (om - d.wd()) * (om - d.wd());
+    const double bound = (2 * (d.eps / X) * std::abs(e) + e * e + 4 * std::pow(d.zeta * d.w, 2) * std::abs(om * om - d.wd() * d.wd())) *
+                         X * X / (d.eps * d.eps);
+    vdp = std::max(vdp, residual);
+    vdp_bound_ratio = std::max(vdp_bound_ratio, residual / (bound + 1e-9));
+  }
+  std::printf("Duffing normal form: %zu points, max |NF relation| %.2e, trace error %.2e, det error %.2e; averaged relation "
+              "residual up to %.2e, at most %.2f of its first-order bound\n",
+              branch.points.size(), relation, trace, det, vdp, vdp_bound_ratio);
+  EXPECT_LT(relation, 1e-10);
+  EXPECT_LT(trace, 1e-14);
+  EXPECT_LT(det, 1e-13);
+  EXPECT_LE(vdp_bound_ratio, 1.0);
+  // Two folds where the determinant vanishes: within event_tolerance (arclength) of it, and |d det / ds| <~ 1.
+  ASSERT_EQ(branch.bifurcations.size(), 2U);
+  for (const auto& b : branch.bifurcations) {
+    EXPECT_EQ(b.type, BifurcationType::fold);
+    const double rho = dyn.amplitudes(b.u)(0);
+    EXPECT_LT(std::abs(d.det(rho, b.mu)), 10 * o.event_tolerance);
+    EXPECT_LT(std::abs(d.relation(rho, b.mu, d.eps)), 1e-10);
+  }
+}
+
+TEST(RotatingDynamics, DuffingNormalFormAmplitudeResponseMatchesItsClosedForm) {
+  // At fixed Omega above the linear frequency, eps as the parameter: eps(rho) = |lambda - i Omega + gamma rho^2| rho / |f|
+  // explicitly, with folds in eps where the determinant vanishes (the jump up and down of a hardening oscillator).
+  const DuffingNormalForm d;
+  const RotatingDynamics dyn(d.form());
+  const double omega = 1.08;
+  ContinuationOptions o;
+  o.mu_min = 0;
+  o.mu_max = 0.05;
+  o.max_step = 2e-2;
+  o.parameter_weight = 10;  // eps ~ 0.02 against rho ~ 0.5
+  o.residual_tolerance = 1e-13;
+  o.step_tolerance = 1e-11;
+  const auto branch = ssmkit::ssm::continue_branch(dyn.amplitude_response(omega), VectorXd::Zero(2), 0.0, o);
+  ASSERT_TRUE(branch.summary.start_converged);
+  EXPECT_EQ(branch.summary.forward.stop, ssmkit::ssm::ContinuationStop::parameter_bound) << branch.summary.message;
+  EXPECT_EQ(branch.summary.backward.stop, ssmkit::ssm::ContinuationStop::parameter_bound);  // starts on mu_min
+  double worst = 0;
+  for (const auto& p : branch.points) {
+    const double rho = dyn.amplitudes(p.u)(0);
+    const double eps = std::abs(d.lambda() - cd(0, omega) + d.gamma() * rho * rho) * rho / std::abs(d.f());
+    worst = std::max(worst, std::abs(eps - p.mu));
+  }
+  std::printf("amplitude response: %zu points, max |eps - eps(rho)| = %.2e\n", branch.points.size(), worst);
+  EXPECT_LT(worst, 1e-11);  // |d eps / d x| ~ 1 / |f| ~ 3 times Newton's 5e-12
+  ASSERT_EQ(branch.bifurcations.size(), 2U);
+  for (const auto& b : branch.bifurcations) {
+    EXPECT_EQ(b.type, BifurcationType::fold);
+    EXPECT_LT(std::abs(d.det(dyn.amplitudes(b.u)(0), omega)), 10 * o.event_tolerance);
+  }
+}
+
+TEST(RotatingDynamics, BadFormsAreErrorsNamingTheTerm) {
+  PhaseRotatedNormalForm f = one_to_three();
+  f.monomials.push_back({0, {2, 1, 1, 0}, {1, 0}});  // phase 1 + 3 = 4, row 0 needs 1
+  f.monomials.push_back({2, {1, 0, 0, 0}, {1, 0}});
+  f.monomials.push_back({1, {1, 0}, {NAN, 0}});
+  f.forcing.pop_back();
+  const std::string message = error_of([&] { const RotatingDynamics dyn(f); });
+  EXPECT_THAT(message, HasSubstr("monomials[9] = row 0, exponents [2 1 1 0]: a term resonant at the ratios 1:3: its phase "
+                                 "sum_l r_l (a_l - b_l) = 4, row 0 needs r = 1"));
+  EXPECT_THAT(message, HasSubstr("monomials[10].row = 2: in [0, 2)"));
+  EXPECT_THAT(message, HasSubstr("monomials[11].coefficient"));
+  EXPECT_THAT(message, HasSubstr("monomials[11].exponents = [1 0]: 2m = 4 powers"));
+  EXPECT_THAT(message, HasSubstr("forcing = size 1: one entry per row: size 2"));
+  PhaseRotatedNormalForm bad_ratio = one_to_three();
+  bad_ratio.ratios[1] = 0;
+  EXPECT_THAT(error_of([&] { bad_ratio.validate(); }), HasSubstr("ratios[1] = 0: an integer >= 1"));
+  const RotatingDynamics dyn(one_to_three());
+  EXPECT_THAT(error_of([&] { (void)dyn.vector_field(VectorXd::Zero(3), 1, 1); }),
+              HasSubstr("RotatingDynamics: x = a vector of size 3: size 2m = 4"));
+}
+
+}  // namespace
