@@ -22,6 +22,7 @@
 #include <ssmkit/core/error.hpp>
 
 #include "../error_message.hpp"
+#include "averaged_duffing.hpp"
 
 #include <Eigen/Eigenvalues>
 #include <gmock/gmock.h>
@@ -144,78 +145,25 @@ double jacobian_defect(const ContinuationProblem& p, const VectorXd& u, double m
   return (fd - j).lpNorm<Eigen::Infinity>() / j.lpNorm<Eigen::Infinity>();
 }
 
-// The Duffing oscillator x'' + 2 zeta w x' + w^2 x + gamma x^3 = F cos(Omega t), N_1 = c |z|^2 z, c = 3 gamma / 4.
-// With a = |z|^2 and X = Omega^2 its fixed points satisfy
-//   G(a, X) = a [(w^2 + c a - X)^2 + 4 zeta^2 w^2 X] - F^2 = 0,
-// and the Jacobian of the slow flow has trace -2 zeta w and determinant G_a / (4 X), where
-//   G_a = dG/da = (w^2 + c a - X)^2 + 4 zeta^2 w^2 X + 2 c a (w^2 + c a - X):
-// a fixed point is stable iff G_a > 0, and G_a = 0 is a fold in Omega (dOmega/da = 0 on G = 0).
-struct Duffing {
-  double w = 1, zeta = 0.02, c = 0.75, force = 0.02;
+// The Duffing oscillator's slow flow (N_1 = c |z|^2 z) and its closed form (averaged_duffing.hpp).
+using Duffing = ssmkit::testing::AveragedDuffing;
+using ssmkit::testing::roots_along;
 
-  [[nodiscard]] SlowFlow flow() const {
-    SlowFlow f;
-    f.ratio = {1};
-    f.w = {w};
-    f.zeta = {zeta};
-    f.force = {force};
-    const double cc = c;
-    f.nonlinearity = [cc](const VectorXcd& z) {
-      Nonlinearity nl{VectorXcd(1), Eigen::MatrixXcd(1, 1), Eigen::MatrixXcd(1, 1)};
-      nl.value(0) = cc * std::norm(z(0)) * z(0);
-      nl.dz(0, 0) = 2 * cc * std::norm(z(0));
-      nl.dzbar(0, 0) = cc * z(0) * z(0);
-      return nl;
-    };
-    return f;
-  }
-  [[nodiscard]] double G(double a, double x) const {
-    const double d = w * w + c * a - x;
-    return a * (d * d + 4 * zeta * zeta * w * w * x) - force * force;
-  }
-  [[nodiscard]] double G_a(double a, double x) const {
-    const double d = w * w + c * a - x;
-    return d * d + 4 * zeta * zeta * w * w * x + 2 * c * a * d;
-  }
-  // Omega^2 on G = 0 at amplitude^2 a: both roots of the quadratic in X (NaN when none).
-  [[nodiscard]] std::array<double, 2> X_of(double a) const {
-    const double p = w * w + c * a, q = 2 * zeta * zeta * w * w;
-    const double disc = (p - q) * (p - q) - p * p + force * force / a;
-    if (disc < 0) return {NAN, NAN};
-    return {p - q - std::sqrt(disc), p - q + std::sqrt(disc)};
-  }
-};
-
-// Roots a in (a_lo, a_hi) of h(a, X(a)) for both branches X(a) of a quadratic in X: bracketed on a
-// fine grid, bisected to the last bit. Each root (a, X) is returned.
-std::vector<std::array<double, 2>> roots_along(const std::function<double(double, double)>& h,
-                                                const std::function<std::array<double, 2>(double)>& X_of,
-                                                double a_lo, double a_hi) {
-  std::vector<std::array<double, 2>> out;
-  const int grid = 20000;
-  for (int branch = 0; branch < 2; ++branch) {
-    auto value = [&](double a) {
-      const double x = X_of(a)[branch];
-      return std::isnan(x) ? NAN : h(a, x);
-    };
-    double a0 = a_lo, v0 = value(a0);
-    for (int i = 1; i <= grid; ++i) {
-      const double a1 = a_lo + (a_hi - a_lo) * i / grid, v1 = value(a1);
-      if (!std::isnan(v0) && !std::isnan(v1) && (v0 > 0) != (v1 > 0)) {
-        double lo = a0, hi = a1;
-        const bool lo_pos = v0 > 0;
-        while (true) {
-          const double mid = 0.5 * (lo + hi);
-          if (mid <= lo || mid >= hi) break;
-          ((value(mid) > 0) == lo_pos ? lo : hi) = mid;
-        }
-        out.push_back({lo, X_of(lo)[branch]});
-      }
-      a0 = a1;
-      v0 = v1;
-    }
-  }
-  return out;
+SlowFlow duffing_flow(const Duffing& d) {
+  SlowFlow f;
+  f.ratio = {1};
+  f.w = {d.w};
+  f.zeta = {d.zeta};
+  f.force = {d.force};
+  const double c = d.c;
+  f.nonlinearity = [c](const VectorXcd& z) {
+    Nonlinearity nl{VectorXcd(1), Eigen::MatrixXcd(1, 1), Eigen::MatrixXcd(1, 1)};
+    nl.value(0) = c * std::norm(z(0)) * z(0);
+    nl.dz(0, 0) = 2 * c * std::norm(z(0));
+    nl.dzbar(0, 0) = c * z(0) * z(0);
+    return nl;
+  };
+  return f;
 }
 
 ContinuationOptions duffing_options() {
@@ -249,19 +197,12 @@ void check_duffing_points(const Duffing& d, const ContinuationBranch& branch, do
 
 TEST(Continuation, DuffingForcedResponseMatchesTheAveragedClosedForm) {
   const Duffing d;
-  const SlowFlow flow = d.flow();
+  const SlowFlow flow = duffing_flow(d);
   const ContinuationProblem problem = flow.problem();
   EXPECT_LT(jacobian_defect(problem, VectorXd::Constant(2, 0.3), 1.05), 1e-8);  // central differences: O(h^2)
 
-  // The folds in closed form: G = 0 and G_a = 0, G_a quadratic in X.
-  auto X_fold = [&](double a) {
-    const double p = d.w * d.w + d.c * a, q = 4 * d.zeta * d.zeta * d.w * d.w;
-    const double b = 2 * p + 2 * d.c * a - q, cc = p * p + 2 * d.c * a * p, disc = b * b - 4 * cc;
-    if (disc < 0) return std::array<double, 2>{NAN, NAN};
-    return std::array<double, 2>{(b - std::sqrt(disc)) / 2, (b + std::sqrt(disc)) / 2};
-  };
-  const auto folds = roots_along([&](double a, double x) { return d.G(a, x); }, X_fold, 1e-4, 1.0);
-  ASSERT_EQ(folds.size(), 2U);
+  const auto expected = d.folds(1e-4, 1.0);  // closed form, largest amplitude first
+  ASSERT_EQ(expected.size(), 2U);
 
   // From the linear response at the low end of the range, forward to its high end.
   ContinuationOptions o = duffing_options();
@@ -290,8 +231,6 @@ TEST(Continuation, DuffingForcedResponseMatchesTheAveragedClosedForm) {
   }
   ASSERT_EQ(up.bifurcations.size(), 2U);
   // Hardening: the upper fold (larger amplitude, larger Omega) comes first along the branch.
-  std::vector<std::array<double, 2>> expected = folds;
-  std::sort(expected.begin(), expected.end(), [](const auto& p, const auto& q) { return p[0] > q[0]; });
   for (int k = 0; k < 2; ++k) {
     const auto& b = up.bifurcations[static_cast<std::size_t>(k)];
     const double omega_err = std::abs(b.mu - std::sqrt(expected[k][1]));

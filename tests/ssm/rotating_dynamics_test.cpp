@@ -7,6 +7,7 @@
 #include <ssmkit/ssm/continuation.hpp>
 
 #include "../error_message.hpp"
+#include "averaged_duffing.hpp"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -108,8 +109,8 @@ TEST(RotatingDynamics, JacobianAndParameterDerivativesMatchCentralDifferences) {
 // and the linearisation dw' = P dw + gamma w^2 conj(dw), P = lambda - i Omega + 2 gamma rho^2, has trace 2 Re P
 // and determinant |P|^2 - |gamma|^2 rho^4 (stable iff both trace < 0 and determinant > 0; folds where it is 0).
 // In X, (NF) is (2 zeta w w_d)^2 + (2 w_d (w_d - Omega) + 3 kappa X^2 / 4)^2 = eps^2 / X^2: the averaged
-// relation (w^2 + 3 kappa X^2 / 4 - Omega^2)^2 + (2 zeta w Omega)^2 = eps^2 / X^2 of the slow flow with
-// Omega^2 - w^2 -> 2 w_d (Omega - w_d) and Omega -> w_d in the damping: the two first-order averagings.
+// relation (w^2 + 3 kappa X^2 / 4 - Omega^2)^2 + (2 zeta w Omega)^2 = eps^2 / X^2 of the slow flow
+// (averaged_duffing.hpp) with Omega^2 - w^2 -> 2 w_d (Omega - w_d) and Omega -> w_d in the damping.
 struct DuffingNormalForm {
   double w = 1, zeta = 0.02, kappa = 1, eps = 0.02;
   [[nodiscard]] double wd() const { return w * std::sqrt(1 - zeta * zeta); }
@@ -147,34 +148,21 @@ TEST(RotatingDynamics, DuffingNormalFormForcedResponseMatchesItsClosedForm) {
   const auto branch = ssmkit::ssm::continue_branch(dyn.frequency_response(d.eps), VectorXd{{w0.real(), w0.imag()}}, o.mu_min, o);
   ASSERT_TRUE(branch.summary.start_converged);
   EXPECT_EQ(branch.summary.forward.stop, ssmkit::ssm::ContinuationStop::parameter_bound) << branch.summary.message;
-  // Newton's ||F||_inf <= 1e-13 moves a point by <= 1e-13 |J^-1| ~ 1e-13 / (zeta w) = 5e-12, and (NF) by
-  // ~4 |drho| / rho: <= 1e-10 for rho >= 0.2 |w|... measured far below.
-  double relation = 0, trace = 0, det = 0, vdp = 0, vdp_bound_ratio = 0;
+  // Newton's ||F||_inf <= 1e-13 moves a point by <= 1e-13 |J^-1| ~ 1e-13 / (zeta w) = 5e-12, and (NF),
+  // relative, by ~4 |drho| / rho + 2 |dOmega| / |lambda - i Omega + gamma rho^2|: <= 1e-10 for rho >= 0.2.
+  double relation = 0, trace = 0, det = 0;
   for (const auto& p : branch.points) {
     const double rho = dyn.amplitudes(p.u)(0);
     relation = std::max(relation, std::abs(d.relation(rho, p.mu, d.eps)));
     trace = std::max(trace, std::abs(p.eigenvalues.sum().real() - 2 * d.lambda().real()));  // Re gamma = 0
     det = std::max(det, std::abs(p.eigenvalues.prod().real() - d.det(rho, p.mu)) / std::pow(p.eigenvalues.cwiseAbs().maxCoeff(), 2));
     EXPECT_EQ(p.stable, d.det(rho, p.mu) > 0) << p.mu;
-    // The averaged relation at the same point, relative to eps^2 / X^2: the substitution above leaves
-    // 2 B e + e^2 + 4 zeta^2 w^2 (Omega^2 - w_d^2) with B = 2 w_d (w_d - Omega) + 3 kappa X^2 / 4 (|B| <= eps / X)
-    // and e = zeta^2 w^2 - (Omega - w_d)^2: first-order small near resonance.
-    const double X = 2 * std::abs(d.s()) * rho, om = p.mu;
-    const double avg = std::pow(d.w * d.w + 0.75 * d.kappa * X * X - om * om, 2) + std::pow(2 * d.zeta * d.w * om, 2);
-    const double residual = std::abs(avg * X * X / (d.eps * d.eps) - 1);
-    const double e = d.zeta * d.zeta * d.w * d.w - (om - d.wd()) * (om - d.wd());
-    const double bound = (2 * (d.eps / X) * std::abs(e) + e * e + 4 * std::pow(d.zeta * d.w, 2) * std::abs(om * om - d.wd() * d.wd())) *
-                         X * X / (d.eps * d.eps);
-    vdp = std::max(vdp, residual);
-    vdp_bound_ratio = std::max(vdp_bound_ratio, residual / (bound + 1e-9));
   }
-  std::printf("Duffing normal form: %zu points, max |NF relation| %.2e, trace error %.2e, det error %.2e; averaged relation "
-              "residual up to %.2e, at most %.2f of its first-order bound\n",
-              branch.points.size(), relation, trace, det, vdp, vdp_bound_ratio);
+  std::printf("Duffing normal form: %zu points, max |NF relation| %.2e, trace error %.2e, det error %.2e\n",
+              branch.points.size(), relation, trace, det);
   EXPECT_LT(relation, 1e-10);
   EXPECT_LT(trace, 1e-14);
-  EXPECT_LT(det, 1e-13);
-  EXPECT_LE(vdp_bound_ratio, 1.0);
+  EXPECT_LT(det, 1e-13);  // rounding: ~eps max|lambda|^2 times the eigenvector condition
   // Two folds where the determinant vanishes: within event_tolerance (arclength) of it, and |d det / ds| <~ 1.
   ASSERT_EQ(branch.bifurcations.size(), 2U);
   for (const auto& b : branch.bifurcations) {
@@ -182,6 +170,49 @@ TEST(RotatingDynamics, DuffingNormalFormForcedResponseMatchesItsClosedForm) {
     const double rho = dyn.amplitudes(b.u)(0);
     EXPECT_LT(std::abs(d.det(rho, b.mu)), 10 * o.event_tolerance);
     EXPECT_LT(std::abs(d.relation(rho, b.mu, d.eps)), 1e-10);
+  }
+}
+
+// The normal form's relation and the van der Pol average (averaged_duffing.hpp) are two first-order
+// approximations of one oscillator. Scaled as zeta = s zeta_0, eps = s^(3/2) eps_0 (amplitude ~ s^(1/2),
+// backbone shift and detuning ~ s), they differ by terms of order s^2: Omega^2 - w^2 against
+// 2 w_d (Omega - w_d) by zeta^2 w^2 - (Omega - w_d)^2, and 2 zeta w Omega against 2 zeta w w_d by
+// 2 zeta w (Omega - w_d). So the peak's fold, which moves by O(s) from w, agrees between the two to O(s^2).
+TEST(RotatingDynamics, DuffingNormalFormAgreesWithTheAveragedSlowFlowToSecondOrder) {
+  std::vector<double> differences;
+  for (const double s : {1.0, 0.5, 0.25}) {
+    DuffingNormalForm d;
+    d.zeta = 0.02 * s;
+    d.eps = 0.02 * std::pow(s, 1.5);
+    const RotatingDynamics dyn(d.form());
+    ContinuationOptions o;
+    o.mu_min = 1 - 0.2 * s;
+    o.mu_max = 1 + 0.3 * s;
+    o.max_step = 0.02 * s;
+    o.initial_step = 1e-3 * s;
+    o.residual_tolerance = 1e-14;
+    o.step_tolerance = 1e-12;
+    const cd w0 = -d.eps * d.f() / (d.lambda() - cd(0, o.mu_min));
+    const auto branch = ssmkit::ssm::continue_branch(dyn.frequency_response(d.eps), VectorXd{{w0.real(), w0.imag()}}, o.mu_min, o);
+    ASSERT_EQ(branch.bifurcations.size(), 2U);
+    const auto& peak = branch.bifurcations[0];  // hardening: the fold of the largest amplitude comes first
+    ASSERT_EQ(peak.type, BifurcationType::fold);
+    const ssmkit::testing::AveragedDuffing avg{d.w, d.zeta, 0.75 * d.kappa, d.eps};
+    const auto folds = avg.folds(1e-6, 4.0);
+    ASSERT_EQ(folds.size(), 2U);
+    const double omega_nf = peak.mu, omega_avg = std::sqrt(folds[0][1]);
+    const double x_nf = 2 * std::abs(d.s()) * dyn.amplitudes(peak.u)(0), x_avg = std::sqrt(folds[0][0]);
+    differences.push_back(std::abs(omega_nf - omega_avg));
+    std::printf("s = %.2f: peak fold Omega %.9f (normal form) %.9f (averaged), shift from w %.2e, difference %.2e; "
+                "amplitude %.6f / %.6f\n",
+                s, omega_nf, omega_avg, omega_avg - d.w, differences.back(), x_nf, x_avg);
+  }
+  // Observed order log2(difference(s) / difference(s / 2)): 2 up to the next order's share (O(s^3) / O(s^2) ~ s).
+  for (std::size_t k = 0; k + 1 < differences.size(); ++k) {
+    const double order = std::log2(differences[k] / differences[k + 1]);
+    std::printf("observed order %.3f\n", order);
+    EXPECT_GT(order, 1.7);
+    EXPECT_LT(order, 2.3);
   }
 }
 
