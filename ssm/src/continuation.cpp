@@ -168,8 +168,7 @@ struct Corrected {
   std::string failure;  // why not
 };
 
-// Newton on [F(y); normal^T y - target] = 0 from y: converged when ||F||_inf <= residual_tolerance and
-// the last update |dy| <= step_tolerance (1 + |y|).
+// Newton on [F(y); normal^T y - target] = 0 from y (full Newton, dense LU), converged as converged() says.
 Corrected correct(const Scaled& s, VectorXd y, const VectorXd& normal, double target, const ContinuationOptions& o,
                   int max_iterations) {
   Corrected c;

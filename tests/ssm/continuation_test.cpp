@@ -4,9 +4,11 @@
 //  - two Duffing oscillators in 1:1 resonance with symmetric cubic coupling: the in-phase and the
 //    single-mode branches (each a Duffing relation) and their pitchforks, and the branch born there;
 //  - two Duffing oscillators in 1:3 resonance through a coupling potential x1^3 x2: the two scalar
-//    relations its fixed points satisfy;
+//    relations its fixed points satisfy, its two Hopf points (the critical pair on the imaginary axis
+//    to the bracket), and its uncoupled limit (Duffing's relation and folds);
 //  - the Brusselator's Hopf point, and a neutral saddle that must not be reported as one;
-//  - an isola (a circle) found by seeding, next to a known branch;
+//  - an isola (a circle) found by seeding, next to a known branch, with its folds;
+//  - a start that does not converge and a leg that cannot go on: outcomes in the summary, not throws;
 //  - bad input.
 //
 // The slow flows. An oscillator x'' + 2 zeta w x' + w^2 x + N(x, ...) = F cos(r Omega t) answers at
@@ -260,11 +262,12 @@ TEST(Continuation, DuffingForcedResponseMatchesTheAveragedClosedForm) {
   EXPECT_FALSE(mid.points[static_cast<std::size_t>(mid.start_index)].stable);
   EXPECT_EQ(mid.summary.forward.stop, ContinuationStop::parameter_bound);
   EXPECT_EQ(mid.summary.backward.stop, ContinuationStop::parameter_bound);
-  // Middle-branch start: the forward leg (Omega increasing) meets the lower fold first, then turns to
-  // the low end... whichever way, both ends of the range are reached.
-  const double mu_first = mid.points.front().mu, mu_last = mid.points.back().mu;
-  EXPECT_EQ(std::min(mu_first, mu_last), both.mu_min);
-  EXPECT_EQ(std::max(mu_first, mu_last), both.mu_max);
+  // On the middle branch the amplitude grows with Omega: the forward leg meets the upper fold and returns
+  // along the large-amplitude branch to the low end; the backward leg meets the lower fold and leaves along
+  // the small-amplitude branch to the high end.
+  EXPECT_EQ(mid.points.back().mu, both.mu_min);
+  EXPECT_EQ(mid.points.front().mu, both.mu_max);
+  EXPECT_GT(mid.points.back().u.norm(), mid.points.front().u.norm());
   relation = trace = det = 0;
   check_duffing_points(d, mid, relation, trace, det);
   EXPECT_LT(relation, 1e-9);
