@@ -862,6 +862,37 @@ TEST(Continuation, StepTooSmallEndsALegWithAMessage) {
   for (const auto& p : branch.points) EXPECT_TRUE(std::isfinite(p.mu) && p.u.allFinite());
 }
 
+TEST(Continuation, MaxPointsEndsALegAndDetectionCanBeSwitchedOff) {
+  // u = mu^2 on [0, 10]: the leg from mu = 0 runs out of points before the far end.
+  ContinuationProblem problem;
+  problem.residual = [](const VectorXd& u, double mu) { return VectorXd{{u(0) - mu * mu}}; };
+  problem.jacobian = [](const VectorXd&, double mu) { return MatrixXd{{1.0, -2 * mu}}; };
+  ContinuationOptions o;
+  o.mu_min = 0;
+  o.mu_max = 10;
+  o.max_points = 5;
+  o.direction = ssmkit::ssm::ContinuationDirection::forward;
+  const ContinuationBranch branch = ssmkit::ssm::continue_branch(problem, VectorXd{{0.0}}, 0, o);
+  EXPECT_EQ(branch.summary.forward.stop, ContinuationStop::max_points);
+  EXPECT_EQ(branch.summary.forward.points, 5);
+  EXPECT_EQ(branch.points.size(), 6U);
+  EXPECT_THAT(branch.summary.forward.message, HasSubstr("max_points = 5"));
+  // Each point on the parabola (Newton's tolerance), arclength growing by at most max_step.
+  for (std::size_t k = 0; k < branch.points.size(); ++k) {
+    EXPECT_NEAR(branch.points[k].u(0), branch.points[k].mu * branch.points[k].mu, o.residual_tolerance);
+    if (k) EXPECT_LE(branch.points[k].arclength - branch.points[k - 1].arclength, o.max_step * (1 + 1e-12));
+  }
+  // The Duffing folds are not looked for when switched off.
+  const Duffing d;
+  const SlowFlow flow = duffing_flow(d);
+  ContinuationOptions quiet = duffing_options();
+  quiet.detect_folds = false;
+  const cd z0 = -d.force / flow.linear(0, quiet.mu_min);
+  const ContinuationBranch plain = ssmkit::ssm::continue_branch(flow.problem(), VectorXd{{z0.real(), z0.imag()}}, quiet.mu_min, quiet);
+  EXPECT_TRUE(plain.bifurcations.empty());
+  EXPECT_EQ(plain.points.back().mu, quiet.mu_max);
+}
+
 TEST(Continuation, BadOptionsNameEveryField) {
   ContinuationOptions o;
   o.mu_min = 2;

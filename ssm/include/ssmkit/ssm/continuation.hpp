@@ -20,7 +20,8 @@
 //    point (the symmetry-breaking branch of a pitchfork has dmu/ds = 0 there) is reported as the branch
 //    point alone, at the fold's better-conditioned position;
 //  - both directions from a start point, each leg ending at a parameter bound (the last point exactly
-//    on it), at max_points, when the step falls below min_step, or when the curve closes (an isola);
+//    on it), at max_points, when the step falls below min_step, or when the curve closes (an isola, or
+//    a loop through branch points);
 //  - seed_branches finds branches no start point reached (isolas) by Newton from a grid of guesses at
 //    several mu, dropping solutions on branches already known.
 // Numerical outcomes come back in ContinuationSummary (never thrown, never a silent NaN); bad options
@@ -61,14 +62,15 @@ struct ContinuationOptions {
   int max_newton_iterations = 8;    ///< >= 1: corrector iterations before the step is rejected and halved
   double residual_tolerance = 1e-10;  ///< > 0, in F's units: convergence needs ||F||_inf below it ...
   double step_tolerance = 1e-10;      ///< > 0: ... and the last Newton update |dy| <= step_tolerance (1 + |y|)
+                                      ///< (or F at rounding level, above)
   double max_turn_angle = 0.5;      ///< in (0, pi/2] rad: a step turning the tangent more is rejected and halved
   int max_points = 2000;            ///< >= 1: points per leg (the start point not counted)
   double event_tolerance = 1e-10;   ///< > 0: arclength bracket to which folds, Hopf and branch points are bisected;
                                     ///< the event lies within it of the reported point, so |mu error| <= it / w
-  bool detect_folds = true;
-  bool detect_hopf = true;
-  bool detect_branch_points = true;
-  ContinuationDirection direction = ContinuationDirection::both;
+  bool detect_folds = true;          ///< locate sign changes of dmu/ds
+  bool detect_hopf = true;           ///< locate complex pairs crossing the imaginary axis
+  bool detect_branch_points = true;  ///< locate sign changes of det [F_u F_mu; t^T]
+  ContinuationDirection direction = ContinuationDirection::both;  ///< which legs continue_branch runs
 
   /// Throws ssmkit::Error naming every invalid field.
   void validate() const;
