@@ -1,4 +1,5 @@
-// bench_shifted_solve_accuracy: what the self-check of every sparse solve costs (issue 8).
+// bench_shifted_solve_accuracy: what the self-check of every sparse solve costs (the backward
+// error of each column and its refinement, sparse_factorization.hpp).
 // Usage: bench_shifted_solve_accuracy [--n 200] [--repeats 3]
 // K, M: Q1 stiffness and consistent mass on an n x n grid (K = K1 (x) M1 + M1 (x) K1), C = 1e-3 K.
 // For each backend path of ShiftedSolver (CHOLMOD at a real shift, real UMFPACK at a real shift

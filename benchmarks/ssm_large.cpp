@@ -1,4 +1,5 @@
-// Large-scale SSM benchmark (issue 7's performance targets; JSON on stdout, progress on stderr):
+// Large-scale SSM benchmark (the 10^4-10^6 DOF figures of docs/BENCHMARKS.md; JSON on stdout,
+// progress on stderr):
 //   build/benchmarks/bench_ssm_large --case plate4d   # 4-D SSM (first two pairs) to O(5), plate >= 60,000 DOF
 //   build/benchmarks/bench_ssm_large --case plate2d   # 2-D SSM to O(7), plate ~10^5 DOF
 //   build/benchmarks/bench_ssm_large --case beam2d    # 2-D SSM to O(7), beam ~10^5 DOF
@@ -14,7 +15,7 @@
 // On P ranks: mpirun -np P --oversubscribe --bind-to none build/benchmarks/bench_ssm_large
 // --backend mumps ... (rank 0 runs the benchmark, ranks 1..P-1 serve MUMPS: mpi_ranks.hpp); the
 // JSON then has every rank's resident peak (peak_rss_mb_per_rank, rank 0 first) and their sum.
-// The 10^6-DOF case (issue 11): --case plate2d --cells 410 --order 5 --backend mumps, 1,008,606 DOF.
+// The 10^6-DOF case (MUMPS over MPI ranks): --case plate2d --cells 410 --order 5 --backend mumps, 1,008,606 DOF.
 // Per order: seconds, factorisations, solves, the shares of factorisation / solves /
 // nonlinearity, and the ratio of the order's time to its physical limit (the factorisations and
 // solves it cannot avoid). Also: spectrum time, assembly time, peak RSS, and the invariance

@@ -1,5 +1,5 @@
 // `ssmkit bench [--quick] [--out DIR] [--cases a,b] [--threads T] [--memory-budget-mb MB] [--list]`:
-// the reduction benchmark over mesh sizes, SSM dimensions and orders (issue 10).
+// the reduction benchmark over mesh sizes, SSM dimensions and orders (docs/BENCHMARKS.md).
 //
 // Each case runs in a child process of its own (`ssmkit bench --run-case NAME --case-out FILE`),
 // so its peak RSS is its own and a case that fails or is killed does not take the others with

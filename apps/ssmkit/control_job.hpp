@@ -1,7 +1,7 @@
 // `ssmkit control CONFIG [--set k=v ...] [--out DIR]` and `ssmkit run [--out DIR]` (the embedded
 // default, data/configs/vonkarman-beam-control.yaml): periodic tracking control of a finite-element
 // structure designed on its SSM ROM and, as the baseline, on the linear modal ROM of the same
-// dimension, each design checked on the full model (issue 9):
+// dimension, each design checked on the full model (docs/ARCHITECTURE.md, Data flow of `ssmkit control`):
 //   model -> slow spectrum -> autonomous SSM -> the law (velocity gain by the modal formula) ->
 //   the two ROMs -> per reference amplitude: fit_periodic_tracking on each ROM -> the full model
 //   in closed loop from rest (CVODE) -> tracking RMSE after the transient ->

@@ -7,7 +7,7 @@
 // When the model provides a strain operator B (K = B^T B; the beam) the eigen solver factors K in
 // strain form (QR of B, accurate to eps sqrt(cond K)); otherwise it factors K by Cholesky.
 //
-// Damped eigenvalues assume proportional damping (DESIGN.md "Spectrum"): for mass-normalised
+// Damped eigenvalues assume proportional damping (docs/ARCHITECTURE.md, Spectrum): for mass-normalised
 // phi, 2 zeta w = phi^T C phi and lambda = -zeta w ± i w sqrt(1 - zeta^2) (overdamped modes:
 // two real values -zeta w ± w sqrt(zeta^2 - 1)).
 #include "command.hpp"

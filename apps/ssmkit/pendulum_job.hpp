@@ -1,4 +1,4 @@
-// The paper's pendulum end to end (issue 3), shared by `ssmkit pendulum`, `ssmkit run` and
+// The founding paper's pendulum end to end, shared by `ssmkit pendulum`, `ssmkit run` and
 // `ssmkit pendulum-robustness`: spectrum and SSM of the pendulum (ssm/), the six-coefficient law
 // fitted on the ROM alone for each eps order (control/, Ceres), checked on the full pendulum in
 // closed loop (SUNDIALS CVODE) from theta0 = 0 and -180 deg.
@@ -14,7 +14,7 @@ namespace ssmkit::cli::pendulum {
 
 struct JobOptions {
   std::string out = "out";  // output folder (created)
-  int ssm_order = 7;        // Taylor order of the SSM in p (>= 5 for eps^2 and eps^3 terms, issue 3 pitfalls)
+  int ssm_order = 7;        // Taylor order of the SSM in p (>= 5: the eps^2 and eps^3 terms need it)
   int eps_order = 3;        // order in D of the ROM the reported law is designed on (1..max_eps_order)
   int max_eps_order = 3;    // every order 1..max is designed and measured (rmse_theta_deg_by_eps_order)
   int sin_order = 9;        // Taylor order of sin(theta) in the ROM's system (odd, >= 3)

@@ -62,8 +62,9 @@ T divergence(const M& model, const std::vector<T>& p, double phi, const T* D, st
   return trace;
 }
 
-/// p0 = reduce(z0, 0; D) as a function of D. reduce() is double-only (API.md), so for Jets the
-/// derivative dp0/dD is added from central differences: p0_T = p0 + (dp0/dD) (D_T - D).
+/// p0 = reduce(z0, 0; D) as a function of D. reduce() is double-only (ReducedModel,
+/// reduced_model.hpp), so for Jets the derivative dp0/dD is added from central differences:
+/// p0_T = p0 + (dp0/dD) (D_T - D).
 template <ReducedModel M, class T>
 std::vector<T> initial_reduced_state(const M& model, const Eigen::VectorXd& z0, const T* D_T) {
   const int np = model.parameter_count();

@@ -2,8 +2,8 @@
 //   (A - s B) w - B V_J r = rhs,   U_J^* B w = 0,
 // for a shift s and the set J of master directions kept in the reduced dynamics (graph style:
 // every master; normal form: the near-resonant ones). Bordered so that s = lambda_j (j in J)
-// is regular. Dense LU per distinct (s, J), cached: the small-system path; a sparse N x N
-// implementation (DESIGN.md, ShiftedSolver) replaces this class for large models.
+// is regular. Dense LU per distinct (s, J), cached: the small-system path; large models take
+// the bordered sparse N x N solve instead (bordered_solver.hpp, docs/ARCHITECTURE.md, Autonomous SSM).
 #pragma once
 
 #include <Eigen/Core>

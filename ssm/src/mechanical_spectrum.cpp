@@ -141,7 +141,7 @@ std::vector<Eigen::VectorXcd> basis_of(const std::vector<QuadraticMode>& modes, 
 
 /// The `count` modes (conjugate pairs or real eigenvalues) of the quadratic pencil nearest the shift s.
 //
-// First-order form (DESIGN.md): B z' = A z, z = (x, v), A = [[-K, 0], [0, M]], B = [[C, M], [M, 0]];
+// First-order form (docs/ARCHITECTURE.md, Systems): B z' = A z, z = (x, v), A = [[-K, 0], [0, M]], B = [[C, M], [M, 0]];
 // (A - lambda B)(phi, lambda phi) = 0  <=>  (lambda^2 M + lambda C + K) phi = 0.
 // Shift-invert: Op = (A - s B)^{-1} B has eigenvalues nu = 1/(lambda - s) with the same vectors.
 // (x, v) = Op (a, b) solves (A - s B)(x, v) = B (a, b) = (C a + M b, M a):

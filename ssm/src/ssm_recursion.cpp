@@ -1,4 +1,4 @@
-// The SSM recursion (DESIGN.md "Autonomous SSM", "Non-autonomous O(eps) part" and beyond):
+// The dense SSM recursion (docs/ARCHITECTURE.md, Autonomous SSM and Non-autonomous part, beyond O(eps)):
 // coefficients (m, h) in the order of the graded index set; at each, with
 // s = Lambda_m + i h Omega, Lambda_m = sum_j (m_p)_j lambda_j (the D variables have eigenvalue 0),
 //   (A - s B) W_{m,h} = B V_E R_{m,h} - h_{m,h},

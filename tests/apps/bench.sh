@@ -74,7 +74,7 @@ grep -q "beam-1425-2d-o7: .*x the SSM time of MORFE.jl .* on Apple M2 Pro" "$wor
 
 # The control case: the control job of `ssmkit run` at 1,002 DOF (A = 6 mm) inside the suite. Its
 # figures are the job's own (its results.json, written next to the case) and they are full-model
-# errors: the issue's target, <= 2 % for the SSM design where the linear design errs >= 10 %
+# errors: the target, <= 2 % for the SSM design where the linear design errs >= 10 %
 # (measured 0.52 % and 15.6 %, as at 10^4 DOF).
 "$cli" bench --cases control-beam-1e3 --no-plots --out "$work/ctl" > "$work/ctl.md" 2> "$work/ctl.log"
 python3 - "$work/ctl" <<'PY'

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # End-to-end: `ssmkit control` on the shipped control config at 30 elements (90 DOF, seconds):
 # results.json has the documented keys with one entry per amplitude, each design either checked
-# on the full model (RMSE after the transient, within the 2 % where the beam is linear:
+# on the full model (RMSE after the transient, within the 2 % target where the beam is linear:
 # the smallest amplitude) or reported by its status with null numbers; CSV files are written;
 # a fit cut at one iteration and a loop leaving its divergence bound are reported as failed, never
 # as results; bad input (a law of another period, an output on a clamped DOF, an unknown key) is a
@@ -53,7 +53,7 @@ for c, e_ssm, e_lin in zip(r["cases"], r["rmse_rel_ssm"], r["rmse_rel_linear"]):
             assert abs(d["full_model"]["relative_rmse"] - e) < 1e-15
             assert len(d["coefficients"]) == r["law"]["coefficients"]
 # At 0.5 mm (half the thickness) the beam is nearly linear (its nonlinear damping adds ~1e-4 to the
-# loop's 0.1): the linear design tracks on the full model to the 2 % after 10 periods from rest.
+# loop's 0.1): the linear design tracks on the full model to the 2 % target after 10 periods from rest.
 small = r["cases"][0]["linear"]
 assert small["status"] == "ok", small
 assert r["rmse_rel_linear"][0] < 0.02, r["rmse_rel_linear"]

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Nothing lost (issue 8): results files are written atomically, an unwritable output folder is an
+# Nothing lost: results files are written atomically, an unwritable output folder is an
 # error before any computation, and a run interrupted by SIGINT keeps the files it finished and
 # says which.
 #   bash tests/apps/output_files.sh path/to/ssmkit WORKDIR

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# End-to-end: `ssmkit pendulum` on its defaults, then results.json checked against the issue-3
-# targets (all measured on the full pendulum in closed loop with CVODE), the CSV files and the
-# bad-input path. Usage: pendulum.sh SSMKIT_BINARY WORK_DIR
+# End-to-end: `ssmkit pendulum` on its defaults, then results.json checked against the design
+# targets (the paper's RMSE with the O(eps) ROM, within 1.5x of the law family's floor; all
+# measured on the full pendulum in closed loop with CVODE), the CSV files and the bad-input path.
+# Usage: pendulum.sh SSMKIT_BINARY WORK_DIR
 set -euo pipefail
 ssmkit=$1
 work=$2
@@ -23,7 +24,7 @@ keys = ["eigenvalues", "spectral_quotient", "ssm_order", "control_coefficients",
 missing = [k for k in keys if k not in r]
 assert not missing, "missing keys %s" % missing
 ev = sorted(e["re"] for e in r["eigenvalues"])
-# lambda^2 + 35 lambda + 9.81 = 0: -34.7170 and -0.28257 (closed form, issue 3)
+# lambda^2 + 35 lambda + 9.81 = 0: -34.7170 and -0.28257 (closed form)
 assert abs(ev[0] + 34.7174) < 1e-3 and abs(ev[1] + 0.28257) < 1e-4, ev
 assert all(abs(e["im"]) < 1e-12 for e in r["eigenvalues"])
 assert r["spectral_quotient"] == 122, r["spectral_quotient"]

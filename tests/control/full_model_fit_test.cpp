@@ -1,5 +1,5 @@
 // The six-coefficient law fitted directly on the full pendulum (FullPendulumModel, real sin):
-// the reference floor of the law family (issue 3: about 0.047 deg from rest, 0.05 deg from
+// the reference floor of the law family (about 0.047 deg from rest, 0.05 deg from
 // -180 deg), checked with the independent adaptive closed-loop integrator on the paper's metric.
 #include <ssmkit/control/closed_loop.hpp>
 #include <ssmkit/control/model_simulation.hpp>

@@ -1,6 +1,6 @@
 // The paper's design loop on the SSM-ROM (ssm::ControlledReducedModel): shooting on the ROM, the
 // Ceres fit on the ROM alone, and the check on the full pendulum in closed loop (CVODE). The
-// targets are issue 3's: paper level (0.49 deg, 0.19 rad/s) with the O(eps) ROM, within 1.5x of
+// targets: paper level (0.49 deg, 0.19 rad/s) with the O(eps) ROM, within 1.5x of
 // the law family's floor (0.047 deg, the full-model fit in full_model_fit_test) at eps^3.
 #include <ssmkit/control/closed_loop.hpp>
 #include <ssmkit/control/periodic_orbit.hpp>
@@ -21,7 +21,7 @@ constexpr double kPi = std::numbers::pi;
 constexpr double kDeg = kPi / 180.0;
 
 // The pendulum ROM with a linear gain k0 moved into A (thetadot' += k0 theta): the law's D4 is
-// then the deviation c4 - k0 (issue 3 pitfalls: the gain is larger than the spectral gap).
+// then the deviation c4 - k0 (the gain is larger than the spectral gap, so the ROM must know it).
 ssm::ControlledReducedModel pendulum_rom(int eps_order, double k0) {
   ssm::FirstOrderSystem system = ssm::pendulum_system(ssm::PendulumParameters{}, 9);
   system.A(1, 0) += k0;

@@ -1,5 +1,5 @@
-// Numerics that check themselves (issue 8): every test names the fault it guards, and each
-// failed before the fix it accompanies.
+// Numerics that check themselves: every test names the fault it guards, and each failed before
+// the fix it accompanies.
 #include <ssmkit/core/eigen_solver.hpp>
 #include <ssmkit/core/mechanical_system.hpp>
 #include <ssmkit/core/ode.hpp>

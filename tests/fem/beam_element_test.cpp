@@ -20,7 +20,7 @@ namespace {
 const Material kMaterial{70e9, 0.3, 2700};
 const BeamSection kSection{1e-3, 1.0};
 
-// Strain energy of one element written out from the formula
+// Strain energy of one element written out from its definition
 // ∫ [EA/2 (u' + w'^2/2)^2 + EI/2 w''^2] dx with the shape functions differentiated by hand and
 // a composite Simpson rule (2000 panels: error ~ (l/2000)^4 relative, far below the checks).
 double independent_energy(const Eigen::VectorXd& q, double l) {

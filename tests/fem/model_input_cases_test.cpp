@@ -1,4 +1,4 @@
-// The input cases the fuzzing work named (issue 8): what each reader does with NaN/Inf, counts
+// The input cases fuzzing the readers named (tests/fuzz): what each reader does with NaN/Inf, counts
 // that do not match, indices out of range, duplicates, the upper triangle of a symmetric file,
 // CRLF, empty files, missing size lines, unsupported fields, a leading '+', non-map YAML roots
 // and bad actuator or damping keys. Every error names "file:line: field".

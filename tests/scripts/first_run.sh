@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The first run of ./ssmkit on a machine lacking Debian packages (issue 8): a scratch copy of the
+# The first run of ./ssmkit on a machine lacking Debian packages: a scratch copy of the
 # script runs its set-up only (SSMKIT_SETUP_ONLY=1 / `./ssmkit setup`) with stand-in dpkg-query,
 # apt-get, id and sudo on a PATH that reaches no real package tool, so nothing is installed or
 # built. Each scenario checks the exit status, what apt-get was asked for (and through whom) and
@@ -100,7 +100,7 @@ expect_status -eq
 [ -s "$state/calls" ] && fail "apt-get or sudo called: $(cat "$state/calls")"
 grep -q "missing" "$state/out" && fail "reports missing packages: $(cat "$state/out")"
 
-# 2. Some missing, as root (the bug of issue 8: dpkg-query exits 1 for them): apt-get update, then
+# 2. Some missing, as root (dpkg-query exits 1 for them, which once hid them): apt-get update, then
 #    an install of exactly those, no sudo; the user is told which; `run`, `test` and `setup` alike.
 for command in run test setup; do
   scenario "some_missing_$command" 0 yes libceres-dev python3-matplotlib

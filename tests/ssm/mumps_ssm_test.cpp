@@ -7,8 +7,8 @@
 // matrices at these shifts have condition ~1e4..1e6, so each coefficient of order 2 differs by
 // ~1e-12 relative or less; the recursion carries the differences to the higher orders. How much
 // a coefficient moves under rounding alone is measured here by a third, independent run: UMFPACK
-// with the AMD ordering instead of METIS (the same LU method, other rounding). The target
-// is 1e-10 relative per multi-index; a multi-index whose two UMFPACK runs already differ by more
+// with the AMD ordering instead of METIS (the same LU method, other rounding). The target is
+// 1e-10 relative per multi-index; a multi-index whose two UMFPACK runs already differ by more
 // (measured: 3.2e-10 at the near-resonant (3, 2) and (2, 3) of order 5) may differ by up to twice
 // that spread.
 #include <ssmkit/ssm/mechanical_spectrum.hpp>

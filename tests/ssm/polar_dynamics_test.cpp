@@ -25,7 +25,7 @@ constexpr double kEps = std::numeric_limits<double>::epsilon();
 constexpr double kPi = std::numbers::pi;
 
 // x'' + 2 zeta w x' + w^2 x + kappa x^3 = eps cos(Omega t) on its complex pair, with the mode
-// v = s (1, lambda) normalised as DESIGN.md's large-scale path does: v^T B v = 1 for
+// v = s (1, lambda) normalised as the large-scale path does (docs/ARCHITECTURE.md, Systems): v^T B v = 1 for
 // B = [[C, M], [M, 0]], i.e. s^2 (c + 2 lambda m) = 1, s^2 = 1 / (2 i w_d) (m = 1, c = 2 zeta w).
 // The left vector is v itself, so q' = lambda q + s (-kappa x^3 + eps cos Omega t) with x = s q + conj(s q).
 // Order 3 has no quadratic terms to compose, so the resonant q^2 conj(q) coefficient is exactly the

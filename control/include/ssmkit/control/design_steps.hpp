@@ -1,5 +1,4 @@
-// Design steps around the tracking fit that are not pendulum-specific (they used to live in
-// apps/ssmkit/pendulum_job.cpp):
+// Design steps around the tracking fit that are not pendulum-specific:
 //  * feedforward_guess: the law's power-0 (feedforward) coefficients from the linearised
 //    inverse dynamics m y*'' + c y*' + k y* = u of the tracked output (a mode or a 1-DOF plant),
 //    a start for the fit with zero gains;

@@ -1,8 +1,8 @@
-// The linear modal ROM of a mechanical closed loop, the baseline the SSM ROM is judged against
-// (issue 9, item 6): the same master modes, the same dimension, the same law, no nonlinearity.
-// For masters v_j = (phi_j, lambda_j phi_j) with phi_j^T (C + 2 lambda_j M) phi_j = 1 (DESIGN.md
-// "Left eigenvectors": v_j is its own left eigenvector, so the projection of B z' = A z + G is
-// q_j' = lambda_j q_j + phi_j^T g, no second eigen solve), the closed loop
+// The linear modal ROM of a mechanical closed loop, the baseline the SSM ROM is judged against:
+// the same master modes, the same dimension, the same law, no nonlinearity.
+// For masters v_j = (phi_j, lambda_j phi_j) with phi_j^T (C + 2 lambda_j M) phi_j = 1
+// (docs/ARCHITECTURE.md, Systems: v_j is its own left eigenvector, so the projection of
+// B z' = A z + G is q_j' = lambda_j q_j + phi_j^T g, no second eigen solve), the closed loop
 //     M x'' + C x' + K x = sum_i b_i kappa_i(y, Omega t; D),   y = Hx x + Hv v,
 // truncated to x = sum_j phi_j q_j, v = sum_j lambda_j phi_j q_j, is, in the real coordinates of
 // ssm::MechanicalControlledModel (a pair (q, conj q) -> p = (Re q, Im q), a real master itself),

@@ -1,4 +1,4 @@
-// The closed loop on a full mechanical model (DESIGN.md "Time integration"):
+// The closed loop on a full mechanical model (docs/ARCHITECTURE.md, Time integration):
 //   M x'' + C x' + K x + f(x) = sum_i b_i kappa_i(y, Omega t; D),   y = Hx x + Hv v,
 // integrated by core's SUNDIALS mechanical path (ssmkit::integrate(MechanicalOde): CVODE BDF with
 // N x N Newton solves M + gamma C_t + gamma^2 K_t). The feedback force enters the Newton matrix
@@ -7,14 +7,12 @@
 // Only outputs are stored: the fed-back y, the observed outputs and the control forces at each
 // output time (core's MechanicalOde.output), never the 2N x steps state.
 //
-// At 10^4 DOF (bench_control_beam_closed_loop, the von Karman cantilever at 3334 elements) the
-// first version never got through one period: the plain sum K x carried rounding eps |K| |x|
-// ~1e11 |K x|, which the Newton solve turned into velocity noise of ~1e-6 of the amplitude per
-// step, and CVODE cut the step to 1e-5 s and below trying to pass its 1e-10 absolute tolerance.
-// core now sums K x + C v compensated (MechanicalOde.compensated_linear_force). Recommended for a
+// At 10^4 DOF the linear force is summed compensated (MechanicalOde.compensated_linear_force):
+// the plain sum's rounding eps |K| |x| ~1e11 |K x| is velocity noise that CVODE's error test
+// cannot pass (docs/BENCHMARKS.md, the full-model closed loop at 10^4 DOF). Recommended for a
 // structure: relative_tolerance = 1e-6 and displacement_scale = the expected amplitude of the
 // tracked displacement (the reference amplitude); the tip displacement then changes by ~5e-5 of
-// its amplitude when the tolerances are tightened 10x (the bench measures it).
+// its amplitude when the tolerances are tightened 10x (bench_control_beam_closed_loop).
 #pragma once
 
 #include <ssmkit/control/actuator.hpp>

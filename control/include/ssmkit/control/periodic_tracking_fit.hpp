@@ -1,5 +1,5 @@
 // Ceres least-squares design of a periodic feedback law on a reduced model's periodic orbit
-// (issue 9, item 4): the unknowns are the law's coefficients D AND the orbit's start p0 = p(0);
+// (docs/ARCHITECTURE.md, Control fit): the unknowns are the law's coefficients D AND the orbit's start p0 = p(0);
 // the model is integrated over ONE period from p0 by fixed-step RK4 (templated: Jets pass through
 // the whole period) and the residuals are
 //   1. tracking:    (y_row(t_k) - z*(t_k)) / (A sqrt(n)) at the n RK4 steps t_k of [0, T)

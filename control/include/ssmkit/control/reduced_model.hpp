@@ -1,10 +1,11 @@
-// What control/ needs from a controlled reduced model: the interface of
-// ssm::ControlledReducedModel (API.md), p' = R(p, phi; D), z = W(p, phi; D), p0 = reduce(z0).
-// The full pendulum (FullPendulumModel) has the same interface with the identity as reduction.
+// What control/ needs from a controlled reduced model (docs/ARCHITECTURE.md, Control fit):
+// p' = R(p, phi; D), z = W(p, phi; D), p0 = reduce(z0), with reduce() in double only. The SSM
+// ROMs (ssm::MechanicalControlledModel, ssm::ControlledReducedModel), the linear modal ROM
+// (LinearModalModel) and the full pendulum (FullPendulumModel, the identity as reduction) meet it.
 //
-// The model-generic algorithms of control/ (periodic_orbit, fit_tracking_law, simulate_model)
+// The model-generic algorithms of control/ (periodic_orbit, the tracking fits, simulate_model)
 // are templates over this concept, compiled once per model type in control/src (so Ceres stays
-// private): FullPendulumModel and ssm::ControlledReducedModel are instantiated.
+// private): control/src/model_types.hpp lists the types.
 #pragma once
 
 #include <Eigen/Core>

@@ -1,4 +1,4 @@
-// Eigenpairs of large sparse pencils by shift-invert Krylov methods (DESIGN.md, "Spectrum").
+// Eigenpairs of large sparse pencils by shift-invert Krylov methods (docs/ARCHITECTURE.md, Spectrum).
 //  - symmetric_eigenpairs: K phi = lambda M phi, K and M symmetric, M positive definite, by
 //    shift-invert Lanczos (Spectra::SymGEigsShiftSolver) on an operator that applies
 //    (K - sigma M)^{-1} through a SparseFactorization (CHOLMOD when K - sigma M is positive

@@ -1,8 +1,8 @@
 // Order-by-order composition of a NonlinearForce with a polynomial displacement field, for the
-// large-scale SSM recursion (DESIGN.md "Composition of a finite-element force without global
-// tensors"). The caller owns the multi-index bookkeeping; the composer owns whatever per-index
-// data makes [f∘x]_m cheap (the von Kármán force keeps Bm x_a and G x_a at the quadrature
-// points, a generic force keeps x_a itself):
+// large-scale SSM recursion, without global tensors (docs/ARCHITECTURE.md, Force composition).
+// The caller owns the multi-index bookkeeping; the composer owns whatever per-index data makes
+// [f∘x]_m cheap (the von Kármán force keeps Bm x_a and G x_a at the quadrature points, a
+// generic force keeps x_a itself):
 //
 //   for each index m in an order where every splitting of m is already known:
 //     composer.compose(m, pairs(m), triples(m), out);   // out = [f∘x]_m

@@ -1,4 +1,5 @@
-// MUMPS factorisations over several MPI ranks (DESIGN.md, "Where users outgrow one machine").
+// MUMPS factorisations over several MPI ranks, for factors that outgrow one machine's memory
+// (docs/ARCHITECTURE.md, Shifted solves).
 // A program is the same in one process and under `mpirun -np P`: its main() calls
 // serve_worker_ranks() first. In one process (no launcher) that does nothing and MUMPS runs on
 // one rank. Under mpirun with P > 1 it initialises MPI on every rank; rank 0 returns and runs

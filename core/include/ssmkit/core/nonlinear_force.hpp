@@ -1,5 +1,5 @@
 // The nonlinear internal force of a second-order system M x'' + C x' + K x + f(x) = ...,
-// f = f2 + f3 (quadratic + cubic, the von Kármán case; DESIGN.md "Systems").
+// f = f2 + f3 (quadratic + cubic, the von Kármán case; docs/ARCHITECTURE.md, Systems).
 //
 // Besides f(x) and its tangent, the SSM needs f applied to polynomial arguments order by
 // order. For x(p) = sum_m X_m p^m the coefficient of p^m in f(x(p)) is

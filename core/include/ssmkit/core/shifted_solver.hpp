@@ -1,5 +1,5 @@
-// Solves (K + s C + s^2 M) X = Y for many shifts s and many right-hand sides (DESIGN.md,
-// "Shifted sparse solves"):
+// Solves (K + s C + s^2 M) X = Y for many shifts s and many right-hand sides (docs/ARCHITECTURE.md,
+// Shifted solves):
 //  - the union pattern of K, C, M is analysed once per arithmetic (real / complex);
 //  - one numeric factorisation per distinct s, kept in an LRU cache bounded by a memory budget;
 //  - conj(s) reuses the factor of s: x(conj s, b) = conj(x(s, conj b)) (K, C, M are real);
@@ -52,16 +52,15 @@ struct ShiftedSolverOptions {
   /// tie can go either way).
   /// With the probe on, symmetric K, C, M are replaced by their symmetric parts (within
   /// symmetry_tolerance of them), as for mumps, whichever backend wins.
-  /// Below auto_probe_min_size, or without MUMPS, automatic is UMFPACK for every LU, as before.
+  /// Below auto_probe_min_size, or without MUMPS, automatic is UMFPACK for every LU.
   /// cholmod: real shifts must give SPD matrices (error otherwise); complex shifts use UMFPACK.
   /// umfpack: UMFPACK for every shift.
-  /// mumps: MUMPS for every shift (complex symmetric LDL^T for symmetric K, C, M: on the
-  /// 101,406-DOF plate at 2 lambda_1, 0.77x the CPU time and 0.52x the factor memory of complex
-  /// UMFPACK, bench_mumps_factor). Needs a build with SSMKIT_WITH_MUMPS (validate() says so
-  /// otherwise). MUMPS calls are serialised process-wide (MPI is initialised
-  /// MPI_THREAD_SERIALIZED): siblings on several threads take turns. Its rcond is a condition
-  /// estimate (SparseFactorization::rcond), smaller than UMFPACK's pivot ratio of the same matrix
-  /// (that plate: 5.4e-9 against 5.1e-5), and min_rcond applies to it as it is.
+  /// mumps: MUMPS for every shift (complex symmetric LDL^T for symmetric K, C, M: about half the
+  /// factor memory of complex UMFPACK, and it spans MPI ranks; docs/BENCHMARKS.md). Needs a build
+  /// with SSMKIT_WITH_MUMPS (validate() says so otherwise). MUMPS calls are serialised
+  /// process-wide (MPI is initialised MPI_THREAD_SERIALIZED): siblings on several threads take
+  /// turns. Its rcond is a condition estimate (SparseFactorization::rcond), orders of magnitude
+  /// smaller than UMFPACK's pivot ratio of the same matrix, and min_rcond applies to it as it is.
   FactorizationBackend backend = FactorizationBackend::automatic;
   /// > 0. Cached factors beyond it are evicted, least recently used first, before a new factor
   /// is computed (its size estimated by the last factor of its arithmetic) and after; the
@@ -100,21 +99,15 @@ struct ShiftedSolverOptions {
   /// >= 1. backend = automatic probes UMFPACK against MUMPS (above) for n >= this many unknowns.
   /// The probe costs, once, MUMPS's analysis and one more factorisation; it pays when MUMPS's
   /// saving per later factorisation, times the shifts an SSM factorises (10-30), exceeds that.
-  /// von Karman plate at s = 2 lambda_1, wall seconds UMFPACK / MUMPS per factorisation over 1-4
-  /// runs, and the probe's extra cost over UMFPACK's first analysis and factorisation
-  /// (bench_mumps_factor --auto-only 1 --auto-min-size 1, load 2-3.5 on 2 cores: noisy):
-  ///   9,606 DOF 0.095-0.26 / 0.095-0.10;  21,606: 0.27 / 0.24-0.26, +0.7 s;  38,406: 0.54 / 0.51,
-  ///   +1.1 s;  60,006: 0.90-1.11 / 0.78-0.96 (one run of four MUMPS slower), +1.5 s;
-  ///   101,406: 1.76-2.00 / 1.43-1.51 (CPU 2.96-3.18 / 2.57-2.62; one run at load 3.5: 2.30 / 2.31), +2.6 s.
-  /// Below ~5e4 the difference is within the noise and the probe never pays back; from there
-  /// MUMPS's lead grows (15-25% at 1e5), and where it is still a near tie either pick costs
-  /// little. Small problems (every test) stay deterministic; tests lower it to exercise the
-  /// probe on small matrices.
+  /// Measured on the von Karman plate (docs/BENCHMARKS.md, the automatic backend's probe): below
+  /// ~5e4 the difference is within the noise and the probe never pays back; from there MUMPS's
+  /// lead grows, and where it is still a near tie either pick costs little. Small problems
+  /// (every test) stay deterministic; tests lower it to exercise the probe on small matrices.
   Eigen::Index auto_probe_min_size = 50000;
   /// >= 1. How many factorisations the caller runs at once (sibling solvers on their own
   /// threads; MechanicalSsmBuilder sets its threads). The automatic probe charges MUMPS, whose
-  /// calls take turns, this many times its measured time: on the 101,406-DOF plate's 2-D SSM to
-  /// O(7) on 2 threads MUMPS, 0.8x UMFPACK's time alone, made the SSM 24.1 s against 15.0 s.
+  /// calls take turns, this many times its measured time: on L threads MUMPS must be L times
+  /// faster than UMFPACK to shorten the caller's wall time.
   int auto_concurrency = 1;
   void validate() const;
 };

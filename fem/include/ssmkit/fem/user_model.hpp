@@ -1,4 +1,5 @@
-// A user's model given by files instead of one fem builds (issue 7, item 10): a config whose
+// A user's model given by files instead of one fem builds, so that any FE code's model can be
+// reduced without writing it as an ssmkit element: a config whose
 // top-level `model:` map names Matrix Market M, K (and C), a COO tensor force (model_io.hpp
 // documents both formats), the loads and the outputs by DOF index. Every key:
 //

@@ -1,4 +1,5 @@
-// The controlled reduced-order model (API.md, section ssm) built from a time-periodic SSM:
+// The controlled reduced-order model of the dense path, built from a time-periodic SSM (it meets
+// control::ReducedModel, control/reduced_model.hpp):
 //   p' = R(p, phi; D),   z = W(p, phi; D),   y = H W(p, phi; D),
 // real-valued (real master eigenvalues, real reduced coordinates p), polynomial in p and in the
 // control coefficients D (degree in D = eps order), Fourier in phi. Coefficients are stored as

@@ -1,4 +1,4 @@
-// First-order control-affine systems (paper eq. FOM, DESIGN.md "Systems"):
+// First-order control-affine systems (paper eq. FOM; docs/ARCHITECTURE.md, Systems):
 //   B z' = A z + F(z) + sum_i f_i(z) u_i,    y = H z,
 // with F a polynomial of degree >= 2 and the input fields f_i polynomials of any degree
 // (degree 0: a constant actuator vector). Dense matrices: this is the small-system path.

@@ -1,5 +1,5 @@
-// The controlled reduced model of a large mechanical system on its SSM (DESIGN.md "Non-autonomous
-// O(eps) part"): for the closed loop
+// The controlled reduced model of a large mechanical system on its SSM (docs/ARCHITECTURE.md,
+// Non-autonomous part): for the closed loop
 //     M x'' + C x' + K x + f(x) = sum_i b_i kappa_i(y, Omega t; D),   y = Hx x + Hv v,
 // with kappa = sum_q D_q y^{alpha_q} trig(k_q phi) (ssm/feedback_law.hpp), the right-hand side is
 // linear in D, and so is the O(eps) part of the SSM:

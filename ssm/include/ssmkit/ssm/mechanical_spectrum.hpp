@@ -1,5 +1,5 @@
 // The slow part of the spectrum of a large second-order system M x'' + C x' + K x + f(x) = ...
-// (DESIGN.md "Spectrum", "Left eigenvectors"), without anything of size N^2 or a 2N x 2N matrix:
+// (docs/ARCHITECTURE.md, Spectrum and Systems), without anything of size N^2 or a 2N x 2N matrix:
 //  - the slowest undamped modes K phi = w^2 M phi by shift-invert Lanczos about 0 (strain form
 //    K = B^T B when the model provides its strain operator B), grown until they cover a
 //    requested frequency (the frequencies an SSM of order k can reach: k times the fastest master);

@@ -1,5 +1,5 @@
 // Spectral submanifolds of large second-order systems M x'' + C x' + K x + f(x) = eps g(Omega t)
-// (DESIGN.md "Autonomous SSM", "N x N reduction", "Large-scale SSM"). The SSM is
+// (docs/ARCHITECTURE.md, Autonomous SSM). The SSM is
 //     x = W(p) = sum_m w_m p^m,   x' = V(p) = sum_m u_m p^m,   p' = R(p) = sum_m R_m p^m,
 // over the d master coordinates p (a complex-conjugate pair gives (q, conj q)). At each
 // multi-index m, with L = Lambda_m = sum_j m_j lambda_j and the kept set J of master directions,

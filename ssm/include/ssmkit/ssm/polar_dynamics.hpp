@@ -19,7 +19,8 @@ namespace ssmkit::ssm {
 
 /// The reduced dynamics above. gamma[k-1] multiplies q^{k+1} conj(q)^k (R0's coefficient at the
 /// multi-index (k+1, k)); forcing is f, R1's coefficient at (m = 0, h). For a load eps f0 cos(Omega t)
-/// at primary resonance with DESIGN.md's normalisation v^T B v = 1 (left vector = v): f = phi^T f0 / 2,
+/// at primary resonance with the normalisation v^T B v = 1 (left vector = v; docs/ARCHITECTURE.md,
+/// Systems): f = phi^T f0 / 2,
 /// phi the displacement part of v (the e^{+i Omega t} half of the cosine; the other half is not resonant).
 struct PolarNormalForm {
   std::complex<double> lambda{0.0, 1.0};          ///< master eigenvalue, Im lambda > 0 (the member of the pair q follows)

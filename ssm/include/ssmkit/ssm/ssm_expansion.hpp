@@ -97,7 +97,7 @@ class SsmExpansion {
 };
 
 /// The autonomous SSM tangent to the master subspace: W(p), R(p) to Taylor order options.order
-/// (DESIGN.md: (A - Lambda_m B) W_m = B V_E R_m - h_m). Throws ssmkit::Error for invalid
+/// ((A - Lambda_m B) W_m = B V_E R_m - h_m, docs/ARCHITECTURE.md, Autonomous SSM). Throws ssmkit::Error for invalid
 /// options/system, an unstable spectrum, or an outer resonance up to the order.
 SsmExpansion autonomous_ssm(const FirstOrderSystem& system, const Spectrum& spectrum, const MasterSubspace& master,
                             const SsmOptions& options = {});

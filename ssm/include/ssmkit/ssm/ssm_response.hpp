@@ -1,5 +1,5 @@
 // What a 2-D SSM of a lightly damped mode says about the structure, from the reduced dynamics
-// and the SSM's output rows alone (no full-model computation; DESIGN.md "Validation ladder" 3):
+// and the SSM's output rows alone, no full-model computation (docs/ARCHITECTURE.md, Reduced dynamics):
 //  - the normal-form coefficients of q' = lambda q + sum_k gamma_k q^{k+1} conj(q)^k (+ eps f e^{i Omega t}),
 //    truncated at an order, for the polar-form backbone and forced response (polar_dynamics.hpp);
 //  - the output amplitude max_t |y(t)| on the SSM at q = rho e^{i theta}:
