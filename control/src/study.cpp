@@ -4,6 +4,7 @@
 
 #include <ssmkit/control/actuator.hpp>
 #include <ssmkit/core/error.hpp>
+#include <ssmkit/core/timing.hpp>
 #include <ssmkit/ssm/mechanical_ssm.hpp>
 
 #include <fmt/format.h>
@@ -21,10 +22,6 @@ namespace ssmkit::control {
 namespace {
 
 using Sparse = Eigen::SparseMatrix<double>;
-using Clock = std::chrono::steady_clock;
-
-double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
-
 void say(const StudyProgress& progress, const std::string& line) {
   if (progress) progress(line);
 }

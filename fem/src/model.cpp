@@ -1,6 +1,7 @@
 #include <ssmkit/fem/model.hpp>
 
 #include <ssmkit/core/error.hpp>
+#include <ssmkit/core/timing.hpp>
 #include "shortest_number.hpp"
 #include <ssmkit/fem/beam_element.hpp>
 #include <ssmkit/fem/beam_mesh.hpp>
@@ -8,7 +9,6 @@
 #include "solid_model.hpp"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 
 namespace ssmkit::fem {
@@ -96,7 +96,7 @@ Eigen::Index node_at(const Mesh& mesh, double x, double y, const std::string& ke
 FemModel build_model(const ModelConfig& config, const BuildOptions& options) {
   config.validate();
   if (config.element == "solid") return detail::build_solid_model(config, options);
-  const auto start = std::chrono::steady_clock::now();
+  const auto start = Clock::now();
   Discretisation d = discretise(config);
   DofMap dofs(d.mesh.node_count(), d.dofs_per_node, d.fixed);
   FemModel model{config, std::move(d.mesh), d.components, std::move(dofs), {}, nullptr, {}, 0.0, nullptr};
@@ -154,7 +154,7 @@ FemModel build_model(const ModelConfig& config, const BuildOptions& options) {
   } catch (const Error& e) {
     throw Error(src + "boundary = " + config.boundary + ": " + e.what());
   }
-  model.assembly_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  model.assembly_seconds = seconds_since(start);
   return model;
 }
 

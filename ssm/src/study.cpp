@@ -3,6 +3,7 @@
 #include <ssmkit/ssm/study.hpp>
 
 #include <ssmkit/core/error.hpp>
+#include <ssmkit/core/timing.hpp>
 #include <ssmkit/core/ode.hpp>
 #include <ssmkit/ssm/ssm_response.hpp>
 
@@ -21,10 +22,6 @@ namespace ssmkit::ssm {
 namespace {
 
 using cd = std::complex<double>;
-using Clock = std::chrono::steady_clock;
-
-double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
-
 void say(const StudyProgress& progress, const std::string& line) {
   if (progress) progress(line);
 }
