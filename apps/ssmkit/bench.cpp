@@ -24,6 +24,8 @@
 // on data/configs/vonkarman-beam-control.yaml at A = 6 mm): its stages' times (model, spectrum,
 // SSM, the law's O(eps) part, the fits on both ROMs, both designs' full-model checks of 20
 // periods) and the full-model tracking errors, from the job's own results.json.
+// results.json says whether this ssmkit is built with AddressSanitizer ("address_sanitizer"):
+// such a build's peak RSS and times include the sanitizer's own.
 // Memory: before its SSM starts, each case measures what it holds (RSS after assembly, spectrum
 // and the builder) and estimates what the SSM adds (MechanicalSsmBuilder::memory_estimate: the
 // coefficients, and one measured factor at the representative shift per lane), and a case whose
@@ -743,12 +745,17 @@ void run_bench(const BenchArguments& args) {
   cli::OutputRecord record(out);
 
   const json anchors = load_anchors();
-  const std::string machine = fmt::format("{} hardware threads, {:.0f} GB available, {}", std::thread::hardware_concurrency(),
-                                          available_mb() / 1024, blas_info().name);
+  const std::string machine =
+      fmt::format("{} hardware threads, {:.0f} GB available, {}{}", std::thread::hardware_concurrency(), available_mb() / 1024,
+                  blas_info().name, cli::address_sanitized ? ", built with AddressSanitizer" : "");
+  if (cli::address_sanitized)
+    std::cerr << "ssmkit bench: this ssmkit is built with AddressSanitizer: its peak RSS includes the sanitizer's shadow memory "
+                 "and quarantine, and its times the sanitizer's checks (neither is ssmkit's own)\n";
   json cases = json::array();
   const auto t0 = Clock::now();
   const auto write_all = [&] {
-    json doc = {{"machine", machine}, {"quick", args.quick}, {"cases", cases}, {"fitted_exponents", fitted_exponents(cases)},
+    json doc = {{"machine", machine}, {"address_sanitizer", cli::address_sanitized}, {"quick", args.quick}, {"cases", cases},
+                {"fitted_exponents", fitted_exponents(cases)},
                 {"wall_time_s", seconds_since(t0)}};
     record.write("results.json", doc.dump(2) + "\n");
     record.write("results.csv", csv(cases));

@@ -23,6 +23,21 @@ inline double peak_rss_mb() {
   return usage.ru_maxrss / 1024.0;
 }
 
+/// Whether this program is built with AddressSanitizer (cmake -DSSMKIT_SANITIZE=ON): its shadow
+/// memory and the quarantine of freed blocks are in every RSS the program measures, its checks in
+/// every time, so such figures are not the library's.
+#if defined(__SANITIZE_ADDRESS__)
+inline constexpr bool address_sanitized = true;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+inline constexpr bool address_sanitized = true;
+#else
+inline constexpr bool address_sanitized = false;
+#endif
+#else
+inline constexpr bool address_sanitized = false;
+#endif
+
 /// {"re": ..., "im": ...}
 inline nlohmann::json complex_json(std::complex<double> z) { return {{"re", z.real()}, {"im", z.imag()}}; }
 

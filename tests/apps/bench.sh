@@ -4,7 +4,7 @@
 # with each other (every distinct shift one factorisation; the limit line is the measured single
 # factorisation times the shifts plus the solves), the invariance residual is small at 0.1
 # thickness, the memory estimate made before each SSM is an upper bound of the measured peak RSS
-# within 1.6x, the MORFE-anchored case's ratio is its SSM time over the anchor's published
+# within 1.6x (not checked in a build with AddressSanitizer, whose own memory is in the peak), the MORFE-anchored case's ratio is its SSM time over the anchor's published
 # seconds, CSV and markdown are written; a budget below the estimate skips the case before its
 # SSM with a message (and still writes results); the control case reports the control job's own
 # full-model figures; an unknown case or a bad flag is a clear error.
@@ -24,10 +24,19 @@ assert [c["name"] for c in r["cases"]] == ["beam-1e3-2d-o7", "beam-1425-2d-o7", 
 # The memory estimate (held RSS + coefficients + workspace + a measured factor per lane, made
 # before the SSM) bounds the measured peak: its terms are bounds (a second coefficient set for the
 # ablations, twice the widest order's coefficients as workspace, 4 MB a lane), which on these
-# cases leave it 1.0-1.45x the peak; 1.6x allows the peak's run-to-run spread.
+# cases leave it 1.0-1.45x the peak; 1.6x allows the peak's run-to-run spread. Under
+# AddressSanitizer (`./ssmkit test --sanitize`) the peak also holds the sanitizer's shadow memory
+# (an eighth of every mapped byte) and its quarantine of freed blocks (up to 256 MB), which no
+# estimate of ssmkit's own memory contains: there the bound is not checked, and the run says so.
+sanitized = r["address_sanitizer"]
+assert sanitized in (True, False), r["address_sanitizer"]
+if sanitized:
+    print("bench: built with AddressSanitizer: the memory estimate >= peak RSS check is skipped "
+          "(the peak includes the sanitizer's shadow memory and quarantine)")
 for c in r["cases"]:
     e, peak = c["memory_estimate_mb"], c["peak_rss_mb"]
-    assert peak <= e <= 1.6 * peak, (c["name"], e, peak)
+    if not sanitized:
+        assert peak <= e <= 1.6 * peak, (c["name"], e, peak)
     assert abs(c["memory_estimate_ratio"] - e / peak) <= 1e-9 * e / peak
 # The MORFE anchor: the SSM seconds over MORFE's per-order seconds, summed over orders 2..7.
 a = c = r["cases"][1]["anchor"]
