@@ -8,6 +8,8 @@
 #include <ssmkit/fem/model.hpp>
 #include <ssmkit/ssm/ssm_response.hpp>
 
+#include "../cantilever.hpp"
+
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -18,20 +20,10 @@ namespace {
 
 using ::testing::HasSubstr;
 
-fem::FemModel beam(int elements) {
-  return fem::build_model(fem::parse_model_config(
-      "element: von_karman_beam\n"
-      "geometry: {length: 1.0, width: 1.0, thickness: 1.0e-3}\n"
-      "material: {youngs_modulus: 70.0e9, poisson_ratio: 0.3, density: 2700.0}\n"
-      "boundary: cantilever\n"
-      "damping: {type: rayleigh, alpha: 0.0, beta: 1.4285714285714286e-4}\n"
-      "actuators:\n  - {name: load, type: uniform, magnitude: 1.0}\n"
-      "outputs:\n  - {name: tip_w, x: 1.0, direction: w}\n",
-      "test", {"mesh.elements=" + std::to_string(elements)}));
-}
+using fixtures::cantilever;
 
 TEST(SpectrumForOrder, GrowsToTheCoverFrequencyAsOneSolveWould) {
-  const fem::FemModel model = beam(12);
+  const fem::FemModel model = cantilever(12);
   SpectrumForOrderOptions so;
   so.order = 7;
   so.count = 2;  // far short of 1.1 x 7 x w_1: the growth path
@@ -53,7 +45,7 @@ TEST(SpectrumForOrder, GrowsToTheCoverFrequencyAsOneSolveWould) {
 }
 
 TEST(SpectrumForOrder, BadMastersNameTheOption) {
-  const fem::FemModel model = beam(6);
+  const fem::FemModel model = cantilever(6);
   SpectrumForOrderOptions so;
   so.where = "case: ssm";
   so.master_modes = {30};
@@ -69,7 +61,7 @@ TEST(SpectrumForOrder, BadMastersNameTheOption) {
 }
 
 TEST(ReducedDynamics, NormalFormKeepsOnlyResonantMonomials) {
-  const fem::FemModel model = beam(8);
+  const fem::FemModel model = cantilever(8);
   SpectrumForOrderOptions so;
   so.order = 5;
   const StudySpectrum spectrum = spectrum_for_order(model.system, so);
