@@ -1,4 +1,4 @@
-// `ssmkit ssm CONFIG`: the large-scale SSM of a finite-element model end to end (issue 7):
+// `ssmkit ssm CONFIG`: the large-scale SSM of a finite-element model end to end (ssmkit/ssm/study.hpp):
 // model -> slow spectrum -> resonance report -> SSM to the highest order -> per reported order:
 // invariance residual on the full model, backbone, forced response (polar normal form) ->
 // full-model validation (CVODE: forced steady states started on the ROM's orbit, a free decay
