@@ -3,6 +3,7 @@
 #include <ssmkit/ssm/study.hpp>
 
 #include <ssmkit/core/error.hpp>
+#include <ssmkit/core/timing.hpp>
 #include <ssmkit/core/ode.hpp>
 #include <ssmkit/core/timing.hpp>
 #include <ssmkit/ssm/ssm_response.hpp>

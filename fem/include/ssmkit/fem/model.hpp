@@ -7,6 +7,7 @@
 #include <ssmkit/fem/dof_map.hpp>
 #include <ssmkit/fem/mesh.hpp>
 #include <ssmkit/fem/model_config.hpp>
+#include <ssmkit/fem/solid_force.hpp>
 #include <ssmkit/fem/von_karman_force.hpp>
 
 #include <memory>
@@ -20,13 +21,16 @@ struct FemModel {
   Mesh mesh;
   std::vector<std::string> components;     ///< per-node DOF names (u, w, theta / u, v, w, thx, thy, thz)
   DofMap dofs;
-  /// Free DOF; force = the VonKarmanForce below; strain = the free-DOF strain operator with
-  /// K = B^T B (rounding) and the Rayleigh coefficients, when the element provides B (the beam;
-  /// not the plate); rayleigh for Rayleigh damping; amplitude_scale = the thickness.
+  /// Free DOF; force = the VonKarmanForce (or SolidForce) below; strain = the free-DOF strain
+  /// operator with K = B^T B (rounding) and the Rayleigh coefficients, when the element provides
+  /// B (the beam; not the plate or the solid); rayleigh for Rayleigh damping; amplitude_scale =
+  /// the thickness (solid: geometry.thickness, or the mesh's smallest side).
   MechanicalSystem system;
-  std::shared_ptr<VonKarmanForce> force;
+  std::shared_ptr<VonKarmanForce> force;   ///< beams and plates; null for element solid
   Eigen::VectorXd transverse_load;         ///< free DOF, unit uniform transverse load
   double assembly_seconds = 0;
+  /// element solid: the St. Venant-Kirchhoff force (also system.force); null otherwise.
+  std::shared_ptr<SolidForce> solid_force;
 };
 
 struct BuildOptions {
