@@ -25,7 +25,8 @@ constexpr int command_tag = 7011, usage_tag = 7012;
 bool exit_handler_registered = false;
 
 /// At exit: the driver tells the workers to quit (also when the program initialised MPI itself:
-/// they would wait forever), then MPI_Finalize if ssmkit initialised MPI.
+/// they would wait forever) and frees the command communicator as they do (MPI_Comm_free is
+/// collective), then MPI_Finalize if ssmkit initialised MPI.
 void finalize_at_exit() {
   int finalized = 0;
   MPI_Finalized(&finalized);
@@ -35,6 +36,7 @@ void finalize_at_exit() {
     int rank = 0;
     MPI_Comm_rank(MPI_COMM_WORLD, &rank);
     if (served && rank == 0) tell_workers(WorkerMessage{});  // quit
+    if (commands != MPI_COMM_NULL) MPI_Comm_free(&commands);
   }
   if (initialised_here) MPI_Finalize();
 }
