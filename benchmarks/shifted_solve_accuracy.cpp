@@ -1,4 +1,5 @@
-// bench_shifted_solve_accuracy: what the self-check of every sparse solve costs (issue 8).
+// bench_shifted_solve_accuracy: what the self-check of every sparse solve costs (the backward
+// error of each column and its refinement, sparse_factorization.hpp).
 // Usage: bench_shifted_solve_accuracy [--n 200] [--repeats 3]
 // K, M: Q1 stiffness and consistent mass on an n x n grid (K = K1 (x) M1 + M1 (x) K1), C = 1e-3 K.
 // For each backend path of ShiftedSolver (CHOLMOD at a real shift, real UMFPACK at a real shift
@@ -9,12 +10,12 @@
 // B - A X alone (the same product, timed here), the backward error and the refined columns.
 // Prints one JSON object; no assertions.
 #include <ssmkit/core/sparse_factorization.hpp>
+#include <ssmkit/core/timing.hpp>
 
 #include <nlohmann/json.hpp>
 #include <unsupported/Eigen/KroneckerProduct>
 
 #include <algorithm>
-#include <chrono>
 #include <complex>
 #include <cstring>
 #include <iostream>
@@ -26,9 +27,9 @@
 
 namespace {
 
-using ssmkit::bench::Clock;
+using ssmkit::Clock;
 using cd = std::complex<double>;
-using ssmkit::bench::seconds_since;
+using ssmkit::seconds_since;
 
 using ssmkit::bench::tridiagonal;
 

@@ -1,4 +1,5 @@
-// Large-scale SSM benchmark (issue 7's performance targets; JSON on stdout, progress on stderr):
+// Large-scale SSM benchmark (the 10^4-10^6 DOF figures of docs/BENCHMARKS.md; JSON on stdout,
+// progress on stderr):
 //   build/benchmarks/bench_ssm_large --case plate4d   # 4-D SSM (first two pairs) to O(5), plate >= 60,000 DOF
 //   build/benchmarks/bench_ssm_large --case plate2d   # 2-D SSM to O(7), plate ~10^5 DOF
 //   build/benchmarks/bench_ssm_large --case beam2d    # 2-D SSM to O(7), beam ~10^5 DOF
@@ -14,7 +15,7 @@
 // On P ranks: mpirun -np P --oversubscribe --bind-to none build/benchmarks/bench_ssm_large
 // --backend mumps ... (rank 0 runs the benchmark, ranks 1..P-1 serve MUMPS: mpi_ranks.hpp); the
 // JSON then has every rank's resident peak (peak_rss_mb_per_rank, rank 0 first) and their sum.
-// The 10^6-DOF case (issue 11): --case plate2d --cells 410 --order 5 --backend mumps, 1,008,606 DOF.
+// The 10^6-DOF case (MUMPS over MPI ranks): --case plate2d --cells 410 --order 5 --backend mumps, 1,008,606 DOF.
 // Per order: seconds, factorisations, solves, the shares of factorisation / solves /
 // nonlinearity, and the ratio of the order's time to its physical limit (the factorisations and
 // solves it cannot avoid). Also: spectrum time, assembly time, peak RSS, and the invariance
@@ -22,6 +23,7 @@
 #include <ssmkit/core/allocator.hpp>
 #include <ssmkit/core/blas.hpp>
 #include <ssmkit/core/mpi_ranks.hpp>
+#include <ssmkit/core/timing.hpp>
 #include <ssmkit/fem/model.hpp>
 #include <ssmkit/ssm/mechanical_control.hpp>
 #include <ssmkit/ssm/mechanical_spectrum.hpp>
@@ -31,7 +33,6 @@
 
 #include <sys/resource.h>
 
-#include <chrono>
 #include <cstring>
 #include <iostream>
 #include <numeric>
@@ -41,8 +42,9 @@
 #include "bench_support.hpp"
 
 namespace {
+using ssmkit::Clock;
 using ssmkit::bench::peak_rss_mb;
-using ssmkit::bench::seconds_since;
+using ssmkit::seconds_since;
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -101,7 +103,7 @@ int main(int argc, char** argv) {
   if (plate) overrides = {"mesh.nx=" + std::to_string(cells), "mesh.ny=" + std::to_string(cells)};
   else overrides = {"mesh.elements=" + std::to_string(elements)};
   try {
-    const auto t0 = std::chrono::steady_clock::now();
+    const auto t0 = Clock::now();
     const fem::ModelConfig cfg = fem::load_model_config(config, overrides);
     fem::BuildOptions build;
     build.check_positive_definite = false;
@@ -122,13 +124,13 @@ int main(int argc, char** argv) {
     if (rayleigh) so.rayleigh = ssm::RayleighDamping{cfg.damping.alpha, cfg.damping.beta};
     if (quadratic) so.damping = ssm::DampingModel::non_proportional;
     if (backend == FactorizationBackend::mumps) so.backend = backend;  // the eigen solver's operator too, as ssmkit ssm does
-    const auto t1 = std::chrono::steady_clock::now();
-    ssm::MechanicalSpectrum spectrum = ssm::mechanical_spectrum(system, so, model.strain_operator);
+    const auto t1 = Clock::now();
+    ssm::MechanicalSpectrum spectrum = ssm::mechanical_spectrum(system, so, model.system.strain.B);
     double fastest = 0;
     for (int m : modes) fastest = std::max(fastest, spectrum.frequencies(m));
     if (spectrum.covered_frequency < 1.1 * order * fastest) {
       so.cover_frequency = 1.1 * order * fastest;
-      spectrum = ssm::mechanical_spectrum(system, so, model.strain_operator);
+      spectrum = ssm::mechanical_spectrum(system, so, model.system.strain.B);
     }
     const double spectrum_s = seconds_since(t1);
     std::cerr << "bench_ssm_large: " << spectrum.mode_count() << " modes in " << spectrum_s << " s: " << spectrum.method << "\n";
@@ -140,10 +142,10 @@ int main(int argc, char** argv) {
     mo.progress = [](const std::string& line) { std::cerr << "bench_ssm_large: " << line << '\n'; };
     // The beam's shifted solves in strain form (K = B^T B; cond(K) ~ 1e18 at 35000 Hermite elements).
     // Not with a dashpot: C is not alpha M + beta K then.
-    const bool strain_form = rayleigh && model.strain_operator.rows() > 0;
-    if (strain_form) mo.strain = {model.strain_operator, cfg.damping.alpha, cfg.damping.beta};
+    const bool strain_form = rayleigh && model.system.strain.B.rows() > 0;
+    if (strain_form) mo.strain = {model.system.strain.B, cfg.damping.alpha, cfg.damping.beta};
     ssm::MechanicalSsmBuilder builder(system, spectrum, ssm::eigenvalues_of_modes(spectrum, modes), mo);
-    const auto t2 = std::chrono::steady_clock::now();
+    const auto t2 = Clock::now();
     const ssm::MechanicalSsm ssm = builder.compute();
     const double ssm_s = seconds_since(t2);
     nlohmann::json per_order = nlohmann::json::array();
@@ -181,7 +183,7 @@ int main(int argc, char** argv) {
       ssm::ParametricPartOptions po;
       po.order = control_order;
       po.progress = mo.progress;
-      const auto t3 = std::chrono::steady_clock::now();
+      const auto t3 = Clock::now();
       const ssm::MechanicalControlledModel rom = ssm::controlled_model(builder, ssm, law, ports, po);
       const double control_s = seconds_since(t3);
       const auto& cs = rom.statistics();

@@ -7,7 +7,7 @@
 // When the model provides a strain operator B (K = B^T B; the beam) the eigen solver factors K in
 // strain form (QR of B, accurate to eps sqrt(cond K)); otherwise it factors K by Cholesky.
 //
-// Damped eigenvalues assume proportional damping (DESIGN.md "Spectrum"): for mass-normalised
+// Damped eigenvalues assume proportional damping (docs/ARCHITECTURE.md, Spectrum): for mass-normalised
 // phi, 2 zeta w = phi^T C phi and lambda = -zeta w ± i w sqrt(1 - zeta^2) (overdamped modes:
 // two real values -zeta w ± w sqrt(zeta^2 - 1)).
 #include "command.hpp"
@@ -16,6 +16,7 @@
 #include "output_files.hpp"
 
 #include <ssmkit/core/eigen_solver.hpp>
+#include <ssmkit/core/timing.hpp>
 #include <ssmkit/fem/model.hpp>
 #include <ssmkit/fem/model_io.hpp>
 
@@ -23,7 +24,6 @@
 #include <nlohmann/json.hpp>
 
 
-#include <chrono>
 #include <cmath>
 #include <complex>
 #include <filesystem>
@@ -39,6 +39,8 @@ struct ModesArguments {
   std::string out = "ssmkit-modes";
 };
 
+using ssmkit::Clock;
+using ssmkit::seconds_since;
 using ssmkit::cli::peak_rss_mb;
 
 void progress(const std::string& message) { std::cerr << "ssmkit modes: " << message << std::endl; }
@@ -60,16 +62,16 @@ void run_modes(const ModesArguments& args) {
 
   ssmkit::SymmetricEigenOptions options;
   options.count = args.count;
-  const Eigen::SparseMatrix<double>& strain_operator = source.strain_operator();
+  const Eigen::SparseMatrix<double>& strain_operator = s.strain.B;
   const bool strain_form = strain_operator.rows() > 0;
   const std::string factorization = strain_form ? "strain-form QR" : "cholesky";
   progress(fmt::format("computing the {} slowest eigenpairs (shift-invert Lanczos about 0, K factorised by {})", args.count,
                        factorization));
-  const auto start = std::chrono::steady_clock::now();
+  const auto start = Clock::now();
   const ssmkit::SymmetricEigenResult eig = strain_form
                                                ? ssmkit::symmetric_eigenpairs_strain_form(strain_operator, s.M, options)
                                                : ssmkit::symmetric_eigenpairs(s.K, s.M, options);
-  const double eigen_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double eigen_seconds = seconds_since(start);
   progress(fmt::format("{} ({} of {} converged, {} solves, max relative residual {:.2e}) in {:.3f} s",
                        eig.summary.converged ? "converged" : "NOT converged", eig.summary.converged_count,
                        eig.summary.requested, eig.summary.solves, eig.summary.max_relative_residual, eigen_seconds));
@@ -88,9 +90,9 @@ void run_modes(const ModesArguments& args) {
     // strain form (phi^T (K phi) from the assembled K loses eps lambda_max ||phi||^2 to rounding,
     // more than lambda_1 itself at 10^4 beam elements).
     double c = 0;
-    if (source.damping_type() == "rayleigh")
-      c = source.rayleigh_alpha() * phi.dot(s.M * phi) +
-          source.rayleigh_beta() * (strain_form ? (strain_operator * phi).squaredNorm() : phi.dot(s.K * phi));
+    if (s.rayleigh)
+      c = s.rayleigh->alpha * phi.dot(s.M * phi) +
+          s.rayleigh->beta * (strain_form ? (strain_operator * phi).squaredNorm() : phi.dot(s.K * phi));
     else if (s.C.rows())
       c = phi.dot(s.C * phi);
     const double zeta = omega > 0 ? c / (2 * omega) : 0.0;

@@ -1,4 +1,4 @@
-// The closed loop on a full mechanical model (DESIGN.md "Time integration"):
+// The closed loop on a full mechanical model (docs/ARCHITECTURE.md, Time integration):
 //   M x'' + C x' + K x + f(x) = sum_i b_i kappa_i(y, Omega t; D),   y = Hx x + Hv v,
 // integrated by core's SUNDIALS mechanical path (ssmkit::integrate(MechanicalOde): CVODE BDF with
 // N x N Newton solves M + gamma C_t + gamma^2 K_t). The feedback force enters the Newton matrix
@@ -7,14 +7,12 @@
 // Only outputs are stored: the fed-back y, the observed outputs and the control forces at each
 // output time (core's MechanicalOde.output), never the 2N x steps state.
 //
-// At 10^4 DOF (bench_control_beam_closed_loop, the von Karman cantilever at 3334 elements) the
-// first version never got through one period: the plain sum K x carried rounding eps |K| |x|
-// ~1e11 |K x|, which the Newton solve turned into velocity noise of ~1e-6 of the amplitude per
-// step, and CVODE cut the step to 1e-5 s and below trying to pass its 1e-10 absolute tolerance.
-// core now sums K x + C v compensated (MechanicalOde.compensated_linear_force). Recommended for a
+// At 10^4 DOF the linear force is summed compensated (MechanicalOde.compensated_linear_force):
+// the plain sum's rounding eps |K| |x| ~1e11 |K x| is velocity noise that CVODE's error test
+// cannot pass (docs/BENCHMARKS.md, the full-model closed loop at 10^4 DOF). Recommended for a
 // structure: relative_tolerance = 1e-6 and displacement_scale = the expected amplitude of the
 // tracked displacement (the reference amplitude); the tip displacement then changes by ~5e-5 of
-// its amplitude when the tolerances are tightened 10x (the bench measures it).
+// its amplitude when the tolerances are tightened 10x (bench_control_beam_closed_loop).
 #pragma once
 
 #include <ssmkit/control/actuator.hpp>
@@ -32,21 +30,11 @@
 
 namespace ssmkit::control {
 
-/// M x'' + C x' + K x + f(x) = (inputs): the plant without control.
-struct MechanicalPlant {
-  Eigen::SparseMatrix<double> M, C, K;  ///< N x N; M symmetric positive definite, C or K may be 0 x 0
-  /// f(x) (zero on entry), may be empty (linear plant); force_tangent df/dx required with it.
-  std::function<void(const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> f)> force;
-  std::function<Eigen::SparseMatrix<double>(const Eigen::Ref<const Eigen::VectorXd>& x)> force_tangent;
-  /// K = B^T B, C = alpha M + beta K through the strain operator (MechanicalOde::strain): the
-  /// linear force through B, as the SSM computes it. Give it whenever the model has one: on a
-  /// fine mesh the assembled K's rounding moves the slow frequencies (-0.27 % at 10^4 beam DOF).
-  StrainForm strain;
-  /// The plant of a system: its M, C, K and its force f(x) with df/dx (none for a linear system,
-  /// force null), the linear force in strain form when `strain` is enabled.
-  [[nodiscard]] static MechanicalPlant of(const MechanicalSystem& system, StrainForm strain = {});
-  [[nodiscard]] int dofs() const { return static_cast<int>(M.rows()); }
-};
+/// M x'' + C x' + K x + f(x) = (inputs): the plant without control is core's mechanical ODE
+/// (MechanicalOde::of(system): M, C, K, f with df/dx, the strain form when the system has one; the
+/// linear force through B as the SSM computes it). The loop supplies the external term (the
+/// feedback force) and the outputs: a plant's own `external` and `output` must be empty.
+using MechanicalPlant = MechanicalOde;
 
 /// Plant, actuators (one per law input), fed-back outputs (one row per law output) and the
 /// outputs to store.

@@ -1,5 +1,5 @@
 // The slow part of the spectrum of a large second-order system M x'' + C x' + K x + f(x) = ...
-// (DESIGN.md "Spectrum", "Left eigenvectors"), without anything of size N^2 or a 2N x 2N matrix:
+// (docs/ARCHITECTURE.md, Spectrum and Systems), without anything of size N^2 or a 2N x 2N matrix:
 //  - the slowest undamped modes K phi = w^2 M phi by shift-invert Lanczos about 0 (strain form
 //    K = B^T B when the model provides its strain operator B), grown until they cover a
 //    requested frequency (the frequencies an SSM of order k can reach: k times the fastest master);
@@ -36,13 +36,7 @@
 
 namespace ssmkit::ssm {
 
-/// C = alpha M + beta K, known exactly: c_k = phi_k^T C phi_k = alpha + beta w_k^2 (phi_k^T K phi_k
-/// from the assembled K loses eps lambda_max(K, M) ||phi||^2 to rounding: at 10^5 beam DOF more
-/// than w_1^2 itself), and proportionality holds by construction.
-struct RayleighDamping {
-  double alpha = 0;  ///< 1/s
-  double beta = 0;   ///< s
-};
+using ssmkit::RayleighDamping;  ///< core/mechanical_system.hpp
 
 /// Which eigen problem gives the damped eigenvalues.
 enum class DampingModel {
