@@ -5,6 +5,7 @@
 #pragma once
 
 #include <ssmkit/core/mechanical_system.hpp>
+#include <ssmkit/fem/config_reader.hpp>
 #include <ssmkit/fem/model.hpp>
 #include <ssmkit/fem/user_model.hpp>
 
@@ -16,10 +17,9 @@ namespace ssmkit::cli {
 
 class ModelSource {
  public:
-  /// Reads the config at `path` (text = its content, before overrides), applies `overrides` and
-  /// builds or reads the model. Throws ssmkit::Error naming the file, line and key.
-  ModelSource(const std::string& text, const std::string& path, const std::vector<std::string>& overrides,
-              const fem::BuildOptions& build = {});
+  /// Builds the model of a config (read once, overrides applied: fem::load_config) or reads a
+  /// user's model's files. Throws ssmkit::Error naming the file, line and key.
+  explicit ModelSource(const fem::ConfigTree& config, const fem::BuildOptions& build = {});
 
   const MechanicalSystem& system() const { return built_ ? built_->system : user_->system; }
   /// The built model (mesh, DOF map), or null for a user's model.

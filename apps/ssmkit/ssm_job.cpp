@@ -79,14 +79,13 @@ json run_ssm_job(const SsmJobArguments& args, std::ostream& log) {
   const fs::path out = args.out;
 
   // ---- configuration ---------------------------------------------------------------------
-  const std::string raw = fem::read_config_text(args.config);
-  const std::string text = fem::apply_config_overrides(raw, args.config, args.overrides);
-  const SsmJobConfig cfg = parse_ssm_config(text, args.config);
+  const fem::ConfigTree config = fem::load_config(args.config, args.overrides);
+  const SsmJobConfig cfg = parse_ssm_config(config);
   // Several ranks: every factorisation on MUMPS, re-launched under mpirun before any output.
   // --ranks 0: as mpirun started this program (1 without it).
   const int ranks = args.ranks == 0 ? factorization_ranks() : args.ranks;
-  require(ranks == 1 || cfg.solver_backend == "auto" || cfg.solver_backend == "mumps", "--ranks", ranks,
-          "1 with solver.backend = " + cfg.solver_backend + " (only MUMPS factorisations span several ranks: set "
+  require(ranks == 1 || cfg.solver_backend == FactorizationBackend::automatic || cfg.solver_backend == FactorizationBackend::mumps,
+          "--ranks", ranks, "1 with solver.backend = " + to_string(cfg.solver_backend) + " (only MUMPS factorisations span several ranks: set "
           "solver.backend to mumps or auto)");
   run_on_ranks(ranks);
   check_output_folder(out);
@@ -96,7 +95,7 @@ json run_ssm_job(const SsmJobArguments& args, std::ostream& log) {
   // A model fem builds, or a user's model read from its files (model_source.hpp).
   fem::BuildOptions build;
   build.check_positive_definite = false;  // the eigen solver factorises K and reports a singular one
-  const ModelSource model(raw, args.config, args.overrides, build);
+  const ModelSource model(config, build);
   say(fmt::format("{} ({})", model.description(), args.config));
   const MechanicalSystem& sys = model.system();
   say(fmt::format("{} free DOF, nnz(K) = {}", sys.dof(), sys.K.nonZeros()));
@@ -110,11 +109,9 @@ json run_ssm_job(const SsmJobArguments& args, std::ostream& log) {
   const int output_row = cfg.output.empty() ? 0 : index_of_name(sys.output_names, cfg.output, args.config + ": ssm.output", "an output");
   const std::string output_name = sys.output_names.empty() ? "output" : sys.output_names[static_cast<std::size_t>(output_row)];
   // solver.backend: every factorisation of the job (eigen solver and SSM); several ranks mean MUMPS.
-  const FactorizationBackend backend = cfg.solver_backend == "mumps"     ? FactorizationBackend::mumps
-                                       : cfg.solver_backend == "umfpack" ? FactorizationBackend::umfpack
-                                       : cfg.solver_backend == "cholmod" ? FactorizationBackend::cholmod
-                                       : ranks > 1                       ? FactorizationBackend::mumps
-                                                                         : FactorizationBackend::automatic;
+  const FactorizationBackend backend = cfg.solver_backend != FactorizationBackend::automatic ? cfg.solver_backend
+                                       : ranks > 1 ? FactorizationBackend::mumps
+                                                   : FactorizationBackend::automatic;
 
   // ---- spectrum and SSM ----------------------------------------------------------------------
   ssm::SpectrumForOrderOptions so;
@@ -133,7 +130,7 @@ json run_ssm_job(const SsmJobArguments& args, std::ostream& log) {
 
   ssm::MechanicalSsmOptions mo;
   mo.order = cfg.max_order();
-  mo.style = cfg.style == "graph" ? ssm::ParametrizationStyle::graph : ssm::ParametrizationStyle::normal_form;
+  mo.style = cfg.style;
   mo.memory_budget_mb = cfg.memory_budget_mb;
   mo.threads = cfg.threads;
   mo.solver.backend = backend;
@@ -146,7 +143,7 @@ json run_ssm_job(const SsmJobArguments& args, std::ostream& log) {
   results["dof"] = sys.dof();
   results["element"] = model.element();
   results["orders"] = cfg.orders;
-  results["style"] = cfg.style;
+  results["style"] = ssm::to_string(cfg.style);
   results["timings"] = {{"assembly_s", model.setup_seconds()}};
   merge(results, spectrum.to_json());
   merge(results, study.to_json(spectrum));

@@ -3,7 +3,8 @@
 #include <ssmkit/fem/solid_element.hpp>
 
 #include <ssmkit/core/error.hpp>
-#include "config_reader.hpp"
+#include <ssmkit/fem/config_reader.hpp>
+
 #include "shortest_number.hpp"
 
 #include <yaml-cpp/yaml.h>
@@ -21,48 +22,17 @@ namespace ssmkit::fem {
 namespace {
 
 using detail::join;
-using detail::Reader;
 using detail::shortest;
 
 bool contains(const std::vector<std::string>& names, const std::string& name) {
   return std::find(names.begin(), names.end(), name) != names.end();
 }
 
-// Applies one override to a mapping root; returns its key path.
-std::string apply_override(YAML::Node& root, const std::string& source, const std::string& assignment) {
-  const auto eq = assignment.find('=');
-  if (eq == std::string::npos || eq == 0)
-    throw Error(source + ": --set", assignment, "need key.path=value, e.g. mesh.elements=35000");
-  const std::string key = assignment.substr(0, eq), value = assignment.substr(eq + 1);
-  std::vector<std::string> parts;
-  std::stringstream in(key);
-  for (std::string part; std::getline(in, part, '.');) {
-    if (part.empty()) throw Error(source + ": --set", assignment, "need key.path=value with non-empty key parts");
-    parts.push_back(part);
-  }
-  YAML::Node parsed;
-  try {
-    parsed = YAML::Load(value);
-  } catch (const YAML::Exception&) {
-    throw Error(source + ": --set " + key, value, "need a YAML scalar or flow value");
-  }
-  // yaml-cpp nodes are handles: walk by reassigning references into the tree.
-  std::vector<YAML::Node> chain{root};
-  for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
-    YAML::Node next = chain.back()[parts[i]];
-    if (next.IsDefined() && !next.IsMap())
-      throw Error(source + ": --set " + key, value, "'" + parts[i] + "' is not a section that can hold '" + parts[i + 1] + "'");
-    chain.push_back(next);
-  }
-  chain.back()[parts.back()] = parsed;
-  return key;
-}
-
 // A flow list of three numbers ("mesh.box") into `out`.
 template <class T>
-void read_triple(const Reader& r, const YAML::Node& node, const std::string& key, std::array<T, 3>& out) {
-  if (!node.IsDefined()) return;
-  if (!node.IsSequence() || node.size() != 3) r.fail(node, key, Reader::show(node), "need a list of three numbers [x, y, z]");
+void read_triple(const ConfigReader& r, const YAML::Node& node, const std::string& key, std::array<T, 3>& out) {
+  if (!r.given(node)) return;
+  if (!node.IsSequence() || node.size() != 3) r.fail(node, key, ConfigReader::show(node), "need a list of three numbers [x, y, z]");
   r.record(node, key);
   for (std::size_t i = 0; i < 3; ++i) {
     const std::string k = key + "[" + std::to_string(i) + "]";
@@ -73,44 +43,44 @@ void read_triple(const Reader& r, const YAML::Node& node, const std::string& key
 
 // The keys of element: solid (model_config.hpp): geometry.thickness (an amplitude scale), the
 // mesh (a box), dirichlet.
-void read_solid(const YAML::Node& root, const Reader& r, ModelConfig& c) {
+void read_solid(const YAML::Node& root, const ConfigReader& r, ModelConfig& c) {
   c.geometry.thickness = 0;  // the mesh's smallest side unless given
-  if (root["geometry"]) {
+  if (r.given(root["geometry"])) {
     const YAML::Node g = root["geometry"];
     r.require_map(g, "geometry", {"thickness"});
     c.geometry.thickness = r.real(g["thickness"], "geometry.thickness", c.geometry.thickness);
   }
-  if (!root["mesh"])
+  if (!r.given(root["mesh"]))
     r.fail(root, "mesh", "(missing)", "need mesh: {box: [Lx, Ly, Lz], cells: [nx, ny, nz], element: hex27} or mesh: {file: part.msh}");
   const YAML::Node m = root["mesh"];
   r.require_map(m, "mesh", {"box", "cells", "element", "file", "order", "force_quadrature"});
   c.mesh.order = r.integer(m["order"], "mesh.order", c.mesh.order);
-  if (m["file"]) {
+  if (r.given(m["file"])) {
     for (const char* k : {"box", "cells", "element"})  // the file decides them
-      if (m[k]) r.fail(m[k], std::string("mesh.") + k, Reader::show(m[k]), "only for the built-in box (the file gives the mesh and its element)");
+      if (r.given(m[k])) r.fail(m[k], std::string("mesh.") + k, ConfigReader::show(m[k]), "only for the built-in box (the file gives the mesh and its element)");
     c.mesh.file = r.text(m["file"], "mesh.file", c.mesh.file);
     if (c.mesh.file.empty()) r.fail(m["file"], "mesh.file", "(empty)", "need a mesh file name");
-  } else if (!m["box"]) {
+  } else if (!r.given(m["box"])) {
     r.fail(m, "mesh.box", "(missing)", "need the box's sides [Lx, Ly, Lz] (or mesh.file)");
-  } else if (m["order"]) {
-    r.fail(m["order"], "mesh.order", Reader::show(m["order"]), "only for a geometry file (the box takes mesh.element)");
+  } else if (r.given(m["order"])) {
+    r.fail(m["order"], "mesh.order", ConfigReader::show(m["order"]), "only for a geometry file (the box takes mesh.element)");
   }
   read_triple(r, m["box"], "mesh.box", c.mesh.box);
   read_triple(r, m["cells"], "mesh.cells", c.mesh.cells);
   c.mesh.solid_element = r.text(m["element"], "mesh.element", c.mesh.solid_element);
   c.mesh.force_quadrature = r.integer(m["force_quadrature"], "mesh.force_quadrature", c.mesh.force_quadrature);
-  const YAML::Node d = root["dirichlet"];
-  if (d.IsDefined() && !d.IsSequence()) r.fail(d, "dirichlet", Reader::show(d), "need a list of {group: name, components: [u, v, w]}");
-  if (d.IsDefined()) r.record(d, "dirichlet");
-  for (std::size_t i = 0; d && i < d.size(); ++i) {
+  const YAML::Node d = r.given(root["dirichlet"]) ? root["dirichlet"] : YAML::Node(YAML::NodeType::Sequence);
+  if (!d.IsSequence()) r.fail(d, "dirichlet", ConfigReader::show(d), "need a list of {group: name, components: [u, v, w]}");
+  if (r.given(root["dirichlet"])) r.record(d, "dirichlet");
+  for (std::size_t i = 0; i < d.size(); ++i) {
     const std::string key = "dirichlet[" + std::to_string(i) + "]";
     r.require_map(d[i], key, {"group", "components"});
     DirichletConfig dc;
-    if (!d[i]["group"]) r.fail(d[i], key + ".group", "(missing)", "need the name (or tag) of a mesh group");
+    if (!r.given(d[i]["group"])) r.fail(d[i], key + ".group", "(missing)", "need the name (or tag) of a mesh group");
     dc.group = r.text(d[i]["group"], key + ".group", dc.group);
     const YAML::Node comps = d[i]["components"];
-    if (comps.IsDefined()) {
-      if (!comps.IsSequence() || comps.size() == 0) r.fail(comps, key + ".components", Reader::show(comps), "need a non-empty list from {u, v, w}");
+    if (r.given(comps)) {
+      if (!comps.IsSequence() || comps.size() == 0) r.fail(comps, key + ".components", ConfigReader::show(comps), "need a non-empty list from {u, v, w}");
       r.record(comps, key + ".components");
       dc.components.clear();
       for (std::size_t k = 0; k < comps.size(); ++k) dc.components.push_back(r.text(comps[k], key + ".components[" + std::to_string(k) + "]", ""));
@@ -119,14 +89,15 @@ void read_solid(const YAML::Node& root, const Reader& r, ModelConfig& c) {
   }
 }
 
-ModelConfig read(const YAML::Node& root, const std::string& source, const std::vector<std::string>& overridden) {
+ModelConfig read(const ConfigTree& config) {
+  const YAML::Node& root = config.root;
   ModelConfig c;
-  c.source = source;
-  Reader r(source, overridden, c.origins);
+  c.source = config.source;
+  ConfigReader r(config, c.origins);
   // "ssm", "solver" and "control" are the sections of `ssmkit ssm` and `ssmkit control` (apps/ssmkit/ssm_config.cpp,
   // control_config.cpp), read there.
   if (root["model"])
-    r.fail(root["model"], "model", Reader::show(root["model"]),
+    r.fail(root["model"], "model", ConfigReader::show(root["model"]),
            "a user's model given by files (user_model.hpp, load_user_model), not a model fem builds");
   r.require_map(root, "(root)", {"element", "element_variant", "geometry", "material", "mesh", "boundary", "dirichlet", "damping",
                                  "actuators", "outputs", "ssm", "solver", "control"});
@@ -135,14 +106,14 @@ ModelConfig read(const YAML::Node& root, const std::string& source, const std::v
     r.fail(root["element"], "element", c.element, "unknown element; expected one of {" + join(element_names()) + "}");
   const bool beam = c.element == "von_karman_beam";
   const bool solid = c.element == "solid";
-  if (root["dirichlet"] && !solid) r.fail(root["dirichlet"], "dirichlet", Reader::show(root["dirichlet"]), "only for element solid (beams and plates take boundary)");
-  if (root["element_variant"]) {
-    if (beam || solid) r.fail(root["element_variant"], "element_variant", Reader::show(root["element_variant"]), "only for element von_karman_plate");
+  if (r.given(root["dirichlet"]) && !solid) r.fail(root["dirichlet"], "dirichlet", ConfigReader::show(root["dirichlet"]), "only for element solid (beams and plates take boundary)");
+  if (r.given(root["element_variant"])) {
+    if (beam || solid) r.fail(root["element_variant"], "element_variant", ConfigReader::show(root["element_variant"]), "only for element von_karman_plate");
     c.element_variant = r.text(root["element_variant"], "element_variant", c.element_variant);
   }
 
   if (solid) read_solid(root, r, c);
-  if (root["geometry"] && !solid) {
+  if (r.given(root["geometry"]) && !solid) {
     const YAML::Node g = root["geometry"];
     r.require_map(g, "geometry", beam ? std::set<std::string>{"length", "width", "thickness"}
                                       : std::set<std::string>{"length_x", "length_y", "thickness"});
@@ -152,49 +123,50 @@ ModelConfig read(const YAML::Node& root, const std::string& source, const std::v
     c.geometry.length_x = r.real(g["length_x"], "geometry.length_x", c.geometry.length_x);
     c.geometry.length_y = r.real(g["length_y"], "geometry.length_y", c.geometry.length_y);
   }
-  if (root["material"]) {
+  if (r.given(root["material"])) {
     const YAML::Node m = root["material"];
     r.require_map(m, "material", {"youngs_modulus", "poisson_ratio", "density"});
     c.material.youngs_modulus = r.real(m["youngs_modulus"], "material.youngs_modulus", c.material.youngs_modulus);
     c.material.poisson_ratio = r.real(m["poisson_ratio"], "material.poisson_ratio", c.material.poisson_ratio);
     c.material.density = r.real(m["density"], "material.density", c.material.density);
   }
-  if (root["mesh"] && !solid) {
+  if (r.given(root["mesh"]) && !solid) {
     const YAML::Node m = root["mesh"];
     r.require_map(m, "mesh", beam ? std::set<std::string>{"elements"} : std::set<std::string>{"nx", "ny", "diagonal"});
     c.mesh.elements = r.integer(m["elements"], "mesh.elements", c.mesh.elements);
     c.mesh.nx = r.integer(m["nx"], "mesh.nx", c.mesh.nx);
     c.mesh.ny = r.integer(m["ny"], "mesh.ny", c.mesh.ny);
-    c.mesh.diagonal = r.text(m["diagonal"], "mesh.diagonal", c.mesh.diagonal);
+    c.mesh.diagonal = r.choice(m["diagonal"], "mesh.diagonal", c.mesh.diagonal, {Diagonal::falling, Diagonal::rising, Diagonal::alternating});
   }
   if (!beam) c.boundary = solid ? "dirichlet" : "simply-supported";
-  if (solid && root["boundary"])
-    r.fail(root["boundary"], "boundary", Reader::show(root["boundary"]), "not for element solid: list dirichlet: [{group: x_min, components: [u, v, w]}]");
+  if (solid && r.given(root["boundary"]))
+    r.fail(root["boundary"], "boundary", ConfigReader::show(root["boundary"]), "not for element solid: list dirichlet: [{group: x_min, components: [u, v, w]}]");
   c.boundary = r.text(root["boundary"], "boundary", c.boundary);
-  if (root["damping"]) {
+  if (r.given(root["damping"])) {
     const YAML::Node d = root["damping"];
     r.require_map(d, "damping", {"type", "alpha", "beta"});
-    c.damping.type = r.text(d["type"], "damping.type", c.damping.type);
+    c.damping.type = r.choice(d["type"], "damping.type", c.damping.type, {DampingType::rayleigh, DampingType::none});
     c.damping.alpha = r.real(d["alpha"], "damping.alpha", c.damping.alpha);
     c.damping.beta = r.real(d["beta"], "damping.beta", c.damping.beta);
   }
   const auto list = [&](const char* name) {
     const YAML::Node n = root[name];
-    if (n.IsDefined() && !n.IsSequence()) r.fail(n, name, Reader::show(n), "need a list of mappings");
-    if (n.IsDefined()) r.record(n, name);
+    if (!r.given(n)) return YAML::Node(YAML::NodeType::Sequence);
+    if (!n.IsSequence()) r.fail(n, name, ConfigReader::show(n), "need a list of mappings");
+    r.record(n, name);
     return n;
   };
   const YAML::Node actuators = list("actuators");
-  for (std::size_t i = 0; actuators && i < actuators.size(); ++i) {
+  for (std::size_t i = 0; i < actuators.size(); ++i) {
     const std::string key = "actuators[" + std::to_string(i) + "]";
     const YAML::Node a = actuators[i];
     r.require_map(a, key, solid ? std::set<std::string>{"name", "type", "magnitude", "x", "y", "z", "direction"}
                                 : std::set<std::string>{"name", "type", "magnitude", "x", "y", "direction"});
     ActuatorConfig ac;
-    if (solid) ac.type = "point";
-    ac.type = r.text(a["type"], key + ".type", ac.type);
+    ac.type = solid ? r.choice(a["type"], key + ".type", ActuatorType::point, {ActuatorType::point, ActuatorType::body})
+                    : r.choice(a["type"], key + ".type", ac.type, {ActuatorType::uniform, ActuatorType::point});
     ac.z = r.real(a["z"], key + ".z", ac.z);
-    ac.name = r.text(a["name"], key + ".name", ac.type + std::to_string(i));
+    ac.name = r.text(a["name"], key + ".name", to_string(ac.type) + std::to_string(i));
     ac.magnitude = r.real(a["magnitude"], key + ".magnitude", ac.magnitude);
     ac.x = r.real(a["x"], key + ".x", ac.x);
     ac.y = r.real(a["y"], key + ".y", ac.y);
@@ -202,7 +174,7 @@ ModelConfig read(const YAML::Node& root, const std::string& source, const std::v
     c.actuators.push_back(ac);
   }
   const YAML::Node outputs = list("outputs");
-  for (std::size_t i = 0; outputs && i < outputs.size(); ++i) {
+  for (std::size_t i = 0; i < outputs.size(); ++i) {
     const std::string key = "outputs[" + std::to_string(i) + "]";
     const YAML::Node o = outputs[i];
     r.require_map(o, key, solid ? std::set<std::string>{"name", "x", "y", "z", "direction"} : std::set<std::string>{"name", "x", "y", "direction"});
@@ -219,6 +191,24 @@ ModelConfig read(const YAML::Node& root, const std::string& source, const std::v
 }
 
 }  // namespace
+
+std::string to_string(DampingType type) {
+  switch (type) {
+    case DampingType::none: return "none";
+    case DampingType::rayleigh: return "rayleigh";
+    case DampingType::matrix: return "matrix";
+  }
+  return "unknown";
+}
+
+std::string to_string(ActuatorType type) {
+  switch (type) {
+    case ActuatorType::uniform: return "uniform";
+    case ActuatorType::point: return "point";
+    case ActuatorType::body: return "body";
+  }
+  return "unknown";
+}
 
 std::vector<std::string> element_names() { return {"von_karman_beam", "von_karman_plate", "solid"}; }
 std::vector<std::string> element_variant_names() { return {"consistent", "yafec_trishell"}; }
@@ -285,8 +275,6 @@ void ModelConfig::validate() const {
     positive(geometry.length_y, "geometry.length_y", "a side length (m)");
     v.require(mesh.nx >= 1, at("mesh.nx"), mesh.nx, "need at least 1 cell along x");
     v.require(mesh.ny >= 1, at("mesh.ny"), mesh.ny, "need at least 1 cell along y");
-    v.require(mesh.diagonal == "falling" || mesh.diagonal == "rising" || mesh.diagonal == "alternating", at("mesh.diagonal"),
-              mesh.diagonal, "need falling, rising or alternating");
   }
   if (!solid) positive(geometry.thickness, "geometry.thickness", "a thickness (m)");
   positive(material.youngs_modulus, "material.youngs_modulus", "a Young's modulus (Pa)");
@@ -295,7 +283,8 @@ void ModelConfig::validate() const {
             at("material.poisson_ratio"), material.poisson_ratio, "need a Poisson ratio in (-1, 0.5)");
   v.require(contains(boundary_names(element), boundary), at("boundary"), boundary,
             "unknown boundary condition for " + element + "; expected one of {" + join(boundary_names(element)) + "}");
-  v.require(damping.type == "rayleigh" || damping.type == "none", at("damping.type"), damping.type, "need rayleigh or none");
+  v.require(damping.type == DampingType::rayleigh || damping.type == DampingType::none, at("damping.type"), to_string(damping.type),
+            "need rayleigh or none (a built model's C is Rayleigh or zero)");
   check(std::isfinite(damping.alpha) && damping.alpha >= 0, at("damping.alpha"), damping.alpha, "need a mass coefficient >= 0 (1/s)");
   check(std::isfinite(damping.beta) && damping.beta >= 0, at("damping.beta"), damping.beta, "need a stiffness coefficient >= 0 (s)");
   const auto components = beam    ? std::vector<std::string>{"u", "w", "theta"}
@@ -304,12 +293,12 @@ void ModelConfig::validate() const {
   for (std::size_t i = 0; i < actuators.size(); ++i) {
     const auto& a = actuators[i];
     const std::string key = "actuators[" + std::to_string(i) + "]";
-    if (solid) v.require(a.type == "point" || a.type == "body", at(key + ".type"), a.type, "need point or body");
-    else v.require(a.type == "uniform" || a.type == "point", at(key + ".type"), a.type, "need uniform or point");
+    if (solid) v.require(a.type == ActuatorType::point || a.type == ActuatorType::body, at(key + ".type"), to_string(a.type), "need point or body");
+    else v.require(a.type == ActuatorType::uniform || a.type == ActuatorType::point, at(key + ".type"), to_string(a.type), "need uniform or point");
     check(std::isfinite(a.magnitude) && a.magnitude != 0, at(key + ".magnitude"), a.magnitude, "need a finite non-zero magnitude");
     check(std::isfinite(a.x) && std::isfinite(a.y), at(key + ".x"), a.x, "need finite coordinates");
     check(std::isfinite(a.z), at(key + ".z"), a.z, "need finite coordinates");
-    if (a.type == "point" || a.type == "body")
+    if (a.type == ActuatorType::point || a.type == ActuatorType::body)
       v.require(contains(components, a.direction), at(key + ".direction"), a.direction, "need one of {" + join(components) + "}");
   }
   for (std::size_t i = 0; i < outputs.size(); ++i) {
@@ -321,37 +310,12 @@ void ModelConfig::validate() const {
   v.throw_if_any("model configuration");
 }
 
-YAML::Node detail::load_with_overrides(const std::string& yaml_text, const std::string& source, const std::vector<std::string>& overrides,
-                               std::vector<std::string>& overridden) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml_text);
-  } catch (const YAML::Exception& e) {  // ParserException, DeepRecursion (nesting too deep), ...
-    throw Error(source + ":" + std::to_string(e.mark.is_null() ? 1 : e.mark.line + 1) + ": YAML", "(unparsable)", "need valid YAML: " + e.msg);
-  }
-  // An empty file is more likely a truncated write or a wrong path than a request for defaults.
-  if (root.IsNull())
-    throw Error(source + ":1: (root)", "(empty)", "need a mapping of model keys (write {} for the built-in defaults)");
-  if (!root.IsMap()) {
-    const std::string line = root.Mark().is_null() ? "1" : std::to_string(root.Mark().line + 1);
-    throw Error(source + ":" + line + ": (root)", Reader::show(root), "need a mapping of model keys (element, geometry, ...)");
-  }
-  for (const auto& o : overrides) overridden.push_back(apply_override(root, source, o));
-  return root;
+ModelConfig read_model_config(const ConfigTree& config) {
+  return read_config(config, [&] { return read(config); });
 }
 
 ModelConfig parse_model_config(const std::string& yaml_text, const std::string& source, const std::vector<std::string>& overrides) {
-  return detail::parse_with_overrides(yaml_text, source, overrides,
-                                      [](const YAML::Node& root, const std::string& src, const std::vector<std::string>& overridden) {
-                                        return read(root, src, overridden);
-                                      });
-}
-
-std::string apply_config_overrides(const std::string& yaml_text, const std::string& source, const std::vector<std::string>& overrides) {
-  std::vector<std::string> overridden;
-  YAML::Emitter out;
-  out << detail::load_with_overrides(yaml_text, source, overrides, overridden);
-  return out.c_str();
+  return read_model_config(parse_config(yaml_text, source, overrides));
 }
 
 std::string read_config_text(const std::string& path) {
@@ -363,7 +327,7 @@ std::string read_config_text(const std::string& path) {
 }
 
 ModelConfig load_model_config(const std::string& path, const std::vector<std::string>& overrides) {
-  return parse_model_config(read_config_text(path), path, overrides);
+  return read_model_config(load_config(path, overrides));
 }
 
 }  // namespace ssmkit::fem

@@ -1,12 +1,12 @@
 #include "solid_model.hpp"
 
 #include <ssmkit/core/error.hpp>
+#include <ssmkit/core/timing.hpp>
 #include <ssmkit/fem/gmsh_mesh.hpp>
 #include <ssmkit/fem/solid_assembly.hpp>
 #include <ssmkit/fem/solid_mesh.hpp>
 
 #include <algorithm>
-#include <chrono>
 #include <filesystem>
 #include <string>
 
@@ -46,7 +46,7 @@ SolidMesh solid_mesh(const ModelConfig& c) {
 }  // namespace
 
 FemModel build_solid_model(const ModelConfig& config, const BuildOptions& options) {
-  const auto start = std::chrono::steady_clock::now();
+  const auto start = Clock::now();
   const SolidMesh mesh = solid_mesh(config);
   std::vector<Eigen::Index> fixed;
   for (std::size_t i = 0; i < config.dirichlet.size(); ++i) {
@@ -64,7 +64,7 @@ FemModel build_solid_model(const ModelConfig& config, const BuildOptions& option
   MechanicalSystem& s = model.system;
   s.M = std::move(a.M);
   s.K = std::move(a.K);
-  if (config.damping.type == "rayleigh") {
+  if (config.damping.type == DampingType::rayleigh) {
     s.C = config.damping.alpha * s.M + config.damping.beta * s.K;
     s.rayleigh = RayleighDamping{config.damping.alpha, config.damping.beta};
   } else {
@@ -88,7 +88,7 @@ FemModel build_solid_model(const ModelConfig& config, const BuildOptions& option
   for (std::size_t i = 0; i < config.actuators.size(); ++i) {
     const ActuatorConfig& ac = config.actuators[i];
     const std::string key = "actuators[" + std::to_string(i) + "]";
-    if (ac.type == "body") s.actuators.col(static_cast<Eigen::Index>(i)) = ac.magnitude * a.body_loads.col(component(ac.direction));
+    if (ac.type == ActuatorType::body) s.actuators.col(static_cast<Eigen::Index>(i)) = ac.magnitude * a.body_loads.col(component(ac.direction));
     else s.actuators(free_dof(ac.x, ac.y, ac.z, ac.direction, key), static_cast<Eigen::Index>(i)) = ac.magnitude;
     s.actuator_names.push_back(ac.name);
   }
@@ -107,7 +107,7 @@ FemModel build_solid_model(const ModelConfig& config, const BuildOptions& option
   } catch (const Error& e) {
     throw Error(at(config, "dirichlet") + ": " + e.what());
   }
-  model.assembly_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  model.assembly_seconds = seconds_since(start);
   return model;
 }
 

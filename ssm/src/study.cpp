@@ -5,13 +5,13 @@
 #include <ssmkit/core/error.hpp>
 #include <ssmkit/core/timing.hpp>
 #include <ssmkit/core/ode.hpp>
+#include <ssmkit/core/timing.hpp>
 #include <ssmkit/ssm/ssm_response.hpp>
 
 #include <fmt/format.h>
 
 #include <algorithm>
 #include <array>
-#include <chrono>
 #include <cmath>
 #include <limits>
 #include <numbers>
