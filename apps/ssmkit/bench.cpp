@@ -29,7 +29,8 @@
 // such a build's peak RSS and times include the sanitizer's own.
 // Memory: before its SSM starts, each case measures what it holds (RSS after assembly, spectrum
 // and the builder) and estimates what the SSM adds (MechanicalSsmBuilder::memory_estimate: the
-// coefficients, and one measured factor at the representative shift per lane), and a case whose
+// coefficients; per lane the resident memory one factorisation at the representative shift adds
+// on a thread of its own, measured), and a case whose
 // estimate exceeds --memory-budget-mb is skipped there with a message rather than started.
 #include "command.hpp"
 #include "control_job.hpp"
@@ -53,6 +54,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include <fcntl.h>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -68,6 +70,9 @@
 #include <map>
 #include <sstream>
 #include <thread>
+#include <atomic>
+#include <chrono>
+#include <cstdio>
 
 extern char** environ;
 
@@ -148,6 +153,41 @@ double current_rss_mb() {
   double pages_total = 0, pages_resident = 0;
   if (!(in >> pages_total >> pages_resident)) return 0;
   return pages_resident * static_cast<double>(sysconf(_SC_PAGESIZE)) / (1024.0 * 1024.0);
+}
+
+/// The largest resident set size (MB) while `work` runs, sampled every millisecond from
+/// /proc/self/statm by a second thread (read(2) into a stack buffer: the sampler allocates nothing).
+template <class Work>
+double peak_rss_during(Work&& work) {
+  const auto sample = [] {
+    const int fd = open("/proc/self/statm", O_RDONLY);
+    if (fd < 0) return 0.0;
+    char buffer[128] = {};
+    const ssize_t got = read(fd, buffer, sizeof buffer - 1);
+    close(fd);
+    if (got <= 0) return 0.0;
+    double pages_total = 0, pages_resident = 0;
+    if (std::sscanf(buffer, "%lf %lf", &pages_total, &pages_resident) != 2) return 0.0;
+    return pages_resident * static_cast<double>(sysconf(_SC_PAGESIZE)) / (1024.0 * 1024.0);
+  };
+  std::atomic<bool> done{false};
+  double peak = sample();
+  std::thread sampler([&] {
+    while (!done.load()) {
+      peak = std::max(peak, sample());
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+  });
+  try {
+    work();
+  } catch (...) {
+    done = true;
+    sampler.join();
+    throw;
+  }
+  done = true;
+  sampler.join();
+  return std::max(peak, sample());
 }
 
 double available_mb() {
@@ -329,8 +369,9 @@ json run_case(const BenchCase& c, int threads, double budget_mb, const std::stri
 
   // The memory check, before the SSM starts: what the process holds now (model, spectrum, the
   // builder and its symbolic analysis, the high-water mark so far: the probe's factorisation)
-  // plus what the SSM adds (its coefficients; one factor per lane, measured at the
-  // representative shift), with a second set of coefficients when ablations keep the first.
+  // plus what the SSM adds (its coefficients and composer data; what a lane's factorisation at
+  // the representative shift adds to the resident memory, measured), with a second set of
+  // coefficients when ablations keep the first.
   // Ablation (c)'s global tensors are built here, before the check, so that what they hold is
   // measured with the rest (they are the largest thing that ablation adds).
   std::shared_ptr<TensorForce> tensors;
@@ -342,25 +383,47 @@ json run_case(const BenchCase& c, int threads, double budget_mb, const std::stri
       tensor_build_s = seconds_since(t);
     }
   const cd s_rep = 2.0 * spectrum.eigenvalues(master.front());
-  const ssm::SsmMemoryEstimate me = builder->memory_estimate(s_rep);
+  // What a lane adds while it factorises and solves, measured: the estimate's probe factorises on
+  // a thread of its own, as the SSM's lanes do, and the resident memory it adds is sampled (the
+  // factor, the shifted matrix, the backend's working memory, the thread's malloc arena). A new
+  // thread allocates from an arena of its own with nothing freed in it to reuse, so this is more
+  // than the backends count: on MORFE's solid beam UMFPACK's factorisation alone added 13.6 MB
+  // resident where its own peak count (UMFPACK_PEAK_MEMORY) is 6.6 MB at 1,425 DOF, 52.6 against
+  // 27.2 MB at 5,925 (docs/BENCHMARKS.md, the memory estimate).
+  ssm::SsmMemoryEstimate me;
+  const double before_probe_mb = current_rss_mb();
+  std::exception_ptr probe_error;
+  const double probe_peak_mb = peak_rss_during([&] {
+    std::thread([&] {
+      try {
+        me = builder->memory_estimate(s_rep);
+      } catch (...) {
+        probe_error = std::current_exception();
+      }
+    }).join();
+  });
+  if (probe_error) std::rethrow_exception(probe_error);
+  const double lane_rss_mb = std::max(0.0, probe_peak_mb - before_probe_mb);
   const int holds = c.ablations || c.tensor_ablation ? 2 : 1;  // the ablations keep the first expansion while they run theirs
   // (b): one 2N x 2N factor (on the 9,606-DOF plate 1.17e6 nonzeros, 23 MB, where the N x N
   // factor holds 24.7 MB), with its matrix and triplets: two N x N factors' worth.
   const double first_order_mb = c.ablations && model.system.strain.B.rows() == 0 ? 2 * me.factor_mb : 0.0;
-  // Each lane is a thread with its stack and its own malloc arena: the terms above left 1-2 MB
-  // per lane unaccounted on the 10^3-DOF cases; 4 MB a lane.
-  const double lanes_mb = 4.0 * me.lanes;
-  // A factorisation needs more than its factor while it runs (UMFPACK's frontal matrices): the
-  // backend's own count of the probe's peak (SparseFactorization::peak_megabytes). The rise of the
-  // high-water mark above what is held now cannot show it: the heap keeps freed blocks resident
-  // (allocator.hpp), so the probe's working memory is in "held" once it is done.
+  // The probe's memory stays resident after it (the heap is not trimmed, allocator.hpp): its
+  // thread's arena, kept with it, serves the next thread that starts, the SSM's lane 1, and is in
+  // "held" below. So the lanes add at most one probe's worth each but one: lane 0 runs on this
+  // thread (its arena may hold reusable blocks, or not), lanes 2.. start arenas of their own.
+  const int fresh_lanes = std::max(1, me.lanes - 1);
   const double held_mb = current_rss_mb(), high_water_mb = cli::peak_rss_mb();
-  const double factor_peak_mb = std::max({me.factor_mb, me.factorization_peak_mb, high_water_mb - held_mb});
+  // The backends' own counts stay in as lower bounds (SparseFactorization::peak_megabytes: a
+  // factorisation's working memory; ShiftedSolver adds the shifted matrix it was given).
+  const double factor_peak_mb = std::max({me.factor_mb, me.factorization_peak_mb, lane_rss_mb});
   const double estimate_mb = std::max(high_water_mb, held_mb + holds * me.coefficients_mb + me.workspace_mb +
-                                                         me.lanes * factor_peak_mb + lanes_mb + first_order_mb);
+                                                         fresh_lanes * factor_peak_mb + first_order_mb);
   const json estimate = {{"held_rss_mb", held_mb}, {"high_water_mb", high_water_mb}, {"coefficients_mb", me.coefficients_mb},
                          {"coefficient_sets", holds}, {"workspace_mb", me.workspace_mb}, {"factor_mb", me.factor_mb},
-                         {"factorization_peak_mb", me.factorization_peak_mb}, {"factor_peak_mb", factor_peak_mb}, {"lanes", me.lanes}, {"lane_overhead_mb", lanes_mb}, {"first_order_factor_mb", first_order_mb}, {"estimate_mb", estimate_mb}};
+                         {"factorization_peak_mb", me.factorization_peak_mb}, {"lane_rss_mb", lane_rss_mb},
+                         {"factor_peak_mb", factor_peak_mb}, {"lanes", me.lanes}, {"fresh_lanes", fresh_lanes},
+                         {"first_order_factor_mb", first_order_mb}, {"estimate_mb", estimate_mb}};
   if (estimate_mb > budget_mb) return skip(estimate, estimate_mb);
 
   ssm::compute_ssm(study);

@@ -122,6 +122,15 @@ struct ShiftedSolver::Impl {
   double last_real_mb = 0, last_complex_mb = 0;  // size of the latest factor of each arithmetic
   ShiftedSolverStats stats;
 
+  /// The shifted matrix a factorisation is given (values, row indices, column starts on the
+  /// union pattern), in MB: held beside the backend's memory while it factorises.
+  template <class Scalar>
+  double matrix_megabytes() const {
+    using StorageIndex = typename Eigen::SparseMatrix<Scalar>::StorageIndex;
+    const double nnz = static_cast<double>(shared->pattern.nonZeros());
+    return (nnz * (sizeof(Scalar) + sizeof(StorageIndex)) + static_cast<double>(n + 1) * sizeof(StorageIndex)) / (1024.0 * 1024.0);
+  }
+
   Eigen::SparseMatrix<double> real_matrix(double s) const {
     Eigen::SparseMatrix<double> a = shared->pattern;
     Eigen::Map<Eigen::VectorXd>(a.valuePtr(), a.nonZeros()) = shared->k + s * shared->c + (s * s) * shared->m;
@@ -129,7 +138,14 @@ struct ShiftedSolver::Impl {
   }
   Eigen::SparseMatrix<std::complex<double>> complex_matrix(std::complex<double> s) const {
     const Shared& sh = *shared;
-    Eigen::SparseMatrix<std::complex<double>> a = sh.pattern.cast<std::complex<double>>();
+    // The pattern's arrays copied into storage of the exact size: Eigen's pattern.cast<>()
+    // inserts entry by entry into a growing buffer, which held up to twice the matrix while it
+    // grew (on a 3-D solid the matrix is a third of the factor's size).
+    const Eigen::Index nnz = sh.pattern.nonZeros();
+    Eigen::SparseMatrix<std::complex<double>> a(sh.n, sh.n);
+    a.resizeNonZeros(nnz);
+    std::copy_n(sh.pattern.outerIndexPtr(), sh.n + 1, a.outerIndexPtr());
+    std::copy_n(sh.pattern.innerIndexPtr(), nnz, a.innerIndexPtr());
     const std::complex<double> s2 = s * s;
     std::complex<double>* v = a.valuePtr();
     for (Eigen::Index i = 0; i < a.nonZeros(); ++i) v[i] = sh.k[i] + s * sh.c[i] + s2 * sh.m[i];
@@ -447,7 +463,7 @@ struct ShiftedSolver::Impl {
   template <class Scalar>
   void record_factor(Entry& e, const SparseFactorization<Scalar>& f) {
     e.mb = f.factor_megabytes();
-    e.peak_mb = f.peak_megabytes();
+    e.peak_mb = f.peak_megabytes() + matrix_megabytes<Scalar>();
     check_factor(e, f);  // finds or makes the record first
     accuracies[e.record].factor_nonzeros = f.factor_nonzeros();
   }

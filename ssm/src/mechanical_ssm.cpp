@@ -286,7 +286,10 @@ SsmMemoryEstimate MechanicalSsmBuilder::memory_estimate(std::complex<double> shi
   const int dim = static_cast<int>(d.master.size());
   long widest = 1;
   for (int k = 2; k <= d.options.order; ++k) widest = std::max<long>(widest, MultiIndexSet::count(dim, k) - MultiIndexSet::count(dim, k - 1));
-  e.workspace_mb = 2.0 * static_cast<double>(widest) * d.bytes_per_index() / kMb;
+  // Right-hand sides, block solves and results of the widest order: twice its coefficients'
+  // w_m, u_m (the composer's data of every index, this order's included, are in coefficients_mb).
+  const double vectors = 2.0 * static_cast<double>(d.sys.dof()) * sizeof(cd);
+  e.workspace_mb = 2.0 * static_cast<double>(widest) * vectors / kMb;
   e.lanes = d.planned_lanes(static_cast<int>(std::min<long>((widest + 1) / 2, 1 << 20)));
   return e;
 }

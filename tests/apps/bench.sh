@@ -21,10 +21,13 @@ import csv, json, sys
 work, anchors = sys.argv[1], sys.argv[2]
 r = json.load(open(f"{work}/one/results.json"))
 assert [c["name"] for c in r["cases"]] == ["beam-1e3-2d-o7", "solid-1425-2d-o7", "plate-1e3-2d-o7"], r
-# The memory estimate (held RSS + coefficients + workspace + a measured factor per lane, made
-# before the SSM) bounds the measured peak: its terms are bounds (a second coefficient set for the
-# ablations, twice the widest order's coefficients as workspace, 4 MB a lane), which on these
-# cases leave it 1.0-1.45x the peak; 1.6x allows the peak's run-to-run spread. Under
+# The memory estimate (held RSS + coefficients and composer data + workspace + the resident
+# memory one factorisation adds on a thread of its own per lane, made before the SSM) bounds the
+# measured peak: its terms are bounds (a second coefficient set for the ablations, twice the widest
+# order's coefficient vectors as workspace, a whole probe's memory for lane 0, whose thread may
+# reuse freed blocks), which on these cases left it 1.10-1.13x the peak (the solid's 1.128x in two
+# runs, 1.03-1.09x in six at 5,925 DOF); 1.6x allows the beams' and plates' run-to-run spread, and the
+# solid case is held to the 3-D target, within 20 % of its peak. Under
 # AddressSanitizer (`./ssmkit test --sanitize`) the peak also holds the sanitizer's shadow memory
 # (an eighth of every mapped byte) and its quarantine of freed blocks (up to 256 MB), which no
 # estimate of ssmkit's own memory contains: there the bound is not checked, and the run says so.
@@ -38,14 +41,8 @@ for c in r["cases"]:
     # cache the forced parts' factors, which the estimate does not count.
     e, peak = c["memory_estimate_mb"], c["ssm_peak_rss_mb"]
     assert peak <= c["peak_rss_mb"], c
-    # Known defect (open in the 3-D solids issue): the solid's estimate is not yet a bound; it came
-    # out 0.996x its SSM's peak in a fresh-clone run (the solid force's per-index quadrature-point
-    # data are undercounted). Its ratio is printed, not asserted, until the estimate counts them.
-    if c["model"] == "solid":
-        print(f"bench: {c['name']}: memory estimate {e:.1f} MB = {e / peak:.3f} x the SSM's peak {peak:.1f} MB "
-              "(not checked: the solid's estimate is known to undercount)")
-    elif not sanitized:
-        assert peak <= e <= 1.6 * peak, (c["name"], e, peak)
+    if not sanitized:
+        assert peak <= e <= (1.2 if c["model"] == "solid" else 1.6) * peak, (c["name"], e, peak)
     assert abs(c["memory_estimate_ratio"] - e / peak) <= 1e-9 * e / peak
 # The MORFE anchor: the SSM seconds over MORFE's per-order seconds, summed over orders 2..7.
 a = c = r["cases"][1]["anchor"]

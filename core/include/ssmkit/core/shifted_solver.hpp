@@ -143,7 +143,8 @@ struct ShiftedSolverStats {
   double worst_backward_error = 0, smallest_rcond = std::numeric_limits<double>::infinity();
   long refined_columns = 0, refinement_steps = 0;
   double largest_factor_mb = 0;  ///< the largest factor made so far (SparseFactorization::factor_megabytes)
-  /// The largest memory any factorisation so far held while it ran (SparseFactorization::peak_megabytes).
+  /// The largest memory any factorisation so far held while it ran: the backend's
+  /// (SparseFactorization::peak_megabytes) and the shifted matrix it was given.
   double largest_factorization_peak_mb = 0;
   /// Probes of backend = automatic this solver ran (ShiftedSolverOptions.auto_probe_min_size):
   /// each made two factorisations, both counted in factorizations and factor_seconds.

@@ -104,7 +104,7 @@ struct ShiftReport {
 /// factor per lane, its size measured by one numeric factorisation at a representative shift.
 struct SsmMemoryEstimate {
   double coefficients_mb = 0;  ///< MechanicalSsmBuilder::estimated_memory_mb()
-  double workspace_mb = 0;     ///< right-hand sides and compositions of the widest order: twice its coefficients
+  double workspace_mb = 0;     ///< right-hand sides and solves of the widest order: twice its coefficients' w_m, u_m
   double factor_mb = 0;        ///< one factor (L + U values and indices, and the matrix kept for the solve checks)
   /// What one factorisation holds while it runs (factor + the backend's working memory,
   /// SparseFactorization::peak_megabytes): >= factor_mb.
