@@ -123,6 +123,9 @@ const std::vector<BenchCase>& suite() {
       {"solid-23925-2d-o7", "solid", 160, {0}, 7, false, false, false, "morfe_beam_h27_23925_2d_o7", false, 2},
       {"solid-47925-2d-o7", "solid", 320, {0}, 7, false, false, false, "morfe_beam_h27_47925_2d_o7", false, 2},
       {"solid-77517-2d-o5", "solid", 160, {0}, 5, false, false, false, "morfe_beam_h27_77517_2d_o5", false, 4},
+      // The 77,517-DOF case's cross-section (4 x 4 cells) on a quarter of its length, no anchor:
+      // its profile at a size that runs in a minute (the 3-D fill per DOF is the big case's).
+      {"solid-19197-2d-o5", "solid", 40, {0}, 5, false, false, false, "", false, 4},
       // `ssmkit run` at about 10^3 DOF (quick) and at its own 10^4 DOF, one amplitude (6 mm).
       {"control-beam-1e3", "beam", 334, {0}, 7, true, false, false, "", true},
       {"control-beam-1e4", "beam", 3334, {0}, 7, false, false, false, "", true},

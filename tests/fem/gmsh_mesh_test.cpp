@@ -1,20 +1,25 @@
 // Gmsh meshes (gmsh_mesh.hpp): a transfinite hexahedral beam meshed by the Gmsh SDK from a .geo
 // script, written to .msh and read back through a config, is the box generator's mesh (the same
-// eigenvalues); tetrahedra generated from geometry; physical groups by name and tag; bad files.
+// eigenvalues); tetrahedra generated from geometry; physical groups by name and tag; a traction on
+// a physical surface of an unstructured tetrahedral mesh (patch test); bad files.
 #include <ssmkit/core/eigen_solver.hpp>
 #include <ssmkit/core/error.hpp>
 #include <ssmkit/fem/gmsh_mesh.hpp>
 #include <ssmkit/fem/model.hpp>
 #include <ssmkit/fem/solid_assembly.hpp>
+#include <ssmkit/fem/solid_force.hpp>
 
 #include "../error_message.hpp"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <Eigen/SparseCholesky>
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 
 namespace ssmkit::fem {
@@ -105,6 +110,61 @@ TEST(GmshMesh, TetrahedraGeneratedFromGeometry) {
   const double w = frequencies(tets, 1)(0), reference = frequencies(fine, 1)(0);
   EXPECT_GT(w, reference * (1 - 1e-9));
   EXPECT_LT(w, 1.02 * reference);
+}
+
+// Patch test on an unstructured Gmsh mesh: a 2 x 1.5 x 0.8 box meshed in tetrahedra from its
+// geometry (raised to tet10), its faces as physical surfaces. The symmetry planes x = 0, y = 0,
+// z = 0 hold u, v, w; a uniform traction s along u on the physical surface "Load" (x = Lx) makes
+// the homogeneous stress sigma_xx = s, u = s x / E, v = -nu s y / E, w = -nu s z / E: linear, so
+// every tetrahedron reproduces it when the load on the surface triangles is consistent, and K u = f
+// holds to rounding, eps cond(K): 1e-10 allows cond(K) ~1e6, far above that of these 982
+// well-shaped tet10 of size ~L/4 (the error came out 1.2e-14). The load's
+// resultant is s times the face's area exactly (the triangles tile the face). The group named by
+// its tag (12) is the same load.
+TEST(GmshMesh, TractionOnAPhysicalSurfaceGivesTheExactHomogeneousStress) {
+  ASSERT_TRUE(gmsh_available());
+  const double Lx = 2.0, Ly = 1.5, Lz = 0.8, E = 210.0, nu = 0.3, s = 0.7;
+  const std::string geo = write("traction_box.geo",
+                                "Lx = 2.0; Ly = 1.5; Lz = 0.8; Mesh.MeshSizeMax = 0.45;\n"
+                                "Point(1) = {0, 0, 0}; Point(2) = {Lx, 0, 0}; Point(3) = {Lx, Ly, 0}; Point(4) = {0, Ly, 0};\n"
+                                "Line(1) = {1, 2}; Line(2) = {2, 3}; Line(3) = {3, 4}; Line(4) = {4, 1};\n"
+                                "Curve Loop(1) = {1, 2, 3, 4}; Plane Surface(1) = {1};\n"
+                                "out[] = Extrude {0, 0, Lz} { Surface{1}; };\n"
+                                "Physical Volume(\"Box\", 1) = {out[1]};\n"
+                                "Physical Surface(\"SymX\", 10) = {out[5]};\n"
+                                "Physical Surface(\"SymY\", 11) = {out[2]};\n"
+                                "Physical Surface(\"SymZ\", 13) = {1};\n"
+                                "Physical Surface(\"Load\", 12) = {out[3]};\n");
+  const std::string msh = (folder() / "traction_box.msh").string();
+  write_gmsh_mesh(geo, msh, 2);
+  const auto config = [&](const std::string& group) {
+    std::ostringstream yaml;
+    yaml.precision(17);
+    yaml << "element: solid\nmesh: {file: traction_box.msh}\n"
+         << "material: {youngs_modulus: " << E << ", poisson_ratio: " << nu << ", density: 1.0}\n"
+         << "dirichlet:\n  - {group: SymX, components: [u]}\n  - {group: SymY, components: [v]}\n  - {group: SymZ, components: [w]}\n"
+         << "actuators:\n  - {name: pull, type: traction, group: " << group << ", direction: u, magnitude: " << s << "}\n"
+         << "outputs:\n  - {name: end_u, x: " << Lx << ", y: 0, z: 0, direction: u}\n";
+    return write("traction_box_" + group + ".yaml", yaml.str());
+  };
+  const FemModel model = build_model(load_model_config(config("Load")));
+  ASSERT_TRUE(model.solid_force);
+  EXPECT_EQ(model.solid_force->data().kind, SolidKind::tet10);
+  const MechanicalSystem& sys = model.system;
+  const Eigen::VectorXd f = sys.actuators.col(0);
+  EXPECT_NEAR(f.sum(), s * Ly * Lz, 1e-13 * s * Ly * Lz);  // every nonzero is a u component: the resultant along u
+  const FemModel by_tag = build_model(load_model_config(config("12")));
+  EXPECT_EQ((by_tag.system.actuators.col(0) - f).norm(), 0.0);
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(sys.K);
+  ASSERT_EQ(ldlt.info(), Eigen::Success);
+  const Eigen::VectorXd u = ldlt.solve(f);
+  Eigen::VectorXd exact(u.size());
+  for (Eigen::Index k = 0; k < u.size(); ++k) {
+    const Eigen::Index full = model.dofs.full_index(k), node = full / 3;
+    const int c = static_cast<int>(full % 3);
+    exact(k) = (c == 0 ? s / E : -nu * s / E) * model.mesh.nodes(node, c);
+  }
+  EXPECT_LT((u - exact).norm(), 1e-10 * exact.norm());
 }
 
 TEST(GmshMesh, BadFilesAndGroupsAreNamed) {
