@@ -30,7 +30,20 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Spectra 1.0 REQUIRED)
 find_package(SUNDIALS 6.4 REQUIRED)
+# Debian's Ceres links its builder's BLAS, ATLAS's libf77blas and libatlas (in its config, and
+# through the BLAS its FindSuiteSparse finds, which prefers ATLAS when it is installed). Ceres
+# itself calls only LAPACK, but a library that needs libf77blas.so.3 loads it before
+# libblas.so.3, and then its symbols serve every BLAS call of the process (UMFPACK's, CHOLMOD's
+# and MUMPS's frontal matrices: half the CPU of a 3-D solid's factorisation) with ATLAS's generic
+# kernels instead of the BLAS Debian's alternatives select for libblas.so.3 (OpenBLAS here). So
+# FindBLAS takes the generic libblas, and ATLAS's libraries are left out of Ceres's link.
+set(BLA_VENDOR Generic)
 find_package(Ceres 2.1 REQUIRED)
+get_target_property(ssmkit_ceres_libraries Ceres::ceres INTERFACE_LINK_LIBRARIES)
+if(ssmkit_ceres_libraries)
+  list(FILTER ssmkit_ceres_libraries EXCLUDE REGEX "/lib(f77blas|atlas)\\.so$")
+  set_target_properties(Ceres::ceres PROPERTIES INTERFACE_LINK_LIBRARIES "${ssmkit_ceres_libraries}")
+endif()
 find_package(yaml-cpp 0.7 REQUIRED)
 find_package(nlohmann_json 3.11 REQUIRED)
 find_package(fmt 9 REQUIRED)
