@@ -55,6 +55,7 @@
 #include <nlohmann/json.hpp>
 
 #include <fcntl.h>
+#include <malloc.h>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -386,47 +387,56 @@ json run_case(const BenchCase& c, int threads, double budget_mb, const std::stri
       tensor_build_s = seconds_since(t);
     }
   const cd s_rep = 2.0 * spectrum.eigenvalues(master.front());
-  // What a lane adds while it factorises and solves, measured: the estimate's probe factorises on
-  // a thread of its own, as the SSM's lanes do, and the resident memory it adds is sampled (the
-  // factor, the shifted matrix, the backend's working memory, the thread's malloc arena). A new
-  // thread allocates from an arena of its own with nothing freed in it to reuse, so this is more
-  // than the backends count: on MORFE's solid beam UMFPACK's factorisation alone added 13.6 MB
-  // resident where its own peak count (UMFPACK_PEAK_MEMORY) is 6.6 MB at 1,425 DOF, 52.6 against
-  // 27.2 MB at 5,925 (docs/BENCHMARKS.md, the memory estimate).
+  // What a lane adds while it factorises and solves, measured: the estimate's probe factorises
+  // at the representative shift once on this thread, where lane 0 works, and once on a thread of
+  // its own, as lanes 1.. do (a new thread allocates from a malloc arena of its own), each from a
+  // trimmed heap (malloc_trim: the free blocks the heap keeps resident, allocator.hpp, go back to
+  // the system, so that none of them hides a lane's memory), and the resident memory each adds
+  // is sampled: the factor, the shifted matrix, the backend's working memory, the arena's own.
+  // That is more than the backends count: on MORFE's solid beam UMFPACK's factorisation alone
+  // added 13.6 MB where its own peak count (UMFPACK_PEAK_MEMORY) is 6.6 MB at 1,425 DOF, 52.6
+  // against 27.2 MB at 5,925 (docs/BENCHMARKS.md, the memory estimate).
   ssm::SsmMemoryEstimate me;
-  const double before_probe_mb = current_rss_mb();
-  std::exception_ptr probe_error;
-  const double probe_peak_mb = peak_rss_during([&] {
-    std::thread([&] {
+  const auto lane_rss = [&](bool own_thread) {
+    malloc_trim(0);
+    const double before = current_rss_mb();
+    std::exception_ptr error;
+    const auto probe = [&] {
       try {
         me = builder->memory_estimate(s_rep);
       } catch (...) {
-        probe_error = std::current_exception();
+        error = std::current_exception();
       }
-    }).join();
-  });
-  if (probe_error) std::rethrow_exception(probe_error);
-  const double lane_rss_mb = std::max(0.0, probe_peak_mb - before_probe_mb);
+    };
+    const double peak = peak_rss_during([&] {
+      if (own_thread) std::thread(probe).join();
+      else probe();
+    });
+    if (error) std::rethrow_exception(error);
+    return std::max(0.0, peak - before);
+  };
+  const double lane0_rss_mb = lane_rss(false);
+  const double lane_rss_mb = me.lanes > 1 ? lane_rss(true) : 0.0;
   const int holds = c.ablations || c.tensor_ablation ? 2 : 1;  // the ablations keep the first expansion while they run theirs
   // (b): one 2N x 2N factor (on the 9,606-DOF plate 1.17e6 nonzeros, 23 MB, where the N x N
   // factor holds 24.7 MB), with its matrix and triplets: two N x N factors' worth.
   const double first_order_mb = c.ablations && model.system.strain.B.rows() == 0 ? 2 * me.factor_mb : 0.0;
-  // The probe's memory stays resident after it (the heap is not trimmed, allocator.hpp): its
-  // thread's arena, kept with it, serves the next thread that starts, the SSM's lane 1, and is in
-  // "held" below. So the lanes add at most one probe's worth each but one: lane 0 runs on this
-  // thread (its arena may hold reusable blocks, or not), lanes 2.. start arenas of their own.
-  const int fresh_lanes = std::max(1, me.lanes - 1);
+  // What is held is measured with the heap trimmed too: freed blocks of the assembly, the spectrum
+  // and the probes would otherwise be in "held" and serve some of the SSM's allocations, by how
+  // much depending on where they lie (on MORFE's beam anywhere from none to all of a lane's).
+  malloc_trim(0);
   const double held_mb = current_rss_mb(), high_water_mb = cli::peak_rss_mb();
   // The backends' own counts stay in as lower bounds (SparseFactorization::peak_megabytes: a
   // factorisation's working memory; ShiftedSolver adds the shifted matrix it was given).
-  const double factor_peak_mb = std::max({me.factor_mb, me.factorization_peak_mb, lane_rss_mb});
-  const double estimate_mb = std::max(high_water_mb, held_mb + holds * me.coefficients_mb + me.workspace_mb +
-                                                         fresh_lanes * factor_peak_mb + first_order_mb);
+  const double counted_mb = std::max(me.factor_mb, me.factorization_peak_mb);
+  const double lanes_mb = std::max(counted_mb, lane0_rss_mb) + (me.lanes - 1) * std::max(counted_mb, lane_rss_mb);
+  const double estimate_mb = std::max(high_water_mb, held_mb + holds * me.coefficients_mb + me.workspace_mb + lanes_mb + first_order_mb);
   const json estimate = {{"held_rss_mb", held_mb}, {"high_water_mb", high_water_mb}, {"coefficients_mb", me.coefficients_mb},
                          {"coefficient_sets", holds}, {"workspace_mb", me.workspace_mb}, {"factor_mb", me.factor_mb},
-                         {"factorization_peak_mb", me.factorization_peak_mb}, {"lane_rss_mb", lane_rss_mb},
-                         {"factor_peak_mb", factor_peak_mb}, {"lanes", me.lanes}, {"fresh_lanes", fresh_lanes},
-                         {"first_order_factor_mb", first_order_mb}, {"estimate_mb", estimate_mb}};
+                         {"factorization_peak_mb", me.factorization_peak_mb}, {"lane0_rss_mb", lane0_rss_mb},
+                         {"lane_rss_mb", lane_rss_mb}, {"lanes_mb", lanes_mb}, {"lanes", me.lanes},
+                         {"first_order_factor_mb", first_order_mb}, {"estimate_mb", estimate_mb},
+                         {"heap_free_mb", static_cast<double>(mallinfo2().fordblks) / (1024.0 * 1024.0)}};
   if (estimate_mb > budget_mb) return skip(estimate, estimate_mb);
 
   ssm::compute_ssm(study);

@@ -21,13 +21,14 @@ import csv, json, sys
 work, anchors = sys.argv[1], sys.argv[2]
 r = json.load(open(f"{work}/one/results.json"))
 assert [c["name"] for c in r["cases"]] == ["beam-1e3-2d-o7", "solid-1425-2d-o7", "plate-1e3-2d-o7"], r
-# The memory estimate (held RSS + coefficients and composer data + workspace + the resident
-# memory one factorisation adds on a thread of its own per lane, made before the SSM) bounds the
-# measured peak: its terms are bounds (a second coefficient set for the ablations, twice the widest
-# order's coefficient vectors as workspace, a whole probe's memory for lane 0, whose thread may
-# reuse freed blocks), which on these cases left it 1.10-1.13x the peak (the solid's 1.128x in two
-# runs, 1.03-1.09x in six at 5,925 DOF); 1.6x allows the beams' and plates' run-to-run spread, and the
-# solid case is held to the 3-D target, within 20 % of its peak. Under
+# The memory estimate (held RSS of a trimmed heap + coefficients and composer data + workspace +
+# per lane the resident memory one factorisation at the representative shift adds, measured on
+# the lane's own thread, made before the SSM) bounds the measured peak: its terms are bounds (a
+# second coefficient set for the ablations, twice the widest order's coefficient vectors as
+# workspace, every lane's factorisation at once), which on these cases left it 1.05-1.13x the peak
+# (the solid 1.13x in four runs; 1.04-1.06x in four at 5,925 DOF, 1.09x at 19,197); 1.6x allows
+# the beams' and plates' run-to-run spread, and the solid case is held to the 3-D target, within
+# 20 % of its peak. Under
 # AddressSanitizer (`./ssmkit test --sanitize`) the peak also holds the sanitizer's shadow memory
 # (an eighth of every mapped byte) and its quarantine of freed blocks (up to 256 MB), which no
 # estimate of ssmkit's own memory contains: there the bound is not checked, and the run says so.
