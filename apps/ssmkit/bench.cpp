@@ -74,6 +74,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstdio>
+#include <ctime>
 
 extern char** environ;
 
@@ -439,7 +440,16 @@ json run_case(const BenchCase& c, int threads, double budget_mb, const std::stri
                          {"heap_free_mb", static_cast<double>(mallinfo2().fordblks) / (1024.0 * 1024.0)}};
   if (estimate_mb > budget_mb) return skip(estimate, estimate_mb);
 
+  // CPU seconds of every thread of the process while the SSM runs: on a shared machine they
+  // tell what the SSM costs when its wall time is stretched by other processes.
+  const auto process_cpu_s = [] {
+    timespec t{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+    return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+  };
+  const double ssm_cpu_start = process_cpu_s();
   ssm::compute_ssm(study);
+  stages["ssm_cpu_s"] = process_cpu_s() - ssm_cpu_start;
   // The estimate is of the SSM's peak: the high-water mark when the SSM is done (the reduced
   // dynamics after it cache the forced parts' factors in the builder, which it does not count).
   const double ssm_peak_mb = cli::peak_rss_mb();

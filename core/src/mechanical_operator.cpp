@@ -78,7 +78,7 @@ struct MechanicalOperator::Impl {
   const Sparse* C = nullptr;  // never null: zero_C when C is 0 x 0
   const Sparse* K = nullptr;
   const Sparse* B = nullptr;  // strain form only
-  Sparse zero_C, Bt, alpha_M, absK, absC, absM, absB, absBt;
+  Sparse zero_C, Bt, alpha_M;
   double alpha = 0, beta = 0, g = 1;
   bool strain = false, magnitudes = false, compensated = false;
   std::optional<CompensatedPairProduct> strains, forces;  // compensated: -(B x + beta B v), -(B^T s + alpha M v) or -(K x + C v)
@@ -111,10 +111,6 @@ MechanicalOperator::MechanicalOperator(const Sparse& M, const Sparse& C, const S
     const double mmax = M.diagonal().cwiseAbs().maxCoeff();
     d.g = std::abs(options.reference_eigenvalue) * std::sqrt(mmax);
     if (!(d.g > 0 && std::isfinite(d.g))) d.g = 1;
-    if (d.magnitudes) {
-      d.absB = strain.B.cwiseAbs();
-      d.absBt = d.absB.transpose();
-    }
     if (d.compensated) {
       d.alpha_M = d.alpha * M;
       d.strains.emplace(strain.B, d.beta * strain.B);
@@ -123,13 +119,8 @@ MechanicalOperator::MechanicalOperator(const Sparse& M, const Sparse& C, const S
     d.sz.resize(strain.B.rows() + n);
   } else {
     require(K.rows() == n && K.cols() == n, "MechanicalOperator K", size_text(K), std::to_string(n) + "x" + std::to_string(n) + " like M");
-    if (d.magnitudes) {
-      d.absK = K.cwiseAbs();
-      d.absC = d.C->cwiseAbs();
-    }
     if (d.compensated) d.forces.emplace(K, *d.C);
   }
-  if (d.magnitudes) d.absM = M.cwiseAbs();
 }
 
 MechanicalOperator::MechanicalOperator(const MechanicalSystem& system, MechanicalOperatorOptions options)
@@ -181,9 +172,12 @@ Eigen::MatrixXcd MechanicalOperator::shifted(std::complex<double> s, const Eigen
 Eigen::MatrixXd MechanicalOperator::magnitude(std::complex<double> s, const Eigen::MatrixXd& ax) const {
   const Impl& d = *impl_;
   require(d.magnitudes, "MechanicalOperator::magnitude", "called", "an operator made with MechanicalOperatorOptions::magnitudes");
-  if (!d.strain) return d.absK * ax + std::abs(s) * (d.absC * ax) + std::norm(s) * (d.absM * ax);
-  const Eigen::MatrixXd bx = d.absB * ax;
-  return std::abs(1.0 + d.beta * s) * (d.absBt * bx) + std::abs(d.alpha * s + s * s) * (d.absM * ax);
+  // |A| x as a lazy expression: the products read A's values through the absolute value, so no
+  // copy of |K|, |C|, |M| is kept (on a 3-D solid they would be as large as K, C, M themselves).
+  const Sparse& M = *d.M;
+  if (!d.strain) return d.K->cwiseAbs() * ax + std::abs(s) * (d.C->cwiseAbs() * ax) + std::norm(s) * (M.cwiseAbs() * ax);
+  const Eigen::MatrixXd bx = d.B->cwiseAbs() * ax;
+  return std::abs(1.0 + d.beta * s) * (d.Bt.cwiseAbs() * bx) + std::abs(d.alpha * s + s * s) * (M.cwiseAbs() * ax);
 }
 
 Eigen::VectorXd MechanicalOperator::inertia_damping_stiffness(const Eigen::VectorXd& x, const Eigen::VectorXd& v,

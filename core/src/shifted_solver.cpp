@@ -79,8 +79,8 @@ void ShiftedSolverOptions::validate() const {
 // its Symbolic object, so factors of one analysis may be computed concurrently).
 struct ShiftedSolver::Shared {
   Eigen::Index n = 0;
-  Eigen::SparseMatrix<double> pattern;  // union pattern of K, C, M (values of K)
-  Eigen::VectorXd k, c, m;              // values of K, C, M on the union pattern
+  Eigen::SparseMatrix<double> pattern;  // K on the union pattern of K, C, M (its values are K's)
+  Eigen::VectorXd c, m;                 // values of C, M on the union pattern
   bool symmetric = false;
   bool symmetrised = false;  // k, c, m hold the symmetric parts of symmetric K, C, M (for MUMPS's LDL^T)
   std::mutex mutex;
@@ -132,8 +132,9 @@ struct ShiftedSolver::Impl {
   }
 
   Eigen::SparseMatrix<double> real_matrix(double s) const {
-    Eigen::SparseMatrix<double> a = shared->pattern;
-    Eigen::Map<Eigen::VectorXd>(a.valuePtr(), a.nonZeros()) = shared->k + s * shared->c + (s * s) * shared->m;
+    Eigen::SparseMatrix<double> a = shared->pattern;  // K's values: (K + s C) + s^2 M, entry by entry
+    Eigen::Map<Eigen::VectorXd> v(a.valuePtr(), a.nonZeros());
+    v = v + s * shared->c + (s * s) * shared->m;
     return a;
   }
   Eigen::SparseMatrix<std::complex<double>> complex_matrix(std::complex<double> s) const {
@@ -148,7 +149,8 @@ struct ShiftedSolver::Impl {
     std::copy_n(sh.pattern.innerIndexPtr(), nnz, a.innerIndexPtr());
     const std::complex<double> s2 = s * s;
     std::complex<double>* v = a.valuePtr();
-    for (Eigen::Index i = 0; i < a.nonZeros(); ++i) v[i] = sh.k[i] + s * sh.c[i] + s2 * sh.m[i];
+    const double* k = sh.pattern.valuePtr();
+    for (Eigen::Index i = 0; i < a.nonZeros(); ++i) v[i] = k[i] + s * sh.c[i] + s2 * sh.m[i];
     return a;
   }
 
@@ -627,7 +629,7 @@ ShiftedSolver::ShiftedSolver(Eigen::SparseMatrix<double> K, Eigen::SparseMatrix<
   };
   sh.pattern = u;
   sh.pattern.makeCompressed();
-  sh.k = on_union(K);
+  Eigen::Map<Eigen::VectorXd>(sh.pattern.valuePtr(), sh.pattern.nonZeros()) = on_union(K);
   sh.c = on_union(C);
   sh.m = on_union(M);
 }

@@ -38,8 +38,8 @@ struct MechanicalOperatorOptions {
   /// linear_force_negated sums every row in compensated (twice-working-precision) arithmetic,
   /// about 3x the flops of a plain product (MechanicalOde::compensated_linear_force says why).
   bool compensated = false;
-  /// Keep |K|, |C|, |M| (strain form: |B|, |B|^T, |M|) for magnitude(): nnz(K) + nnz(C) + nnz(M)
-  /// (strain form 2 nnz(B) + nnz(M)) more doubles.
+  /// Allow magnitude() (|K|, |C|, |M|, strain form |B|, |B|^T, |M|, applied from the matrices
+  /// themselves: no copies kept).
   bool magnitudes = false;
   /// A typical eigenvalue of the system (the slowest master mode's), rad/s: scales the strain
   /// block of the augmented solve, g = |lambda_ref| sqrt(max diag M) (g = 1 when that is 0 or
