@@ -32,6 +32,14 @@ add_dependencies(ssmkit_python ssmkit_python_files)
 # for the default prefix); an absolute path (e.g. a virtual environment's site-packages) also works.
 set(SSMKIT_PYTHON_INSTALL_DIR lib/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/dist-packages
     CACHE PATH "Where cmake --install puts the Python package ssmkit (relative: under the prefix)")
-set_target_properties(ssmkit_python PROPERTIES INSTALL_RPATH ${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_LIBDIR})
+# The installed module finds the installed libraries relative to itself (any --prefix given to
+# cmake --install), or by absolute path when the package goes outside the prefix.
+if(IS_ABSOLUTE "${SSMKIT_PYTHON_INSTALL_DIR}")
+  set(python_rpath "${CMAKE_INSTALL_FULL_LIBDIR}")
+else()
+  file(RELATIVE_PATH to_libdir "/prefix/${SSMKIT_PYTHON_INSTALL_DIR}/ssmkit" "/prefix/${CMAKE_INSTALL_LIBDIR}")
+  set(python_rpath "$ORIGIN/${to_libdir}")
+endif()
+set_target_properties(ssmkit_python PROPERTIES INSTALL_RPATH "${python_rpath}")
 install(TARGETS ssmkit_python LIBRARY DESTINATION ${SSMKIT_PYTHON_INSTALL_DIR}/ssmkit)
 install(FILES ${python_files} DESTINATION ${SSMKIT_PYTHON_INSTALL_DIR}/ssmkit)

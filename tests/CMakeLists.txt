@@ -57,6 +57,12 @@ if(TARGET ssmkit_python)
   add_test(NAME python.pytest COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
   set_tests_properties(python.pytest PROPERTIES LABELS python TIMEOUT 600
     ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;SSMKIT_CLI=$<TARGET_FILE:ssmkit_cli>;SSMKIT_SOURCE_DIR=${PROJECT_SOURCE_DIR};SSMKIT_TEST_OUTPUT_DIR=${CMAKE_CURRENT_BINARY_DIR}/output")
+  # cmake --install into a scratch prefix: the installed package imports and runs a study.
+  add_test(NAME python.install
+    COMMAND ${CMAKE_COMMAND} -DSSMKIT_BINARY_DIR=${PROJECT_BINARY_DIR} -DPYTHON=${Python3_EXECUTABLE}
+      -DPYTHON_INSTALL_DIR=${SSMKIT_PYTHON_INSTALL_DIR} -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/python-install
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/python/install/run_install_test.cmake)
+  set_tests_properties(python.install PROPERTIES LABELS "python;install" TIMEOUT 300)
 endif()
 
 # Tests of the repository's scripts (tests/scripts/*.sh SCRIPT WORKDIR): the first-run set-up of
