@@ -11,6 +11,8 @@
 #include "model_source.hpp"
 #include "output_files.hpp"
 #include "ssm_job.hpp"
+#include "numpy_views.hpp"
+#include "study_run.hpp"
 
 #include <ssmkit/core/black_box_force.hpp>
 #include <ssmkit/core/error.hpp>
@@ -41,6 +43,8 @@ namespace py = pybind11;
 namespace {
 
 using namespace ssmkit;
+using python::owned_array;
+using python::view_of;
 
 /// The tool's SIGINT/SIGTERM handlers for the lifetime of the object, Python's before and after.
 class ToolSignals {
@@ -94,31 +98,34 @@ class Model {
   double setup_seconds() const { return source_->setup_seconds(); }
   const std::string& config() const { return config_; }
 
-  /// The slowest `count` modes (the spectrum `ssmkit ssm` uses: shift-invert Lanczos, the
-  /// strain form when the model has one, the model's Rayleigh damping).
-  py::dict modes(int count) const {
-    require(count >= 1 && count < system().dof(), "Model.modes: count", count,
-            "1 .. " + std::to_string(system().dof() - 1) + " (fewer than the free DOF)");
-    ssm::MechanicalSpectrum spectrum;
-    {
-      const py::gil_scoped_release release;
-      ssm::MechanicalSpectrumOptions o;
-      o.count = count;
-      o.rayleigh = system().rayleigh;
-      spectrum = ssm::mechanical_spectrum(system(), o, system().strain.B);
-    }
-    py::dict d;
-    d["frequencies_rad_s"] = spectrum.frequencies;
-    d["damping_ratios"] = spectrum.damping_ratios;
-    d["eigenvalues"] = spectrum.eigenvalues;
-    d["shapes"] = spectrum.modes;
-    return d;
-  }
-
  private:
   std::string config_;
   std::unique_ptr<cli::ModelSource> source_;
 };
+
+/// The slowest `count` modes of a system (the spectrum `ssmkit ssm` uses: shift-invert Lanczos,
+/// the strain form when the system has one, its Rayleigh damping): frequencies, damping ratios,
+/// eigenvalues, and the shapes and complex eigenvectors as views of the spectrum, which they keep alive.
+py::dict modes_of(const MechanicalSystem& system, int count, const std::string& where) {
+  require(count >= 1 && count < system.dof(), where + ": count", count,
+          "1 .. " + std::to_string(system.dof() - 1) + " (fewer than the free DOF)");
+  auto spectrum = std::make_shared<ssm::MechanicalSpectrum>();
+  {
+    const py::gil_scoped_release release;
+    ssm::MechanicalSpectrumOptions o;
+    o.count = count;
+    o.rayleigh = system.rayleigh;
+    *spectrum = ssm::mechanical_spectrum(system, o, system.strain.B);
+  }
+  const py::object owner = py::cast(spectrum);
+  py::dict d;
+  d["frequencies_rad_s"] = view_of(spectrum->frequencies, owner);
+  d["damping_ratios"] = view_of(spectrum->damping_ratios, owner);
+  d["eigenvalues"] = view_of(spectrum->eigenvalues, owner);
+  d["shapes"] = view_of(spectrum->modes, owner);
+  d["vectors"] = view_of(spectrum->vectors, owner);
+  return d;
+}
 
 /// A Python callable kept by C++ callbacks that may outlive any GIL-holding scope: its last
 /// owner releases it with the GIL held.
@@ -181,88 +188,6 @@ std::shared_ptr<MechanicalSystem> make_system(const Eigen::SparseMatrix<double>&
   return s;
 }
 
-/// The SSM study's stages on one system, as `ssmkit ssm` runs them (ssm/study.hpp), kept together:
-/// the builder refers to the system and the spectrum.
-struct StudyRun {
-  std::shared_ptr<const MechanicalSystem> system;
-  ssm::StudySpectrum spectrum;
-  ssm::SsmStudy ssm;
-  std::optional<ssm::ReducedDynamicsStudy> reduced;
-  std::optional<ssm::FullModelCheck> check;
-  std::vector<std::string> json;  ///< each stage's to_json(), in order
-};
-
-std::shared_ptr<StudyRun> run_study(std::shared_ptr<const MechanicalSystem> system, const std::vector<int>& master_modes,
-                                    const std::vector<int>& orders, int modes, const std::string& style, int output,
-                                    const std::optional<py::dict>& forcing, int check_frequencies, int check_periods, bool free_decay) {
-  auto run = std::make_shared<StudyRun>();
-  run->system = std::move(system);
-  const MechanicalSystem& sys = *run->system;
-  require(!orders.empty(), "ssm_study: orders", "[]", "at least one order");
-  const int top = *std::max_element(orders.begin(), orders.end());
-  ssm::StudyForcing f;
-  bool forced = false;
-  if (forcing) {
-    const py::dict& d = *forcing;
-    forced = true;
-    const int load = d.contains("load") ? d["load"].cast<int>() : 0;
-    require(load >= 0 && load < sys.actuators.cols(), "ssm_study: forcing['load']", load,
-            "a load column 0.." + std::to_string(sys.actuators.cols() - 1));
-    f.shape = sys.actuators.col(load);
-    if (load < static_cast<int>(sys.actuator_names.size())) f.name = sys.actuator_names[static_cast<std::size_t>(load)];
-    if (d.contains("eps")) f.eps = d["eps"].cast<double>();
-    if (d.contains("harmonic")) f.harmonic = d["harmonic"].cast<int>();
-    if (d.contains("omega_range")) {
-      const auto r = d["omega_range"].cast<std::vector<double>>();
-      require(r.size() == 2, "ssm_study: forcing['omega_range']", r.size(), "[low, high] (multiples of the first master frequency)");
-      f.omega_low = r[0];
-      f.omega_high = r[1];
-    }
-    if (d.contains("points")) f.points = d["points"].cast<int>();
-  }
-  const py::gil_scoped_release release;
-  ssm::SpectrumForOrderOptions so;
-  so.order = top;
-  so.count = modes;
-  so.master_modes.clear();
-  for (int m : master_modes) so.master_modes.push_back(m - 1);
-  so.where = "ssm_study";
-  run->spectrum = ssm::spectrum_for_order(sys, so);
-  run->json.push_back(run->spectrum.to_json());
-  ssm::MechanicalSsmOptions mo;
-  mo.order = top;
-  if (style == "graph") mo.style = ssm::ParametrizationStyle::graph;
-  else require(style == "normal_form", "ssm_study: style", style, "normal_form or graph");
-  run->ssm = ssm::study_ssm(sys, run->spectrum, mo);
-  run->json.push_back(run->ssm.to_json(run->spectrum));
-  if (sys.outputs.rows() > 0) {
-    ssm::ReducedDynamicsOptions ro;
-    ro.orders = orders;
-    ro.output_row = output;
-    if (forced) ro.forcing = f;
-    ro.where = "ssm_study";
-    run->reduced = ssm::study_reduced_dynamics(sys, run->spectrum, run->ssm, ro);
-    run->json.push_back(run->reduced->to_json());
-    ssm::FullModelCheckOptions vo;
-    vo.frequencies = check_frequencies;
-    vo.periods = check_periods;
-    vo.free_decay = free_decay;
-    run->check = ssm::check_on_full_model(sys, run->ssm, *run->reduced, vo);
-    run->json.push_back(run->check->to_json());
-  }
-  return run;
-}
-
-/// A dense Eigen matrix handed to numpy without a copy: the array owns the moved-in matrix.
-py::array_t<double> to_numpy(Eigen::MatrixXd&& a) {
-  auto* owner = new Eigen::MatrixXd(std::move(a));
-  py::capsule free_when_done(owner, [](void* p) { delete static_cast<Eigen::MatrixXd*>(p); });
-  // Eigen is column-major: strides (8, 8 rows).
-  return py::array_t<double>({owner->rows(), owner->cols()},
-                             {static_cast<py::ssize_t>(sizeof(double)), static_cast<py::ssize_t>(sizeof(double) * owner->rows())},
-                             owner->data(), free_when_done);
-}
-
 /// The full model M x'' + C x' + K x + f(x) = g(t) from (x0, v0), CVODE (the tool's full-model
 /// runs: MechanicalOde::of, its strain form when the system has one), g a Python callable of t.
 py::dict integrate_full_model(const MechanicalSystem& system, const Eigen::VectorXd& x0, const Eigen::VectorXd& v0,
@@ -294,8 +219,8 @@ py::dict integrate_full_model(const MechanicalSystem& system, const Eigen::Vecto
   }
   py::dict d;
   d["times"] = tr.times;
-  d["x"] = to_numpy(Eigen::MatrixXd(tr.states.topRows(n)));
-  d["v"] = to_numpy(Eigen::MatrixXd(tr.states.bottomRows(tr.states.rows() - n)));
+  d["x"] = owned_array(Eigen::MatrixXd(tr.states.topRows(n)));
+  d["v"] = owned_array(Eigen::MatrixXd(tr.states.bottomRows(tr.states.rows() - n)));
   d["success"] = tr.summary.success;
   d["message"] = tr.summary.message;
   d["steps"] = tr.summary.steps;
@@ -361,30 +286,23 @@ PYBIND11_MODULE(_ssmkit, m) {
       "The `ssmkit control` job (config '' = the embedded default): writes its files into `out` and returns "
       "results.json's text.");
 
+  // The owner of the arrays Model.modes and System.modes return.
+  py::class_<ssm::MechanicalSpectrum, std::shared_ptr<ssm::MechanicalSpectrum>>(m, "Spectrum")
+      .def_property_readonly("method", [](const ssm::MechanicalSpectrum& s) { return s.method; });
+
   py::class_<MechanicalSystem, std::shared_ptr<MechanicalSystem>>(m, "System")
       .def(py::init(&make_system), py::arg("M"), py::arg("K"), py::arg("C") = std::nullopt, py::arg("rayleigh") = std::nullopt,
            py::arg("force") = py::none(), py::arg("loads") = Eigen::MatrixXd(), py::arg("load_names") = std::vector<std::string>{},
            py::arg("outputs") = std::nullopt, py::arg("output_names") = std::vector<std::string>{}, py::arg("amplitude_scale") = 0.0,
            py::arg("force_step") = 0.0)
       .def_property_readonly("dof", &MechanicalSystem::dof)
+      .def("modes", [](const MechanicalSystem& self, int count) { return modes_of(self, count, "System.modes"); }, py::arg("count") = 10)
+      .def_readonly("load_names", &MechanicalSystem::actuator_names)
+      .def_readonly("output_names", &MechanicalSystem::output_names)
       .def("force_calls", [](const MechanicalSystem& s) {
         const auto* box = dynamic_cast<const BlackBoxForce*>(s.force.get());
         return box ? box->calls() : 0L;
       }, "Evaluations of the Python force so far (0 for a built force).");
-
-  py::class_<StudyRun, std::shared_ptr<StudyRun>>(m, "StudyRun")
-      .def_readonly("json", &StudyRun::json)
-      .def_property_readonly("order", [](const StudyRun& r) { return r.ssm.ssm.order(); })
-      .def_property_readonly("dimension", [](const StudyRun& r) { return r.ssm.ssm.dimension(); })
-      .def("displacement_at", [](const StudyRun& r, const Eigen::VectorXcd& p, int order) {
-        require(p.size() == r.ssm.ssm.dimension(), "displacement_at: p", p.size(), "the SSM's dimension " + std::to_string(r.ssm.ssm.dimension()));
-        return Eigen::VectorXcd(r.ssm.ssm.displacement_at(p, order));
-      }, py::arg("p"), py::arg("order") = 0, "W(p) truncated at `order` (0: the whole expansion): real for conjugate p.")
-      .def("reduced_at", [](const StudyRun& r, const Eigen::VectorXcd& p, int order) {
-        require(p.size() == r.ssm.ssm.dimension(), "reduced_at: p", p.size(), "the SSM's dimension " + std::to_string(r.ssm.ssm.dimension()));
-        return Eigen::VectorXcd(r.ssm.ssm.reduced_at(p, order));
-      }, py::arg("p"), py::arg("order") = 0, "R(p): the reduced dynamics p' = R(p).")
-      .def_property_readonly("master_eigenvalues", [](const StudyRun& r) { return Eigen::VectorXcd(r.ssm.ssm.master_eigenvalues()); });
 
   m.def("_integrate_system", [](const std::shared_ptr<MechanicalSystem>& s, const Eigen::VectorXd& x0, const Eigen::VectorXd& v0,
                                  const Eigen::VectorXd& times, const py::object& forcing, double rtol, double atol) {
@@ -394,18 +312,24 @@ PYBIND11_MODULE(_ssmkit, m) {
                                 const py::object& forcing, double rtol, double atol) {
     return integrate_full_model(model.system(), x0, v0, times, forcing, rtol, atol);
   });
-  m.def("_study_model", [](const Model& model, const std::vector<int>& masters, const std::vector<int>& orders, int modes,
-                           const std::string& style, int output, const std::optional<py::dict>& forcing, int frequencies, int periods,
-                           bool free_decay) {
-    // The model outlives nothing here: the study keeps its own copy of the system.
-    return run_study(std::make_shared<MechanicalSystem>(model.system()), masters, orders, modes, style, output, forcing, frequencies,
-                     periods, free_decay);
+  // The study's arguments as ssm_study passes them (python/ssmkit/__init__.py): every key of StudyArguments.
+  const auto study_arguments = [](const std::vector<int>& masters, const std::vector<int>& orders, int modes, const std::string& style,
+                                  int output, const std::optional<py::dict>& forcing, int frequencies, int periods, bool free_decay) {
+    return python::StudyArguments{masters, orders, modes, style, output, forcing, frequencies, periods, free_decay};
+  };
+  m.def("_study_model", [study_arguments](const Model& model, const std::vector<int>& masters, const std::vector<int>& orders, int modes,
+                                          const std::string& style, int output, const std::optional<py::dict>& forcing, int frequencies,
+                                          int periods, bool free_decay) {
+    // The study keeps its own copy of the system: the model may go first.
+    return python::run_study(std::make_shared<MechanicalSystem>(model.system()),
+                             study_arguments(masters, orders, modes, style, output, forcing, frequencies, periods, free_decay));
   });
-  m.def("_study_system", [](const std::shared_ptr<MechanicalSystem>& system, const std::vector<int>& masters, const std::vector<int>& orders,
-                            int modes, const std::string& style, int output, const std::optional<py::dict>& forcing, int frequencies,
-                            int periods, bool free_decay) {
-    return run_study(system, masters, orders, modes, style, output, forcing, frequencies, periods, free_decay);
+  m.def("_study_system", [study_arguments](const std::shared_ptr<MechanicalSystem>& system, const std::vector<int>& masters,
+                                           const std::vector<int>& orders, int modes, const std::string& style, int output,
+                                           const std::optional<py::dict>& forcing, int frequencies, int periods, bool free_decay) {
+    return python::run_study(system, study_arguments(masters, orders, modes, style, output, forcing, frequencies, periods, free_decay));
   });
+  python::bind_study(m);
 
   py::class_<Model>(m, "Model")
       .def(py::init<const std::string&, const std::vector<std::string>&>(), py::arg("config"),
@@ -427,5 +351,6 @@ PYBIND11_MODULE(_ssmkit, m) {
         require(x.size() == self.system().dof(), "Model.force: x", x.size(), "N = " + std::to_string(self.system().dof()));
         return (*self.system().force)(x);
       }, py::arg("x"), "The nonlinear internal force f(x) (numpy array of N).")
-      .def("modes", &Model::modes, py::arg("count") = 10, "The slowest modes: frequencies, damping ratios, eigenvalues, shapes.");
+      .def("modes", [](const Model& self, int count) { return modes_of(self.system(), count, "Model.modes"); }, py::arg("count") = 10,
+           "The slowest modes: frequencies, damping ratios, eigenvalues, shapes (views of the spectrum).");
 }

@@ -124,7 +124,9 @@ class Model:
         return self._model.force(_np.asarray(x, dtype=float))
 
     def modes(self, count: int = 10) -> dict:
-        """The `count` slowest modes: frequencies_rad_s, damping_ratios, eigenvalues, shapes (N x count)."""
+        """The `count` slowest modes: frequencies_rad_s, damping_ratios, eigenvalues, shapes (N x count, the
+        undamped M-orthonormal shapes), vectors (N x eigenvalues, complex): read-only views of the spectrum
+        the C++ side computed (no copy; each array's base keeps it alive)."""
         return self._model.modes(int(count))
 
     def __repr__(self) -> str:
@@ -179,15 +181,33 @@ class System:
         return self._system.dof
 
     @property
+    def load_names(self) -> list[str]:
+        return self._system.load_names
+
+    @property
+    def output_names(self) -> list[str]:
+        return self._system.output_names
+
+    @property
     def force_calls(self) -> int:
         """Evaluations of the Python force so far."""
         return self._system.force_calls()
 
+    def modes(self, count: int = 10) -> dict:
+        """The `count` slowest modes, as Model.modes."""
+        return self._system.modes(int(count))
+
 
 class Study:
-    """The SSM study of a model or system (ssm_study): `results` is the dict `ssmkit ssm` writes
-    (spectrum, SSM, reduced dynamics, backbone, forced response, full-model check); the SSM itself
-    stays available for W(p) and R(p)."""
+    """The SSM study of a model or system (ssm_study).
+
+    `results` is the dict `ssmkit ssm` writes as results.json (spectrum, SSM, reduced dynamics,
+    backbone, forced response, full-model check). The same results as numpy: every table is a dict
+    of columns named by results.json's keys, one row per point of every reported order (`order` is
+    a column: ``t["amplitude"][t["order"] == 7]`` is results["backbone_by_order"]["7"]'s amplitudes).
+    The SSM's coefficients (W, V, R, master_vectors) and the spectrum's shapes are read-only views
+    of the study's own memory, no copy; an array keeps the study alive (its `.base`).
+    """
 
     def __init__(self, run):
         self._run = run
@@ -197,38 +217,149 @@ class Study:
 
     @property
     def order(self) -> int:
+        """The SSM's (highest) order."""
         return self._run.order
+
+    @property
+    def dimension(self) -> int:
+        """The SSM's dimension d (2 per master mode)."""
+        return self._run.dimension
 
     @property
     def master_eigenvalues(self) -> _np.ndarray:
         return self._run.master_eigenvalues
 
+    @property
+    def W(self) -> _np.ndarray:
+        """The displacement coefficients w_m (N x len(exponents), complex): W(p) = sum_m w_m p^m (a view)."""
+        return self._run.W
+
+    @property
+    def V(self) -> _np.ndarray:
+        """The velocity coefficients u_m (N x len(exponents), complex): V(p) = sum_m u_m p^m (a view)."""
+        return self._run.V
+
+    @property
+    def R(self) -> _np.ndarray:
+        """The reduced dynamics' coefficients R_m (d x len(exponents), complex): p' = sum_m R_m p^m (a view)."""
+        return self._run.R
+
+    @property
+    def exponents(self) -> _np.ndarray:
+        """The multi-indices m (len x d, int) of the columns of W, V and R, over (q_1, conj q_1, q_2, ...)."""
+        return self._run.exponents
+
+    @property
+    def master_vectors(self) -> _np.ndarray:
+        """The master eigenvectors phi_j (N x d, complex; a view)."""
+        return self._run.master_vectors
+
+    @property
+    def spectrum(self) -> dict:
+        """eigenvalues, natural_frequencies_rad_s, damping_ratios, shapes (N x modes), vectors (N x eigenvalues)
+        of every computed mode (views), master_modes (1-based)."""
+        return self._run.spectrum
+
+    @property
+    def multimode(self) -> bool:
+        """A 2m-D SSM of m >= 2 master pairs (its tables carry every output and master pair)."""
+        return self._run.multimode
+
+    @property
+    def output_names(self) -> list:
+        """The outputs of the `amplitudes` columns (multimode), else the system's outputs."""
+        return self._run.output_names
+
+    @property
+    def backbone(self) -> dict:
+        """2-D SSM: order, amplitude (at the study's output), frequency_rad_s, damping, rho.
+        2m-D: order, branch, frequency_rad_s, amplitude, amplitudes (points x outputs), master_amplitudes
+        (points x pairs), family (list of str)."""
+        return self._run.backbone
+
+    @property
+    def frc(self) -> dict:
+        """The forced response. 2-D SSM: order, omega_rad_s, amplitude, stable, branch, rho, trusted.
+        2m-D: order, omega_rad_s, amplitude (at the study's output), stable, branch, amplitudes (points x
+        outputs), master_amplitudes, modal_amplitudes (points x pairs), states (points x 2m), decay."""
+        return self._run.frc
+
+    @property
+    def bifurcations(self) -> dict:
+        """Folds, Hopf and branch points of a 2m-D SSM's forced response: type (list), order, branch,
+        segment, omega_rad_s, amplitude, frequency_rad_s (Hopf: the modulation's; else 0)."""
+        return self._run.bifurcations
+
+    @property
+    def invariance_residual(self) -> dict:
+        """order, rho, amplitude, relative_residual: the invariance residual on the full model along the backbone."""
+        return self._run.invariance_residual
+
+    @property
+    def reduced_dynamics(self) -> dict:
+        """Every nonzero coefficient of R: row, exponents (k x d), coefficient (complex)."""
+        return self._run.reduced_dynamics
+
+    @property
+    def gamma(self) -> _np.ndarray:
+        """The normal form's gamma_k (complex; 2-D normal-form SSMs)."""
+        return self._run.gamma
+
+    @property
+    def output_coefficients(self) -> _np.ndarray:
+        """Y_m = h^T w_m at the study's output over the exponents (complex)."""
+        return self._run.output_coefficients
+
+    @property
+    def validation(self) -> Union[None, dict]:
+        """The full-model check: forced_steady_states (columns as results.json's validation), free_decay
+        {times, full, rom (views), rho0, relative_rms_error, ...}; None for a system without outputs."""
+        return self._run.validation
+
     def displacement_at(self, p, order: int = 0) -> _np.ndarray:
         """W(p) (N): the SSM's displacement at the reduced coordinates p (real for conjugate pairs)."""
         return self._run.displacement_at(_np.asarray(p, dtype=complex), int(order))
+
+    def velocity_at(self, p, order: int = 0) -> _np.ndarray:
+        """V(p) (N): the SSM's velocity at p."""
+        return self._run.velocity_at(_np.asarray(p, dtype=complex), int(order))
 
     def reduced_at(self, p, order: int = 0) -> _np.ndarray:
         """R(p): the reduced vector field p' = R(p)."""
         return self._run.reduced_at(_np.asarray(p, dtype=complex), int(order))
 
 
-def ssm_study(model, master_modes=(1,), orders=(3, 5, 7), modes: int = 10, style: str = "normal_form", output: int = 0,
+def _index(names, value, what: str) -> int:
+    """A row/column given by index or by name."""
+    if isinstance(value, str):
+        if value not in names:
+            raise Error(f"{what} = {value}: one of {list(names)}")
+        return list(names).index(value)
+    return int(value)
+
+
+def ssm_study(model, master_modes=(1,), orders=(3, 5, 7), modes: int = 10, style: str = "normal_form", output=0,
               forcing: Union[None, dict] = None, validation: Union[None, dict] = None) -> Study:
     """The SSM study of `ssmkit ssm` on a Model (from a config) or a System (from arrays), as library calls.
 
-    forcing: {"load": column, "eps": ..., "harmonic": 1, "omega_range": (0.9, 1.1), "points": 2000} (None: backbones only);
-    validation: {"frequencies": 3, "periods": 10, "free_decay": True} (full-model checks).
+    The arguments are the keys of a config's `ssm:` section. output: an output's index or name;
+    forcing: {"load": index or name, "eps": ..., "harmonic": 1, "omega_range": (0.9, 1.1), "points": 2000}
+    (None: backbones only); validation: {"frequencies": 3, "periods": 10, "free_decay": True} (full-model checks).
     """
+    if not isinstance(model, (Model, System)):
+        raise TypeError("ssm_study: a ssmkit.Model or ssmkit.System")
     v = {"frequencies": 3, "periods": 10, "free_decay": True}
     v.update(validation or {})
-    args = (list(master_modes), list(orders), int(modes), str(style), int(output), None if forcing is None else dict(forcing),
-            int(v["frequencies"]), int(v["periods"]), bool(v["free_decay"]))
+    if forcing is not None:
+        forcing = dict(forcing)
+        if "load" in forcing:
+            forcing["load"] = _index(model.load_names, forcing["load"], "ssm_study: forcing['load']")
+    args = (list(master_modes), list(orders), int(modes), str(style), _index(model.output_names, output, "ssm_study: output"),
+            forcing, int(v["frequencies"]), int(v["periods"]), bool(v["free_decay"]))
     if isinstance(model, Model):
         study = Study(_ssmkit._study_model(model._model, *args))
-    elif isinstance(model, System):
-        study = Study(_ssmkit._study_system(model._system, *args))
     else:
-        raise TypeError("ssm_study: a ssmkit.Model or ssmkit.System")
+        study = Study(_ssmkit._study_system(model._system, *args))
     study.results.update({"dof": model.dof, "orders": list(orders), "style": str(style)})
     return study
 

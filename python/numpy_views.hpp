@@ -1,0 +1,79 @@
+// Results handed to numpy: large matrices as read-only views onto the C++ object that owns them
+// (no copy; the array's base is that object's Python handle, so the owner lives while any view
+// does), results moved into an array that owns them, and tables of structs as numpy columns.
+#pragma once
+
+#include <ssmkit/core/error.hpp>
+
+#include <Eigen/Core>
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+
+#include <cstddef>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace ssmkit::python {
+
+namespace py = pybind11;
+
+/// A read-only numpy view of a column-major Eigen matrix (rows x cols; a vector: 1-D) that lives
+/// inside the C++ object `owner` wraps: the array's base is `owner`, which it keeps alive.
+template <class Derived>
+py::array view_of(const Eigen::PlainObjectBase<Derived>& m, py::handle owner) {
+  using Scalar = typename Derived::Scalar;
+  static_assert(!Derived::IsRowMajor || Derived::ColsAtCompileTime == 1, "column-major matrices only");
+  const auto size = static_cast<py::ssize_t>(sizeof(Scalar));
+  py::array a = Derived::ColsAtCompileTime == 1
+                    ? py::array(py::dtype::of<Scalar>(), {static_cast<py::ssize_t>(m.rows())}, {size}, m.data(), owner)
+                    : py::array(py::dtype::of<Scalar>(), {static_cast<py::ssize_t>(m.rows()), static_cast<py::ssize_t>(m.cols())},
+                                {size, size * static_cast<py::ssize_t>(m.rows())}, m.data(), owner);
+  py::detail::array_proxy(a.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
+  return a;
+}
+
+/// A dense matrix moved into the array that owns it (a capsule frees it with the array): no copy.
+template <class Scalar>
+py::array owned_array(Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>&& a) {
+  using Matrix = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;
+  auto* owner = new Matrix(std::move(a));
+  const py::capsule free_when_done(owner, [](void* p) { delete static_cast<Matrix*>(p); });
+  const auto size = static_cast<py::ssize_t>(sizeof(Scalar));
+  return py::array(py::dtype::of<Scalar>(), {static_cast<py::ssize_t>(owner->rows()), static_cast<py::ssize_t>(owner->cols())},
+                   {size, size * static_cast<py::ssize_t>(owner->rows())}, owner->data(), free_when_done);
+}
+
+/// One field of every row as a 1-D numpy array (a copy: tables are small).
+template <class Row, class Field>
+auto column(const std::vector<Row>& rows, Field field) {
+  using Value = std::decay_t<decltype(field(rows.front()))>;
+  py::array_t<Value> a(static_cast<py::ssize_t>(rows.size()));
+  auto* out = a.mutable_data();
+  for (std::size_t i = 0; i < rows.size(); ++i) out[i] = field(rows[i]);
+  return a;
+}
+
+/// A vector field of every row as a rows x length array (a copy); `length` is what every row holds
+/// (an ssmkit::Error otherwise: a table is rectangular).
+template <class Row, class Field>
+py::array_t<double> matrix_column(const std::vector<Row>& rows, Field field, Eigen::Index length, const std::string& name) {
+  py::array_t<double> a({static_cast<py::ssize_t>(rows.size()), static_cast<py::ssize_t>(length)});
+  auto out = a.mutable_unchecked<2>();
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const Eigen::VectorXd& v = field(rows[i]);
+    require(v.size() == length, name + " row " + std::to_string(i), v.size(), "values for " + std::to_string(length) + " columns");
+    for (Eigen::Index k = 0; k < length; ++k) out(static_cast<py::ssize_t>(i), k) = v(k);
+  }
+  return a;
+}
+
+/// Strings of every row as a list.
+template <class Row, class Field>
+py::list string_column(const std::vector<Row>& rows, Field field) {
+  py::list l;
+  for (const Row& r : rows) l.append(std::string(field(r)));
+  return l;
+}
+
+}  // namespace ssmkit::python

@@ -1,0 +1,49 @@
+// The SSM study of one system as the Python package runs it (ssm/study.hpp, stage by stage as
+// `ssmkit ssm` does) and its results as numpy (study_run.cpp binds them: tables of the reduced
+// dynamics, the SSM's coefficients as views of the study's own memory).
+#pragma once
+
+#include <ssmkit/core/mechanical_system.hpp>
+#include <ssmkit/ssm/study.hpp>
+
+#include <pybind11/pybind11.h>
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace ssmkit::python {
+
+namespace py = pybind11;
+
+/// The study's stages on one system, kept together: the builder refers to the system and the spectrum.
+struct StudyRun {
+  std::shared_ptr<const MechanicalSystem> system;
+  ssm::StudySpectrum spectrum;
+  ssm::SsmStudy ssm;
+  std::optional<ssm::ReducedDynamicsStudy> reduced;
+  std::optional<ssm::FullModelCheck> check;
+  std::vector<std::string> json;  ///< each stage's to_json(), in order
+};
+
+/// What ssm_study passes on: the keys of the `ssm:` section of a config (apps/ssmkit/ssm_config.hpp).
+struct StudyArguments {
+  std::vector<int> master_modes{1};  ///< 1-based
+  std::vector<int> orders{3, 5, 7};
+  int modes = 10;
+  std::string style = "normal_form";
+  int output = 0;                    ///< row of system.outputs
+  std::optional<py::dict> forcing;   ///< {"load", "eps", "harmonic", "omega_range", "points"}
+  int check_frequencies = 3;
+  int check_periods = 10;
+  bool free_decay = true;
+};
+
+/// Runs the stages with the GIL released (the force's Python callable takes it back per call).
+std::shared_ptr<StudyRun> run_study(std::shared_ptr<const MechanicalSystem> system, const StudyArguments& arguments);
+
+/// The class StudyRun and the module's _study_system.
+void bind_study(py::module_& m);
+
+}  // namespace ssmkit::python
