@@ -10,6 +10,7 @@
 #include "control_job.hpp"
 #include "model_source.hpp"
 #include "output_files.hpp"
+#include "ssm_config.hpp"
 #include "ssm_job.hpp"
 #include "numpy_views.hpp"
 #include "study_run.hpp"
@@ -87,11 +88,13 @@ std::string run_job(Job&& job) {
 /// A model built from a config (or a user's model's files), kept alive by Python.
 class Model {
  public:
-  Model(const std::string& config, const std::vector<std::string>& overrides) : config_(config) {
+  Model(const std::string& config, const std::vector<std::string>& overrides)
+      : config_(config), tree_(fem::load_config(config, overrides)) {
     fem::BuildOptions build;
     build.check_positive_definite = false;
-    source_ = std::make_unique<cli::ModelSource>(fem::load_config(config, overrides), build);
+    source_ = std::make_unique<cli::ModelSource>(tree_, build);
   }
+  const fem::ConfigTree& tree() const { return tree_; }
   const MechanicalSystem& system() const { return source_->system(); }
   std::string description() const { return source_->description(); }
   std::string element() const { return source_->element(); }
@@ -100,8 +103,43 @@ class Model {
 
  private:
   std::string config_;
+  fem::ConfigTree tree_;
   std::unique_ptr<cli::ModelSource> source_;
 };
+
+/// The config's `ssm:` section (apps/ssmkit/ssm_config.hpp, its defaults where a key is missing)
+/// as ssm_study's keyword arguments: ssm_study(model, **arguments) runs what `ssmkit ssm` runs.
+py::dict ssm_arguments(const fem::ConfigTree& tree) {
+  const cli::SsmJobConfig c = cli::parse_ssm_config(tree);
+  py::dict d;
+  if (c.master_frequency_range.empty()) d["master_modes"] = c.master_modes;
+  else d["master_frequency_range"] = c.master_frequency_range;
+  d["orders"] = c.orders;
+  d["modes"] = c.modes;
+  d["style"] = ssm::to_string(c.style);
+  if (!c.output.empty()) d["output"] = c.output;
+  if (c.forcing.enabled) {
+    py::dict f;
+    f["load"] = c.forcing.load;
+    f["eps"] = c.forcing.eps;
+    f["harmonic"] = c.forcing.harmonic;
+    f["omega_range"] = py::make_tuple(c.forcing.omega_low, c.forcing.omega_high);
+    f["points"] = c.forcing.points;
+    d["forcing"] = f;
+  } else {
+    d["forcing"] = py::none();
+  }
+  py::dict b;
+  b["points"] = c.backbone.points;
+  b["max_amplitude"] = c.backbone.max_amplitude;
+  d["backbone"] = b;
+  py::dict v;
+  v["frequencies"] = c.validation.frequencies;
+  v["periods"] = c.validation.periods;
+  v["free_decay"] = c.validation.free_decay;
+  d["validation"] = v;
+  return d;
+}
 
 /// The slowest `count` modes of a system (the spectrum `ssmkit ssm` uses: shift-invert Lanczos,
 /// the strain form when the system has one, its Rayleigh damping): frequencies, damping ratios,
@@ -313,21 +351,26 @@ PYBIND11_MODULE(_ssmkit, m) {
     return integrate_full_model(model.system(), x0, v0, times, forcing, rtol, atol);
   });
   // The study's arguments as ssm_study passes them (python/ssmkit/__init__.py): every key of StudyArguments.
-  const auto study_arguments = [](const std::vector<int>& masters, const std::vector<int>& orders, int modes, const std::string& style,
-                                  int output, const std::optional<py::dict>& forcing, int frequencies, int periods, bool free_decay) {
-    return python::StudyArguments{masters, orders, modes, style, output, forcing, frequencies, periods, free_decay};
-  };
-  m.def("_study_model", [study_arguments](const Model& model, const std::vector<int>& masters, const std::vector<int>& orders, int modes,
-                                          const std::string& style, int output, const std::optional<py::dict>& forcing, int frequencies,
-                                          int periods, bool free_decay) {
+  py::class_<python::StudyArguments>(m, "StudyArguments")
+      .def(py::init<>())
+      .def_readwrite("master_modes", &python::StudyArguments::master_modes)
+      .def_readwrite("master_frequency_range", &python::StudyArguments::master_frequency_range)
+      .def_readwrite("orders", &python::StudyArguments::orders)
+      .def_readwrite("modes", &python::StudyArguments::modes)
+      .def_readwrite("style", &python::StudyArguments::style)
+      .def_readwrite("output", &python::StudyArguments::output)
+      .def_readwrite("forcing", &python::StudyArguments::forcing)
+      .def_readwrite("backbone_points", &python::StudyArguments::backbone_points)
+      .def_readwrite("backbone_max_amplitude", &python::StudyArguments::backbone_max_amplitude)
+      .def_readwrite("check_frequencies", &python::StudyArguments::check_frequencies)
+      .def_readwrite("check_periods", &python::StudyArguments::check_periods)
+      .def_readwrite("free_decay", &python::StudyArguments::free_decay);
+  m.def("_study_model", [](const Model& model, const python::StudyArguments& arguments) {
     // The study keeps its own copy of the system: the model may go first.
-    return python::run_study(std::make_shared<MechanicalSystem>(model.system()),
-                             study_arguments(masters, orders, modes, style, output, forcing, frequencies, periods, free_decay));
+    return python::run_study(std::make_shared<MechanicalSystem>(model.system()), arguments);
   });
-  m.def("_study_system", [study_arguments](const std::shared_ptr<MechanicalSystem>& system, const std::vector<int>& masters,
-                                           const std::vector<int>& orders, int modes, const std::string& style, int output,
-                                           const std::optional<py::dict>& forcing, int frequencies, int periods, bool free_decay) {
-    return python::run_study(system, study_arguments(masters, orders, modes, style, output, forcing, frequencies, periods, free_decay));
+  m.def("_study_system", [](const std::shared_ptr<MechanicalSystem>& system, const python::StudyArguments& arguments) {
+    return python::run_study(system, arguments);
   });
   python::bind_study(m);
 
@@ -335,6 +378,7 @@ PYBIND11_MODULE(_ssmkit, m) {
       .def(py::init<const std::string&, const std::vector<std::string>&>(), py::arg("config"),
            py::arg("overrides") = std::vector<std::string>{}, py::call_guard<py::gil_scoped_release>())
       .def_property_readonly("config", &Model::config)
+      .def_property_readonly("ssm_arguments", [](const Model& self) { return ssm_arguments(self.tree()); })
       .def_property_readonly("description", &Model::description)
       .def_property_readonly("element", &Model::element)
       .def_property_readonly("setup_seconds", &Model::setup_seconds)

@@ -214,6 +214,7 @@ std::shared_ptr<StudyRun> run_study(std::shared_ptr<const MechanicalSystem> syst
   so.count = a.modes;
   so.master_modes.clear();
   for (int m : a.master_modes) so.master_modes.push_back(m - 1);
+  so.master_frequency_range = a.master_frequency_range;
   so.where = "ssm_study";
   run->spectrum = ssm::spectrum_for_order(sys, so);
   run->json.push_back(run->spectrum.to_json());
@@ -227,6 +228,8 @@ std::shared_ptr<StudyRun> run_study(std::shared_ptr<const MechanicalSystem> syst
     ssm::ReducedDynamicsOptions ro;
     ro.orders = a.orders;
     ro.output_row = a.output;
+    ro.backbone_points = a.backbone_points;
+    ro.backbone_max_amplitude = a.backbone_max_amplitude;
     ro.forcing = forcing;
     ro.where = "ssm_study";
     run->reduced = ssm::study_reduced_dynamics(sys, run->spectrum, run->ssm, ro);

@@ -30,11 +30,14 @@ struct StudyRun {
 /// What ssm_study passes on: the keys of the `ssm:` section of a config (apps/ssmkit/ssm_config.hpp).
 struct StudyArguments {
   std::vector<int> master_modes{1};  ///< 1-based
+  std::vector<double> master_frequency_range;  ///< rad/s [low, high]: every computed mode in it (empty: master_modes)
   std::vector<int> orders{3, 5, 7};
   int modes = 10;
   std::string style = "normal_form";
   int output = 0;                    ///< row of system.outputs
   std::optional<py::dict> forcing;   ///< {"load", "eps", "harmonic", "omega_range", "points"}
+  int backbone_points = 60;
+  double backbone_max_amplitude = 0;  ///< output amplitude; 0: the trusted domain's edge
   int check_frequencies = 3;
   int check_periods = 10;
   bool free_decay = true;

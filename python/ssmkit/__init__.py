@@ -129,6 +129,11 @@ class Model:
         the C++ side computed (no copy; each array's base keeps it alive)."""
         return self._model.modes(int(count))
 
+    @property
+    def ssm_arguments(self) -> dict:
+        """The config's `ssm:` section as ssm_study's keyword arguments (defaults where a key is missing)."""
+        return self._model.ssm_arguments
+
     def __repr__(self) -> str:
         return f"ssmkit.Model({self._model.config!r}: {self.description}, {self.dof} free DOF)"
 
@@ -339,28 +344,43 @@ def _index(names, value, what: str) -> int:
 
 
 def ssm_study(model, master_modes=(1,), orders=(3, 5, 7), modes: int = 10, style: str = "normal_form", output=0,
-              forcing: Union[None, dict] = None, validation: Union[None, dict] = None) -> Study:
+              forcing: Union[None, dict] = None, validation: Union[None, dict] = None, backbone: Union[None, dict] = None,
+              master_frequency_range=None) -> Study:
     """The SSM study of `ssmkit ssm` on a Model (from a config) or a System (from arrays), as library calls.
 
-    The arguments are the keys of a config's `ssm:` section. output: an output's index or name;
+    The arguments are the keys of a config's `ssm:` section (``ssm_study(model, **model.ssm_arguments)``
+    runs what `ssmkit ssm` runs on the model's config). output: an output's index or name;
     forcing: {"load": index or name, "eps": ..., "harmonic": 1, "omega_range": (0.9, 1.1), "points": 2000}
-    (None: backbones only); validation: {"frequencies": 3, "periods": 10, "free_decay": True} (full-model checks).
+    (None: backbones only); validation: {"frequencies": 3, "periods": 10, "free_decay": True} (full-model
+    checks; 0 / False: none); backbone: {"points": 60, "max_amplitude": 0 (the trusted domain's edge)};
+    master_frequency_range: (low, high) rad/s, every computed mode in it as masters instead of master_modes.
     """
     if not isinstance(model, (Model, System)):
         raise TypeError("ssm_study: a ssmkit.Model or ssmkit.System")
-    v = {"frequencies": 3, "periods": 10, "free_decay": True}
-    v.update(validation or {})
+    a = _ssmkit.StudyArguments()
+    a.master_modes = [int(m) for m in master_modes]
+    if master_frequency_range is not None:
+        a.master_frequency_range = [float(f) for f in master_frequency_range]
+    a.orders = [int(o) for o in orders]
+    a.modes = int(modes)
+    a.style = str(style)
+    a.output = _index(model.output_names, output, "ssm_study: output")
     if forcing is not None:
         forcing = dict(forcing)
         if "load" in forcing:
             forcing["load"] = _index(model.load_names, forcing["load"], "ssm_study: forcing['load']")
-    args = (list(master_modes), list(orders), int(modes), str(style), _index(model.output_names, output, "ssm_study: output"),
-            forcing, int(v["frequencies"]), int(v["periods"]), bool(v["free_decay"]))
+        a.forcing = forcing
+    b = {"points": 60, "max_amplitude": 0.0}
+    b.update(backbone or {})
+    a.backbone_points, a.backbone_max_amplitude = int(b["points"]), float(b["max_amplitude"])
+    v = {"frequencies": 3, "periods": 10, "free_decay": True}
+    v.update(validation or {})
+    a.check_frequencies, a.check_periods, a.free_decay = int(v["frequencies"]), int(v["periods"]), bool(v["free_decay"])
     if isinstance(model, Model):
-        study = Study(_ssmkit._study_model(model._model, *args))
+        study = Study(_ssmkit._study_model(model._model, a))
     else:
-        study = Study(_ssmkit._study_system(model._system, *args))
-    study.results.update({"dof": model.dof, "orders": list(orders), "style": str(style)})
+        study = Study(_ssmkit._study_system(model._system, a))
+    study.results.update({"dof": model.dof, "orders": list(a.orders), "style": str(style)})
     return study
 
 

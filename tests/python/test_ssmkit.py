@@ -4,9 +4,7 @@ Run by CTest (tests/CMakeLists.txt: python.pytest) with PYTHONPATH on build/pyth
 SSMKIT_SOURCE_DIR, SSMKIT_TEST_OUTPUT_DIR in the environment.
 """
 import json
-import math
 import os
-import re
 import signal
 import subprocess
 import threading
@@ -18,59 +16,7 @@ import scipy.linalg
 
 import ssmkit
 
-SOURCE = os.environ["SSMKIT_SOURCE_DIR"]
-OUTPUT = os.environ["SSMKIT_TEST_OUTPUT_DIR"]
-CLI = os.environ["SSMKIT_CLI"]
-BEAM = os.path.join(SOURCE, "data/configs/ssmtool-vonkarman-beam.yaml")
-# Keys that measure this run (time, memory), not its mathematics: the rule of the tool's own
-# before/after comparisons (a key's unit suffix says what it is).
-VOLATILE = re.compile(r"(_s|seconds|wall_time_s|peak_rss_mb|memory_mb|_mb|overhead_ratio|_cpu_s)$")
-
-
-def volatile(key):
-    return VOLATILE.search(key) is not None
-
-
-def compare(a, b, path="results"):
-    """Structure exact; numbers equal to 1e-9 of their scale: two processes differ by rounding only
-    (their heaps differ, so the order of some reductions does: measured ~1e-13)."""
-    if isinstance(a, dict):
-        assert isinstance(b, dict), path
-        keys_a = {k for k in a if not volatile(k)}
-        keys_b = {k for k in b if not volatile(k)}
-        assert keys_a == keys_b, f"{path}: keys differ: {sorted(keys_a ^ keys_b)}"
-        for k in keys_a:
-            compare(a[k], b[k], f"{path}.{k}")
-    elif isinstance(a, list):
-        assert isinstance(b, list) and len(a) == len(b), f"{path}: lengths {len(a)} vs {len(b) if isinstance(b, list) else b}"
-        scale = max((abs(x) for x in a if isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x)), default=1.0)
-        for i, (x, y) in enumerate(zip(a, b)):
-            if isinstance(x, (int, float)) and not isinstance(x, bool) and isinstance(y, (int, float)):
-                assert x == y or abs(x - y) <= 1e-9 * max(scale, abs(x)), f"{path}[{i}]: {x} vs {y}"
-            else:
-                compare(x, y, f"{path}[{i}]")
-    elif isinstance(a, float) and isinstance(b, (int, float)):
-        assert a == b or abs(a - b) <= 1e-9 * max(abs(a), abs(b)), f"{path}: {a} vs {b}"
-    else:
-        assert a == b, f"{path}: {a!r} vs {b!r}"
-
-
-def test_run_ssm_gives_the_command_line_tools_results():
-    sets = ["ssm.validation.frequencies=1", "ssm.validation.periods=4"]
-    cli_out = os.path.join(OUTPUT, "python-cli-beam")
-    py_out = os.path.join(OUTPUT, "python-py-beam")
-    subprocess.run([CLI, "ssm", BEAM, "--out", cli_out, "--no-plots"] + [a for s in sets for a in ("--set", s)],
-                   check=True, capture_output=True)
-    with open(os.path.join(cli_out, "results.json")) as f:
-        cli = json.load(f)
-    py = ssmkit.run_ssm(BEAM, overrides=sets, out=py_out)
-    with open(os.path.join(py_out, "results.json")) as f:
-        written = json.load(f)
-    assert py == written  # the returned dict is the file
-    assert py["complete"] is True
-    compare(cli, py)
-
-
+from reference import BEAM, OUTPUT, SOURCE
 def test_model_matrices_and_modes_against_a_dense_eigen_solve():
     model = ssmkit.load_model(BEAM, overrides={"mesh.elements": 12})
     n = model.dof
@@ -200,7 +146,7 @@ def test_a_python_force_that_fails_is_an_error_naming_the_call():
         return model.force(x)
 
     with pytest.raises(ssmkit.Error, match="element 7 inverted"):
-        system = ssmkit.System(model.M, model.K, force=broken, force_step=10.0)
+        ssmkit.System(model.M, model.K, force=broken, force_step=10.0)
     with pytest.raises(ssmkit.Error, match="an array of N"):
         ssmkit.System(model.M, model.K, force=lambda x: x[:3] ** 2)
     with pytest.raises(ssmkit.Error, match="linear part"):
