@@ -10,7 +10,7 @@ find_package(Python3 REQUIRED COMPONENTS Interpreter Development.Module)
 find_package(pybind11 2.10 REQUIRED CONFIG)
 
 set(package_dir ${PROJECT_BINARY_DIR}/python/ssmkit)
-pybind11_add_module(ssmkit_python MODULE module.cpp study_run.cpp)
+pybind11_add_module(ssmkit_python MODULE module.cpp study_run.cpp control_run.cpp)
 set_target_properties(ssmkit_python PROPERTIES OUTPUT_NAME _ssmkit LIBRARY_OUTPUT_DIRECTORY ${package_dir})
 target_compile_options(ssmkit_python PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
 ssmkit_sanitize(ssmkit_python)

@@ -7,7 +7,9 @@
 // (a flag the job reads at each stage boundary, where it stops with the finished files kept);
 // the job's Interrupted then becomes KeyboardInterrupt, and Python's handlers come back after the
 // call. ssmkit::Error becomes ssmkit.Error with the same message.
+#include "control_config.hpp"
 #include "control_job.hpp"
+#include "control_run.hpp"
 #include "model_source.hpp"
 #include "output_files.hpp"
 #include "ssm_config.hpp"
@@ -138,6 +140,50 @@ py::dict ssm_arguments(const fem::ConfigTree& tree) {
   v["periods"] = c.validation.periods;
   v["free_decay"] = c.validation.free_decay;
   d["validation"] = v;
+  return d;
+}
+
+/// The config's `control:` section (apps/ssmkit/control_config.hpp) as control_study's keyword
+/// arguments (outputs and the actuator by name): control_study(model, **arguments) runs what
+/// `ssmkit control` runs.
+py::dict control_arguments(const fem::ConfigTree& tree) {
+  const cli::ControlJobConfig c = cli::parse_control_config(tree);
+  py::dict d;
+  d["actuator"] = c.actuator;
+  d["feedback_displacements"] = c.feedback_displacements;
+  d["feedback_velocities"] = c.feedback_velocities;
+  d["tracked"] = c.tracked;
+  d["master_modes"] = c.master_modes;
+  d["ssm_order"] = c.ssm_order;
+  d["parametric_order"] = c.parametric_order;
+  d["modes"] = c.modes;
+  d["threads"] = c.threads;
+  d["damping_ratio"] = c.damping_ratio;
+  py::dict law;
+  law["frequency"] = c.law.frequency;
+  law["taylor_order"] = c.law.taylor_order;
+  law["harmonics"] = c.law.harmonics;
+  law["fit_gains"] = c.law.fit_gains;
+  law["gain_regularization"] = c.law.gain_regularization;
+  d["law"] = law;
+  py::dict reference;
+  reference["frequency"] = c.reference.frequency;
+  reference["amplitudes"] = c.reference.amplitudes;
+  d["reference"] = reference;
+  py::dict fit;
+  fit["steps_per_period"] = c.fit.steps_per_period;
+  fit["periodicity_weight"] = c.fit.periodicity_weight;
+  fit["effort_bound"] = c.fit.effort_bound;
+  fit["effort_weight"] = c.fit.effort_weight;
+  fit["max_iterations"] = c.fit.max_iterations;
+  d["fit"] = fit;
+  py::dict check;
+  check["periods"] = c.check.periods;
+  check["measure_periods"] = c.check.measure_periods;
+  check["samples_per_period"] = c.check.samples_per_period;
+  check["relative_tolerance"] = c.check.relative_tolerance;
+  check["divergence_bound"] = c.check.divergence_bound;
+  d["check"] = check;
   return d;
 }
 
@@ -374,11 +420,20 @@ PYBIND11_MODULE(_ssmkit, m) {
   });
   python::bind_study(m);
 
+  python::bind_control(m);
+  m.def("_control_model", [](const Model& model, const python::ControlArguments& arguments) {
+    return python::run_control_study(std::make_shared<MechanicalSystem>(model.system()), arguments, python::stage_checkpoint);
+  });
+  m.def("_control_system", [](const std::shared_ptr<MechanicalSystem>& system, const python::ControlArguments& arguments) {
+    return python::run_control_study(system, arguments, python::stage_checkpoint);
+  });
+
   py::class_<Model>(m, "Model")
       .def(py::init<const std::string&, const std::vector<std::string>&>(), py::arg("config"),
            py::arg("overrides") = std::vector<std::string>{}, py::call_guard<py::gil_scoped_release>())
       .def_property_readonly("config", &Model::config)
       .def_property_readonly("ssm_arguments", [](const Model& self) { return ssm_arguments(self.tree()); })
+      .def_property_readonly("control_arguments", [](const Model& self) { return control_arguments(self.tree()); })
       .def_property_readonly("description", &Model::description)
       .def_property_readonly("element", &Model::element)
       .def_property_readonly("setup_seconds", &Model::setup_seconds)

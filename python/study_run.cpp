@@ -200,6 +200,11 @@ py::dict validation_table(const ssm::FullModelCheck& c, py::handle owner) {
 
 }  // namespace
 
+void stage_checkpoint(const std::string&) {
+  const py::gil_scoped_acquire acquire;
+  if (PyErr_CheckSignals() != 0) throw py::error_already_set();
+}
+
 std::shared_ptr<StudyRun> run_study(std::shared_ptr<const MechanicalSystem> system, const StudyArguments& a) {
   auto run = std::make_shared<StudyRun>();
   run->system = std::move(system);
@@ -209,6 +214,7 @@ std::shared_ptr<StudyRun> run_study(std::shared_ptr<const MechanicalSystem> syst
   std::optional<ssm::StudyForcing> forcing;
   if (a.forcing) forcing = forcing_of(sys, *a.forcing);
   const py::gil_scoped_release release;
+  stage_checkpoint("the spectrum");
   ssm::SpectrumForOrderOptions so;
   so.order = top;
   so.count = a.modes;
@@ -218,6 +224,7 @@ std::shared_ptr<StudyRun> run_study(std::shared_ptr<const MechanicalSystem> syst
   so.where = "ssm_study";
   run->spectrum = ssm::spectrum_for_order(sys, so);
   run->json.push_back(run->spectrum.to_json());
+  stage_checkpoint("the SSM");
   ssm::MechanicalSsmOptions mo;
   mo.order = top;
   if (a.style == "graph") mo.style = ssm::ParametrizationStyle::graph;
@@ -225,6 +232,7 @@ std::shared_ptr<StudyRun> run_study(std::shared_ptr<const MechanicalSystem> syst
   run->ssm = ssm::study_ssm(sys, run->spectrum, mo);
   run->json.push_back(run->ssm.to_json(run->spectrum));
   if (sys.outputs.rows() > 0) {
+    stage_checkpoint("the reduced dynamics");
     ssm::ReducedDynamicsOptions ro;
     ro.orders = a.orders;
     ro.output_row = a.output;
@@ -238,6 +246,7 @@ std::shared_ptr<StudyRun> run_study(std::shared_ptr<const MechanicalSystem> syst
     vo.frequencies = a.check_frequencies;
     vo.periods = a.check_periods;
     vo.free_decay = a.free_decay;
+    vo.checkpoint = stage_checkpoint;
     run->check = ssm::check_on_full_model(sys, run->ssm, *run->reduced, vo);
     run->json.push_back(run->check->to_json());
   }

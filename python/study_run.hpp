@@ -43,6 +43,10 @@ struct StudyArguments {
   bool free_decay = true;
 };
 
+/// A stage boundary of a library call (it holds no GIL): Python's pending signals are handled there,
+/// so that Ctrl-C raises KeyboardInterrupt (thrown on as py::error_already_set) before the next stage.
+void stage_checkpoint(const std::string& next_stage);
+
 /// Runs the stages with the GIL released (the force's Python callable takes it back per call).
 std::shared_ptr<StudyRun> run_study(std::shared_ptr<const MechanicalSystem> system, const StudyArguments& arguments);
 

@@ -24,7 +24,8 @@ import numpy as _np
 from ._ssmkit import Error, __version__  # noqa: F401
 from . import _ssmkit
 
-__all__ = ["Error", "Model", "System", "Study", "integrate", "load_model", "ssm_study", "run_ssm", "run_control", "__version__"]
+__all__ = ["Error", "Model", "System", "Study", "ControlStudy", "integrate", "load_model", "ssm_study", "control_study", "run_ssm",
+           "run_control", "__version__"]
 
 Overrides = Union[None, Mapping[str, Any], Sequence[str]]
 
@@ -128,6 +129,11 @@ class Model:
         undamped M-orthonormal shapes), vectors (N x eigenvalues, complex): read-only views of the spectrum
         the C++ side computed (no copy; each array's base keeps it alive)."""
         return self._model.modes(int(count))
+
+    @property
+    def control_arguments(self) -> dict:
+        """The config's `control:` section as control_study's keyword arguments (an Error without one)."""
+        return self._model.control_arguments
 
     @property
     def ssm_arguments(self) -> dict:
@@ -370,17 +376,119 @@ def ssm_study(model, master_modes=(1,), orders=(3, 5, 7), modes: int = 10, style
         if "load" in forcing:
             forcing["load"] = _index(model.load_names, forcing["load"], "ssm_study: forcing['load']")
         a.forcing = forcing
-    b = {"points": 60, "max_amplitude": 0.0}
-    b.update(backbone or {})
+    b = _options("ssm_study: backbone", backbone, {"points": 60, "max_amplitude": 0.0})
     a.backbone_points, a.backbone_max_amplitude = int(b["points"]), float(b["max_amplitude"])
-    v = {"frequencies": 3, "periods": 10, "free_decay": True}
-    v.update(validation or {})
+    v = _options("ssm_study: validation", validation, {"frequencies": 3, "periods": 10, "free_decay": True})
     a.check_frequencies, a.check_periods, a.free_decay = int(v["frequencies"]), int(v["periods"]), bool(v["free_decay"])
     if isinstance(model, Model):
         study = Study(_ssmkit._study_model(model._model, a))
     else:
         study = Study(_ssmkit._study_system(model._system, a))
     study.results.update({"dof": model.dof, "orders": list(a.orders), "style": str(style)})
+    return study
+
+
+def _options(where: str, given, defaults: dict) -> dict:
+    """A dict argument's keys over its defaults; an unknown key is an Error naming it."""
+    out = dict(defaults)
+    for key, value in dict(given or {}).items():
+        if key not in defaults:
+            raise Error(f"{where}['{key}'] = {value!r}: one of {', '.join(defaults)}")
+        out[key] = value
+    return out
+
+
+class ControlStudy:
+    """Periodic tracking control designed on the SSM (control_study).
+
+    `results` is the dict `ssmkit control` writes as results.json (law, ROMs, every reference
+    amplitude's two designs with their full-model checks). As numpy: `sweep` (sweep.csv's columns,
+    one row per amplitude, NaN where a design was not checked) and `cases`: per amplitude
+    {"reference_amplitude", "ssm", "linear"}, each design {"status", "coefficients", "orbit_start",
+    "fit": {"times", "tracked", "control" (the ROM's periodic orbit)}, "full_model": {"times",
+    "feedback" (outputs x samples), "observed" (the tracked output), "control", "rmse", "relative_rmse",
+    "peak_control", ...}}; the series are read-only views of the run's memory (each keeps it alive).
+    """
+
+    def __init__(self, run):
+        self._run = run
+        self.results: dict = {}
+        for part in run.json:
+            _merge(self.results, _json.loads(part))
+
+    @property
+    def omega(self) -> float:
+        """The law's and the references' Omega, rad/s."""
+        return self._run.omega
+
+    @property
+    def coefficient_names(self) -> list:
+        """The law's coefficients in the order of each design's `coefficients`."""
+        return self.results["coefficient_names"]
+
+    @property
+    def sweep(self) -> dict:
+        return self._run.sweep
+
+    @property
+    def cases(self) -> list:
+        return self._run.cases
+
+
+def control_study(model, actuator=0, feedback_displacements=(), feedback_velocities=(), tracked=0, master_modes=(1,),
+                  ssm_order: int = 5, parametric_order: int = 3, modes: int = 10, threads: int = 0, damping_ratio: float = 0.05,
+                  law: Union[None, dict] = None, reference: Union[None, dict] = None, fit: Union[None, dict] = None,
+                  check: Union[None, dict] = None) -> ControlStudy:
+    """The control study of `ssmkit control` on a Model or System, as library calls: the SSM of the
+    masters to ssm_order, a Taylor-Fourier law designed on the SSM ROM and on the linear modal ROM
+    for each reference A cos(Omega t), both checked on the full model in closed loop.
+
+    The arguments are the keys of a config's `control:` section (``control_study(model,
+    **model.control_arguments)`` runs what `ssmkit control` runs); outputs and the actuator by
+    index or name. law: {"frequency": 0 (the reference's), "taylor_order": 1, "harmonics": [0, 1],
+    "fit_gains": False, "gain_regularization": 0.01}; reference: {"frequency": 1.0 (x w_1),
+    "amplitudes": [1e-3]}; fit: {"steps_per_period": 200, "periodicity_weight": 10, "effort_bound": 0,
+    "effort_weight": 10, "max_iterations": 100}; check: {"periods": 20, "measure_periods": 3,
+    "samples_per_period": 64, "relative_tolerance": 1e-7, "divergence_bound": 1.0}.
+    """
+    if not isinstance(model, (Model, System)):
+        raise TypeError("control_study: a ssmkit.Model or ssmkit.System")
+    law = _options("control_study: law", law, {"frequency": 0.0, "taylor_order": 1, "harmonics": [0, 1], "fit_gains": False,
+                                               "gain_regularization": 0.01})
+    reference = _options("control_study: reference", reference, {"frequency": 1.0, "amplitudes": [1e-3]})
+    fit = _options("control_study: fit", fit, {"steps_per_period": 200, "periodicity_weight": 10.0, "effort_bound": 0.0,
+                                               "effort_weight": 10.0, "max_iterations": 100})
+    check = _options("control_study: check", check, {"periods": 20, "measure_periods": 3, "samples_per_period": 64,
+                                                     "relative_tolerance": 1e-7, "divergence_bound": 1.0})
+    if law["frequency"] and float(law["frequency"]) != float(reference["frequency"]):
+        raise Error(f"control_study: law['frequency'] = {law['frequency']}: 0 or the reference's frequency "
+                    f"{reference['frequency']} (the law cannot track a reference of another period)")
+    a = _ssmkit.ControlArguments()
+    outputs = model.output_names
+    a.actuator = _index(model.load_names, actuator, "control_study: actuator")
+    a.feedback_displacements = [_index(outputs, o, "control_study: feedback_displacements") for o in feedback_displacements]
+    a.feedback_velocities = [_index(outputs, o, "control_study: feedback_velocities") for o in feedback_velocities]
+    a.tracked = _index(outputs, tracked, "control_study: tracked")
+    a.master_modes = [int(m) for m in master_modes]
+    a.ssm_order, a.parametric_order, a.modes, a.threads = int(ssm_order), int(parametric_order), int(modes), int(threads)
+    a.damping_ratio = float(damping_ratio)
+    a.law_frequency = float(law["frequency"]) or float(reference["frequency"])
+    a.taylor_order, a.harmonics = int(law["taylor_order"]), [int(h) for h in law["harmonics"]]
+    a.fit_gains, a.gain_regularization = bool(law["fit_gains"]), float(law["gain_regularization"])
+    a.amplitudes = [float(x) for x in reference["amplitudes"]]
+    a.fit_steps_per_period, a.fit_periodicity_weight = int(fit["steps_per_period"]), float(fit["periodicity_weight"])
+    a.fit_effort_bound, a.fit_effort_weight = float(fit["effort_bound"]), float(fit["effort_weight"])
+    a.fit_max_iterations = int(fit["max_iterations"])
+    a.check_periods, a.check_measure_periods = int(check["periods"]), int(check["measure_periods"])
+    a.check_samples_per_period, a.check_relative_tolerance = int(check["samples_per_period"]), float(check["relative_tolerance"])
+    a.check_divergence_bound = float(check["divergence_bound"])
+    if isinstance(model, Model):
+        run = _ssmkit._control_model(model._model, a)
+    else:
+        run = _ssmkit._control_system(model._system, a)
+    study = ControlStudy(run)
+    study.results.update({"dof": run.dof, "nnz": run.nnz, "ssm_order": a.ssm_order, "master_modes": list(a.master_modes)})
+    _merge(study.results, {"timings": {"spectrum_s": run.spectrum_seconds, "ssm_s": run.ssm_seconds}})
     return study
 
 
