@@ -31,6 +31,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <cmath>
 #include <csignal>
 #include <iostream>
 #include <algorithm>
@@ -220,12 +221,92 @@ std::shared_ptr<py::function> held_callable(const py::object& callable) {
           }};
 }
 
+/// x as a fresh numpy array (the callable may keep or change it: C++'s x is not exposed).
+py::array_t<double> numpy_copy(const Eigen::Ref<const Eigen::VectorXd>& x) {
+  py::array_t<double> a(x.size());
+  std::copy(x.data(), x.data() + x.size(), a.mutable_data());
+  return a;
+}
+
+/// The Python force f(x) as a ForceFunction: called under the GIL, its value checked for shape
+/// (BlackBoxForce checks the values: finite, the call numbered, the DOF named).
+ForceFunction python_force(const py::object& force, Eigen::Index n) {
+  const std::shared_ptr<py::function> fn = held_callable(force);
+  return [fn, n](const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> out) {
+    const py::gil_scoped_acquire acquire;
+    const py::object r = (*fn)(numpy_copy(x));
+    const auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(r);
+    if (!a || a.ndim() != 1 || a.shape(0) != n) {
+      PyErr_Clear();  // ensure() leaves the failed conversion's error set
+      throw Error("System.force(x)", a ? "an array of shape " + py::str(a.attr("shape")).cast<std::string>() : "a value that is not an array",
+                  "an array of N = " + std::to_string(n) + " floats");
+    }
+    std::copy(a.data(), a.data() + n, out.data());
+  };
+}
+
+/// The Python tangent df/dx(x) as a TangentFunction: a scipy.sparse.csc_matrix, N x N, finite.
+TangentFunction python_tangent(const py::object& tangent, Eigen::Index n) {
+  const std::shared_ptr<py::function> fn = held_callable(tangent);
+  return [fn, n](const Eigen::Ref<const Eigen::VectorXd>& x) {
+    const py::gil_scoped_acquire acquire;
+    py::object r;
+    try {
+      r = (*fn)(numpy_copy(x));
+    } catch (const py::error_already_set& e) {
+      throw Error(std::string("System.tangent(x) failed: ") + e.what());
+    }
+    Eigen::SparseMatrix<double> t;
+    try {
+      t = r.cast<Eigen::SparseMatrix<double>>();
+    } catch (const py::cast_error&) {
+      throw Error("System.tangent(x)", "a " + py::str(py::type::handle_of(r).attr("__name__")).cast<std::string>(),
+                  "a scipy.sparse matrix N x N with N = " + std::to_string(n));
+    }
+    require(t.rows() == n && t.cols() == n, "System.tangent(x): shape", std::to_string(t.rows()) + " x " + std::to_string(t.cols()),
+            "N x N with N = " + std::to_string(n));
+    require_finite(t, "System.tangent(x): df/dx");
+    return t;
+  };
+}
+
+/// The user's tangent against the force's central difference along a probe direction v at a
+/// probe point x = s u (s the force's step: where its quadratic and cubic parts balance):
+/// (f(x + h v) - f(x - h v)) / 2h = df/dx(x) v + h^2 D3f(x)[v, v, v] / 6 + O(eps |f| / h), h = 1e-3 s,
+/// so a right tangent agrees to ~1e-6 of |df/dx v|; more than 1e-4 is a wrong tangent (the DOF named).
+void check_tangent(const BlackBoxForce& force) {
+  const Eigen::Index n = force.dof();
+  Eigen::VectorXd u(n), v(n);
+  for (Eigen::Index k = 0; k < n; ++k) {
+    u(k) = std::sin(0.3 + 1.7 * static_cast<double>(k));
+    v(k) = std::cos(1.1 + 0.9 * static_cast<double>(k)) + 0.3;
+  }
+  const double s = force.step();
+  const Eigen::VectorXd x = s * u / u.norm();
+  v /= v.norm();
+  const double h = 1e-3 * s;
+  Eigen::VectorXd plus(n), minus(n);
+  force.evaluate(x + h * v, plus);
+  force.evaluate(x - h * v, minus);
+  const Eigen::VectorXd difference = (plus - minus) / (2 * h);
+  const Eigen::VectorXd given = force.tangent(x) * v;
+  const double scale = std::max(difference.cwiseAbs().maxCoeff(), given.cwiseAbs().maxCoeff());
+  Eigen::Index dof = 0;
+  const double error = (given - difference).cwiseAbs().maxCoeff(&dof);
+  if (scale > 0 && error > 1e-4 * scale)
+    throw Error("System.tangent", "df/dx(x) v = " + to_display(given(dof)) + " at DOF " + std::to_string(dof) +
+                                      " where the force's central difference gives " + to_display(difference(dof)) +
+                                      " (|x| = " + to_display(s) + ", a probe direction v)",
+                "the derivative of the nonlinear force only (K not included), to 1e-4 of max |df/dx v| = " + to_display(scale));
+}
+
 /// A system given by arrays: M, K (and C or Rayleigh alpha, beta) from scipy.sparse, the nonlinear
-/// force as a Python callable f(x) -> array (a BlackBoxForce: only its evaluations are used), loads and outputs.
+/// force as a Python callable f(x) -> array (a BlackBoxForce: only its evaluations are used) and
+/// optionally its tangent df/dx(x) -> scipy.sparse (else differences over K's pattern), loads and outputs.
 std::shared_ptr<MechanicalSystem> make_system(const Eigen::SparseMatrix<double>& M, const Eigen::SparseMatrix<double>& K,
                                               const std::optional<Eigen::SparseMatrix<double>>& C,
                                               const std::optional<std::pair<double, double>>& rayleigh, const py::object& force,
-                                              const Eigen::MatrixXd& loads, const std::vector<std::string>& load_names,
+                                              const py::object& tangent, const Eigen::MatrixXd& loads, const std::vector<std::string>& load_names,
                                               const std::optional<Eigen::SparseMatrix<double>>& outputs,
                                               const std::vector<std::string>& output_names, double amplitude_scale, double force_step) {
   auto s = std::make_shared<MechanicalSystem>();
@@ -233,6 +314,7 @@ std::shared_ptr<MechanicalSystem> make_system(const Eigen::SparseMatrix<double>&
   s->K = K;
   const Eigen::Index n = M.rows();
   require(!(C && rayleigh), "System", "both C and rayleigh", "one of them (or neither: C = 0)");
+  require(!force.is_none() || tangent.is_none(), "System: tangent", "given without a force", "the tangent of a force given with it");
   if (C) {
     s->C = *C;
   } else if (rayleigh) {
@@ -248,24 +330,17 @@ std::shared_ptr<MechanicalSystem> make_system(const Eigen::SparseMatrix<double>&
   s->output_names = output_names;
   s->amplitude_scale = amplitude_scale;
   if (!force.is_none()) {
-    const std::shared_ptr<py::function> fn = held_callable(force);
-    ForceFunction f = [fn, n](const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> out) {
-      const py::gil_scoped_acquire acquire;
-      py::array_t<double> in(n);
-      std::copy(x.data(), x.data() + n, in.mutable_data());
-      py::object r = (*fn)(in);
-      const py::array_t<double, py::array::c_style | py::array::forcecast> a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(r);
-      if (!a || a.ndim() != 1 || a.shape(0) != n)
-        throw Error("System.force", "a return value of shape " + (a ? std::to_string(a.ndim() ? a.shape(0) : 0) : std::string("(not an array)")),
-                    "an array of N = " + std::to_string(n) + " floats");
-      std::copy(a.data(), a.data() + n, out.data());
-    };
+    require(K.rows() == n && K.cols() == n, "System: K", std::to_string(K.rows()) + " x " + std::to_string(K.cols()),
+            "N x N with N = " + std::to_string(n) + " (the size of M)");
     BlackBoxForceOptions o;
     o.name = "System.force (a Python callable)";
     o.step = force_step;
-    o.tangent_pattern = K;
-    auto box = std::make_shared<BlackBoxForce>(n, std::move(f), o);
+    TangentFunction t;
+    if (tangent.is_none()) o.tangent_pattern = K;
+    else t = python_tangent(tangent, n);
+    auto box = std::make_shared<BlackBoxForce>(n, python_force(force, n), o, std::move(t));
     box->check_linear_part(K);
+    if (!tangent.is_none()) check_tangent(*box);
     s->force = std::move(box);
   }
   s->validate();
@@ -284,12 +359,25 @@ py::dict integrate_full_model(const MechanicalSystem& system, const Eigen::Vecto
   std::shared_ptr<py::function> g;
   if (!forcing.is_none()) {
     g = held_callable(forcing);
-    ode.external = [g, n](double t, const Eigen::Ref<const Eigen::VectorXd>&, const Eigen::Ref<const Eigen::VectorXd>&,
-                          Eigen::Ref<Eigen::VectorXd> out) {
+    auto calls = std::make_shared<long>(0);
+    ode.external = [g, n, calls](double t, const Eigen::Ref<const Eigen::VectorXd>&, const Eigen::Ref<const Eigen::VectorXd>&,
+                                 Eigen::Ref<Eigen::VectorXd> out) {
+      const std::string where = "integrate: forcing(t) at t = " + to_display(t) + ", call " + std::to_string(++*calls);
       const py::gil_scoped_acquire acquire;
-      const auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure((*g)(t));
-      if (!a || a.ndim() != 1 || a.shape(0) != n)
-        throw Error("integrate: forcing(t)", "a value that is not an array of N floats", "an array of N = " + std::to_string(n) + " floats");
+      py::object r;
+      try {
+        r = (*g)(t);
+      } catch (const py::error_already_set& e) {
+        throw Error(where + " failed: " + e.what());
+      }
+      const auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(r);
+      if (!a || a.ndim() != 1 || a.shape(0) != n) {
+        PyErr_Clear();
+        throw Error(where, a ? "an array of shape " + py::str(a.attr("shape")).cast<std::string>() : "a value that is not an array",
+                    "an array of N = " + std::to_string(n) + " floats");
+      }
+      for (Eigen::Index k = 0; k < n; ++k)
+        if (!std::isfinite(a.data()[k])) throw Error(where, "g at DOF " + std::to_string(k) + " = " + to_display(a.data()[k]), "finite values");
       std::copy(a.data(), a.data() + n, out.data());
     };
   }
@@ -376,7 +464,8 @@ PYBIND11_MODULE(_ssmkit, m) {
 
   py::class_<MechanicalSystem, std::shared_ptr<MechanicalSystem>>(m, "System")
       .def(py::init(&make_system), py::arg("M"), py::arg("K"), py::arg("C") = std::nullopt, py::arg("rayleigh") = std::nullopt,
-           py::arg("force") = py::none(), py::arg("loads") = Eigen::MatrixXd(), py::arg("load_names") = std::vector<std::string>{},
+           py::arg("force") = py::none(), py::arg("tangent") = py::none(), py::arg("loads") = Eigen::MatrixXd(),
+           py::arg("load_names") = std::vector<std::string>{},
            py::arg("outputs") = std::nullopt, py::arg("output_names") = std::vector<std::string>{}, py::arg("amplitude_scale") = 0.0,
            py::arg("force_step") = 0.0)
       .def_property_readonly("dof", &MechanicalSystem::dof)
@@ -386,7 +475,12 @@ PYBIND11_MODULE(_ssmkit, m) {
       .def("force_calls", [](const MechanicalSystem& s) {
         const auto* box = dynamic_cast<const BlackBoxForce*>(s.force.get());
         return box ? box->calls() : 0L;
-      }, "Evaluations of the Python force so far (0 for a built force).");
+      }, "Evaluations of the Python force so far (0 for a built force).")
+      .def("tangent", [](const MechanicalSystem& s, const Eigen::VectorXd& x) {
+        require(s.force != nullptr, "System.tangent", "a linear system", "a system with a nonlinear force");
+        require(x.size() == s.dof(), "System.tangent: x", x.size(), "N = " + std::to_string(s.dof()));
+        return s.force->tangent(x);
+      }, py::arg("x"), "df/dx at x (scipy.sparse): the given tangent, else central differences over K's pattern.");
 
   m.def("_integrate_system", [](const std::shared_ptr<MechanicalSystem>& s, const Eigen::VectorXd& x0, const Eigen::VectorXd& v0,
                                  const Eigen::VectorXd& times, const py::object& forcing, double rtol, double atol) {
@@ -450,6 +544,11 @@ PYBIND11_MODULE(_ssmkit, m) {
         require(x.size() == self.system().dof(), "Model.force: x", x.size(), "N = " + std::to_string(self.system().dof()));
         return (*self.system().force)(x);
       }, py::arg("x"), "The nonlinear internal force f(x) (numpy array of N).")
+      .def("tangent", [](const Model& self, const Eigen::VectorXd& x) {
+        require(self.system().force != nullptr, "Model.tangent", "a linear model", "a model with a nonlinear force");
+        require(x.size() == self.system().dof(), "Model.tangent: x", x.size(), "N = " + std::to_string(self.system().dof()));
+        return self.system().force->tangent(x);
+      }, py::arg("x"), "df/dx at x of the nonlinear force (scipy.sparse.csc_matrix N x N).")
       .def("modes", [](const Model& self, int count) { return modes_of(self.system(), count, "Model.modes"); }, py::arg("count") = 10,
            "The slowest modes: frequencies, damping ratios, eigenvalues, shapes (views of the spectrum).");
 }

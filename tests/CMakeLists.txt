@@ -56,7 +56,8 @@ endif()
 if(TARGET ssmkit_python)
   add_test(NAME python.pytest COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
   set_tests_properties(python.pytest PROPERTIES LABELS python TIMEOUT 600
-    ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;SSMKIT_CLI=$<TARGET_FILE:ssmkit_cli>;SSMKIT_SOURCE_DIR=${PROJECT_SOURCE_DIR};SSMKIT_TEST_OUTPUT_DIR=${CMAKE_CURRENT_BINARY_DIR}/output")
+    ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;SSMKIT_CLI=$<TARGET_FILE:ssmkit_cli>;SSMKIT_SOURCE_DIR=${PROJECT_SOURCE_DIR};SSMKIT_TEST_OUTPUT_DIR=${CMAKE_CURRENT_BINARY_DIR}/output;SSMKIT_TEST_FORCE_PLUGIN=$<TARGET_FILE:ssmkit_test_chain_force>")
+  add_dependencies(ssmkit_python ssmkit_test_chain_force)  # the plugin the tests load
   # cmake --install into a scratch prefix: the installed package imports and runs a study.
   add_test(NAME python.install
     COMMAND ${CMAKE_COMMAND} -DSSMKIT_BINARY_DIR=${PROJECT_BINARY_DIR} -DPYTHON=${Python3_EXECUTABLE}

@@ -68,9 +68,12 @@ void BlackBoxForce::check_linear_part(const Eigen::SparseMatrix<double>& K) cons
   const Eigen::VectorXd r1 = call(h * u) / h, r2 = call(0.5 * h * u) / (0.5 * h);
   const Eigen::VectorXd linear = 2 * r2 - r1;
   const double ku = (K * u).norm();
+  Eigen::Index dof = 0;
+  linear.cwiseAbs().maxCoeff(&dof);
   if (ku > 0 && linear.norm() > 1e-4 * ku)
     throw Error(options_.name + ": linear part",
-                "|Df(0) u| = " + std::to_string(linear.norm() / ku * 100) + " % of |K u| along a probe direction",
+                "|Df(0) u| = " + std::to_string(linear.norm() / ku * 100) + " % of |K u| along a probe direction (largest at DOF " +
+                    std::to_string(dof) + ")",
                 "a force with no linear part: give f(x) = F(x) - K x, with K the model's stiffness (the full internal force F "
                 "counts K twice)");
 }

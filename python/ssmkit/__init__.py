@@ -124,6 +124,10 @@ class Model:
         """The nonlinear internal force f(x) at the displacement x (N)."""
         return self._model.force(_np.asarray(x, dtype=float))
 
+    def tangent(self, x):
+        """df/dx(x) of the nonlinear force (scipy.sparse.csc_matrix, N x N)."""
+        return self._model.tangent(_np.asarray(x, dtype=float))
+
     def modes(self, count: int = 10) -> dict:
         """The `count` slowest modes: frequencies_rad_s, damping_ratios, eigenvalues, shapes (N x count, the
         undamped M-orthonormal shapes), vectors (N x eigenvalues, complex): read-only views of the spectrum
@@ -158,33 +162,48 @@ def _merge(into: dict, part: dict) -> None:
             into[key] = value
 
 
+def _canonical_csc(a):
+    """Canonical CSC (sorted, summed duplicates) of a scipy.sparse matrix or dense array: the C++ side maps
+    the arrays as they are."""
+    import scipy.sparse
+
+    if a is None:
+        return None
+    m = scipy.sparse.csc_matrix(a, dtype=float)
+    m.sum_duplicates()
+    m.sort_indices()
+    return m
+
+
 class System:
     """A mechanical system M x'' + C x' + K x + f(x) = loads u(t), y = outputs x, from arrays.
 
     M, K (and C) are scipy.sparse matrices (or dense arrays), N x N; `rayleigh=(alpha, beta)` gives
     C = alpha M + beta K exactly instead. `force` is a Python callable x -> f(x), the NONLINEAR part of
-    the internal force only (f(0) = 0, no linear part): the SSM uses nothing but its evaluations
-    (core/black_box_force.hpp: exact for forces cubic in x), and the full-model checks difference it
-    over K's pattern. `loads` is N x m (dense), `outputs` o x N (sparse or dense).
+    the internal force only (f(0) = 0, no linear part; both checked here): the SSM uses nothing but its
+    evaluations (core/black_box_force.hpp: exact for forces cubic in x). `tangent` (optional) is a
+    callable x -> df/dx(x) (a scipy.sparse matrix or dense array, N x N) for the full-model runs' Newton
+    steps; it is checked here against a central difference of `force`, and without it the full-model
+    runs difference the force over K's pattern. `loads` is N x m (dense), `outputs` o x N (sparse or dense).
+    A callable that raises, returns the wrong shape, NaN or Inf stops the call with an ssmkit.Error
+    naming the callable, the call and the DOF.
     """
 
     def __init__(self, M, K, C=None, rayleigh=None, force=None, loads=None, load_names=(), outputs=None, output_names=(),
-                 amplitude_scale=0.0, force_step=0.0):
-        import scipy.sparse
-
-        def csc(a):
-            # Canonical CSC (sorted, summed duplicates): the C++ side maps the arrays as they are.
-            if a is None:
-                return None
-            m = scipy.sparse.csc_matrix(a, dtype=float)
-            m.sum_duplicates()
-            m.sort_indices()
-            return m
-
+                 amplitude_scale=0.0, force_step=0.0, tangent=None):
         n = M.shape[0]
         loads = _np.zeros((n, 0)) if loads is None else _np.asarray(loads, dtype=float).reshape(n, -1)
-        self._system = _ssmkit.System(csc(M), csc(K), csc(C), None if rayleigh is None else tuple(map(float, rayleigh)), force,
-                                      loads, list(load_names), csc(outputs), list(output_names), float(amplitude_scale),
+        # The counter apart from self: a closure over self, held by the C++ force, would be a cycle
+        # through C++ that Python's collector cannot see.
+        calls = self._tangent_calls = [0]
+        wrapped = None
+        if tangent is not None:
+            def wrapped(x):
+                calls[0] += 1
+                return _canonical_csc(tangent(x))
+        self._system = _ssmkit.System(_canonical_csc(M), _canonical_csc(K), _canonical_csc(C),
+                                      None if rayleigh is None else tuple(map(float, rayleigh)), force, wrapped, loads,
+                                      list(load_names), _canonical_csc(outputs), list(output_names), float(amplitude_scale),
                                       float(force_step))
 
     @property
@@ -203,6 +222,16 @@ class System:
     def force_calls(self) -> int:
         """Evaluations of the Python force so far."""
         return self._system.force_calls()
+
+    @property
+    def tangent_calls(self) -> int:
+        """Calls of the given tangent so far (the check at construction included)."""
+        return self._tangent_calls[0]
+
+    def tangent(self, x):
+        """df/dx(x) of the force (scipy.sparse.csc_matrix): the given tangent, else central differences
+        over K's pattern (the full-model runs' tangent)."""
+        return self._system.tangent(_np.asarray(x, dtype=float))
 
     def modes(self, count: int = 10) -> dict:
         """The `count` slowest modes, as Model.modes."""

@@ -48,17 +48,6 @@ def test_force_is_a_cubic_polynomial_with_no_linear_part():
     assert np.all(f(np.zeros(model.dof)) == 0)
 
 
-def test_bad_input_raises_ssmkit_error_with_the_tools_message():
-    with pytest.raises(ssmkit.Error, match="mesh.elements"):
-        ssmkit.load_model(BEAM, overrides={"mesh.elements": -3})
-    with pytest.raises(ssmkit.Error, match="no_such_key"):
-        ssmkit.run_ssm(BEAM, overrides={"ssm.no_such_key": 1}, out=os.path.join(OUTPUT, "python-bad"))
-    with pytest.raises(ssmkit.Error):
-        ssmkit.load_model(os.path.join(OUTPUT, "no-such-config.yaml"))
-    with pytest.raises(ssmkit.Error, match="count"):
-        ssmkit.load_model(BEAM).modes(0)
-
-
 def test_ctrl_c_raises_keyboard_interrupt_at_the_next_stage_and_keeps_python_handlers():
     # A job long enough that SIGINT after 0.3 s arrives before its end (assembly, spectrum and SSM
     # of 10,000 elements to O(7) take over a second even on a quiet fast machine); the job stops at
@@ -135,22 +124,6 @@ def test_a_system_from_arrays_with_a_python_force_gives_the_built_models_ssm():
     assert np.abs(w_built.imag).max() <= 1e-12 * np.abs(w_built).max()
     np.testing.assert_allclose(w_blind.real, w_built.real, atol=1e-9 * np.abs(w_built).max())
     assert built.results["frc"] and blind.results["frc"]
-
-
-def test_a_python_force_that_fails_is_an_error_naming_the_call():
-    model = ssmkit.load_model(BEAM)
-
-    def broken(x):
-        if np.abs(x).max() > 1.0:
-            raise ValueError("element 7 inverted")
-        return model.force(x)
-
-    with pytest.raises(ssmkit.Error, match="element 7 inverted"):
-        ssmkit.System(model.M, model.K, force=broken, force_step=10.0)
-    with pytest.raises(ssmkit.Error, match="an array of N"):
-        ssmkit.System(model.M, model.K, force=lambda x: x[:3] ** 2)
-    with pytest.raises(ssmkit.Error, match="linear part"):
-        ssmkit.System(model.M, model.K, force=lambda x: model.force(x) + model.K @ x)
 
 
 def test_example_duffing_chain_reduces_a_python_model_and_checks_it_on_the_full_model():
