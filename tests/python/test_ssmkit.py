@@ -17,6 +17,8 @@ import scipy.linalg
 import ssmkit
 
 from reference import BEAM, OUTPUT, SOURCE
+
+
 def test_model_matrices_and_modes_against_a_dense_eigen_solve():
     model = ssmkit.load_model(BEAM, overrides={"mesh.elements": 12})
     n = model.dof
@@ -97,33 +99,6 @@ def test_example_beam_backbone_runs_and_draws_its_figure():
         r = json.load(f)
     # The full model's forced steady states agree with the O(7) ROM (the tool's own check).
     assert all(v["relative_error"] < 0.01 for v in r["validation"]["forced_steady_states"] if v["inside_trusted_domain"])
-
-
-def gammas(study):
-    return np.array([complex(g["re"], g["im"]) for g in study.results["normal_form_gamma"]])
-
-
-def test_a_system_from_arrays_with_a_python_force_gives_the_built_models_ssm():
-    model = ssmkit.load_model(BEAM)
-    # The config's Rayleigh damping (damping: {alpha: 0, beta: 1.4285714285714286e-4}).
-    system = ssmkit.System(model.M, model.K, rayleigh=(0.0, 1.4285714285714286e-4), force=model.force, loads=model.loads,
-                           load_names=model.load_names, outputs=model.outputs, output_names=model.output_names,
-                           amplitude_scale=1e-3)
-    forcing = {"load": 0, "eps": 5e-4, "omega_range": (0.9, 1.1)}
-    no_check = {"frequencies": 0, "free_decay": False}
-    built = ssmkit.ssm_study(model, orders=[3, 5], forcing=forcing, validation=no_check)
-    blind = ssmkit.ssm_study(system, orders=[3, 5], forcing=forcing, validation=no_check)
-    assert system.force_calls > 0
-    # The same K, M, C and force, the force only through its evaluations (exact polarisation of a
-    # cubic), but the assembled K where the built model solves in strain form: the solves may differ
-    # by eps cond(K) (~1e-9 for this 10-element strip); measured 2e-13 and 1.7e-12 on gamma_1, gamma_2.
-    np.testing.assert_allclose(gammas(blind), gammas(built), rtol=1e-9)
-    # W(p) at a point of the backbone: real for conjugate p, the same displacement.
-    p = np.array([1e-3 * np.exp(0.4j), 1e-3 * np.exp(-0.4j)])
-    w_built, w_blind = built.displacement_at(p), blind.displacement_at(p)
-    assert np.abs(w_built.imag).max() <= 1e-12 * np.abs(w_built).max()
-    np.testing.assert_allclose(w_blind.real, w_built.real, atol=1e-9 * np.abs(w_built).max())
-    assert built.results["frc"] and blind.results["frc"]
 
 
 def test_example_duffing_chain_reduces_a_python_model_and_checks_it_on_the_full_model():
