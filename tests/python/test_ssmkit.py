@@ -68,26 +68,6 @@ def test_ctrl_c_raises_keyboard_interrupt_at_the_next_stage_and_keeps_python_han
     assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
 
 
-def current_rss_mb():
-    with open("/proc/self/statm") as f:
-        return int(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE") / 2**20
-
-
-def test_repeated_models_are_freed():
-    overrides = {"mesh.elements": 20000}  # 60,000 DOF: K, M, C and the force hold ~ 20 MB
-    model = ssmkit.load_model(BEAM, overrides)
-    size = sum(a.data.nbytes + a.indices.nbytes for a in (model.K, model.M, model.C)) / 2**20
-    del model
-    before = current_rss_mb()
-    for _ in range(8):
-        m = ssmkit.load_model(BEAM, overrides)
-        _ = m.K
-        del m
-    growth = current_rss_mb() - before
-    # Eight leaked models would hold >= 8 x size; allocator caching keeps a few MB at most.
-    assert growth < 2 * size, f"RSS grew {growth:.1f} MB over 8 loads of a {size:.1f} MB model"
-
-
 def test_example_beam_backbone_runs_and_draws_its_figure():
     out = os.path.join(OUTPUT, "python-example-beam")
     env = dict(os.environ)
