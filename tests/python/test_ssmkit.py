@@ -68,6 +68,21 @@ def test_ctrl_c_raises_keyboard_interrupt_at_the_next_stage_and_keeps_python_han
     assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
 
 
+def test_ctrl_c_stops_a_library_call_at_its_next_stage():
+    # ssm_study holds no tool handler: Python's own SIGINT handler sets its flag while the C++
+    # stages run without the GIL, and the next stage boundary raises Python's KeyboardInterrupt.
+    # 10,000 elements to O(7): the spectrum and the SSM take over a second, SIGINT comes at 0.3 s.
+    model = ssmkit.load_model(BEAM, {"mesh.elements": 10000})
+    timer = threading.Timer(0.3, lambda: os.kill(os.getpid(), signal.SIGINT))
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        ssmkit.ssm_study(model, orders=[7], validation={"frequencies": 0, "free_decay": False})
+    timer.join()
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    # The package is usable afterwards.
+    assert ssmkit.load_model(BEAM).modes(1)["frequencies_rad_s"][0] > 0
+
+
 def test_example_beam_backbone_runs_and_draws_its_figure():
     out = os.path.join(OUTPUT, "python-example-beam")
     env = dict(os.environ)
