@@ -4,15 +4,19 @@ The C++ library does the work (the GIL is released while it runs); this package 
 arrays, scipy.sparse matrices and the same dict the command-line tool writes as results.json.
 
     import ssmkit
-    results = ssmkit.run_ssm("data/configs/ssmtool-vonkarman-beam.yaml", out="out/beam-ssm")
-    results["backbone"][:3], results["frc"][:3]
+    results = ssmkit.run_ssm("data/configs/ssmtool-vonkarman-beam.yaml", out="out/beam-ssm")  # the job
 
     model = ssmkit.load_model("data/configs/ssmtool-vonkarman-beam.yaml", overrides={"mesh.elements": 40})
     model.K                      # scipy.sparse.csc_matrix, the free-DOF stiffness
-    model.modes(6)["frequencies_rad_s"]
+    study = ssmkit.ssm_study(model, **model.ssm_arguments)   # the library calls, as `ssmkit ssm` runs them
+    study.backbone["frequency_rad_s"], study.frc["amplitude"], study.W   # numpy (W: a view, no copy)
 
-Errors of bad input raise ssmkit.Error with the tool's message (file, line, key); Ctrl-C during
-a job raises KeyboardInterrupt at the job's next stage boundary, with the finished files kept.
+    system = ssmkit.System(M, K, rayleigh=(a, b), force=f, tangent=df, loads=B, outputs=H)  # from arrays
+    control = ssmkit.control_study(model, **model.control_arguments)  # periodic tracking control
+
+Errors of bad input raise ssmkit.Error with the tool's message (file, line, key; the call and the
+DOF of a user's force); Ctrl-C raises KeyboardInterrupt at the next stage boundary (a job keeps
+its finished files).
 """
 from __future__ import annotations
 

@@ -1,8 +1,8 @@
 """Repeated calls do not leak: the Python callables the C++ side holds are released (reference
 counts back where they were, on success and on error), the C++ owners of numpy views die with
-their last view, and the process's memory stays flat over repeated studies."""
+their last view, and the heap in use stays flat over repeated model loads and studies."""
+import ctypes
 import gc
-import os
 import sys
 import weakref
 
@@ -14,9 +14,21 @@ import ssmkit
 from reference import BEAM
 
 
-def current_rss_mb():
-    with open("/proc/self/statm") as f:
-        return int(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE") / 2**20
+class _Mallinfo2(ctypes.Structure):
+    _fields_ = [(name, ctypes.c_size_t)
+                for name in ("arena", "ordblks", "smblks", "hblks", "hblkhd", "usmblks", "fsmblks", "uordblks", "fordblks", "keepcost")]
+
+
+_libc = ctypes.CDLL(None)
+_libc.mallinfo2.restype = _Mallinfo2
+
+
+def heap_in_use_mb():
+    """The bytes malloc has handed out and not had back (glibc's mallinfo2 over every arena: chunks
+    in use plus mmapped blocks): unlike the RSS, independent of whether freed memory went back to
+    the system (the RSS after freeing a model swings by tens of MB with glibc's mmap threshold)."""
+    m = _libc.mallinfo2()
+    return (m.uordblks + m.hblkhd) / 2**20
 
 
 def chain(n=12, k3=0.3):
@@ -120,32 +132,33 @@ def test_repeated_models_are_freed():
     model = ssmkit.load_model(BEAM, overrides)
     size = sum(a.data.nbytes + a.indices.nbytes for a in (model.K, model.M, model.C)) / 2**20
     del model
-    before = current_rss_mb()
+    gc.collect()
+    before = heap_in_use_mb()
     for _ in range(8):
         m = ssmkit.load_model(BEAM, overrides)
         _ = m.K
-        del m
-    growth = current_rss_mb() - before
-    # Eight leaked models would hold >= 8 x size; allocator caching keeps a few MB at most.
-    assert growth < 2 * size, f"RSS grew {growth:.1f} MB over 8 loads of a {size:.1f} MB model"
+        del m, _
+    gc.collect()
+    growth = heap_in_use_mb() - before
+    # One leaked model would hold >= size; what stays is caches of a few kB (measured 0).
+    assert growth < 0.05 * size, f"the heap grew {growth:.3f} MB over 8 loads of a {size:.1f} MB model"
 
 
 def test_repeated_studies_do_not_grow_the_process():
     # A 2,000-element beam (6,000 DOF) to O(5): one study's SSM coefficients and modes alone hold
-    # `size` ~ 6 MB (its builder's factorisations more); six leaked studies would hold 6 x that.
-    # The first run is not counted (the allocator's pools, the libraries' one-time set-up);
-    # allocator caching keeps a few MB afterwards (measured 3.3 MB over the six).
+    # `size` ~ 6 MB (its builder's factorisations more). The first run is not counted (the
+    # libraries' one-time set-up); what stays afterwards is caches of a few kB (measured 9 kB).
     model = ssmkit.load_model(BEAM, {"mesh.elements": 2000})
     arguments = dict(model.ssm_arguments, orders=[3, 5], forcing=None, validation={"frequencies": 0, "free_decay": False})
     study = ssmkit.ssm_study(model, **arguments)
     size = (study.W.nbytes + study.V.nbytes + study.spectrum["vectors"].nbytes + study.spectrum["shapes"].nbytes) / 2**20
     del study
     gc.collect()
-    before = current_rss_mb()
+    before = heap_in_use_mb()
     for _ in range(6):
         study = ssmkit.ssm_study(model, **arguments)
         tables = (study.backbone, study.reduced_dynamics, study.W, study.spectrum)
         del study, tables
     gc.collect()
-    growth = current_rss_mb() - before
-    assert growth < 2 * size, f"RSS grew {growth:.1f} MB over 6 studies of {size:.1f} MB of coefficients and modes each"
+    growth = heap_in_use_mb() - before
+    assert growth < 0.05 * size, f"the heap grew {growth:.3f} MB over 6 studies of {size:.1f} MB of coefficients and modes each"
