@@ -54,9 +54,14 @@ endif()
 
 # The Python package (python/) with pytest from Debian: against the tool and independent references.
 if(TARGET ssmkit_python)
-  add_test(NAME python.pytest COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
-  set_tests_properties(python.pytest PROPERTIES LABELS python TIMEOUT 600
-    ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;SSMKIT_CLI=$<TARGET_FILE:ssmkit_cli>;SSMKIT_SOURCE_DIR=${PROJECT_SOURCE_DIR};SSMKIT_TEST_OUTPUT_DIR=${CMAKE_CURRENT_BINARY_DIR}/output;SSMKIT_TEST_FORCE_PLUGIN=$<TARGET_FILE:ssmkit_test_chain_force>")
+  # One CTest entry per test file (python.test_tables, ...), so that ctest -j spreads them.
+  file(GLOB python_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/python/test_*.py)
+  foreach(script IN LISTS python_tests)
+    get_filename_component(name ${script} NAME_WE)
+    add_test(NAME python.${name} COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${script})
+    set_tests_properties(python.${name} PROPERTIES LABELS python TIMEOUT 600
+      ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;SSMKIT_CLI=$<TARGET_FILE:ssmkit_cli>;SSMKIT_SOURCE_DIR=${PROJECT_SOURCE_DIR};SSMKIT_TEST_OUTPUT_DIR=${CMAKE_CURRENT_BINARY_DIR}/output;SSMKIT_TEST_FORCE_PLUGIN=$<TARGET_FILE:ssmkit_test_chain_force>")
+  endforeach()
   add_dependencies(ssmkit_python ssmkit_test_chain_force)  # the plugin the tests load
   # cmake --install into a scratch prefix: the installed package imports and runs a study.
   add_test(NAME python.install

@@ -1,5 +1,5 @@
-"""What the Python tests share: the environment CTest gives them (tests/CMakeLists.txt: python.pytest)
-and the comparison of results with the command-line tool's results.json."""
+"""What the Python tests share: the environment CTest gives them (tests/CMakeLists.txt:
+python.test_*, one entry per file) and the comparison of results with the tool's results.json."""
 import json
 import math
 import os

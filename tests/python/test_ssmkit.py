@@ -1,7 +1,7 @@
 """The Python package against the command-line tool and against independent references.
 
-Run by CTest (tests/CMakeLists.txt: python.pytest) with PYTHONPATH on build/python and SSMKIT_CLI,
-SSMKIT_SOURCE_DIR, SSMKIT_TEST_OUTPUT_DIR in the environment.
+Run by CTest (tests/CMakeLists.txt: python.test_*, one entry per file) with PYTHONPATH on
+build/python and SSMKIT_CLI, SSMKIT_SOURCE_DIR, SSMKIT_TEST_OUTPUT_DIR in the environment.
 """
 import json
 import os
