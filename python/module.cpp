@@ -40,6 +40,7 @@
 #include <sstream>
 #include <string>
 #include <tuple>
+#include <utility>
 #include <vector>
 
 namespace py = pybind11;
@@ -221,6 +222,23 @@ std::shared_ptr<py::function> held_callable(const py::object& callable) {
           }};
 }
 
+/// Ctrl-C inside a Python callable the library calls: thrown as a type the library's wrappers do
+/// not turn into an ssmkit::Error (they catch std::exception; exception_ptr carries it across the
+/// SSM's threads and CVODE), raised as KeyboardInterrupt when it reaches the module.
+struct PythonInterrupt {};
+
+/// A held callable called under the GIL: a Python exception comes back as py::error_already_set
+/// (the callers name the call), KeyboardInterrupt as PythonInterrupt.
+template <class... Args>
+py::object call_python(const py::function& f, Args&&... args) {
+  try {
+    return f(std::forward<Args>(args)...);
+  } catch (py::error_already_set& e) {
+    if (e.matches(PyExc_KeyboardInterrupt)) throw PythonInterrupt{};
+    throw;
+  }
+}
+
 /// x as a fresh numpy array (the callable may keep or change it: C++'s x is not exposed).
 py::array_t<double> numpy_copy(const Eigen::Ref<const Eigen::VectorXd>& x) {
   py::array_t<double> a(x.size());
@@ -234,7 +252,7 @@ ForceFunction python_force(const py::object& force, Eigen::Index n) {
   const std::shared_ptr<py::function> fn = held_callable(force);
   return [fn, n](const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> out) {
     const py::gil_scoped_acquire acquire;
-    const py::object r = (*fn)(numpy_copy(x));
+    const py::object r = call_python(*fn, numpy_copy(x));
     const auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(r);
     if (!a || a.ndim() != 1 || a.shape(0) != n) {
       PyErr_Clear();  // ensure() leaves the failed conversion's error set
@@ -252,7 +270,7 @@ TangentFunction python_tangent(const py::object& tangent, Eigen::Index n) {
     const py::gil_scoped_acquire acquire;
     py::object r;
     try {
-      r = (*fn)(numpy_copy(x));
+      r = call_python(*fn, numpy_copy(x));
     } catch (const py::error_already_set& e) {
       throw Error(std::string("System.tangent(x) failed: ") + e.what());
     }
@@ -366,7 +384,7 @@ py::dict integrate_full_model(const MechanicalSystem& system, const Eigen::Vecto
       const py::gil_scoped_acquire acquire;
       py::object r;
       try {
-        r = (*g)(t);
+        r = call_python(*g, t);
       } catch (const py::error_already_set& e) {
         throw Error(where + " failed: " + e.what());
       }
@@ -423,6 +441,8 @@ PYBIND11_MODULE(_ssmkit, m) {
       if (p) std::rethrow_exception(p);
     } catch (const ssmkit::Error& e) {
       PyErr_SetString(error.ptr(), e.what());
+    } catch (const PythonInterrupt&) {
+      PyErr_SetNone(PyExc_KeyboardInterrupt);
     }
   });
 

@@ -83,6 +83,23 @@ def test_ctrl_c_stops_a_library_call_at_its_next_stage():
     assert ssmkit.load_model(BEAM).modes(1)["frequencies_rad_s"][0] > 0
 
 
+def test_ctrl_c_inside_a_python_force_is_keyboard_interrupt_not_an_error():
+    # The System's checks call the force about ten times (0.1 s each here) in the calling thread,
+    # with no stage boundary in between: SIGINT at 0.3 s interrupts the callable itself, and the
+    # KeyboardInterrupt raised there comes out as itself, not as an ssmkit.Error of a failed call.
+    model = ssmkit.load_model(BEAM)
+
+    def slow_force(x):
+        time.sleep(0.1)
+        return model.force(x)
+
+    timer = threading.Timer(0.3, lambda: os.kill(os.getpid(), signal.SIGINT))
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        ssmkit.System(model.M, model.K, force=slow_force)
+    timer.join()
+
+
 def test_example_beam_backbone_runs_and_draws_its_figure():
     out = os.path.join(OUTPUT, "python-example-beam")
     env = dict(os.environ)
