@@ -48,7 +48,6 @@ namespace py = pybind11;
 namespace {
 
 using namespace ssmkit;
-using python::owned_array;
 using python::view_of;
 
 /// The tool's SIGINT/SIGTERM handlers for the lifetime of the object, Python's before and after.
@@ -407,14 +406,21 @@ py::dict integrate_full_model(const MechanicalSystem& system, const Eigen::Vecto
     const py::gil_scoped_release release;
     tr = integrate(ode, x0, v0, times, o);
   }
+  // The trajectory moved into a capsule that x, v and times share: x and v are the states' top and
+  // bottom rows in place (column stride: the state's size), no copy.
+  auto* held = new Trajectory(std::move(tr));
+  const py::capsule owner(held, [](void* p) { delete static_cast<Trajectory*>(p); });
+  const auto size = static_cast<py::ssize_t>(sizeof(double));
+  const auto rows = static_cast<py::ssize_t>(held->states.rows()), columns = static_cast<py::ssize_t>(held->states.cols());
   py::dict d;
-  d["times"] = tr.times;
-  d["x"] = owned_array(Eigen::MatrixXd(tr.states.topRows(n)));
-  d["v"] = owned_array(Eigen::MatrixXd(tr.states.bottomRows(tr.states.rows() - n)));
-  d["success"] = tr.summary.success;
-  d["message"] = tr.summary.message;
-  d["steps"] = tr.summary.steps;
-  d["reached_time"] = tr.summary.reached_time;
+  d["times"] = py::array(py::dtype::of<double>(), {static_cast<py::ssize_t>(held->times.size())}, {size}, held->times.data(), owner);
+  d["x"] = py::array(py::dtype::of<double>(), {static_cast<py::ssize_t>(n), columns}, {size, size * rows}, held->states.data(), owner);
+  d["v"] = py::array(py::dtype::of<double>(), {rows - static_cast<py::ssize_t>(n), columns}, {size, size * rows},
+                     held->states.data() + n, owner);
+  d["success"] = held->summary.success;
+  d["message"] = held->summary.message;
+  d["steps"] = held->summary.steps;
+  d["reached_time"] = held->summary.reached_time;
   return d;
 }
 

@@ -1,6 +1,6 @@
 // Results handed to numpy: large matrices as read-only views onto the C++ object that owns them
 // (no copy; the array's base is that object's Python handle, so the owner lives while any view
-// does), results moved into an array that owns them, and tables of structs as numpy columns.
+// does), and tables of structs as numpy columns.
 #pragma once
 
 #include <ssmkit/core/error.hpp>
@@ -31,17 +31,6 @@ py::array view_of(const Eigen::PlainObjectBase<Derived>& m, py::handle owner) {
                                 {size, size * static_cast<py::ssize_t>(m.rows())}, m.data(), owner);
   py::detail::array_proxy(a.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
   return a;
-}
-
-/// A dense matrix moved into the array that owns it (a capsule frees it with the array): no copy.
-template <class Scalar>
-py::array owned_array(Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>&& a) {
-  using Matrix = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;
-  auto* owner = new Matrix(std::move(a));
-  const py::capsule free_when_done(owner, [](void* p) { delete static_cast<Matrix*>(p); });
-  const auto size = static_cast<py::ssize_t>(sizeof(Scalar));
-  return py::array(py::dtype::of<Scalar>(), {static_cast<py::ssize_t>(owner->rows()), static_cast<py::ssize_t>(owner->cols())},
-                   {size, size * static_cast<py::ssize_t>(owner->rows())}, owner->data(), free_when_done);
 }
 
 /// One field of every row as a 1-D numpy array (a copy: tables are small).

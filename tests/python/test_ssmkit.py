@@ -143,4 +143,9 @@ def test_integrate_a_linear_oscillator_against_its_closed_form_with_a_python_for
     exact = xp + np.exp(-zeta * w * times) * (a * np.cos(wd * times) + b * np.sin(wd * times))
     # BDF at rtol 1e-10: the global error stays ~1e-8 of the amplitude over ~5 periods.
     assert np.abs(r["x"][0] - exact).max() < 1e-7 * np.abs(exact).max()
-    assert not r["x"].flags["OWNDATA"]  # a view of the integrator's result, not a copy
+    # x and v are views of the integrator's one result (its states' top and bottom rows), not copies.
+    assert not r["x"].flags["OWNDATA"] and not r["v"].flags["OWNDATA"]
+    assert r["x"].base is r["v"].base is r["times"].base
+    # The velocity is the displacement's derivative (central differences on dt = 0.05: (W dt)^2 / 6 ~ 1e-3).
+    dt = times[1] - times[0]
+    np.testing.assert_allclose((r["x"][0, 2:] - r["x"][0, :-2]) / (2 * dt), r["v"][0, 1:-1], rtol=0, atol=3e-3 * np.abs(r["v"]).max())
