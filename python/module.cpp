@@ -1,20 +1,23 @@
 // The extension module ssmkit._ssmkit (pybind11): the commands' jobs as functions returning the
 // results.json they write (the same code as the command-line tool: apps/ssmkit, linked as one
-// object library), and a model loaded from a config with its matrices, loads, outputs and slow
-// modes as numpy arrays. python/ssmkit/__init__.py wraps it (dicts, scipy.sparse matrices).
+// object library); a model loaded from a config with its matrices, loads, outputs, force and slow
+// modes, or a system from arrays with a Python force (and tangent) as a BlackBoxForce; the SSM
+// and control studies as library calls (study_run.hpp, control_run.hpp) and full-model time
+// integration. python/ssmkit/__init__.py wraps it (dicts, scipy.sparse matrices).
 //
 // Long calls release the GIL. While a job runs, SIGINT and SIGTERM go to the tool's own handler
 // (a flag the job reads at each stage boundary, where it stops with the finished files kept);
 // the job's Interrupted then becomes KeyboardInterrupt, and Python's handlers come back after the
-// call. ssmkit::Error becomes ssmkit.Error with the same message.
+// call. A library call keeps Python's handler and checks it at its stage boundaries and in every
+// Python callable. ssmkit::Error becomes ssmkit.Error with the same message.
 #include "control_config.hpp"
 #include "control_job.hpp"
 #include "control_run.hpp"
 #include "model_source.hpp"
+#include "numpy_views.hpp"
 #include "output_files.hpp"
 #include "ssm_config.hpp"
 #include "ssm_job.hpp"
-#include "numpy_views.hpp"
 #include "study_run.hpp"
 
 #include <ssmkit/core/black_box_force.hpp>
@@ -31,10 +34,10 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <algorithm>
 #include <cmath>
 #include <csignal>
 #include <iostream>
-#include <algorithm>
 #include <memory>
 #include <optional>
 #include <sstream>
