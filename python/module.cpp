@@ -23,6 +23,7 @@
 #include <ssmkit/core/black_box_force.hpp>
 #include <ssmkit/core/error.hpp>
 #include <ssmkit/core/ode.hpp>
+#include <ssmkit/core/tensor_force.hpp>
 #include <ssmkit/core/version.hpp>
 #include <ssmkit/fem/config_reader.hpp>
 #include <ssmkit/ssm/mechanical_spectrum.hpp>
@@ -323,18 +324,45 @@ void check_tangent(const BlackBoxForce& force) {
 /// A system given by arrays: M, K (and C or Rayleigh alpha, beta) from scipy.sparse, the nonlinear
 /// force as a Python callable f(x) -> array (a BlackBoxForce: only its evaluations are used) and
 /// optionally its tangent df/dx(x) -> scipy.sparse (else differences over K's pattern), loads and outputs.
+/// Quadratic and cubic coefficient tensors in COO (tensor_force.hpp: 0-based indices, one entry per
+/// canonical tuple j <= k (<= l) holding the symmetric tensor's value) as a TensorForce.
+std::shared_ptr<TensorForce> tensor_force(Eigen::Index n, const Eigen::MatrixXi& quadratic_indices, const Eigen::VectorXd& quadratic_values,
+                                          const Eigen::MatrixXi& cubic_indices, const Eigen::VectorXd& cubic_values) {
+  require(quadratic_indices.rows() == quadratic_values.size() && (quadratic_indices.cols() == 3 || quadratic_values.size() == 0),
+          "System: quadratic", std::to_string(quadratic_indices.rows()) + " x " + std::to_string(quadratic_indices.cols()) + " indices, " +
+                                   std::to_string(quadratic_values.size()) + " values",
+          "(i, j, k, value) arrays of one length");
+  require(cubic_indices.rows() == cubic_values.size() && (cubic_indices.cols() == 4 || cubic_values.size() == 0), "System: cubic",
+          std::to_string(cubic_indices.rows()) + " x " + std::to_string(cubic_indices.cols()) + " indices, " +
+              std::to_string(cubic_values.size()) + " values",
+          "(i, j, k, l, value) arrays of one length");
+  std::vector<QuadraticEntry> q;
+  std::vector<CubicEntry> c;
+  q.reserve(static_cast<std::size_t>(quadratic_values.size()));
+  c.reserve(static_cast<std::size_t>(cubic_values.size()));
+  for (Eigen::Index e = 0; e < quadratic_values.size(); ++e)
+    q.push_back({quadratic_indices(e, 0), quadratic_indices(e, 1), quadratic_indices(e, 2), quadratic_values(e)});
+  for (Eigen::Index e = 0; e < cubic_values.size(); ++e)
+    c.push_back({cubic_indices(e, 0), cubic_indices(e, 1), cubic_indices(e, 2), cubic_indices(e, 3), cubic_values(e)});
+  return std::make_shared<TensorForce>(n, std::move(q), std::move(c));
+}
+
 std::shared_ptr<MechanicalSystem> make_system(const Eigen::SparseMatrix<double>& M, const Eigen::SparseMatrix<double>& K,
                                               const std::optional<Eigen::SparseMatrix<double>>& C,
                                               const std::optional<std::pair<double, double>>& rayleigh, const py::object& force,
                                               const py::object& tangent, const Eigen::MatrixXd& loads, const std::vector<std::string>& load_names,
                                               const std::optional<Eigen::SparseMatrix<double>>& outputs,
-                                              const std::vector<std::string>& output_names, double amplitude_scale, double force_step) {
+                                              const std::vector<std::string>& output_names, double amplitude_scale, double force_step,
+                                              const Eigen::MatrixXi& quadratic_indices, const Eigen::VectorXd& quadratic_values,
+                                              const Eigen::MatrixXi& cubic_indices, const Eigen::VectorXd& cubic_values) {
   auto s = std::make_shared<MechanicalSystem>();
   s->M = M;
   s->K = K;
   const Eigen::Index n = M.rows();
+  const bool tensors = quadratic_values.size() > 0 || cubic_values.size() > 0;
   require(!(C && rayleigh), "System", "both C and rayleigh", "one of them (or neither: C = 0)");
   require(!force.is_none() || tangent.is_none(), "System: tangent", "given without a force", "the tangent of a force given with it");
+  require(!(tensors && !force.is_none()), "System", "both a force and tensors", "one of them: a callable f(x) or quadratic/cubic tensors");
   if (C) {
     s->C = *C;
   } else if (rayleigh) {
@@ -349,6 +377,7 @@ std::shared_ptr<MechanicalSystem> make_system(const Eigen::SparseMatrix<double>&
   else s->outputs = Eigen::SparseMatrix<double>(0, n);
   s->output_names = output_names;
   s->amplitude_scale = amplitude_scale;
+  if (tensors) s->force = tensor_force(n, quadratic_indices, quadratic_values, cubic_indices, cubic_values);
   if (!force.is_none()) {
     require(K.rows() == n && K.cols() == n, "System: K", std::to_string(K.rows()) + " x " + std::to_string(K.cols()),
             "N x N with N = " + std::to_string(n) + " (the size of M)");
@@ -496,7 +525,8 @@ PYBIND11_MODULE(_ssmkit, m) {
            py::arg("force") = py::none(), py::arg("tangent") = py::none(), py::arg("loads") = Eigen::MatrixXd(),
            py::arg("load_names") = std::vector<std::string>{},
            py::arg("outputs") = std::nullopt, py::arg("output_names") = std::vector<std::string>{}, py::arg("amplitude_scale") = 0.0,
-           py::arg("force_step") = 0.0)
+           py::arg("force_step") = 0.0, py::arg("quadratic_indices") = Eigen::MatrixXi(), py::arg("quadratic_values") = Eigen::VectorXd(),
+           py::arg("cubic_indices") = Eigen::MatrixXi(), py::arg("cubic_values") = Eigen::VectorXd())
       .def_property_readonly("dof", &MechanicalSystem::dof)
       .def("modes", [](const MechanicalSystem& self, int count) { return modes_of(self, count, "System.modes"); }, py::arg("count") = 10)
       .def_readonly("load_names", &MechanicalSystem::actuator_names)
@@ -505,6 +535,11 @@ PYBIND11_MODULE(_ssmkit, m) {
         const auto* box = dynamic_cast<const BlackBoxForce*>(s.force.get());
         return box ? box->calls() : 0L;
       }, "Evaluations of the Python force so far (0 for a built force).")
+      .def("force", [](const MechanicalSystem& s, const Eigen::VectorXd& x) {
+        require(s.force != nullptr, "System.force", "a linear system", "a system with a nonlinear force");
+        require(x.size() == s.dof(), "System.force: x", x.size(), "N = " + std::to_string(s.dof()));
+        return (*s.force)(x);
+      }, py::arg("x"))
       .def("tangent", [](const MechanicalSystem& s, const Eigen::VectorXd& x) {
         require(s.force != nullptr, "System.tangent", "a linear system", "a system with a nonlinear force");
         require(x.size() == s.dof(), "System.tangent: x", x.size(), "N = " + std::to_string(s.dof()));

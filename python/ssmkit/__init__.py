@@ -179,23 +179,73 @@ def _canonical_csc(a):
     return m
 
 
+def _coo(name: str, entries, indices: int):
+    """COO tensor entries given as a tuple of arrays (i, j, k[, l], value) or an (nnz, indices + 1)
+    array: (int32 indices nnz x indices, float values)."""
+    if entries is None:
+        return _np.zeros((0, indices), dtype=_np.int32), _np.zeros(0)
+    if isinstance(entries, (tuple, list)):
+        if len(entries) != indices + 1:
+            raise Error(f"System: {name} = {len(entries)} arrays: {indices} index arrays and the values")
+        columns = [_np.asarray(e).ravel() for e in entries]
+    else:
+        table = _np.asarray(entries)
+        if table.ndim != 2 or table.shape[1] != indices + 1:
+            raise Error(f"System: {name} = an array of shape {table.shape}: (nnz, {indices + 1}) rows of indices and value")
+        columns = list(table.T)
+    index = _np.column_stack(columns[:indices]) if len(columns[0]) else _np.zeros((0, indices))
+    if not _np.array_equal(index, _np.round(index)):
+        raise Error(f"System: {name} indices: integers (0-based DOF)")
+    return _np.ascontiguousarray(index, dtype=_np.int32), _np.asarray(columns[indices], dtype=float)
+
+
+def _by_dof(n: int, given, names, what: str):
+    """loads (N x m, columns) or outputs (o x N, rows) given as {name: DOF index (a unit entry) or an
+    N-vector}: the matrix and the names; anything else is passed on with `names`."""
+    if not isinstance(given, Mapping):
+        return given, list(names)
+    columns = []
+    for name, value in given.items():
+        if _np.isscalar(value):
+            dof = int(value)
+            if not 0 <= dof < n:
+                raise Error(f"System: {what}['{name}'] = {value}: a DOF index 0..{n - 1}")
+            v = _np.zeros(n)
+            v[dof] = 1.0
+        else:
+            v = _np.asarray(value, dtype=float).ravel()
+            if v.size != n:
+                raise Error(f"System: {what}['{name}'] = a vector of {v.size}: N = {n} values")
+        columns.append(v)
+    matrix = _np.column_stack(columns) if columns else _np.zeros((n, 0))
+    return (matrix if what == "loads" else matrix.T), list(given)
+
+
 class System:
     """A mechanical system M x'' + C x' + K x + f(x) = loads u(t), y = outputs x, from arrays.
 
     M, K (and C) are scipy.sparse matrices (or dense arrays), N x N; `rayleigh=(alpha, beta)` gives
-    C = alpha M + beta K exactly instead. `force` is a Python callable x -> f(x), the NONLINEAR part of
-    the internal force only (f(0) = 0, no linear part; both checked here): the SSM uses nothing but its
-    evaluations (core/black_box_force.hpp: exact for forces cubic in x). `tangent` (optional) is a
-    callable x -> df/dx(x) (a scipy.sparse matrix or dense array, N x N) for the full-model runs' Newton
-    steps; it is checked here against a central difference of `force`, and without it the full-model
-    runs difference the force over K's pattern. `loads` is N x m (dense), `outputs` o x N (sparse or dense).
-    A callable that raises, returns the wrong shape, NaN or Inf stops the call with an ssmkit.Error
-    naming the callable, the call and the DOF.
+    C = alpha M + beta K exactly instead. The nonlinear force is one of
+      - `force`, a Python callable x -> f(x), the NONLINEAR part of the internal force only (f(0) = 0,
+        no linear part; both checked here): the SSM uses nothing but its evaluations
+        (core/black_box_force.hpp: exact for forces cubic in x). `tangent` (optional) is a callable
+        x -> df/dx(x) (a scipy.sparse matrix or dense array, N x N) for the full-model runs' Newton
+        steps, checked here against a central difference of `force`; without it the full-model runs
+        difference the force over K's pattern;
+      - `quadratic=(i, j, k, value)` and/or `cubic=(i, j, k, l, value)`: coefficient tensors in COO
+        (0-based; f_i = sum T2_ijk x_j x_k + sum T3_ijkl x_j x_k x_l over all index orders, one entry per
+        canonical tuple j <= k (<= l) holding the symmetric tensor's value; duplicates summed), or
+        (nnz, 4) / (nnz, 5) arrays of the same columns.
+    `loads` is N x m (dense) or {name: DOF index or N-vector}; `outputs` o x N (sparse or dense) or
+    {name: DOF index}. A callable that raises, returns the wrong shape, NaN or Inf stops the call
+    with an ssmkit.Error naming the callable, the call and the DOF.
     """
 
     def __init__(self, M, K, C=None, rayleigh=None, force=None, loads=None, load_names=(), outputs=None, output_names=(),
-                 amplitude_scale=0.0, force_step=0.0, tangent=None):
+                 amplitude_scale=0.0, force_step=0.0, tangent=None, quadratic=None, cubic=None):
         n = M.shape[0]
+        loads, load_names = _by_dof(n, loads, load_names, "loads")
+        outputs, output_names = _by_dof(n, outputs, output_names, "outputs")
         loads = _np.zeros((n, 0)) if loads is None else _np.asarray(loads, dtype=float).reshape(n, -1)
         # The counter apart from self: a closure over self, held by the C++ force, would be a cycle
         # through C++ that Python's collector cannot see.
@@ -205,10 +255,12 @@ class System:
             def wrapped(x):
                 calls[0] += 1
                 return _canonical_csc(tangent(x))
+        qi, qv = _coo("quadratic", quadratic, 3)
+        ci, cv = _coo("cubic", cubic, 4)
         self._system = _ssmkit.System(_canonical_csc(M), _canonical_csc(K), _canonical_csc(C),
                                       None if rayleigh is None else tuple(map(float, rayleigh)), force, wrapped, loads,
                                       list(load_names), _canonical_csc(outputs), list(output_names), float(amplitude_scale),
-                                      float(force_step))
+                                      float(force_step), qi, qv, ci, cv)
 
     @property
     def dof(self) -> int:
@@ -226,6 +278,10 @@ class System:
     def force_calls(self) -> int:
         """Evaluations of the Python force so far."""
         return self._system.force_calls()
+
+    def force(self, x) -> _np.ndarray:
+        """The nonlinear force f(x) (N)."""
+        return self._system.force(_np.asarray(x, dtype=float))
 
     @property
     def tangent_calls(self) -> int:

@@ -7,6 +7,8 @@ import re
 import subprocess
 
 import numpy as np
+import scipy.io
+import scipy.sparse as sp
 
 SOURCE = os.environ["SSMKIT_SOURCE_DIR"]
 OUTPUT = os.environ["SSMKIT_TEST_OUTPUT_DIR"]
@@ -73,3 +75,48 @@ def rows(table, keys, order=None):
 def complex_list(values):
     """results.json's complex numbers ({re, im}) as a numpy array."""
     return np.array([complex(v["re"], v["im"]) for v in values])
+
+
+def write_chain(folder, n, force):
+    """The chain of tests/plugins/chain_force.c as a user's model: unit masses and springs (the first
+    grounded), `force` the config's force entry; returns the config's path."""
+    os.makedirs(folder, exist_ok=True)
+    K = sp.diags([2.0 * np.ones(n), -np.ones(n - 1), -np.ones(n - 1)], [0, -1, 1], format="coo")
+    K = sp.lil_matrix(K)
+    K[n - 1, n - 1] = 1.0
+    scipy.io.mmwrite(os.path.join(folder, "K.mtx"), sp.coo_matrix(K), symmetry="symmetric")
+    scipy.io.mmwrite(os.path.join(folder, "M.mtx"), sp.identity(n, format="coo"), symmetry="symmetric")
+    config = os.path.join(folder, "chain.yaml")
+    with open(config, "w") as f:
+        f.write("model:\n  mass: M.mtx\n  stiffness: K.mtx\n  damping: {type: rayleigh, alpha: 0.0, beta: 0.02}\n"
+                f"  loads:\n    - {{name: tip, dof: {n}}}\n  outputs:\n    - {{name: tip_x, dof: {n}}}\n  force: {force}\n"
+                "  amplitude_scale: 0.1\n")
+    return config
+
+
+def chain_force(x, k2=40.0, k3=900.0):
+    """chain_force.c in numpy: g(d) = k2 d^2 + k3 d^3 on each stretch d_i = x_i - x_{i-1} (x_{-1} = 0)."""
+    d = np.diff(np.concatenate(([0.0], x)))
+    g = k2 * d ** 2 + k3 * d ** 3
+    f = g.copy()
+    f[:-1] -= g[1:]
+    return f
+
+
+def chain_tensors(n, k2=40.0, k3=900.0):
+    """chain_force's coefficient tensors in COO, (i, j, k, value) and (i, j, k, l, value): per spring
+    d = x_b - x_a, d^2 = x_b^2 - 2 x_a x_b + x_a^2 and d^3 = x_b^3 - 3 x_a x_b^2 + 3 x_a^2 x_b - x_a^3 on
+    row b and minus them on row a (a canonical entry (a, b) stands for both orders: -k2 there gives
+    -2 k2 x_a x_b; (a, b, b) for three: -k3 gives -3 k3 x_a x_b^2)."""
+    quadratic, cubic = [], []
+    for b in range(n):
+        a = b - 1
+        for row, sign in ((b, 1.0), (a, -1.0)):
+            if row < 0:
+                continue
+            quadratic.append((row, b, b, sign * k2))
+            cubic.append((row, b, b, b, sign * k3))
+            if a >= 0:
+                quadratic += [(row, a, a, sign * k2), (row, a, b, -sign * k2)]
+                cubic += [(row, a, b, b, -sign * k3), (row, a, a, b, sign * k3), (row, a, a, a, -sign * k3)]
+    return np.array(quadratic), np.array(cubic)

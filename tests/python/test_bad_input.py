@@ -9,11 +9,10 @@ import os
 
 import numpy as np
 import pytest
-import scipy.io
 import scipy.sparse as sp
 
 import ssmkit
-from reference import BEAM, OUTPUT
+from reference import BEAM, OUTPUT, chain_force, write_chain
 
 PLUGIN = os.environ["SSMKIT_TEST_FORCE_PLUGIN"]
 
@@ -141,32 +140,6 @@ def test_a_wrong_tangent_is_an_error_naming_the_dof(beam):
         ssmkit.System(beam.M, beam.K, tangent=lambda x: (_ for _ in ()).throw(RuntimeError("no Jacobian")), **kw)
     with pytest.raises(ssmkit.Error, match="tangent = given without a force"):
         ssmkit.System(beam.M, beam.K, tangent=beam.tangent)
-
-
-def write_chain(folder, n, force):
-    """The chain of tests/plugins/chain_force.c as a user's model: unit masses and springs (the first
-    grounded), `force` the config's force entry; returns the config's path."""
-    os.makedirs(folder, exist_ok=True)
-    K = sp.diags([2.0 * np.ones(n), -np.ones(n - 1), -np.ones(n - 1)], [0, -1, 1], format="coo")
-    K = sp.lil_matrix(K)
-    K[n - 1, n - 1] = 1.0
-    scipy.io.mmwrite(os.path.join(folder, "K.mtx"), sp.coo_matrix(K), symmetry="symmetric")
-    scipy.io.mmwrite(os.path.join(folder, "M.mtx"), sp.identity(n, format="coo"), symmetry="symmetric")
-    config = os.path.join(folder, "chain.yaml")
-    with open(config, "w") as f:
-        f.write("model:\n  mass: M.mtx\n  stiffness: K.mtx\n  damping: {type: rayleigh, alpha: 0.0, beta: 0.02}\n"
-                f"  loads:\n    - {{name: tip, dof: {n}}}\n  outputs:\n    - {{name: tip_x, dof: {n}}}\n  force: {force}\n"
-                "  amplitude_scale: 0.1\n")
-    return config
-
-
-def chain_force(x, k2=40.0, k3=900.0):
-    """chain_force.c in numpy: g(d) = k2 d^2 + k3 d^3 on each stretch d_i = x_i - x_{i-1} (x_{-1} = 0)."""
-    d = np.diff(np.concatenate(([0.0], x)))
-    g = k2 * d ** 2 + k3 * d ** 3
-    f = g.copy()
-    f[:-1] -= g[1:]
-    return f
 
 
 def test_a_plugin_force_is_the_python_force_it_implements():

@@ -1,9 +1,15 @@
 """The nonlinear force as a black box from Python: a Python callable f(x) (and optionally its tangent)
 instead of the built force gives the built model's SSM, backbone and full-model runs."""
+import os
+
 import numpy as np
+import pytest
+import scipy.sparse as sp
 
 import ssmkit
-from reference import BEAM, PLATE
+from reference import BEAM, OUTPUT, PLATE, chain_force, chain_tensors, write_chain
+
+PLUGIN = os.environ["SSMKIT_TEST_FORCE_PLUGIN"]
 
 BEAM_RAYLEIGH = (0.0, 1.4285714285714286e-4)  # the beam config's damping: {alpha: 0, beta: 1.4285714285714286e-4}
 NO_CHECK = {"frequencies": 0, "free_decay": False}
@@ -90,3 +96,48 @@ def test_a_python_tangent_is_used_by_the_full_model_and_agrees_with_the_differen
     # The same against the built model's own full model (its analytic tangent, strain form).
     built = ssmkit.integrate(model, np.zeros(model.dof), np.zeros(model.dof), times, forcing=forcing, rtol=1e-8, atol=1e-14)
     np.testing.assert_allclose(x_tangent, built["x"], rtol=0, atol=1e-6 * scale)
+
+
+def chain_system(n, **force):
+    """The chain of tests/plugins/chain_force.c (unit masses and springs, the first grounded), loads
+    and outputs by DOF, with the given force."""
+    K = sp.diags([2.0 * np.ones(n), -np.ones(n - 1), -np.ones(n - 1)], [0, -1, 1], format="lil")
+    K[n - 1, n - 1] = 1.0
+    return ssmkit.System(sp.identity(n, format="csc"), sp.csc_matrix(K), rayleigh=(0.0, 0.02), loads={"tip": n - 1},
+                         outputs={"tip_x": n - 1}, amplitude_scale=0.1, **force)
+
+
+def test_tensors_from_coo_arrays_give_the_force_its_callable_and_its_plugin_give():
+    n = 10
+    quadratic, cubic = chain_tensors(n)
+    tensors = chain_system(n, quadratic=tuple(quadratic.T), cubic=cubic)  # a tuple of columns, or rows
+    callable_ = chain_system(n, force=chain_force)
+    plugin = ssmkit.load_model(write_chain(os.path.join(OUTPUT, "python-tensor-chain"), n, f"{{plugin: {PLUGIN}, symbol: chain_force}}"))
+    assert tensors.load_names == ["tip"] and tensors.output_names == ["tip_x"]
+    x = np.linspace(-0.1, 0.2, n)
+    f = chain_force(x)
+    np.testing.assert_allclose(tensors.force(x), f, rtol=0, atol=1e-14 * np.abs(f).max())
+    # The tensors' tangent is exact; the black box's differences over K's pattern agree to ~1e-10.
+    exact = tensors.tangent(x)
+    assert abs(callable_.tangent(x) - exact).max() <= 1e-8 * abs(exact).max()
+    no_check = {"frequencies": 0, "free_decay": False}
+    gammas = [ssmkit.ssm_study(s, orders=[3, 5], validation=no_check).gamma for s in (tensors, callable_, plugin)]
+    # The tensor path composes f2, f3 directly, the other two polarise evaluations (exact for a
+    # cubic): the same normal form to the solves' rounding.
+    np.testing.assert_allclose(gammas[1], gammas[0], rtol=1e-10)
+    np.testing.assert_allclose(gammas[2], gammas[0], rtol=1e-10)
+    assert callable_.force_calls > 0 and tensors.force_calls == 0
+
+
+def test_bad_tensors_name_the_entry():
+    quadratic, cubic = chain_tensors(4)
+    with pytest.raises(ssmkit.Error, match=rf"TensorForce.quadratic\[{len(quadratic)}\] index = 4: need an index in \[0, 4\)"):
+        chain_system(4, quadratic=np.vstack([quadratic, [[0, 4, 0, 1.0]]]))
+    with pytest.raises(ssmkit.Error, match=rf"TensorForce.cubic\[{len(cubic)}\].value = nan: need a finite value"):
+        chain_system(4, cubic=np.vstack([cubic, [[0, 1, 2, 3, np.nan]]]))
+    with pytest.raises(ssmkit.Error, match=r"System: cubic = an array of shape \(\d+, 4\)"):
+        chain_system(4, cubic=quadratic)
+    with pytest.raises(ssmkit.Error, match="both a force and tensors"):
+        chain_system(4, force=chain_force, quadratic=quadratic)
+    with pytest.raises(ssmkit.Error, match=r"outputs\['tip'\] = 7: a DOF index 0..3"):
+        ssmkit.System(sp.identity(4, format="csc"), sp.identity(4, format="csc"), outputs={"tip": 7})
