@@ -1,21 +1,16 @@
-// Helpers shared by the benchmarks (benchmarks/*.cpp): peak memory, test matrices (timers:
-// ssmkit/core/timing.hpp).
+// Helpers shared by the benchmarks (benchmarks/*.cpp): test matrices (timers and memory:
+// ssmkit/core/timing.hpp, ssmkit/core/process_usage.hpp).
 #pragma once
 
 #include <Eigen/SparseCore>
 
-#include <sys/resource.h>
+#include <ssmkit/core/process_usage.hpp>
 
 #include <vector>
 
 namespace ssmkit::bench {
 
-/// Peak resident set size of this process (MB; Linux reports kilobytes).
-inline double peak_rss_mb() {
-  rusage usage{};
-  getrusage(RUSAGE_SELF, &usage);
-  return usage.ru_maxrss / 1024.0;
-}
+using ssmkit::peak_rss_mb;
 
 /// The n x n tridiagonal matrix with constant diagonal and off-diagonal.
 inline Eigen::SparseMatrix<double> tridiagonal(int n, double diagonal, double off) {

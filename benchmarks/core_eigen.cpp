@@ -7,6 +7,7 @@
 #include <ssmkit/core/eigen_solver.hpp>
 #include <ssmkit/core/shifted_solver.hpp>
 #include <ssmkit/core/sparse_factorization.hpp>
+#include <ssmkit/core/process_usage.hpp>
 #include <ssmkit/core/timing.hpp>
 
 #include <nlohmann/json.hpp>
@@ -32,17 +33,9 @@ using ssmkit::seconds_since;
 using ssmkit::bench::tridiagonal;
 
 /// Process CPU time (user + system, all threads): wall times on the shared machine include waiting.
-double cpu_seconds() {
-  rusage usage{};
-  getrusage(RUSAGE_SELF, &usage);
-  return usage.ru_utime.tv_sec + usage.ru_stime.tv_sec + 1e-6 * (usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
-}
+const auto cpu_seconds = ssmkit::process_cpu_seconds;
 
-double peak_rss_mb() {
-  rusage usage{};
-  getrusage(RUSAGE_SELF, &usage);
-  return usage.ru_maxrss / 1024.0;  // kB on Linux
-}
+using ssmkit::peak_rss_mb;
 
 }  // namespace
 

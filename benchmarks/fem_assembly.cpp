@@ -3,6 +3,7 @@
 // For each model: assembly time (M, K, von Kármán force), mechanism check (sparse LDL^T of K),
 // peak RSS after it, one f(x) and one K_t(x) evaluation (median of --repeat), memory of the
 // force representation per DOF.
+#include <ssmkit/core/process_usage.hpp>
 #include <ssmkit/core/timing.hpp>
 #include <ssmkit/fem/model.hpp>
 
@@ -21,11 +22,7 @@ namespace {
 using ssmkit::Clock;
 using ssmkit::seconds_since;
 
-double peak_rss_mb() {
-  rusage usage{};
-  getrusage(RUSAGE_SELF, &usage);
-  return usage.ru_maxrss / 1024.0;
-}
+using ssmkit::peak_rss_mb;
 
 template <class F>
 double median_seconds(int repeat, F&& f) {

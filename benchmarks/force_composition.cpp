@@ -9,6 +9,7 @@
 // difference of the two results, and the splitting counts; per composer the bytes kept per index.
 // Orders above --generic-max-order skip the generic composer (it is the slow reference).
 #include <ssmkit/core/splittings.hpp>
+#include <ssmkit/core/process_usage.hpp>
 #include <ssmkit/core/timing.hpp>
 #include <ssmkit/fem/model.hpp>
 
@@ -31,11 +32,7 @@ using ssmkit::seconds_since;
 
 // The machine is shared: CPU seconds of this (single-threaded) process are the figure to
 // compare; wall seconds are reported beside them.
-double cpu_seconds() {
-  timespec t{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
-  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
-}
+const auto cpu_seconds = ssmkit::process_cpu_seconds;
 
 struct Stopwatch {
   double wall = 0, cpu = 0;
@@ -49,11 +46,7 @@ struct Stopwatch {
   }
 };
 
-double peak_rss_mb() {
-  rusage usage{};
-  getrusage(RUSAGE_SELF, &usage);
-  return usage.ru_maxrss / 1024.0;
-}
+using ssmkit::peak_rss_mb;
 
 nlohmann::json compose_field(const ssmkit::fem::VonKarmanForce& force, int variables, int max_order, int generic_max_order) {
   const ssmkit::MultiIndexSet set(variables, max_order);

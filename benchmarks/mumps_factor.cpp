@@ -36,6 +36,7 @@
 #include <ssmkit/core/mpi_ranks.hpp>
 #include <ssmkit/core/shifted_solver.hpp>
 #include <ssmkit/core/symmetry.hpp>
+#include <ssmkit/core/process_usage.hpp>
 #include <ssmkit/core/timing.hpp>
 #include <ssmkit/fem/model.hpp>
 #include <ssmkit/fem/model_config.hpp>
@@ -65,19 +66,9 @@ using cd = std::complex<double>;
 using ssmkit::Clock;
 using ssmkit::seconds_since;
 
-double thread_cpu_seconds() {
-  timespec t{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
-  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
-}
+using ssmkit::thread_cpu_seconds;
 
-/// Resident set size now (MB), from /proc/self/statm.
-double rss_mb() {
-  std::ifstream statm("/proc/self/statm");
-  long pages = 0, resident = 0;
-  statm >> pages >> resident;
-  return static_cast<double>(resident) * static_cast<double>(sysconf(_SC_PAGESIZE)) / (1024.0 * 1024.0);
-}
+const auto rss_mb = ssmkit::current_rss_mb;
 
 std::string loadavg() {
   std::ifstream f("/proc/loadavg");

@@ -15,6 +15,7 @@
 #include <ssmkit/core/allocator.hpp>
 #include <ssmkit/core/blas.hpp>
 #include <ssmkit/core/shifted_solver.hpp>
+#include <ssmkit/core/process_usage.hpp>
 #include <ssmkit/core/timing.hpp>
 #include <ssmkit/fem/model.hpp>
 #include <ssmkit/fem/model_config.hpp>
@@ -43,12 +44,7 @@ struct Timing {
   double factor_s = 0, factor_cpu_s = 0, solve_s = 0, mb = 0, backward_error = 0;
 };
 
-/// CPU time of the calling thread: unlike wall time, barely changed by other processes on the machine.
-double thread_cpu_seconds() {
-  timespec t{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
-  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
-}
+using ssmkit::thread_cpu_seconds;
 
 Timing factor_and_solve(ssmkit::ShiftedSolver& solver, cd s, const Eigen::MatrixXcd& b) {
   Timing t;

@@ -142,13 +142,7 @@ double estimated_dof(const BenchCase& c) {
   return c.model == "beam" ? 3.0 * c.size : 6.0 * (c.size + 1) * (c.size + 1);
 }
 
-/// Resident set size of this process now (MB; /proc/self/statm), 0 when unreadable.
-double current_rss_mb() {
-  std::ifstream in("/proc/self/statm");
-  double pages_total = 0, pages_resident = 0;
-  if (!(in >> pages_total >> pages_resident)) return 0;
-  return pages_resident * static_cast<double>(sysconf(_SC_PAGESIZE)) / (1024.0 * 1024.0);
-}
+using ssmkit::current_rss_mb;
 
 double available_mb() {
   std::ifstream in("/proc/meminfo");

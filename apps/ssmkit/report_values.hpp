@@ -1,25 +1,20 @@
-// Small values the commands report in their results.json: peak memory, complex numbers, the merge
-// of a stage's to_json() (elapsed time: ssmkit/core/timing.hpp, included here for the commands).
+// Small values the commands report in their results.json: complex numbers, the merge of a
+// stage's to_json() (elapsed time and peak memory: ssmkit/core/timing.hpp and process_usage.hpp,
+// included here for the commands).
 #pragma once
 
+#include <ssmkit/core/process_usage.hpp>
 #include <ssmkit/core/timing.hpp>
 
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
-
-#include <sys/resource.h>
 
 #include <complex>
 #include <string>
 
 namespace ssmkit::cli {
 
-/// Peak resident set size of this process in MB (Linux reports kilobytes).
-inline double peak_rss_mb() {
-  rusage usage{};
-  getrusage(RUSAGE_SELF, &usage);
-  return usage.ru_maxrss / 1024.0;
-}
+using ssmkit::peak_rss_mb;
 
 /// Whether this program is built with AddressSanitizer (cmake -DSSMKIT_SANITIZE=ON): its shadow
 /// memory and the quarantine of freed blocks are in every RSS the program measures, its checks in

@@ -3,6 +3,7 @@
 
 #include <ssmkit/core/blas.hpp>
 #include <ssmkit/core/error.hpp>
+#include <ssmkit/core/process_usage.hpp>
 
 #include "mpi_session.hpp"
 
@@ -28,28 +29,6 @@ bool driver_served = false;
 int served_size = 1;
 
 }  // namespace
-
-namespace detail {
-double own_peak_rss_mb() {
-  std::ifstream status("/proc/self/status");
-  std::string key;
-  while (status >> key) {
-    if (key == "VmHWM:") {
-      double kb = 0;
-      status >> kb;
-      return kb / 1024.0;
-    }
-    status.ignore(1 << 20, '\n');
-  }
-  return 0;
-}
-
-double own_cpu_seconds() {
-  timespec t{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
-  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
-}
-}  // namespace detail
 
 int launcher_world_size() {
   for (const char* name : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_SIZE", "MV2_COMM_WORLD_SIZE"})
@@ -93,7 +72,7 @@ std::vector<RankUsage> usage_per_rank() {
     return out;
   }
 #endif
-  return {{detail::own_peak_rss_mb(), detail::own_cpu_seconds()}};
+  return {{peak_rss_mb(), process_cpu_seconds()}};
 }
 
 }  // namespace ssmkit

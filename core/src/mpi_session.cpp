@@ -4,6 +4,7 @@
 #include "mpi_session.hpp"
 
 #include <ssmkit/core/error.hpp>
+#include <ssmkit/core/process_usage.hpp>
 
 #include <mpi.h>
 
@@ -141,7 +142,7 @@ int next_instance_handle() {
 }
 
 std::vector<double> usage_of_ranks() {
-  std::vector<double> out{own_peak_rss_mb(), own_cpu_seconds()};
+  std::vector<double> out{peak_rss_mb(), process_cpu_seconds()};
   int initialized = 0;
   MPI_Initialized(&initialized);
   if (!initialized || mpi_finalized() || !served || world.size == 1 || world.rank != 0) return out;
@@ -188,7 +189,7 @@ int run_worker_loop() {
         execute_on_worker(m);
         break;
       case WorkerCommand::usage: {
-        const double usage[2] = {own_peak_rss_mb(), own_cpu_seconds()};
+        const double usage[2] = {peak_rss_mb(), process_cpu_seconds()};
         MPI_Send(usage, 2, MPI_DOUBLE, 0, usage_tag, commands);
         break;
       }

@@ -58,10 +58,6 @@ int next_instance_handle();
 /// (peak RSS MB, process CPU s) of every rank, flattened, rank 0 first (one pair on one rank).
 std::vector<double> usage_of_ranks();
 
-/// The resident-memory peak of this process (VmHWM from /proc/self/status), MB; 0 if unknown.
-double own_peak_rss_mb();
-/// The CPU time of this process (every thread), s.
-double own_cpu_seconds();
 
 /// Ranks 1..P-1: serve the driver's commands until it says quit (then MPI_Finalize); returns
 /// the exit status.

@@ -6,6 +6,7 @@
 
 #include <ssmkit/core/mpi_ranks.hpp>
 #include <ssmkit/core/symmetry.hpp>
+#include <ssmkit/core/process_usage.hpp>
 #include <ssmkit/core/timing.hpp>
 
 #include <time.h>
@@ -21,12 +22,6 @@
 namespace ssmkit {
 namespace {
 
-/// CPU time of the whole process (every thread: the BLAS's own included).
-double process_cpu_seconds() {
-  timespec t{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
-  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
-}
 
 /// 80 % of /proc/meminfo's MemAvailable (MB); +inf when it cannot be read.
 double default_factorization_memory_mb() {
