@@ -3,6 +3,8 @@
 Run by CTest (tests/CMakeLists.txt: python.test_*, one entry per file) with PYTHONPATH on
 build/python and SSMKIT_CLI, SSMKIT_SOURCE_DIR, SSMKIT_TEST_OUTPUT_DIR in the environment.
 """
+import ast
+import inspect
 import json
 import os
 import signal
@@ -149,3 +151,43 @@ def test_integrate_a_linear_oscillator_against_its_closed_form_with_a_python_for
     # The velocity is the displacement's derivative (central differences on dt = 0.05: (W dt)^2 / 6 ~ 1e-3).
     dt = times[1] - times[0]
     np.testing.assert_allclose((r["x"][0, 2:] - r["x"][0, :-2]) / (2 * dt), r["v"][0, 1:-1], rtol=0, atol=3e-3 * np.abs(r["v"]).max())
+
+
+def test_long_calls_release_the_gil():
+    # A Python thread counts while ssm_study runs on a built model (no Python callable inside): with
+    # the GIL held for the call it could not run at all until the call returned.
+    model = ssmkit.load_model(BEAM, {"mesh.elements": 3000})
+    ticks = []
+    done = threading.Event()
+
+    def count():
+        while not done.is_set():
+            ticks.append(time.monotonic())
+            time.sleep(0.005)
+
+    thread = threading.Thread(target=count)
+    start = time.monotonic()
+    thread.start()
+    ssmkit.ssm_study(model, orders=[5], validation={"frequencies": 0, "free_decay": False})
+    end = time.monotonic()
+    done.set()
+    thread.join()
+    during = [t for t in ticks if start < t < end]
+    # Ticks every 5 ms through the call (at least a tenth of them under a loaded machine).
+    assert len(during) > 0.1 * (end - start) / 0.005, (len(during), end - start)
+
+
+def test_the_stub_names_what_the_package_exports():
+    with open(os.path.join(os.path.dirname(ssmkit.__file__), "__init__.pyi")) as f:
+        stub = ast.parse(f.read())
+    names = {node.name for node in stub.body if isinstance(node, (ast.FunctionDef, ast.ClassDef))}
+    assert set(ssmkit.__all__) - {"__version__"} <= names, set(ssmkit.__all__) - names
+    for node in stub.body:
+        if isinstance(node, ast.ClassDef):
+            members = {m.name for m in node.body if isinstance(m, ast.FunctionDef)} - {"__init__"}
+            missing = [m for m in members if not hasattr(getattr(ssmkit, node.name), m)]
+            assert not missing, f"{node.name}: {missing} in the stub, not in the package"
+        elif isinstance(node, ast.FunctionDef):
+            assert callable(getattr(ssmkit, node.name))
+            # The stub's arguments are the function's.
+            assert [a.arg for a in node.args.args] == list(inspect.signature(getattr(ssmkit, node.name)).parameters), node.name
