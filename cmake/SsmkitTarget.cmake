@@ -15,6 +15,15 @@ function(ssmkit_sanitize target)
   endif()
   set(flags -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
   target_compile_options(${target} PRIVATE ${flags})
+  # Eigen stops trusting glibc's 16-byte malloc alignment under AddressSanitizer
+  # (Eigen/src/Core/util/Memory.h: EIGEN_GLIBC_MALLOC_ALREADY_ALIGNED needs !__SANITIZE_ADDRESS__)
+  # and allocates with its own offset scheme. Libraries built without the sanitizer (libgmsh
+  # instantiates Eigen too) keep malloc/free, and the dynamic linker binds both to one copy of
+  # each inline Eigen function: a block allocated by one scheme is freed by the other ("attempting
+  # free on address which was not malloc()-ed" in Gmsh's setOrder). The sanitizer's malloc is
+  # 16-byte aligned on x86-64 as glibc's is (and no -march is set, so Eigen aligns to 16 bytes):
+  # the sanitized build keeps Eigen's usual scheme.
+  target_compile_definitions(${target} PRIVATE EIGEN_MALLOC_ALREADY_ALIGNED=1)
   target_link_options(${target} PRIVATE -fsanitize=address,undefined)
 endfunction()
 function(ssmkit_add_library folder)

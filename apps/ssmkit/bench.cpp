@@ -92,6 +92,8 @@ struct BenchCase {
   std::string anchor;     // a key of "cases" in one of data/anchors/*.json
   bool control = false;   // the control job (design on both ROMs, full-model checks) instead of the SSM stages
   int cross_cells = 0;    // solid: cells across the section, in y and in z (data/configs/morfe-beam-h27.yaml)
+  std::string config;     // a file of data/configs/; empty: the model's (case_config_file)
+  std::vector<std::string> overrides;  // applied after the size's, as --set would
 };
 
 // About 10^3, 10^4, 10^5 DOF beams (3 DOF per node) and 10^3, 10^4, 6x10^4, 10^5 DOF plates
@@ -105,7 +107,13 @@ const std::vector<BenchCase>& suite() {
       {"plate-1e3-2d-o7", "plate", 12, {0}, 7, true, false, true, ""},
       {"plate-1e4-2d-o7", "plate", 40, {0}, 7, true, false, false, ""},
       {"plate-1e4-4d-o5", "plate", 40, {0, 1}, 5, true, true, false, ""},
-      {"plate-6e4-4d-o5", "plate", 100, {0, 1}, 5, false, false, false, "vonkarman_plate_60006_4d"},
+      // SSMTool's vonKarmanPlate_parallel case (data/configs/ssmtool-plate-1to1.yaml at 100 x 100):
+      // the 4-D SSM of the 1:1 pair (modes 2 and 3) to O(5) and its forced response, the same work
+      // as the anchor's manifold and forced-response times; all four of its outputs are nodes here.
+      {"plate-6e4-4d-o5", "plate", 100, {1, 2}, 5, false, false, false, "vonkarman_plate_60006_1to1", false, 0,
+       "ssmtool-plate-1to1.yaml",
+       {"outputs=[{name: w_0.2_0.3, x: 0.2, y: 0.3, direction: w}, {name: w_0.7_0.3, x: 0.7, y: 0.3, direction: w}, "
+        "{name: w_0.25_0.25, x: 0.25, y: 0.25, direction: w}, {name: w_0.75_0.25, x: 0.75, y: 0.25, direction: w}]"}},
       {"plate-1e5-2d-o7", "plate", 130, {0}, 7, false, false, false, ""},
       // MORFE's benchmark beam itself (data/configs/morfe-beam-h27.yaml: 27-node hexahedra on the
       // nodes of MORFE's meshes beam_h27_NXx2x2 and 160x4x4, the same material and clamps), the 2-D
@@ -158,9 +166,10 @@ double available_mb() {
 // One case, in the child process.
 
 std::string case_config_file(const BenchCase& c) {
-  const char* file = c.model == "plate" ? "ssmtool-vonkarman-plate.yaml"
-                     : c.model == "solid" ? "morfe-beam-h27.yaml"
-                                          : "ssmtool-vonkarman-beam.yaml";
+  const std::string file = !c.config.empty()     ? c.config
+                           : c.model == "plate" ? "ssmtool-vonkarman-plate.yaml"
+                           : c.model == "solid" ? "morfe-beam-h27.yaml"
+                                                : "ssmtool-vonkarman-beam.yaml";
   return std::string(SSMKIT_SOURCE_DIR) + "/data/configs/" + file;
 }
 
@@ -171,6 +180,7 @@ ssmkit::fem::ModelConfig case_config(const BenchCase& c) {
   else if (c.model == "solid")
     overrides = {fmt::format("mesh.cells=[{},{},{}]", c.size, c.cross_cells, c.cross_cells)};
   else overrides = {"mesh.elements=" + std::to_string(c.size)};
+  overrides.insert(overrides.end(), c.overrides.begin(), c.overrides.end());
   return ssmkit::fem::load_model_config(file, overrides);
 }
 
@@ -424,6 +434,17 @@ json run_case(const BenchCase& c, int threads, double budget_mb, const std::stri
       out["backbone_points"] = rd.top_backbone().size();
       out["frc_points"] = rd.top_frc().size();
     }
+    if (rd.multimode) {
+      const auto at_top = [&](const auto& points) {
+        return std::count_if(points.begin(), points.end(), [&](const auto& p) { return p.order == rd.order; });
+      };
+      out["backbone_points"] = at_top(rd.multi_backbone);
+      out["frc_points"] = at_top(rd.multi_frc);
+      out["bifurcations"] = at_top(rd.bifurcations);
+    }
+    // The study a user runs (spectrum, SSM, backbones and forced response with stability), without
+    // the assembly, the bench's residual checks and its ablations.
+    out["study_time_s"] = stages["eigen_s"].get<double>() + study.seconds + rd.seconds;
     json record = {{"dof", sys.dof()}, {"orders", ro.orders}};
     cli::merge(record, study_spectrum.to_json());
     cli::merge(record, study.to_json(study_spectrum));
@@ -555,6 +576,15 @@ json anchor_ratios(const json& result, const std::string& key, const json& a) {
   if (a.contains("dof")) out["anchor_dof"] = a["dof"];
   out["same_model"] = a.value("same_model", false);  // the same element, mesh, material and boundary (the anchor's "about")
   if (a.contains("memory_mb")) out["memory_ratio"] = result["peak_rss_mb"].get<double>() / a["memory_mb"].get<double>();
+  if (a.contains("memory_note")) out["memory_note"] = a["memory_note"];  // e.g. the anchor's memory is an estimate, not a peak
+  // The anchor's forced response as it timed it: its SSM and the forced response on it (orders
+  // up to the case's), against this case's SSM and reduced-dynamics stages.
+  if (a.contains("frc_seconds") && result["stages"].contains("reduced_dynamics_s")) {
+    const double seconds = result["stages"]["ssm_s"].get<double>() + result["stages"]["reduced_dynamics_s"].get<double>();
+    out["frc_seconds"] = seconds;
+    out["anchor_frc_seconds"] = a["frc_seconds"];
+    out["frc_time_ratio"] = seconds / a["frc_seconds"].get<double>();
+  }
   return out;
 }
 
@@ -631,14 +661,19 @@ std::string markdown(const json& cases, const std::string& machine) {
     if (!c.contains("anchor")) continue;
     const json& a = c["anchor"];
     if (!header) {
-      md << "\n| case | anchor | its hardware | its DOF | SSM s (orders compared) | anchor s | time ratio | memory ratio |\n";
-      md << "|---|---|---|---|---|---|---|---|\n";
+      md << "\n| case | anchor | its hardware | its DOF | SSM s (orders compared) | anchor s | time ratio | "
+            "SSM + forced response: time ratio | memory ratio |\n";
+      md << "|---|---|---|---|---|---|---|---|---|\n";
       header = true;
     }
-    md << fmt::format("| {} | {} | {} | {} | {:.2f} | {:.2f} | {:.3g} | {} |\n", c["name"].get<std::string>(), a["tool"].get<std::string>(),
+    md << fmt::format("| {} | {} | {} | {} | {:.2f} | {:.2f} | {:.3g} | {} | {} |\n", c["name"].get<std::string>(), a["tool"].get<std::string>(),
                       a["hardware"].get<std::string>(), a.contains("anchor_dof") ? std::to_string(a["anchor_dof"].get<long>()) : "-",
                       a["seconds"].get<double>(), a["anchor_seconds"].get<double>(), a["time_ratio"].get<double>(),
-                      a.contains("memory_ratio") ? fmt::format("{:.2g}", a["memory_ratio"].get<double>()) : "-");
+                      a.contains("frc_time_ratio")
+                          ? fmt::format("{:.3g} ({:.1f} s / {:.0f} s)", a["frc_time_ratio"].get<double>(), a["frc_seconds"].get<double>(),
+                                        a["anchor_frc_seconds"].get<double>())
+                          : "-",
+                      a.contains("memory_ratio") ? fmt::format("{:.2g}{}", a["memory_ratio"].get<double>(), a.contains("memory_note") ? " (" + a["memory_note"].get<std::string>() + ")" : "") : "-");
   }
   header = false;
   for (const json& c : cases) {
@@ -807,10 +842,13 @@ void run_bench(const BenchArguments& args) {
         const json& a = anchors[c->anchor];
         result["anchor"] = anchor_ratios(result, c->anchor, a);
         const json& r = result["anchor"];
-        std::cerr << fmt::format("ssmkit bench: {}: {:.3g}x the SSM time of {} on {} ({}, {}){}\n", c->name, r["time_ratio"].get<double>(),
+        std::cerr << fmt::format("ssmkit bench: {}: {:.3g}x the SSM time of {} on {} ({}, {}){}{}\n", c->name, r["time_ratio"].get<double>(),
                                  a["tool"].get<std::string>(), a["hardware"].get<std::string>(), a["model"].get<std::string>(),
                                  r["file"].get<std::string>(),
-                                 r.contains("memory_ratio") ? fmt::format(", {:.2g}x its memory", r["memory_ratio"].get<double>()) : "");
+                                 r.contains("frc_time_ratio") ? fmt::format(", {:.3g}x its forced-response time", r["frc_time_ratio"].get<double>()) : "",
+                                 r.contains("memory_ratio") ? fmt::format(", {:.2g}x its memory{}", r["memory_ratio"].get<double>(),
+                                                                          a.contains("memory_note") ? " (" + a["memory_note"].get<std::string>() + ")" : "")
+                                                            : "");
       }
       std::cerr << fmt::format("ssmkit bench: {}: {} DOF, SSM {:.2f} s, total {:.2f} s, {:.0f} MB peak (estimated {:.0f} MB before "
                                "the SSM), {} factorisations, limit ratio {:.2f}, invariance residual {:.1e}\n",
