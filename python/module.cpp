@@ -1,20 +1,29 @@
 // The extension module ssmkit._ssmkit (pybind11): the commands' jobs as functions returning the
 // results.json they write (the same code as the command-line tool: apps/ssmkit, linked as one
-// object library), and a model loaded from a config with its matrices, loads, outputs and slow
-// modes as numpy arrays. python/ssmkit/__init__.py wraps it (dicts, scipy.sparse matrices).
+// object library); a model loaded from a config with its matrices, loads, outputs, force and slow
+// modes, or a system from arrays with a Python force (and tangent) as a BlackBoxForce; the SSM
+// and control studies as library calls (study_run.hpp, control_run.hpp) and full-model time
+// integration. python/ssmkit/__init__.py wraps it (dicts, scipy.sparse matrices).
 //
 // Long calls release the GIL. While a job runs, SIGINT and SIGTERM go to the tool's own handler
 // (a flag the job reads at each stage boundary, where it stops with the finished files kept);
 // the job's Interrupted then becomes KeyboardInterrupt, and Python's handlers come back after the
-// call. ssmkit::Error becomes ssmkit.Error with the same message.
+// call. A library call keeps Python's handler and checks it at its stage boundaries and in every
+// Python callable. ssmkit::Error becomes ssmkit.Error with the same message.
+#include "control_config.hpp"
 #include "control_job.hpp"
+#include "control_run.hpp"
 #include "model_source.hpp"
+#include "numpy_views.hpp"
 #include "output_files.hpp"
+#include "ssm_config.hpp"
 #include "ssm_job.hpp"
+#include "study_run.hpp"
 
 #include <ssmkit/core/black_box_force.hpp>
 #include <ssmkit/core/error.hpp>
 #include <ssmkit/core/ode.hpp>
+#include <ssmkit/core/tensor_force.hpp>
 #include <ssmkit/core/version.hpp>
 #include <ssmkit/fem/config_reader.hpp>
 #include <ssmkit/ssm/mechanical_spectrum.hpp>
@@ -26,14 +35,16 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <algorithm>
+#include <cmath>
 #include <csignal>
 #include <iostream>
-#include <algorithm>
 #include <memory>
 #include <optional>
 #include <sstream>
 #include <string>
 #include <tuple>
+#include <utility>
 #include <vector>
 
 namespace py = pybind11;
@@ -41,6 +52,7 @@ namespace py = pybind11;
 namespace {
 
 using namespace ssmkit;
+using python::view_of;
 
 /// The tool's SIGINT/SIGTERM handlers for the lifetime of the object, Python's before and after.
 class ToolSignals {
@@ -83,42 +95,126 @@ std::string run_job(Job&& job) {
 /// A model built from a config (or a user's model's files), kept alive by Python.
 class Model {
  public:
-  Model(const std::string& config, const std::vector<std::string>& overrides) : config_(config) {
+  Model(const std::string& config, const std::vector<std::string>& overrides)
+      : config_(config), tree_(fem::load_config(config, overrides)) {
     fem::BuildOptions build;
     build.check_positive_definite = false;
-    source_ = std::make_unique<cli::ModelSource>(fem::load_config(config, overrides), build);
+    source_ = std::make_unique<cli::ModelSource>(tree_, build);
   }
+  const fem::ConfigTree& tree() const { return tree_; }
   const MechanicalSystem& system() const { return source_->system(); }
   std::string description() const { return source_->description(); }
   std::string element() const { return source_->element(); }
   double setup_seconds() const { return source_->setup_seconds(); }
   const std::string& config() const { return config_; }
 
-  /// The slowest `count` modes (the spectrum `ssmkit ssm` uses: shift-invert Lanczos, the
-  /// strain form when the model has one, the model's Rayleigh damping).
-  py::dict modes(int count) const {
-    require(count >= 1 && count < system().dof(), "Model.modes: count", count,
-            "1 .. " + std::to_string(system().dof() - 1) + " (fewer than the free DOF)");
-    ssm::MechanicalSpectrum spectrum;
-    {
-      const py::gil_scoped_release release;
-      ssm::MechanicalSpectrumOptions o;
-      o.count = count;
-      o.rayleigh = system().rayleigh;
-      spectrum = ssm::mechanical_spectrum(system(), o, system().strain.B);
-    }
-    py::dict d;
-    d["frequencies_rad_s"] = spectrum.frequencies;
-    d["damping_ratios"] = spectrum.damping_ratios;
-    d["eigenvalues"] = spectrum.eigenvalues;
-    d["shapes"] = spectrum.modes;
-    return d;
-  }
-
  private:
   std::string config_;
+  fem::ConfigTree tree_;
   std::unique_ptr<cli::ModelSource> source_;
 };
+
+/// The config's `ssm:` section (apps/ssmkit/ssm_config.hpp, its defaults where a key is missing)
+/// as ssm_study's keyword arguments: ssm_study(model, **arguments) runs what `ssmkit ssm` runs.
+py::dict ssm_arguments(const fem::ConfigTree& tree) {
+  const cli::SsmJobConfig c = cli::parse_ssm_config(tree);
+  py::dict d;
+  if (c.master_frequency_range.empty()) d["master_modes"] = c.master_modes;
+  else d["master_frequency_range"] = c.master_frequency_range;
+  d["orders"] = c.orders;
+  d["modes"] = c.modes;
+  d["style"] = ssm::to_string(c.style);
+  if (!c.output.empty()) d["output"] = c.output;
+  if (c.forcing.enabled) {
+    py::dict f;
+    f["load"] = c.forcing.load;
+    f["eps"] = c.forcing.eps;
+    f["harmonic"] = c.forcing.harmonic;
+    f["omega_range"] = py::make_tuple(c.forcing.omega_low, c.forcing.omega_high);
+    f["points"] = c.forcing.points;
+    d["forcing"] = f;
+  } else {
+    d["forcing"] = py::none();
+  }
+  py::dict b;
+  b["points"] = c.backbone.points;
+  b["max_amplitude"] = c.backbone.max_amplitude;
+  d["backbone"] = b;
+  py::dict v;
+  v["frequencies"] = c.validation.frequencies;
+  v["periods"] = c.validation.periods;
+  v["free_decay"] = c.validation.free_decay;
+  d["validation"] = v;
+  return d;
+}
+
+/// The config's `control:` section (apps/ssmkit/control_config.hpp) as control_study's keyword
+/// arguments (outputs and the actuator by name): control_study(model, **arguments) runs what
+/// `ssmkit control` runs.
+py::dict control_arguments(const fem::ConfigTree& tree) {
+  const cli::ControlJobConfig c = cli::parse_control_config(tree);
+  py::dict d;
+  d["actuator"] = c.actuator;
+  d["feedback_displacements"] = c.feedback_displacements;
+  d["feedback_velocities"] = c.feedback_velocities;
+  d["tracked"] = c.tracked;
+  d["master_modes"] = c.master_modes;
+  d["ssm_order"] = c.ssm_order;
+  d["parametric_order"] = c.parametric_order;
+  d["modes"] = c.modes;
+  d["threads"] = c.threads;
+  d["damping_ratio"] = c.damping_ratio;
+  py::dict law;
+  law["frequency"] = c.law.frequency;
+  law["taylor_order"] = c.law.taylor_order;
+  law["harmonics"] = c.law.harmonics;
+  law["fit_gains"] = c.law.fit_gains;
+  law["gain_regularization"] = c.law.gain_regularization;
+  d["law"] = law;
+  py::dict reference;
+  reference["frequency"] = c.reference.frequency;
+  reference["amplitudes"] = c.reference.amplitudes;
+  d["reference"] = reference;
+  py::dict fit;
+  fit["steps_per_period"] = c.fit.steps_per_period;
+  fit["periodicity_weight"] = c.fit.periodicity_weight;
+  fit["effort_bound"] = c.fit.effort_bound;
+  fit["effort_weight"] = c.fit.effort_weight;
+  fit["max_iterations"] = c.fit.max_iterations;
+  d["fit"] = fit;
+  py::dict check;
+  check["periods"] = c.check.periods;
+  check["measure_periods"] = c.check.measure_periods;
+  check["samples_per_period"] = c.check.samples_per_period;
+  check["relative_tolerance"] = c.check.relative_tolerance;
+  check["divergence_bound"] = c.check.divergence_bound;
+  d["check"] = check;
+  return d;
+}
+
+/// The slowest `count` modes of a system (the spectrum `ssmkit ssm` uses: shift-invert Lanczos,
+/// the strain form when the system has one, its Rayleigh damping): frequencies, damping ratios,
+/// eigenvalues, and the shapes and complex eigenvectors as views of the spectrum, which they keep alive.
+py::dict modes_of(const MechanicalSystem& system, int count, const std::string& where) {
+  require(count >= 1 && count < system.dof(), where + ": count", count,
+          "1 .. " + std::to_string(system.dof() - 1) + " (fewer than the free DOF)");
+  auto spectrum = std::make_shared<ssm::MechanicalSpectrum>();
+  {
+    const py::gil_scoped_release release;
+    ssm::MechanicalSpectrumOptions o;
+    o.count = count;
+    o.rayleigh = system.rayleigh;
+    *spectrum = ssm::mechanical_spectrum(system, o, system.strain.B);
+  }
+  const py::object owner = py::cast(spectrum);
+  py::dict d;
+  d["frequencies_rad_s"] = view_of(spectrum->frequencies, owner);
+  d["damping_ratios"] = view_of(spectrum->damping_ratios, owner);
+  d["eigenvalues"] = view_of(spectrum->eigenvalues, owner);
+  d["shapes"] = view_of(spectrum->modes, owner);
+  d["vectors"] = view_of(spectrum->vectors, owner);
+  return d;
+}
 
 /// A Python callable kept by C++ callbacks that may outlive any GIL-holding scope: its last
 /// owner releases it with the GIL held.
@@ -129,19 +225,144 @@ std::shared_ptr<py::function> held_callable(const py::object& callable) {
           }};
 }
 
+/// Ctrl-C inside a Python callable the library calls: thrown as a type the library's wrappers do
+/// not turn into an ssmkit::Error (they catch std::exception; exception_ptr carries it across the
+/// SSM's threads and CVODE), raised as KeyboardInterrupt when it reaches the module.
+struct PythonInterrupt {};
+
+/// A held callable called under the GIL: a Python exception comes back as py::error_already_set
+/// (the callers name the call), KeyboardInterrupt as PythonInterrupt.
+template <class... Args>
+py::object call_python(const py::function& f, Args&&... args) {
+  try {
+    return f(std::forward<Args>(args)...);
+  } catch (py::error_already_set& e) {
+    if (e.matches(PyExc_KeyboardInterrupt)) throw PythonInterrupt{};
+    throw;
+  }
+}
+
+/// x as a fresh numpy array (the callable may keep or change it: C++'s x is not exposed).
+py::array_t<double> numpy_copy(const Eigen::Ref<const Eigen::VectorXd>& x) {
+  py::array_t<double> a(x.size());
+  std::copy(x.data(), x.data() + x.size(), a.mutable_data());
+  return a;
+}
+
+/// The Python force f(x) as a ForceFunction: called under the GIL, its value checked for shape
+/// (BlackBoxForce checks the values: finite, the call numbered, the DOF named).
+ForceFunction python_force(const py::object& force, Eigen::Index n) {
+  const std::shared_ptr<py::function> fn = held_callable(force);
+  return [fn, n](const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> out) {
+    const py::gil_scoped_acquire acquire;
+    const py::object r = call_python(*fn, numpy_copy(x));
+    const auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(r);
+    if (!a || a.ndim() != 1 || a.shape(0) != n) {
+      PyErr_Clear();  // ensure() leaves the failed conversion's error set
+      throw Error("System.force(x)", a ? "an array of shape " + py::str(a.attr("shape")).cast<std::string>() : "a value that is not an array",
+                  "an array of N = " + std::to_string(n) + " floats");
+    }
+    std::copy(a.data(), a.data() + n, out.data());
+  };
+}
+
+/// The Python tangent df/dx(x) as a TangentFunction: a scipy.sparse.csc_matrix, N x N, finite.
+TangentFunction python_tangent(const py::object& tangent, Eigen::Index n) {
+  const std::shared_ptr<py::function> fn = held_callable(tangent);
+  return [fn, n](const Eigen::Ref<const Eigen::VectorXd>& x) {
+    const py::gil_scoped_acquire acquire;
+    py::object r;
+    try {
+      r = call_python(*fn, numpy_copy(x));
+    } catch (const py::error_already_set& e) {
+      throw Error(std::string("System.tangent(x) failed: ") + e.what());
+    }
+    Eigen::SparseMatrix<double> t;
+    try {
+      t = r.cast<Eigen::SparseMatrix<double>>();
+    } catch (const py::cast_error&) {
+      throw Error("System.tangent(x)", "a " + py::str(py::type::handle_of(r).attr("__name__")).cast<std::string>(),
+                  "a scipy.sparse matrix N x N with N = " + std::to_string(n));
+    }
+    require(t.rows() == n && t.cols() == n, "System.tangent(x): shape", std::to_string(t.rows()) + " x " + std::to_string(t.cols()),
+            "N x N with N = " + std::to_string(n));
+    require_finite(t, "System.tangent(x): df/dx");
+    return t;
+  };
+}
+
+/// The user's tangent against the force's central difference along a probe direction v at a
+/// probe point x = s u (s the force's step: where its quadratic and cubic parts balance):
+/// (f(x + h v) - f(x - h v)) / 2h = df/dx(x) v + h^2 D3f(x)[v, v, v] / 6 + O(eps |f| / h), h = 1e-3 s,
+/// so a right tangent agrees to ~1e-6 of |df/dx v|; more than 1e-4 is a wrong tangent (the DOF named).
+void check_tangent(const BlackBoxForce& force) {
+  const Eigen::Index n = force.dof();
+  Eigen::VectorXd u(n), v(n);
+  for (Eigen::Index k = 0; k < n; ++k) {
+    u(k) = std::sin(0.3 + 1.7 * static_cast<double>(k));
+    v(k) = std::cos(1.1 + 0.9 * static_cast<double>(k)) + 0.3;
+  }
+  const double s = force.step();
+  const Eigen::VectorXd x = s * u / u.norm();
+  v /= v.norm();
+  const double h = 1e-3 * s;
+  Eigen::VectorXd plus(n), minus(n);
+  force.evaluate(x + h * v, plus);
+  force.evaluate(x - h * v, minus);
+  const Eigen::VectorXd difference = (plus - minus) / (2 * h);
+  const Eigen::VectorXd given = force.tangent(x) * v;
+  const double scale = std::max(difference.cwiseAbs().maxCoeff(), given.cwiseAbs().maxCoeff());
+  Eigen::Index dof = 0;
+  const double error = (given - difference).cwiseAbs().maxCoeff(&dof);
+  if (scale > 0 && error > 1e-4 * scale)
+    throw Error("System.tangent", "df/dx(x) v = " + to_display(given(dof)) + " at DOF " + std::to_string(dof) +
+                                      " where the force's central difference gives " + to_display(difference(dof)) +
+                                      " (|x| = " + to_display(s) + ", a probe direction v)",
+                "the derivative of the nonlinear force only (K not included), to 1e-4 of max |df/dx v| = " + to_display(scale));
+}
+
 /// A system given by arrays: M, K (and C or Rayleigh alpha, beta) from scipy.sparse, the nonlinear
-/// force as a Python callable f(x) -> array (a BlackBoxForce: only its evaluations are used), loads and outputs.
+/// force as a Python callable f(x) -> array (a BlackBoxForce: only its evaluations are used) and
+/// optionally its tangent df/dx(x) -> scipy.sparse (else differences over K's pattern), loads and outputs.
+/// Quadratic and cubic coefficient tensors in COO (tensor_force.hpp: 0-based indices, one entry per
+/// canonical tuple j <= k (<= l) holding the symmetric tensor's value) as a TensorForce.
+std::shared_ptr<TensorForce> tensor_force(Eigen::Index n, const Eigen::MatrixXi& quadratic_indices, const Eigen::VectorXd& quadratic_values,
+                                          const Eigen::MatrixXi& cubic_indices, const Eigen::VectorXd& cubic_values) {
+  require(quadratic_indices.rows() == quadratic_values.size() && (quadratic_indices.cols() == 3 || quadratic_values.size() == 0),
+          "System: quadratic", std::to_string(quadratic_indices.rows()) + " x " + std::to_string(quadratic_indices.cols()) + " indices, " +
+                                   std::to_string(quadratic_values.size()) + " values",
+          "(i, j, k, value) arrays of one length");
+  require(cubic_indices.rows() == cubic_values.size() && (cubic_indices.cols() == 4 || cubic_values.size() == 0), "System: cubic",
+          std::to_string(cubic_indices.rows()) + " x " + std::to_string(cubic_indices.cols()) + " indices, " +
+              std::to_string(cubic_values.size()) + " values",
+          "(i, j, k, l, value) arrays of one length");
+  std::vector<QuadraticEntry> q;
+  std::vector<CubicEntry> c;
+  q.reserve(static_cast<std::size_t>(quadratic_values.size()));
+  c.reserve(static_cast<std::size_t>(cubic_values.size()));
+  for (Eigen::Index e = 0; e < quadratic_values.size(); ++e)
+    q.push_back({quadratic_indices(e, 0), quadratic_indices(e, 1), quadratic_indices(e, 2), quadratic_values(e)});
+  for (Eigen::Index e = 0; e < cubic_values.size(); ++e)
+    c.push_back({cubic_indices(e, 0), cubic_indices(e, 1), cubic_indices(e, 2), cubic_indices(e, 3), cubic_values(e)});
+  return std::make_shared<TensorForce>(n, std::move(q), std::move(c));
+}
+
 std::shared_ptr<MechanicalSystem> make_system(const Eigen::SparseMatrix<double>& M, const Eigen::SparseMatrix<double>& K,
                                               const std::optional<Eigen::SparseMatrix<double>>& C,
                                               const std::optional<std::pair<double, double>>& rayleigh, const py::object& force,
-                                              const Eigen::MatrixXd& loads, const std::vector<std::string>& load_names,
+                                              const py::object& tangent, const Eigen::MatrixXd& loads, const std::vector<std::string>& load_names,
                                               const std::optional<Eigen::SparseMatrix<double>>& outputs,
-                                              const std::vector<std::string>& output_names, double amplitude_scale, double force_step) {
+                                              const std::vector<std::string>& output_names, double amplitude_scale, double force_step,
+                                              const Eigen::MatrixXi& quadratic_indices, const Eigen::VectorXd& quadratic_values,
+                                              const Eigen::MatrixXi& cubic_indices, const Eigen::VectorXd& cubic_values) {
   auto s = std::make_shared<MechanicalSystem>();
   s->M = M;
   s->K = K;
   const Eigen::Index n = M.rows();
+  const bool tensors = quadratic_values.size() > 0 || cubic_values.size() > 0;
   require(!(C && rayleigh), "System", "both C and rayleigh", "one of them (or neither: C = 0)");
+  require(!force.is_none() || tangent.is_none(), "System: tangent", "given without a force", "the tangent of a force given with it");
+  require(!(tensors && !force.is_none()), "System", "both a force and tensors", "one of them: a callable f(x) or quadratic/cubic tensors");
   if (C) {
     s->C = *C;
   } else if (rayleigh) {
@@ -156,111 +377,23 @@ std::shared_ptr<MechanicalSystem> make_system(const Eigen::SparseMatrix<double>&
   else s->outputs = Eigen::SparseMatrix<double>(0, n);
   s->output_names = output_names;
   s->amplitude_scale = amplitude_scale;
+  if (tensors) s->force = tensor_force(n, quadratic_indices, quadratic_values, cubic_indices, cubic_values);
   if (!force.is_none()) {
-    const std::shared_ptr<py::function> fn = held_callable(force);
-    ForceFunction f = [fn, n](const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> out) {
-      const py::gil_scoped_acquire acquire;
-      py::array_t<double> in(n);
-      std::copy(x.data(), x.data() + n, in.mutable_data());
-      py::object r = (*fn)(in);
-      const py::array_t<double, py::array::c_style | py::array::forcecast> a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(r);
-      if (!a || a.ndim() != 1 || a.shape(0) != n)
-        throw Error("System.force", "a return value of shape " + (a ? std::to_string(a.ndim() ? a.shape(0) : 0) : std::string("(not an array)")),
-                    "an array of N = " + std::to_string(n) + " floats");
-      std::copy(a.data(), a.data() + n, out.data());
-    };
+    require(K.rows() == n && K.cols() == n, "System: K", std::to_string(K.rows()) + " x " + std::to_string(K.cols()),
+            "N x N with N = " + std::to_string(n) + " (the size of M)");
     BlackBoxForceOptions o;
     o.name = "System.force (a Python callable)";
     o.step = force_step;
-    o.tangent_pattern = K;
-    auto box = std::make_shared<BlackBoxForce>(n, std::move(f), o);
+    TangentFunction t;
+    if (tangent.is_none()) o.tangent_pattern = K;
+    else t = python_tangent(tangent, n);
+    auto box = std::make_shared<BlackBoxForce>(n, python_force(force, n), o, std::move(t));
     box->check_linear_part(K);
+    if (!tangent.is_none()) check_tangent(*box);
     s->force = std::move(box);
   }
   s->validate();
   return s;
-}
-
-/// The SSM study's stages on one system, as `ssmkit ssm` runs them (ssm/study.hpp), kept together:
-/// the builder refers to the system and the spectrum.
-struct StudyRun {
-  std::shared_ptr<const MechanicalSystem> system;
-  ssm::StudySpectrum spectrum;
-  ssm::SsmStudy ssm;
-  std::optional<ssm::ReducedDynamicsStudy> reduced;
-  std::optional<ssm::FullModelCheck> check;
-  std::vector<std::string> json;  ///< each stage's to_json(), in order
-};
-
-std::shared_ptr<StudyRun> run_study(std::shared_ptr<const MechanicalSystem> system, const std::vector<int>& master_modes,
-                                    const std::vector<int>& orders, int modes, const std::string& style, int output,
-                                    const std::optional<py::dict>& forcing, int check_frequencies, int check_periods, bool free_decay) {
-  auto run = std::make_shared<StudyRun>();
-  run->system = std::move(system);
-  const MechanicalSystem& sys = *run->system;
-  require(!orders.empty(), "ssm_study: orders", "[]", "at least one order");
-  const int top = *std::max_element(orders.begin(), orders.end());
-  ssm::StudyForcing f;
-  bool forced = false;
-  if (forcing) {
-    const py::dict& d = *forcing;
-    forced = true;
-    const int load = d.contains("load") ? d["load"].cast<int>() : 0;
-    require(load >= 0 && load < sys.actuators.cols(), "ssm_study: forcing['load']", load,
-            "a load column 0.." + std::to_string(sys.actuators.cols() - 1));
-    f.shape = sys.actuators.col(load);
-    if (load < static_cast<int>(sys.actuator_names.size())) f.name = sys.actuator_names[static_cast<std::size_t>(load)];
-    if (d.contains("eps")) f.eps = d["eps"].cast<double>();
-    if (d.contains("harmonic")) f.harmonic = d["harmonic"].cast<int>();
-    if (d.contains("omega_range")) {
-      const auto r = d["omega_range"].cast<std::vector<double>>();
-      require(r.size() == 2, "ssm_study: forcing['omega_range']", r.size(), "[low, high] (multiples of the first master frequency)");
-      f.omega_low = r[0];
-      f.omega_high = r[1];
-    }
-    if (d.contains("points")) f.points = d["points"].cast<int>();
-  }
-  const py::gil_scoped_release release;
-  ssm::SpectrumForOrderOptions so;
-  so.order = top;
-  so.count = modes;
-  so.master_modes.clear();
-  for (int m : master_modes) so.master_modes.push_back(m - 1);
-  so.where = "ssm_study";
-  run->spectrum = ssm::spectrum_for_order(sys, so);
-  run->json.push_back(run->spectrum.to_json());
-  ssm::MechanicalSsmOptions mo;
-  mo.order = top;
-  if (style == "graph") mo.style = ssm::ParametrizationStyle::graph;
-  else require(style == "normal_form", "ssm_study: style", style, "normal_form or graph");
-  run->ssm = ssm::study_ssm(sys, run->spectrum, mo);
-  run->json.push_back(run->ssm.to_json(run->spectrum));
-  if (sys.outputs.rows() > 0) {
-    ssm::ReducedDynamicsOptions ro;
-    ro.orders = orders;
-    ro.output_row = output;
-    if (forced) ro.forcing = f;
-    ro.where = "ssm_study";
-    run->reduced = ssm::study_reduced_dynamics(sys, run->spectrum, run->ssm, ro);
-    run->json.push_back(run->reduced->to_json());
-    ssm::FullModelCheckOptions vo;
-    vo.frequencies = check_frequencies;
-    vo.periods = check_periods;
-    vo.free_decay = free_decay;
-    run->check = ssm::check_on_full_model(sys, run->ssm, *run->reduced, vo);
-    run->json.push_back(run->check->to_json());
-  }
-  return run;
-}
-
-/// A dense Eigen matrix handed to numpy without a copy: the array owns the moved-in matrix.
-py::array_t<double> to_numpy(Eigen::MatrixXd&& a) {
-  auto* owner = new Eigen::MatrixXd(std::move(a));
-  py::capsule free_when_done(owner, [](void* p) { delete static_cast<Eigen::MatrixXd*>(p); });
-  // Eigen is column-major: strides (8, 8 rows).
-  return py::array_t<double>({owner->rows(), owner->cols()},
-                             {static_cast<py::ssize_t>(sizeof(double)), static_cast<py::ssize_t>(sizeof(double) * owner->rows())},
-                             owner->data(), free_when_done);
 }
 
 /// The full model M x'' + C x' + K x + f(x) = g(t) from (x0, v0), CVODE (the tool's full-model
@@ -275,12 +408,25 @@ py::dict integrate_full_model(const MechanicalSystem& system, const Eigen::Vecto
   std::shared_ptr<py::function> g;
   if (!forcing.is_none()) {
     g = held_callable(forcing);
-    ode.external = [g, n](double t, const Eigen::Ref<const Eigen::VectorXd>&, const Eigen::Ref<const Eigen::VectorXd>&,
-                          Eigen::Ref<Eigen::VectorXd> out) {
+    auto calls = std::make_shared<long>(0);
+    ode.external = [g, n, calls](double t, const Eigen::Ref<const Eigen::VectorXd>&, const Eigen::Ref<const Eigen::VectorXd>&,
+                                 Eigen::Ref<Eigen::VectorXd> out) {
+      const std::string where = "integrate: forcing(t) at t = " + to_display(t) + ", call " + std::to_string(++*calls);
       const py::gil_scoped_acquire acquire;
-      const auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure((*g)(t));
-      if (!a || a.ndim() != 1 || a.shape(0) != n)
-        throw Error("integrate: forcing(t)", "a value that is not an array of N floats", "an array of N = " + std::to_string(n) + " floats");
+      py::object r;
+      try {
+        r = call_python(*g, t);
+      } catch (const py::error_already_set& e) {
+        throw Error(where + " failed: " + e.what());
+      }
+      const auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(r);
+      if (!a || a.ndim() != 1 || a.shape(0) != n) {
+        PyErr_Clear();
+        throw Error(where, a ? "an array of shape " + py::str(a.attr("shape")).cast<std::string>() : "a value that is not an array",
+                    "an array of N = " + std::to_string(n) + " floats");
+      }
+      for (Eigen::Index k = 0; k < n; ++k)
+        if (!std::isfinite(a.data()[k])) throw Error(where, "g at DOF " + std::to_string(k) + " = " + to_display(a.data()[k]), "finite values");
       std::copy(a.data(), a.data() + n, out.data());
     };
   }
@@ -292,14 +438,21 @@ py::dict integrate_full_model(const MechanicalSystem& system, const Eigen::Vecto
     const py::gil_scoped_release release;
     tr = integrate(ode, x0, v0, times, o);
   }
+  // The trajectory moved into a capsule that x, v and times share: x and v are the states' top and
+  // bottom rows in place (column stride: the state's size), no copy.
+  auto* held = new Trajectory(std::move(tr));
+  const py::capsule owner(held, [](void* p) { delete static_cast<Trajectory*>(p); });
+  const auto size = static_cast<py::ssize_t>(sizeof(double));
+  const auto rows = static_cast<py::ssize_t>(held->states.rows()), columns = static_cast<py::ssize_t>(held->states.cols());
   py::dict d;
-  d["times"] = tr.times;
-  d["x"] = to_numpy(Eigen::MatrixXd(tr.states.topRows(n)));
-  d["v"] = to_numpy(Eigen::MatrixXd(tr.states.bottomRows(tr.states.rows() - n)));
-  d["success"] = tr.summary.success;
-  d["message"] = tr.summary.message;
-  d["steps"] = tr.summary.steps;
-  d["reached_time"] = tr.summary.reached_time;
+  d["times"] = py::array(py::dtype::of<double>(), {static_cast<py::ssize_t>(held->times.size())}, {size}, held->times.data(), owner);
+  d["x"] = py::array(py::dtype::of<double>(), {static_cast<py::ssize_t>(n), columns}, {size, size * rows}, held->states.data(), owner);
+  d["v"] = py::array(py::dtype::of<double>(), {rows - static_cast<py::ssize_t>(n), columns}, {size, size * rows},
+                     held->states.data() + n, owner);
+  d["success"] = held->summary.success;
+  d["message"] = held->summary.message;
+  d["steps"] = held->summary.steps;
+  d["reached_time"] = held->summary.reached_time;
   return d;
 }
 
@@ -326,6 +479,8 @@ PYBIND11_MODULE(_ssmkit, m) {
       if (p) std::rethrow_exception(p);
     } catch (const ssmkit::Error& e) {
       PyErr_SetString(error.ptr(), e.what());
+    } catch (const PythonInterrupt&) {
+      PyErr_SetNone(PyExc_KeyboardInterrupt);
     }
   });
 
@@ -361,30 +516,35 @@ PYBIND11_MODULE(_ssmkit, m) {
       "The `ssmkit control` job (config '' = the embedded default): writes its files into `out` and returns "
       "results.json's text.");
 
+  // The owner of the arrays Model.modes and System.modes return.
+  py::class_<ssm::MechanicalSpectrum, std::shared_ptr<ssm::MechanicalSpectrum>>(m, "Spectrum")
+      .def_property_readonly("method", [](const ssm::MechanicalSpectrum& s) { return s.method; });
+
   py::class_<MechanicalSystem, std::shared_ptr<MechanicalSystem>>(m, "System")
       .def(py::init(&make_system), py::arg("M"), py::arg("K"), py::arg("C") = std::nullopt, py::arg("rayleigh") = std::nullopt,
-           py::arg("force") = py::none(), py::arg("loads") = Eigen::MatrixXd(), py::arg("load_names") = std::vector<std::string>{},
+           py::arg("force") = py::none(), py::arg("tangent") = py::none(), py::arg("loads") = Eigen::MatrixXd(),
+           py::arg("load_names") = std::vector<std::string>{},
            py::arg("outputs") = std::nullopt, py::arg("output_names") = std::vector<std::string>{}, py::arg("amplitude_scale") = 0.0,
-           py::arg("force_step") = 0.0)
+           py::arg("force_step") = 0.0, py::arg("quadratic_indices") = Eigen::MatrixXi(), py::arg("quadratic_values") = Eigen::VectorXd(),
+           py::arg("cubic_indices") = Eigen::MatrixXi(), py::arg("cubic_values") = Eigen::VectorXd())
       .def_property_readonly("dof", &MechanicalSystem::dof)
+      .def("modes", [](const MechanicalSystem& self, int count) { return modes_of(self, count, "System.modes"); }, py::arg("count") = 10)
+      .def_readonly("load_names", &MechanicalSystem::actuator_names)
+      .def_readonly("output_names", &MechanicalSystem::output_names)
       .def("force_calls", [](const MechanicalSystem& s) {
         const auto* box = dynamic_cast<const BlackBoxForce*>(s.force.get());
         return box ? box->calls() : 0L;
-      }, "Evaluations of the Python force so far (0 for a built force).");
-
-  py::class_<StudyRun, std::shared_ptr<StudyRun>>(m, "StudyRun")
-      .def_readonly("json", &StudyRun::json)
-      .def_property_readonly("order", [](const StudyRun& r) { return r.ssm.ssm.order(); })
-      .def_property_readonly("dimension", [](const StudyRun& r) { return r.ssm.ssm.dimension(); })
-      .def("displacement_at", [](const StudyRun& r, const Eigen::VectorXcd& p, int order) {
-        require(p.size() == r.ssm.ssm.dimension(), "displacement_at: p", p.size(), "the SSM's dimension " + std::to_string(r.ssm.ssm.dimension()));
-        return Eigen::VectorXcd(r.ssm.ssm.displacement_at(p, order));
-      }, py::arg("p"), py::arg("order") = 0, "W(p) truncated at `order` (0: the whole expansion): real for conjugate p.")
-      .def("reduced_at", [](const StudyRun& r, const Eigen::VectorXcd& p, int order) {
-        require(p.size() == r.ssm.ssm.dimension(), "reduced_at: p", p.size(), "the SSM's dimension " + std::to_string(r.ssm.ssm.dimension()));
-        return Eigen::VectorXcd(r.ssm.ssm.reduced_at(p, order));
-      }, py::arg("p"), py::arg("order") = 0, "R(p): the reduced dynamics p' = R(p).")
-      .def_property_readonly("master_eigenvalues", [](const StudyRun& r) { return Eigen::VectorXcd(r.ssm.ssm.master_eigenvalues()); });
+      }, "Evaluations of the Python force so far (0 for a built force).")
+      .def("force", [](const MechanicalSystem& s, const Eigen::VectorXd& x) {
+        require(s.force != nullptr, "System.force", "a linear system", "a system with a nonlinear force");
+        require(x.size() == s.dof(), "System.force: x", x.size(), "N = " + std::to_string(s.dof()));
+        return (*s.force)(x);
+      }, py::arg("x"))
+      .def("tangent", [](const MechanicalSystem& s, const Eigen::VectorXd& x) {
+        require(s.force != nullptr, "System.tangent", "a linear system", "a system with a nonlinear force");
+        require(x.size() == s.dof(), "System.tangent: x", x.size(), "N = " + std::to_string(s.dof()));
+        return s.force->tangent(x);
+      }, py::arg("x"), "df/dx at x (scipy.sparse): the given tangent, else central differences over K's pattern.");
 
   m.def("_integrate_system", [](const std::shared_ptr<MechanicalSystem>& s, const Eigen::VectorXd& x0, const Eigen::VectorXd& v0,
                                  const Eigen::VectorXd& times, const py::object& forcing, double rtol, double atol) {
@@ -394,23 +554,44 @@ PYBIND11_MODULE(_ssmkit, m) {
                                 const py::object& forcing, double rtol, double atol) {
     return integrate_full_model(model.system(), x0, v0, times, forcing, rtol, atol);
   });
-  m.def("_study_model", [](const Model& model, const std::vector<int>& masters, const std::vector<int>& orders, int modes,
-                           const std::string& style, int output, const std::optional<py::dict>& forcing, int frequencies, int periods,
-                           bool free_decay) {
-    // The model outlives nothing here: the study keeps its own copy of the system.
-    return run_study(std::make_shared<MechanicalSystem>(model.system()), masters, orders, modes, style, output, forcing, frequencies,
-                     periods, free_decay);
+  // The study's arguments as ssm_study passes them (python/ssmkit/__init__.py): every key of StudyArguments.
+  py::class_<python::StudyArguments>(m, "StudyArguments")
+      .def(py::init<>())
+      .def_readwrite("master_modes", &python::StudyArguments::master_modes)
+      .def_readwrite("master_frequency_range", &python::StudyArguments::master_frequency_range)
+      .def_readwrite("orders", &python::StudyArguments::orders)
+      .def_readwrite("modes", &python::StudyArguments::modes)
+      .def_readwrite("style", &python::StudyArguments::style)
+      .def_readwrite("output", &python::StudyArguments::output)
+      .def_readwrite("forcing", &python::StudyArguments::forcing)
+      .def_readwrite("backbone_points", &python::StudyArguments::backbone_points)
+      .def_readwrite("backbone_max_amplitude", &python::StudyArguments::backbone_max_amplitude)
+      .def_readwrite("check_frequencies", &python::StudyArguments::check_frequencies)
+      .def_readwrite("check_periods", &python::StudyArguments::check_periods)
+      .def_readwrite("free_decay", &python::StudyArguments::free_decay);
+  m.def("_study_model", [](const Model& model, const python::StudyArguments& arguments) {
+    // The study keeps its own copy of the system: the model may go first.
+    return python::run_study(std::make_shared<MechanicalSystem>(model.system()), arguments);
   });
-  m.def("_study_system", [](const std::shared_ptr<MechanicalSystem>& system, const std::vector<int>& masters, const std::vector<int>& orders,
-                            int modes, const std::string& style, int output, const std::optional<py::dict>& forcing, int frequencies,
-                            int periods, bool free_decay) {
-    return run_study(system, masters, orders, modes, style, output, forcing, frequencies, periods, free_decay);
+  m.def("_study_system", [](const std::shared_ptr<MechanicalSystem>& system, const python::StudyArguments& arguments) {
+    return python::run_study(system, arguments);
+  });
+  python::bind_study(m);
+
+  python::bind_control(m);
+  m.def("_control_model", [](const Model& model, const python::ControlArguments& arguments) {
+    return python::run_control_study(std::make_shared<MechanicalSystem>(model.system()), arguments, python::stage_checkpoint);
+  });
+  m.def("_control_system", [](const std::shared_ptr<MechanicalSystem>& system, const python::ControlArguments& arguments) {
+    return python::run_control_study(system, arguments, python::stage_checkpoint);
   });
 
   py::class_<Model>(m, "Model")
       .def(py::init<const std::string&, const std::vector<std::string>&>(), py::arg("config"),
            py::arg("overrides") = std::vector<std::string>{}, py::call_guard<py::gil_scoped_release>())
       .def_property_readonly("config", &Model::config)
+      .def_property_readonly("ssm_arguments", [](const Model& self) { return ssm_arguments(self.tree()); })
+      .def_property_readonly("control_arguments", [](const Model& self) { return control_arguments(self.tree()); })
       .def_property_readonly("description", &Model::description)
       .def_property_readonly("element", &Model::element)
       .def_property_readonly("setup_seconds", &Model::setup_seconds)
@@ -427,5 +608,11 @@ PYBIND11_MODULE(_ssmkit, m) {
         require(x.size() == self.system().dof(), "Model.force: x", x.size(), "N = " + std::to_string(self.system().dof()));
         return (*self.system().force)(x);
       }, py::arg("x"), "The nonlinear internal force f(x) (numpy array of N).")
-      .def("modes", &Model::modes, py::arg("count") = 10, "The slowest modes: frequencies, damping ratios, eigenvalues, shapes.");
+      .def("tangent", [](const Model& self, const Eigen::VectorXd& x) {
+        require(self.system().force != nullptr, "Model.tangent", "a linear model", "a model with a nonlinear force");
+        require(x.size() == self.system().dof(), "Model.tangent: x", x.size(), "N = " + std::to_string(self.system().dof()));
+        return self.system().force->tangent(x);
+      }, py::arg("x"), "df/dx at x of the nonlinear force (scipy.sparse.csc_matrix N x N).")
+      .def("modes", [](const Model& self, int count) { return modes_of(self.system(), count, "Model.modes"); }, py::arg("count") = 10,
+           "The slowest modes: frequencies, damping ratios, eigenvalues, shapes (views of the spectrum).");
 }

@@ -4,15 +4,19 @@ The C++ library does the work (the GIL is released while it runs); this package 
 arrays, scipy.sparse matrices and the same dict the command-line tool writes as results.json.
 
     import ssmkit
-    results = ssmkit.run_ssm("data/configs/ssmtool-vonkarman-beam.yaml", out="out/beam-ssm")
-    results["backbone"][:3], results["frc"][:3]
+    results = ssmkit.run_ssm("data/configs/ssmtool-vonkarman-beam.yaml", out="out/beam-ssm")  # the job
 
     model = ssmkit.load_model("data/configs/ssmtool-vonkarman-beam.yaml", overrides={"mesh.elements": 40})
     model.K                      # scipy.sparse.csc_matrix, the free-DOF stiffness
-    model.modes(6)["frequencies_rad_s"]
+    study = ssmkit.ssm_study(model, **model.ssm_arguments)   # the library calls, as `ssmkit ssm` runs them
+    study.backbone["frequency_rad_s"], study.frc["amplitude"], study.W   # numpy (W: a view, no copy)
 
-Errors of bad input raise ssmkit.Error with the tool's message (file, line, key); Ctrl-C during
-a job raises KeyboardInterrupt at the job's next stage boundary, with the finished files kept.
+    system = ssmkit.System(M, K, rayleigh=(a, b), force=f, tangent=df, loads=B, outputs=H)  # from arrays
+    control = ssmkit.control_study(model, **model.control_arguments)  # periodic tracking control
+
+Errors of bad input raise ssmkit.Error with the tool's message (file, line, key; the call and the
+DOF of a user's force); Ctrl-C raises KeyboardInterrupt at the next stage boundary (a job keeps
+its finished files).
 """
 from __future__ import annotations
 
@@ -24,7 +28,8 @@ import numpy as _np
 from ._ssmkit import Error, __version__  # noqa: F401
 from . import _ssmkit
 
-__all__ = ["Error", "Model", "System", "Study", "integrate", "load_model", "ssm_study", "run_ssm", "run_control", "__version__"]
+__all__ = ["Error", "Model", "System", "Study", "ControlStudy", "integrate", "load_model", "ssm_study", "control_study", "run_ssm",
+           "run_control", "__version__"]
 
 Overrides = Union[None, Mapping[str, Any], Sequence[str]]
 
@@ -123,9 +128,25 @@ class Model:
         """The nonlinear internal force f(x) at the displacement x (N)."""
         return self._model.force(_np.asarray(x, dtype=float))
 
+    def tangent(self, x):
+        """df/dx(x) of the nonlinear force (scipy.sparse.csc_matrix, N x N)."""
+        return self._model.tangent(_np.asarray(x, dtype=float))
+
     def modes(self, count: int = 10) -> dict:
-        """The `count` slowest modes: frequencies_rad_s, damping_ratios, eigenvalues, shapes (N x count)."""
+        """The `count` slowest modes: frequencies_rad_s, damping_ratios, eigenvalues, shapes (N x count, the
+        undamped M-orthonormal shapes), vectors (N x eigenvalues, complex): read-only views of the spectrum
+        the C++ side computed (no copy; each array's base keeps it alive)."""
         return self._model.modes(int(count))
+
+    @property
+    def control_arguments(self) -> dict:
+        """The config's `control:` section as control_study's keyword arguments (an Error without one)."""
+        return self._model.control_arguments
+
+    @property
+    def ssm_arguments(self) -> dict:
+        """The config's `ssm:` section as ssm_study's keyword arguments (defaults where a key is missing)."""
+        return self._model.ssm_arguments
 
     def __repr__(self) -> str:
         return f"ssmkit.Model({self._model.config!r}: {self.description}, {self.dof} free DOF)"
@@ -145,49 +166,148 @@ def _merge(into: dict, part: dict) -> None:
             into[key] = value
 
 
+def _canonical_csc(a):
+    """Canonical CSC (sorted, summed duplicates) of a scipy.sparse matrix or dense array: the C++ side maps
+    the arrays as they are."""
+    import scipy.sparse
+
+    if a is None:
+        return None
+    m = scipy.sparse.csc_matrix(a, dtype=float)
+    m.sum_duplicates()
+    m.sort_indices()
+    return m
+
+
+def _coo(name: str, entries, indices: int):
+    """COO tensor entries given as a tuple of arrays (i, j, k[, l], value) or an (nnz, indices + 1)
+    array: (int32 indices nnz x indices, float values)."""
+    if entries is None:
+        return _np.zeros((0, indices), dtype=_np.int32), _np.zeros(0)
+    if isinstance(entries, (tuple, list)):
+        if len(entries) != indices + 1:
+            raise Error(f"System: {name} = {len(entries)} arrays: {indices} index arrays and the values")
+        columns = [_np.asarray(e).ravel() for e in entries]
+    else:
+        table = _np.asarray(entries)
+        if table.ndim != 2 or table.shape[1] != indices + 1:
+            raise Error(f"System: {name} = an array of shape {table.shape}: (nnz, {indices + 1}) rows of indices and value")
+        columns = list(table.T)
+    index = _np.column_stack(columns[:indices]) if len(columns[0]) else _np.zeros((0, indices))
+    if not _np.array_equal(index, _np.round(index)):
+        raise Error(f"System: {name} indices: integers (0-based DOF)")
+    return _np.ascontiguousarray(index, dtype=_np.int32), _np.asarray(columns[indices], dtype=float)
+
+
+def _by_dof(n: int, given, names, what: str):
+    """loads (N x m, columns) or outputs (o x N, rows) given as {name: DOF index (a unit entry) or an
+    N-vector}: the matrix and the names; anything else is passed on with `names`."""
+    if not isinstance(given, Mapping):
+        return given, list(names)
+    columns = []
+    for name, value in given.items():
+        if _np.isscalar(value):
+            dof = int(value)
+            if not 0 <= dof < n:
+                raise Error(f"System: {what}['{name}'] = {value}: a DOF index 0..{n - 1}")
+            v = _np.zeros(n)
+            v[dof] = 1.0
+        else:
+            v = _np.asarray(value, dtype=float).ravel()
+            if v.size != n:
+                raise Error(f"System: {what}['{name}'] = a vector of {v.size}: N = {n} values")
+        columns.append(v)
+    matrix = _np.column_stack(columns) if columns else _np.zeros((n, 0))
+    return (matrix if what == "loads" else matrix.T), list(given)
+
+
 class System:
     """A mechanical system M x'' + C x' + K x + f(x) = loads u(t), y = outputs x, from arrays.
 
     M, K (and C) are scipy.sparse matrices (or dense arrays), N x N; `rayleigh=(alpha, beta)` gives
-    C = alpha M + beta K exactly instead. `force` is a Python callable x -> f(x), the NONLINEAR part of
-    the internal force only (f(0) = 0, no linear part): the SSM uses nothing but its evaluations
-    (core/black_box_force.hpp: exact for forces cubic in x), and the full-model checks difference it
-    over K's pattern. `loads` is N x m (dense), `outputs` o x N (sparse or dense).
+    C = alpha M + beta K exactly instead. The nonlinear force is one of
+      - `force`, a Python callable x -> f(x), the NONLINEAR part of the internal force only (f(0) = 0,
+        no linear part; both checked here): the SSM uses nothing but its evaluations
+        (core/black_box_force.hpp: exact for forces cubic in x). `tangent` (optional) is a callable
+        x -> df/dx(x) (a scipy.sparse matrix or dense array, N x N) for the full-model runs' Newton
+        steps, checked here against a central difference of `force`; without it the full-model runs
+        difference the force over K's pattern;
+      - `quadratic=(i, j, k, value)` and/or `cubic=(i, j, k, l, value)`: coefficient tensors in COO
+        (0-based; f_i = sum T2_ijk x_j x_k + sum T3_ijkl x_j x_k x_l over all index orders, one entry per
+        canonical tuple j <= k (<= l) holding the symmetric tensor's value; duplicates summed), or
+        (nnz, 4) / (nnz, 5) arrays of the same columns.
+    `loads` is N x m (dense) or {name: DOF index or N-vector}; `outputs` o x N (sparse or dense) or
+    {name: DOF index}. A callable that raises, returns the wrong shape, NaN or Inf stops the call
+    with an ssmkit.Error naming the callable, the call and the DOF.
     """
 
     def __init__(self, M, K, C=None, rayleigh=None, force=None, loads=None, load_names=(), outputs=None, output_names=(),
-                 amplitude_scale=0.0, force_step=0.0):
-        import scipy.sparse
-
-        def csc(a):
-            # Canonical CSC (sorted, summed duplicates): the C++ side maps the arrays as they are.
-            if a is None:
-                return None
-            m = scipy.sparse.csc_matrix(a, dtype=float)
-            m.sum_duplicates()
-            m.sort_indices()
-            return m
-
+                 amplitude_scale=0.0, force_step=0.0, tangent=None, quadratic=None, cubic=None):
         n = M.shape[0]
+        loads, load_names = _by_dof(n, loads, load_names, "loads")
+        outputs, output_names = _by_dof(n, outputs, output_names, "outputs")
         loads = _np.zeros((n, 0)) if loads is None else _np.asarray(loads, dtype=float).reshape(n, -1)
-        self._system = _ssmkit.System(csc(M), csc(K), csc(C), None if rayleigh is None else tuple(map(float, rayleigh)), force,
-                                      loads, list(load_names), csc(outputs), list(output_names), float(amplitude_scale),
-                                      float(force_step))
+        # The counter apart from self: a closure over self, held by the C++ force, would be a cycle
+        # through C++ that Python's collector cannot see.
+        calls = self._tangent_calls = [0]
+        wrapped = None
+        if tangent is not None:
+            def wrapped(x):
+                calls[0] += 1
+                return _canonical_csc(tangent(x))
+        qi, qv = _coo("quadratic", quadratic, 3)
+        ci, cv = _coo("cubic", cubic, 4)
+        self._system = _ssmkit.System(_canonical_csc(M), _canonical_csc(K), _canonical_csc(C),
+                                      None if rayleigh is None else tuple(map(float, rayleigh)), force, wrapped, loads,
+                                      list(load_names), _canonical_csc(outputs), list(output_names), float(amplitude_scale),
+                                      float(force_step), qi, qv, ci, cv)
 
     @property
     def dof(self) -> int:
         return self._system.dof
 
     @property
+    def load_names(self) -> list[str]:
+        return self._system.load_names
+
+    @property
+    def output_names(self) -> list[str]:
+        return self._system.output_names
+
+    @property
     def force_calls(self) -> int:
         """Evaluations of the Python force so far."""
         return self._system.force_calls()
 
+    def force(self, x) -> _np.ndarray:
+        """The nonlinear force f(x) (N)."""
+        return self._system.force(_np.asarray(x, dtype=float))
+
+    @property
+    def tangent_calls(self) -> int:
+        """Calls of the given tangent so far (the check at construction included)."""
+        return self._tangent_calls[0]
+
+    def tangent(self, x):
+        """df/dx(x) of the force (scipy.sparse.csc_matrix): the given tangent, else central differences
+        over K's pattern (the full-model runs' tangent)."""
+        return self._system.tangent(_np.asarray(x, dtype=float))
+
+    def modes(self, count: int = 10) -> dict:
+        """The `count` slowest modes, as Model.modes."""
+        return self._system.modes(int(count))
+
 
 class Study:
-    """The SSM study of a model or system (ssm_study): `results` is the dict `ssmkit ssm` writes
-    (spectrum, SSM, reduced dynamics, backbone, forced response, full-model check); the SSM itself
-    stays available for W(p) and R(p)."""
+    """The SSM study of a model or system (ssm_study).
+
+    `results` is the dict `ssmkit ssm` writes as results.json (spectrum, SSM, reduced dynamics,
+    backbone, forced response, full-model check). The same results as numpy: every table is a dict
+    of columns named by results.json's keys, one row per point of every reported order (`order` is
+    a column: ``t["amplitude"][t["order"] == 7]`` is results["backbone_by_order"]["7"]'s amplitudes).
+    The SSM's coefficients (W, V, R, master_vectors) and the spectrum's shapes are read-only views
+    of the study's own memory, no copy; an array keeps the study alive (its `.base`).
+    """
 
     def __init__(self, run):
         self._run = run
@@ -197,39 +317,267 @@ class Study:
 
     @property
     def order(self) -> int:
+        """The SSM's (highest) order."""
         return self._run.order
+
+    @property
+    def dimension(self) -> int:
+        """The SSM's dimension d (2 per master mode)."""
+        return self._run.dimension
 
     @property
     def master_eigenvalues(self) -> _np.ndarray:
         return self._run.master_eigenvalues
 
+    @property
+    def W(self) -> _np.ndarray:
+        """The displacement coefficients w_m (N x len(exponents), complex): W(p) = sum_m w_m p^m (a view)."""
+        return self._run.W
+
+    @property
+    def V(self) -> _np.ndarray:
+        """The velocity coefficients u_m (N x len(exponents), complex): V(p) = sum_m u_m p^m (a view)."""
+        return self._run.V
+
+    @property
+    def R(self) -> _np.ndarray:
+        """The reduced dynamics' coefficients R_m (d x len(exponents), complex): p' = sum_m R_m p^m (a view)."""
+        return self._run.R
+
+    @property
+    def exponents(self) -> _np.ndarray:
+        """The multi-indices m (len x d, int) of the columns of W, V and R, over (q_1, conj q_1, q_2, ...)."""
+        return self._run.exponents
+
+    @property
+    def master_vectors(self) -> _np.ndarray:
+        """The master eigenvectors phi_j (N x d, complex; a view)."""
+        return self._run.master_vectors
+
+    @property
+    def spectrum(self) -> dict:
+        """eigenvalues, natural_frequencies_rad_s, damping_ratios, shapes (N x modes), vectors (N x eigenvalues)
+        of every computed mode (views), master_modes (1-based)."""
+        return self._run.spectrum
+
+    @property
+    def multimode(self) -> bool:
+        """A 2m-D SSM of m >= 2 master pairs (its tables carry every output and master pair)."""
+        return self._run.multimode
+
+    @property
+    def output_names(self) -> list:
+        """The outputs of the `amplitudes` columns (multimode), else the system's outputs."""
+        return self._run.output_names
+
+    @property
+    def backbone(self) -> dict:
+        """2-D SSM: order, amplitude (at the study's output), frequency_rad_s, damping, rho.
+        2m-D: order, branch, frequency_rad_s, amplitude, amplitudes (points x outputs), master_amplitudes
+        (points x pairs), family (list of str)."""
+        return self._run.backbone
+
+    @property
+    def frc(self) -> dict:
+        """The forced response. 2-D SSM: order, omega_rad_s, amplitude, stable, branch, rho, trusted.
+        2m-D: order, omega_rad_s, amplitude (at the study's output), stable, branch, amplitudes (points x
+        outputs), master_amplitudes, modal_amplitudes (points x pairs), states (points x 2m), decay."""
+        return self._run.frc
+
+    @property
+    def bifurcations(self) -> dict:
+        """Folds, Hopf and branch points of a 2m-D SSM's forced response: type (list), order, branch,
+        segment, omega_rad_s, amplitude, frequency_rad_s (Hopf: the modulation's; else 0)."""
+        return self._run.bifurcations
+
+    @property
+    def invariance_residual(self) -> dict:
+        """order, rho, amplitude, relative_residual: the invariance residual on the full model along the backbone."""
+        return self._run.invariance_residual
+
+    @property
+    def reduced_dynamics(self) -> dict:
+        """Every nonzero coefficient of R: row, exponents (k x d), coefficient (complex)."""
+        return self._run.reduced_dynamics
+
+    @property
+    def gamma(self) -> _np.ndarray:
+        """The normal form's gamma_k (complex; 2-D normal-form SSMs)."""
+        return self._run.gamma
+
+    @property
+    def output_coefficients(self) -> _np.ndarray:
+        """Y_m = h^T w_m at the study's output over the exponents (complex)."""
+        return self._run.output_coefficients
+
+    @property
+    def validation(self) -> Union[None, dict]:
+        """The full-model check: forced_steady_states (columns as results.json's validation), free_decay
+        {times, full, rom (views), rho0, relative_rms_error, ...}; None for a system without outputs."""
+        return self._run.validation
+
     def displacement_at(self, p, order: int = 0) -> _np.ndarray:
         """W(p) (N): the SSM's displacement at the reduced coordinates p (real for conjugate pairs)."""
         return self._run.displacement_at(_np.asarray(p, dtype=complex), int(order))
+
+    def velocity_at(self, p, order: int = 0) -> _np.ndarray:
+        """V(p) (N): the SSM's velocity at p."""
+        return self._run.velocity_at(_np.asarray(p, dtype=complex), int(order))
 
     def reduced_at(self, p, order: int = 0) -> _np.ndarray:
         """R(p): the reduced vector field p' = R(p)."""
         return self._run.reduced_at(_np.asarray(p, dtype=complex), int(order))
 
 
-def ssm_study(model, master_modes=(1,), orders=(3, 5, 7), modes: int = 10, style: str = "normal_form", output: int = 0,
-              forcing: Union[None, dict] = None, validation: Union[None, dict] = None) -> Study:
+def _index(names, value, what: str) -> int:
+    """A row/column given by index or by name."""
+    if isinstance(value, str):
+        if value not in names:
+            raise Error(f"{what} = {value}: one of {list(names)}")
+        return list(names).index(value)
+    return int(value)
+
+
+def ssm_study(model, master_modes=(1,), orders=(3, 5, 7), modes: int = 10, style: str = "normal_form", output=0,
+              forcing: Union[None, dict] = None, validation: Union[None, dict] = None, backbone: Union[None, dict] = None,
+              master_frequency_range=None) -> Study:
     """The SSM study of `ssmkit ssm` on a Model (from a config) or a System (from arrays), as library calls.
 
-    forcing: {"load": column, "eps": ..., "harmonic": 1, "omega_range": (0.9, 1.1), "points": 2000} (None: backbones only);
-    validation: {"frequencies": 3, "periods": 10, "free_decay": True} (full-model checks).
+    The arguments are the keys of a config's `ssm:` section (``ssm_study(model, **model.ssm_arguments)``
+    runs what `ssmkit ssm` runs on the model's config). output: an output's index or name;
+    forcing: {"load": index or name, "eps": ..., "harmonic": 1, "omega_range": (0.9, 1.1), "points": 2000}
+    (None: backbones only); validation: {"frequencies": 3, "periods": 10, "free_decay": True} (full-model
+    checks; 0 / False: none); backbone: {"points": 60, "max_amplitude": 0 (the trusted domain's edge)};
+    master_frequency_range: (low, high) rad/s, every computed mode in it as masters instead of master_modes.
     """
-    v = {"frequencies": 3, "periods": 10, "free_decay": True}
-    v.update(validation or {})
-    args = (list(master_modes), list(orders), int(modes), str(style), int(output), None if forcing is None else dict(forcing),
-            int(v["frequencies"]), int(v["periods"]), bool(v["free_decay"]))
-    if isinstance(model, Model):
-        study = Study(_ssmkit._study_model(model._model, *args))
-    elif isinstance(model, System):
-        study = Study(_ssmkit._study_system(model._system, *args))
-    else:
+    if not isinstance(model, (Model, System)):
         raise TypeError("ssm_study: a ssmkit.Model or ssmkit.System")
-    study.results.update({"dof": model.dof, "orders": list(orders), "style": str(style)})
+    a = _ssmkit.StudyArguments()
+    a.master_modes = [int(m) for m in master_modes]
+    if master_frequency_range is not None:
+        a.master_frequency_range = [float(f) for f in master_frequency_range]
+    a.orders = [int(o) for o in orders]
+    a.modes = int(modes)
+    a.style = str(style)
+    a.output = _index(model.output_names, output, "ssm_study: output")
+    if forcing is not None:
+        forcing = dict(forcing)
+        if "load" in forcing:
+            forcing["load"] = _index(model.load_names, forcing["load"], "ssm_study: forcing['load']")
+        a.forcing = forcing
+    b = _options("ssm_study: backbone", backbone, {"points": 60, "max_amplitude": 0.0})
+    a.backbone_points, a.backbone_max_amplitude = int(b["points"]), float(b["max_amplitude"])
+    v = _options("ssm_study: validation", validation, {"frequencies": 3, "periods": 10, "free_decay": True})
+    a.check_frequencies, a.check_periods, a.free_decay = int(v["frequencies"]), int(v["periods"]), bool(v["free_decay"])
+    if isinstance(model, Model):
+        study = Study(_ssmkit._study_model(model._model, a))
+    else:
+        study = Study(_ssmkit._study_system(model._system, a))
+    study.results.update({"dof": model.dof, "orders": list(a.orders), "style": str(style)})
+    return study
+
+
+def _options(where: str, given, defaults: dict) -> dict:
+    """A dict argument's keys over its defaults; an unknown key is an Error naming it."""
+    out = dict(defaults)
+    for key, value in dict(given or {}).items():
+        if key not in defaults:
+            raise Error(f"{where}['{key}'] = {value!r}: one of {', '.join(defaults)}")
+        out[key] = value
+    return out
+
+
+class ControlStudy:
+    """Periodic tracking control designed on the SSM (control_study).
+
+    `results` is the dict `ssmkit control` writes as results.json (law, ROMs, every reference
+    amplitude's two designs with their full-model checks). As numpy: `sweep` (sweep.csv's columns,
+    one row per amplitude, NaN where a design was not checked) and `cases`: per amplitude
+    {"reference_amplitude", "ssm", "linear"}, each design {"status", "coefficients", "orbit_start",
+    "fit": {"times", "tracked", "control" (the ROM's periodic orbit)}, "full_model": {"times",
+    "feedback" (outputs x samples), "observed" (the tracked output), "control", "rmse", "relative_rmse",
+    "peak_control", ...}}; the series are read-only views of the run's memory (each keeps it alive).
+    """
+
+    def __init__(self, run):
+        self._run = run
+        self.results: dict = {}
+        for part in run.json:
+            _merge(self.results, _json.loads(part))
+
+    @property
+    def omega(self) -> float:
+        """The law's and the references' Omega, rad/s."""
+        return self._run.omega
+
+    @property
+    def coefficient_names(self) -> list:
+        """The law's coefficients in the order of each design's `coefficients`."""
+        return self.results["coefficient_names"]
+
+    @property
+    def sweep(self) -> dict:
+        return self._run.sweep
+
+    @property
+    def cases(self) -> list:
+        return self._run.cases
+
+
+def control_study(model, actuator=0, feedback_displacements=(), feedback_velocities=(), tracked=0, master_modes=(1,),
+                  ssm_order: int = 5, parametric_order: int = 3, modes: int = 10, threads: int = 0, damping_ratio: float = 0.05,
+                  law: Union[None, dict] = None, reference: Union[None, dict] = None, fit: Union[None, dict] = None,
+                  check: Union[None, dict] = None) -> ControlStudy:
+    """The control study of `ssmkit control` on a Model or System, as library calls: the SSM of the
+    masters to ssm_order, a Taylor-Fourier law designed on the SSM ROM and on the linear modal ROM
+    for each reference A cos(Omega t), both checked on the full model in closed loop.
+
+    The arguments are the keys of a config's `control:` section (``control_study(model,
+    **model.control_arguments)`` runs what `ssmkit control` runs); outputs and the actuator by
+    index or name. law: {"frequency": 0 (the reference's), "taylor_order": 1, "harmonics": [0, 1],
+    "fit_gains": False, "gain_regularization": 0.01}; reference: {"frequency": 1.0 (x w_1),
+    "amplitudes": [1e-3]}; fit: {"steps_per_period": 200, "periodicity_weight": 10, "effort_bound": 0,
+    "effort_weight": 10, "max_iterations": 100}; check: {"periods": 20, "measure_periods": 3,
+    "samples_per_period": 64, "relative_tolerance": 1e-7, "divergence_bound": 1.0}.
+    """
+    if not isinstance(model, (Model, System)):
+        raise TypeError("control_study: a ssmkit.Model or ssmkit.System")
+    law = _options("control_study: law", law, {"frequency": 0.0, "taylor_order": 1, "harmonics": [0, 1], "fit_gains": False,
+                                               "gain_regularization": 0.01})
+    reference = _options("control_study: reference", reference, {"frequency": 1.0, "amplitudes": [1e-3]})
+    fit = _options("control_study: fit", fit, {"steps_per_period": 200, "periodicity_weight": 10.0, "effort_bound": 0.0,
+                                               "effort_weight": 10.0, "max_iterations": 100})
+    check = _options("control_study: check", check, {"periods": 20, "measure_periods": 3, "samples_per_period": 64,
+                                                     "relative_tolerance": 1e-7, "divergence_bound": 1.0})
+    if law["frequency"] and float(law["frequency"]) != float(reference["frequency"]):
+        raise Error(f"control_study: law['frequency'] = {law['frequency']}: 0 or the reference's frequency "
+                    f"{reference['frequency']} (the law cannot track a reference of another period)")
+    a = _ssmkit.ControlArguments()
+    outputs = model.output_names
+    a.actuator = _index(model.load_names, actuator, "control_study: actuator")
+    a.feedback_displacements = [_index(outputs, o, "control_study: feedback_displacements") for o in feedback_displacements]
+    a.feedback_velocities = [_index(outputs, o, "control_study: feedback_velocities") for o in feedback_velocities]
+    a.tracked = _index(outputs, tracked, "control_study: tracked")
+    a.master_modes = [int(m) for m in master_modes]
+    a.ssm_order, a.parametric_order, a.modes, a.threads = int(ssm_order), int(parametric_order), int(modes), int(threads)
+    a.damping_ratio = float(damping_ratio)
+    a.law_frequency = float(law["frequency"]) or float(reference["frequency"])
+    a.taylor_order, a.harmonics = int(law["taylor_order"]), [int(h) for h in law["harmonics"]]
+    a.fit_gains, a.gain_regularization = bool(law["fit_gains"]), float(law["gain_regularization"])
+    a.amplitudes = [float(x) for x in reference["amplitudes"]]
+    a.fit_steps_per_period, a.fit_periodicity_weight = int(fit["steps_per_period"]), float(fit["periodicity_weight"])
+    a.fit_effort_bound, a.fit_effort_weight = float(fit["effort_bound"]), float(fit["effort_weight"])
+    a.fit_max_iterations = int(fit["max_iterations"])
+    a.check_periods, a.check_measure_periods = int(check["periods"]), int(check["measure_periods"])
+    a.check_samples_per_period, a.check_relative_tolerance = int(check["samples_per_period"]), float(check["relative_tolerance"])
+    a.check_divergence_bound = float(check["divergence_bound"])
+    if isinstance(model, Model):
+        run = _ssmkit._control_model(model._model, a)
+    else:
+        run = _ssmkit._control_system(model._system, a)
+    study = ControlStudy(run)
+    study.results.update({"dof": run.dof, "nnz": run.nnz, "ssm_order": a.ssm_order, "master_modes": list(a.master_modes)})
+    _merge(study.results, {"timings": {"spectrum_s": run.spectrum_seconds, "ssm_s": run.ssm_seconds}})
     return study
 
 
