@@ -30,7 +30,7 @@
 // Memory: before its SSM starts, each case measures what it holds (RSS after assembly, spectrum
 // and the builder) and estimates what the SSM adds (MechanicalSsmBuilder::memory_estimate: the
 // coefficients; per lane the resident memory one factorisation at the representative shift adds
-// on a thread of its own, measured), and a case whose
+// on the lane's thread, measured), and a case whose
 // estimate exceeds --memory-budget-mb is skipped there with a message rather than started.
 #include "command.hpp"
 #include "control_job.hpp"
@@ -40,8 +40,10 @@
 #include "ssm_config.hpp"
 #include "ssm_setup.hpp"
 
+#include <ssmkit/core/allocator.hpp>
 #include <ssmkit/core/blas.hpp>
 #include <ssmkit/core/error.hpp>
+#include <ssmkit/core/process_usage.hpp>
 #include <ssmkit/core/sparse_factorization.hpp>
 #include <ssmkit/core/tensor_force.hpp>
 #include <ssmkit/fem/model.hpp>
@@ -55,7 +57,6 @@
 #include <nlohmann/json.hpp>
 
 #include <fcntl.h>
-#include <malloc.h>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -74,7 +75,6 @@
 #include <atomic>
 #include <chrono>
 #include <cstdio>
-#include <ctime>
 
 extern char** environ;
 
@@ -377,7 +377,7 @@ json run_case(const BenchCase& c, int threads, double budget_mb, const std::stri
   ssm::MechanicalSsmBuilder* builder = study.builder.get();
 
   // The memory check, before the SSM starts: what the process holds now (model, spectrum, the
-  // builder and its symbolic analysis, the high-water mark so far: the probe's factorisation)
+  // builder and its symbolic analyses, with the heap trimmed; at least the high-water mark so far)
   // plus what the SSM adds (its coefficients and composer data; what a lane's factorisation at
   // the representative shift adds to the resident memory, measured), with a second set of
   // coefficients when ablations keep the first.
@@ -395,15 +395,15 @@ json run_case(const BenchCase& c, int threads, double budget_mb, const std::stri
   // What a lane adds while it factorises and solves, measured: the estimate's probe factorises
   // at the representative shift once on this thread, where lane 0 works, and once on a thread of
   // its own, as lanes 1.. do (a new thread allocates from a malloc arena of its own), each from a
-  // trimmed heap (malloc_trim: the free blocks the heap keeps resident, allocator.hpp, go back to
-  // the system, so that none of them hides a lane's memory), and the resident memory each adds
+  // trimmed heap (trim_heap, allocator.hpp: the free blocks the heap keeps resident go back to the
+  // system, so that none of them hides a lane's memory), and the resident memory each adds
   // is sampled: the factor, the shifted matrix, the backend's working memory, the arena's own.
   // That is more than the backends count: on MORFE's solid beam UMFPACK's factorisation alone
   // added 13.6 MB where its own peak count (UMFPACK_PEAK_MEMORY) is 6.6 MB at 1,425 DOF, 52.6
   // against 27.2 MB at 5,925 (docs/BENCHMARKS.md, the memory estimate).
   ssm::SsmMemoryEstimate me;
   const auto lane_rss = [&](bool own_thread) {
-    malloc_trim(0);
+    trim_heap();
     const double before = current_rss_mb();
     std::exception_ptr error;
     const auto probe = [&] {
@@ -429,7 +429,7 @@ json run_case(const BenchCase& c, int threads, double budget_mb, const std::stri
   // What is held is measured with the heap trimmed too: freed blocks of the assembly, the spectrum
   // and the probes would otherwise be in "held" and serve some of the SSM's allocations, by how
   // much depending on where they lie (on MORFE's beam anywhere from none to all of a lane's).
-  malloc_trim(0);
+  trim_heap();
   const double held_mb = current_rss_mb(), high_water_mb = cli::peak_rss_mb();
   // The backends' own counts stay in as lower bounds (SparseFactorization::peak_megabytes: a
   // factorisation's working memory; ShiftedSolver adds the shifted matrix it was given).
@@ -440,20 +440,14 @@ json run_case(const BenchCase& c, int threads, double budget_mb, const std::stri
                          {"coefficient_sets", holds}, {"workspace_mb", me.workspace_mb}, {"factor_mb", me.factor_mb},
                          {"factorization_peak_mb", me.factorization_peak_mb}, {"lane0_rss_mb", lane0_rss_mb},
                          {"lane_rss_mb", lane_rss_mb}, {"lanes_mb", lanes_mb}, {"lanes", me.lanes},
-                         {"first_order_factor_mb", first_order_mb}, {"estimate_mb", estimate_mb},
-                         {"heap_free_mb", static_cast<double>(mallinfo2().fordblks) / (1024.0 * 1024.0)}};
+                         {"first_order_factor_mb", first_order_mb}, {"estimate_mb", estimate_mb}};
   if (estimate_mb > budget_mb) return skip(estimate, estimate_mb);
 
   // CPU seconds of every thread of the process while the SSM runs: on a shared machine they
   // tell what the SSM costs when its wall time is stretched by other processes.
-  const auto process_cpu_s = [] {
-    timespec t{};
-    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
-    return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
-  };
-  const double ssm_cpu_start = process_cpu_s();
+  const double ssm_cpu_start = process_cpu_seconds();
   ssm::compute_ssm(study);
-  stages["ssm_cpu_s"] = process_cpu_s() - ssm_cpu_start;
+  stages["ssm_cpu_s"] = process_cpu_seconds() - ssm_cpu_start;
   // The estimate is of the SSM's peak: the high-water mark when the SSM is done (the reduced
   // dynamics after it cache the forced parts' factors in the builder, which it does not count).
   const double ssm_peak_mb = cli::peak_rss_mb();

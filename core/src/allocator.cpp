@@ -24,4 +24,13 @@ bool tune_allocator() {
 #endif
 }
 
+bool trim_heap() {
+#if defined(__GLIBC__)
+  malloc_trim(0);
+  return true;
+#else
+  return false;
+#endif
+}
+
 }  // namespace ssmkit

@@ -37,3 +37,26 @@ TEST(Allocator, LargeBlocksComeFromTheHeap) {
   EXPECT_EQ(mallinfo2().hblkhd, mapped_before);
 }
 #endif
+
+#if defined(__GLIBC__) && !defined(__SANITIZE_ADDRESS__)
+#include <ssmkit/core/process_usage.hpp>
+
+// After tuning, freed blocks stay resident (the heap is not trimmed); trim_heap() gives them back.
+// 64 MB touched page by page: the resident set falls by most of it (the heap keeps its own few
+// pages around the block; half of it is a bound far from both that and no trim at all).
+TEST(Allocator, TrimHeapReturnsFreedBlocks) {
+  ASSERT_TRUE(ssmkit::tune_allocator());
+  constexpr std::size_t bytes = 64u << 20;
+  char* block = static_cast<char*>(std::malloc(bytes));
+  ASSERT_NE(block, nullptr);
+  std::memset(block, 1, bytes);
+  char* guard = static_cast<char*>(std::malloc(4096));  // above the block: the heap's top cannot simply shrink past it
+  ASSERT_NE(guard, nullptr);
+  std::free(block);
+  const double kept = ssmkit::current_rss_mb();
+  EXPECT_TRUE(ssmkit::trim_heap());
+  const double trimmed = ssmkit::current_rss_mb();
+  EXPECT_GT(kept - trimmed, 32.0) << kept << " MB before the trim, " << trimmed << " MB after";
+  std::free(guard);
+}
+#endif

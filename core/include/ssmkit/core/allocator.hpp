@@ -20,4 +20,10 @@ namespace ssmkit {
 /// Returns false when the C library does not take the settings (not glibc); harmless to repeat.
 bool tune_allocator();
 
+/// Gives the heap's free blocks back to the system (glibc's malloc_trim, every arena), so that the
+/// resident memory is what is in use: for a measurement of what something adds, which freed
+/// blocks kept resident would hide. The next allocations fault their pages in again. Returns
+/// false when the C library has no such call.
+bool trim_heap();
+
 }  // namespace ssmkit
