@@ -107,7 +107,8 @@ struct SsmMemoryEstimate {
   double workspace_mb = 0;     ///< right-hand sides and solves of the widest order: twice its coefficients' w_m, u_m
   double factor_mb = 0;        ///< one factor (L + U values and indices, and the matrix kept for the solve checks)
   /// What one factorisation holds while it runs (factor + the backend's working memory,
-  /// SparseFactorization::peak_megabytes): >= factor_mb.
+  /// SparseFactorization::peak_megabytes, + the shifted matrix it is given;
+  /// ShiftedSolverStats::largest_factorization_peak_mb): >= factor_mb.
   double factorization_peak_mb = 0;
   int lanes = 1;               ///< factors held at once: the threads compute() plans (threads, shifts per order, backend, BLAS)
   [[nodiscard]] double total_mb() const {
