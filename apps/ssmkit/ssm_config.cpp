@@ -51,7 +51,7 @@ SsmJobConfig read(const fem::ConfigTree& config) {
     r.require(c.threads >= 0 && c.threads <= 256, s["threads"], "ssm.threads", "0 (the machine's threads) .. 256");
 
     if (const YAML::Node f = s["forcing"]; r.given(f)) {
-      r.require_map(f, "ssm.forcing", {"load", "eps", "harmonic", "omega_range", "points"});
+      r.require_map(f, "ssm.forcing", {"load", "eps", "harmonic", "omega_range", "points", "nonautonomous_order"});
       c.forcing.enabled = true;
       c.forcing.load = r.text(f["load"], "ssm.forcing.load", c.forcing.load, "the name of an actuator of the model");
       c.forcing.eps = r.real(f["eps"], "ssm.forcing.eps", c.forcing.eps, "a finite number");
@@ -66,6 +66,14 @@ SsmJobConfig read(const fem::ConfigTree& config) {
       c.forcing.omega_high = range[1];
       c.forcing.points = r.integer(f["points"], "ssm.forcing.points", c.forcing.points, "an integer >= 20");
       r.require(c.forcing.points >= 20 && c.forcing.points <= 1000000, f["points"], "ssm.forcing.points", "20..1e6 samples");
+      // The orders are read above: K is bounded by the highest one.
+      const int top = *std::max_element(c.orders.begin(), c.orders.end());
+      const std::string expected_k = "an integer 0.." + std::to_string(top - 1) + " (below the highest of ssm.orders, " + std::to_string(top) +
+                                "; omit it for order - 1 at each order)";
+      c.forcing.nonautonomous_order = r.integer(f["nonautonomous_order"], "ssm.forcing.nonautonomous_order", c.forcing.nonautonomous_order,
+                                                expected_k);
+      r.require(!r.given(f["nonautonomous_order"]) || (c.forcing.nonautonomous_order >= 0 && c.forcing.nonautonomous_order <= top - 1),
+                f["nonautonomous_order"], "ssm.forcing.nonautonomous_order", expected_k);
     }
     if (const YAML::Node b = s["backbone"]; r.given(b)) {
       r.require_map(b, "ssm.backbone", {"points", "max_amplitude"});
@@ -76,13 +84,15 @@ SsmJobConfig read(const fem::ConfigTree& config) {
                 "an output amplitude >= 0");
     }
     if (const YAML::Node v = s["validation"]; r.given(v)) {
-      r.require_map(v, "ssm.validation", {"frequencies", "periods", "free_decay"});
+      r.require_map(v, "ssm.validation", {"frequencies", "periods", "free_decay", "method"});
       c.validation.frequencies = r.integer(v["frequencies"], "ssm.validation.frequencies", c.validation.frequencies, "an integer >= 0");
       r.require(c.validation.frequencies >= 0 && c.validation.frequencies <= 50, v["frequencies"], "ssm.validation.frequencies",
                 "0..50 forced steady states");
       c.validation.periods = r.integer(v["periods"], "ssm.validation.periods", c.validation.periods, "an integer >= 1");
       r.require(c.validation.periods >= 1 && c.validation.periods <= 10000, v["periods"], "ssm.validation.periods", "1..10000 forcing periods");
       c.validation.free_decay = r.boolean(v["free_decay"], "ssm.validation.free_decay", c.validation.free_decay);
+      c.validation.method = r.choice(v["method"], "ssm.validation.method", c.validation.method,
+                                     {ssm::SteadyStateMethod::automatic, ssm::SteadyStateMethod::shooting, ssm::SteadyStateMethod::periods});
     }
   }
 

@@ -15,9 +15,18 @@
 //       harmonic: 1
 //       omega_range: [0.9, 1.1]    # times the first master's frequency (a 2m-D SSM: continuation in Omega,
 //                                  # every output and master pair reported, folds, Hopf and branch points)
-//       points: 2000               # rho grid on which the level-set FRC brackets its turning points
+//       points: 2000               # rho grid on which the level-set FRC brackets its turning points (nonautonomous_order 0)
+//       nonautonomous_order: 6     # Taylor order K in p of the O(eps) part, 0..P-1 (P = the highest of orders); at each
+//                                  # reported order min(K, order - 1). Default: order - 1 at each order. 0: the load's p^0
+//                                  # part alone (a 2-D SSM: the polar level-set sweep of earlier versions, for comparison);
+//                                  # K > 0: the forced response continued in Omega, with folds (docs/ARCHITECTURE.md)
 //     backbone: {points: 60, max_amplitude: 0}   # output amplitude range; 0: where the invariance residual < 1e-2
 //     validation: {frequencies: 3, periods: 10, free_decay: true}   # full-model checks (0 / false: none)
+//       method: auto               # auto | shooting | periods: how a forced steady state is converged from the ROM's
+//                                  # orbit. shooting: Newton on x(T) - x(0) with the variational equations (N (1 + 2N)
+//                                  # states: small models); periods: from `periods` up to 10 x periods forcing periods
+//                                  # until the periodicity defect is below 1e-7 (with extrapolation); auto: shooting
+//                                  # when N (1 + 2N) <= 200,000, else periods. The defect is printed beside each point.
 //   solver:
 //     backend: auto                # auto | cholmod | umfpack | mumps: the shifted factorisations of the SSM
 //                                  # (ShiftedSolverOptions.backend; auto = ShiftedSolver's automatic choice)
@@ -33,6 +42,7 @@
 #include <ssmkit/core/sparse_factorization.hpp>
 #include <ssmkit/fem/config_reader.hpp>
 #include <ssmkit/ssm/ssm_expansion.hpp>
+#include <ssmkit/ssm/study.hpp>
 
 #include <string>
 #include <vector>
@@ -64,6 +74,7 @@ struct SsmJobConfig {
     int harmonic = 1;
     double omega_low = 0.9, omega_high = 1.1;
     int points = 2000;
+    int nonautonomous_order = -1;  ///< -1: not given (order - 1 at each reported order)
   } forcing;
   struct Backbone {
     int points = 60;
@@ -73,6 +84,7 @@ struct SsmJobConfig {
     int frequencies = 3;
     int periods = 10;
     bool free_decay = true;
+    ssm::SteadyStateMethod method = ssm::SteadyStateMethod::automatic;
   } validation;
 
   [[nodiscard]] int max_order() const;

@@ -197,6 +197,7 @@ json run_ssm_job(const SsmJobArguments& args, std::ostream& log) {
     const int a = index_of_name(sys.actuator_names, cfg.forcing.load, args.config + ": ssm.forcing.load", "an actuator");
     ro.forcing = ssm::StudyForcing{sys.actuators.col(a), cfg.forcing.load, cfg.forcing.eps, cfg.forcing.harmonic,
                                    cfg.forcing.omega_low, cfg.forcing.omega_high, cfg.forcing.points};
+    ro.forcing->nonautonomous_order = cfg.forcing.nonautonomous_order;
   }
   ro.where = args.config + ": ssm";
   ro.progress = say;
@@ -212,6 +213,8 @@ json run_ssm_job(const SsmJobArguments& args, std::ostream& log) {
   vo.frequencies = cfg.validation.frequencies;
   vo.periods = cfg.validation.periods;
   vo.free_decay = cfg.validation.free_decay;
+  vo.method = cfg.validation.method;
+  vo.where = args.config + ": ssm.validation";
   vo.progress = say;
   vo.checkpoint = [&record](const std::string& next) { record.checkpoint(next); };
   const ssm::FullModelCheck check = ssm::check_on_full_model(sys, study, rd, vo);

@@ -427,6 +427,25 @@ ForcedDynamics ForcedDynamics::truncated(int order) const {
   return out;
 }
 
+ForcedDynamics ForcedDynamics::truncated(int order, int nonautonomous_order) const {
+  ForcedDynamics out = truncated(order);
+  const int K = nonautonomous_order;
+  require(K >= 0 && K <= std::min(nonautonomous_order_, order - 1), "ForcedDynamics::truncated: nonautonomous_order", K,
+          "0.." + std::to_string(std::min(nonautonomous_order_, order - 1)) + " (at most the model's " +
+              std::to_string(nonautonomous_order_) + " and below the autonomous order " + std::to_string(order) + ")");
+  const auto degree = [](const std::vector<int>& e) {
+    int sum = 0;
+    for (int a : e) sum += a;
+    return sum;
+  };
+  PhaseRotatedNormalForm form = out.form();
+  std::erase_if(form.forcing, [&](const ForcingMonomial& f) { return degree(f.exponents) > K; });
+  out.dynamics_ = RotatingDynamics(std::move(form));
+  std::erase_if(out.outputs_.forced, [&](const ForcedOutputTerm& t) { return degree(t.exponents) > K; });
+  out.nonautonomous_order_ = K;
+  return out;
+}
+
 double ForcedDynamics::linear_scale() const {
   const int m = modes();
   std::vector<cd> lambda(static_cast<std::size_t>(m), cd(0));

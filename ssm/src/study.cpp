@@ -9,6 +9,7 @@
 #include <ssmkit/ssm/shooting.hpp>
 #include <ssmkit/ssm/ssm_response.hpp>
 
+#include "study_forced.hpp"
 #include "study_multimode.hpp"
 
 #include <fmt/format.h>
@@ -260,6 +261,10 @@ ReducedDynamicsStudy study_reduced_dynamics(const MechanicalSystem& system, cons
     require(f.omega_low > 0 && f.omega_high > f.omega_low, where + ".forcing.omega_range", f.omega_low,
             "0 < low < high (multiples of the first master's frequency)");
     require(f.interpolation_nodes >= 2, where + ".forcing.interpolation_nodes", f.interpolation_nodes, ">= 2");
+    const int top = *std::max_element(r.orders.begin(), r.orders.end());
+    require(f.nonautonomous_order >= -1 && f.nonautonomous_order <= top - 1, where + ".forcing.nonautonomous_order", f.nonautonomous_order,
+            "0.." + std::to_string(top - 1) + " (below the highest reported order " + std::to_string(top) +
+                "), or -1 for order - 1 at each reported order");
   }
   r.output_row = options.output_row;
   r.polar = ssm.dimension() == 2 && ssm.style() == ParametrizationStyle::normal_form && ssm.master_eigenvalues()(0).imag() > 0;
@@ -319,6 +324,9 @@ ReducedDynamicsStudy study_reduced_dynamics(const MechanicalSystem& system, cons
   std::optional<ForcedOutputInterpolant> forced_output;
   cd resonant_forcing = 0;
   const int harmonic = options.forcing ? options.forcing->harmonic : 1;
+  // Nonautonomous order 0: the polar level-set sweep of the p^0 forcing (the forced response of earlier
+  // versions, kept for comparison); otherwise the O(eps) part to order K continued in Omega (study_forced.hpp).
+  const bool level_set = options.forcing && options.forcing->nonautonomous_order == 0;
   double lo = 0, hi = 0;
   if (options.forcing) {
     const StudyForcing& f = *options.forcing;
@@ -327,10 +335,29 @@ ReducedDynamicsStudy study_reduced_dynamics(const MechanicalSystem& system, cons
     r.load = PeriodicLoad::cosine(f.shape, f.eps, f.harmonic);
     say(options.progress, fmt::format("forced part: {} x {} cos({} Omega t), Omega in [{:.6g}, {:.6g}] rad/s", f.eps, f.name,
                                       f.harmonic, lo, hi));
+  }
+  if (level_set) {
+    const StudyForcing& f = *options.forcing;
     const auto t_forced = Clock::now();
+    const ShiftedSolverStats before = builder.solver_stats();
     forced_output.emplace(builder, *r.load, system.outputs, options.output_row, lo, hi, r.master_frequency, f.interpolation_nodes);
     // R1's resonant coefficient (the projection phi_1^T c_1: the same for every order and Omega).
     resonant_forcing = builder.forced(*r.load, r.master_frequency, r.master_frequency).R(0, 0);
+    r.forced_part_seconds = seconds_since(t_forced);
+    const ShiftedSolverStats after = builder.solver_stats();
+    ReducedDynamicsStudy::ForcedPartCost cost;
+    cost.nonautonomous_orders.assign(r.orders.size(), 0);
+    cost.omega_samples = f.interpolation_nodes + 1;
+    cost.factorizations = after.factorizations - before.factorizations;
+    cost.solves = after.solves - before.solves;
+    cost.seconds = r.forced_part_seconds;
+    cost.seconds_per_omega = cost.seconds / cost.omega_samples;
+    cost.autonomous_ssm_seconds = study.seconds;
+    cost.level_set = true;
+    r.forced_cost = std::move(cost);
+  } else if (options.forcing) {
+    const auto t_forced = Clock::now();
+    detail::polar_forced_response(study, options, lo, hi, r);
     r.forced_part_seconds = seconds_since(t_forced);
   }
 
@@ -349,7 +376,8 @@ ReducedDynamicsStudy study_reduced_dynamics(const MechanicalSystem& system, cons
       const double res = ssm.invariance_residual(builder, pair_point(rho, 0.3), order);
       r.residuals.push_back({order, rho, backbone_amplitude(ssm, Y, rho, order), res});
     }
-    if (r.load) {
+    if (level_set) {
+      const auto t_sweep = Clock::now();
       form.forcing = resonant_forcing;
       ForcedResponseOptions fo;
       fo.epsilon = r.load->eps;
@@ -368,6 +396,7 @@ ReducedDynamicsStudy study_reduced_dynamics(const MechanicalSystem& system, cons
           const double amp = orbit_amplitude(ssm, Y, part, Y1, pt.rho, pt.psi, order);
           r.frc.push_back({order, pt.omega, amp, pt.stable, static_cast<int>(b), pt.rho, pt.rho <= r.rho_trusted});
         }
+      r.forced_cost->sweep_seconds.push_back(seconds_since(t_sweep));
     }
     if (order == P) r.top_form = form;
   }
@@ -377,10 +406,22 @@ ReducedDynamicsStudy study_reduced_dynamics(const MechanicalSystem& system, cons
 
 // ---- the full model ---------------------------------------------------------------------------
 
+const char* to_string(SteadyStateMethod method) {
+  switch (method) {
+    case SteadyStateMethod::automatic: return "auto";
+    case SteadyStateMethod::shooting: return "shooting";
+    case SteadyStateMethod::periods: return "periods";
+  }
+  return "?";
+}
+
 FullModelCheck check_on_full_model(const MechanicalSystem& system, const SsmStudy& study, const ReducedDynamicsStudy& reduced,
                                    const FullModelCheckOptions& options) {
   require(options.frequencies >= 0, "FullModelCheckOptions.frequencies", options.frequencies, ">= 0");
   require(options.periods >= 2, "FullModelCheckOptions.periods", options.periods, ">= 2");
+  require(options.shooting_max_size >= 1, "FullModelCheckOptions.shooting_max_size", options.shooting_max_size, ">= 1");
+  require(options.periodicity_tolerance > 0 && options.periodicity_tolerance < 1, "FullModelCheckOptions.periodicity_tolerance",
+          options.periodicity_tolerance, "in (0, 1)");
   const MechanicalSsm& ssm = study.ssm;
   MechanicalSsmBuilder& builder = *study.builder;
   const int P = reduced.order, row = reduced.output_row;
@@ -410,45 +451,41 @@ FullModelCheck check_on_full_model(const MechanicalSystem& system, const SsmStud
       for (int i = 0; i < extra; ++i) omegas.push_back(high[static_cast<std::size_t>((i + 0.5) / extra * (high.size() - 1))]);
     }
     const PeriodicLoad& load = *reduced.load;
+    const bool shooting = detail::use_shooting(system, options);
     for (double omega : omegas) {
-      // The largest stable fixed point at this Omega.
-      std::optional<FixedPoint> fp;
-      for (const auto& f : fixed_points_at(reduced.top_form, load.eps, omega, reduced.rho_frc))
-        if (f.stable && (!fp || f.rho > fp->rho)) fp = f;
-      if (!fp) continue;
-      if (options.checkpoint) options.checkpoint(fmt::format("the full-model check at Omega = {:.6g} rad/s", omega));
-      const ForcedPart part = builder.forced(load, omega, w_master);
-      const Eigen::RowVectorXcd Y1 = output_coefficients(part, system.outputs, row);
-      const double rom = orbit_amplitude(ssm, Y, part, Y1, fp->rho, fp->psi, P);
+      // The ROM's orbit there: the largest stable fixed point at this Omega, its output amplitude and the full
+      // model's state on it (the polar p^0 model, or the rotated model with the O(eps) part to order K).
+      double rom = 0, rho = 0;
       Eigen::VectorXd x0, v0;
-      orbit_state(ssm, part, fp->rho, fp->psi, P, x0, v0);
-      const double period = 2 * std::numbers::pi / omega;
-      const Eigen::Index N = system.dof();
-      if (options.shooting && N * (1 + 2 * N) <= ShootingOptions{}.max_dof) {
-        say(options.progress, fmt::format("full model: forced steady state at Omega = {:.6g} rad/s by shooting from the ROM's orbit", omega));
-        const FullModelShooting shooting(system, load);
-        const FullModelOrbit orbit = shooting.orbit(x0, v0, omega, row);
-        const double err = std::abs(orbit.amplitude - rom) / std::max(1e-300, orbit.amplitude);
-        const bool inside = fp->rho <= reduced.rho_trusted;
-        say(options.progress, fmt::format("  amplitude ROM {:.6g}, full model {:.6g}: error {:.3g} % (periodicity defect {:.1e}, {} Newton "
-                                          "steps, {:.1f} s){}",
-                                          rom, orbit.amplitude, 100 * err, orbit.defect, orbit.iterations, orbit.seconds,
-                                          inside ? "" : "  [beyond the trusted domain of the SSM]"));
-        check.forced.push_back({omega, rom, orbit.amplitude, err, fp->rho, inside, 1, orbit.seconds, orbit.converged, orbit.message, true,
-                                orbit.defect, orbit.iterations});
-        continue;
+      if (reduced.forced_model) {
+        const std::optional<Eigen::VectorXd> x = detail::largest_stable_fixed_point(*reduced.forced_model, reduced, P, omega);
+        if (!x) continue;
+        rom = reduced.forced_model->amplitudes(*x, omega)(row);
+        rho = x->norm();
+        reduced.forced_model->full_state(builder, *x, omega, x0, v0);
+      } else {
+        std::optional<FixedPoint> fp;
+        for (const auto& f : fixed_points_at(reduced.top_form, load.eps, omega, reduced.rho_frc))
+          if (f.stable && (!fp || f.rho > fp->rho)) fp = f;
+        if (!fp) continue;
+        const ForcedPart part = builder.forced(load, omega, w_master);
+        const Eigen::RowVectorXcd Y1 = output_coefficients(part, system.outputs, row);
+        rom = orbit_amplitude(ssm, Y, part, Y1, fp->rho, fp->psi, P);
+        rho = fp->rho;
+        orbit_state(ssm, part, fp->rho, fp->psi, P, x0, v0);
       }
-      say(options.progress, fmt::format("full model: forced steady state at Omega = {:.6g} rad/s from the ROM's orbit, {} periods",
-                                        omega, options.periods));
-      const FullModelRun run = integrate_full_model(system, &load, omega, x0, v0, options.periods * period, options.periods * 64 + 1,
-                                                    (options.periods - 1) * period, row);
-      const double err = std::abs(run.amplitude - rom) / std::max(1e-300, run.amplitude);
-      const bool inside = fp->rho <= reduced.rho_trusted;
-      say(options.progress, fmt::format("  amplitude ROM {:.6g}, full model {:.6g}: error {:.3g} % ({:.1f} s, {}){}", rom,
-                                        run.amplitude, 100 * err, run.seconds, run.summary.success ? "ok" : run.summary.message,
+      if (options.checkpoint) options.checkpoint(fmt::format("the full-model check at Omega = {:.6g} rad/s", omega));
+      say(options.progress, shooting ? fmt::format("full model: forced steady state at Omega = {:.6g} rad/s by shooting from the ROM's orbit", omega)
+                                     : fmt::format("full model: forced steady state at Omega = {:.6g} rad/s from the ROM's orbit, until periodic "
+                                                   "({} to {} periods)", omega, options.periods, std::max(options.periods, 10 * options.periods)));
+      const detail::FullModelSteadyState run = detail::full_model_steady_state(system, load, omega, x0, v0, options, shooting);
+      const double full = run.amplitudes(row);
+      const double err = std::abs(full - rom) / std::max(1e-300, full);
+      const bool inside = rho <= reduced.rho_trusted;
+      say(options.progress, fmt::format("  amplitude ROM {:.6g}, full model {:.6g}: error {:.3g} % ({}){}", rom, full, 100 * err, run.summary(),
                                         inside ? "" : "  [beyond the trusted domain of the SSM]"));
-      check.forced.push_back({omega, rom, run.amplitude, err, fp->rho, inside, options.periods, run.seconds, run.summary.success,
-                              run.summary.message});
+      check.forced.push_back({omega, rom, full, err, rho, inside, run.periods, run.seconds, run.success, run.message, run.shooting, run.defect,
+                              run.newton_steps, run.extrapolations});
     }
   }
   if (reduced.multimode) detail::multimode_full_model_check(system, study, reduced, options, check);

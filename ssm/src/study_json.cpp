@@ -136,6 +136,37 @@ std::string ReducedDynamicsStudy::to_json() const {
     for (const auto& r : residuals)
       residual_list.push_back({{"order", r.order}, {"rho", r.rho}, {"amplitude", r.amplitude}, {"relative_residual", r.relative_residual}});
   }
+  if (forced_cost) {
+    // The O(eps) part: its order K per reported order and what it cost, against the autonomous SSM's time.
+    const ForcedPartCost& c = *forced_cost;
+    json by_order = json::object();
+    for (std::size_t k = 0; k < orders.size() && k < c.nonautonomous_orders.size(); ++k)
+      by_order[std::to_string(orders[k])] = c.nonautonomous_orders[k];
+    const std::string top_key = std::to_string(order);
+    json sweeps = json::object();
+    for (std::size_t k = 0; k < orders.size() && k < c.sweep_seconds.size(); ++k) sweeps[std::to_string(orders[k])] = c.sweep_seconds[k];
+    const double top_sweep = sweeps.contains(top_key) ? sweeps[top_key].get<double>() : 0.0;
+    j["forced_part"] = {{"nonautonomous_order", by_order.contains(top_key) ? by_order[top_key] : json(nullptr)},
+                        {"nonautonomous_order_by_order", by_order},
+                        {"method", c.level_set ? "level set of the p^0 polar normal form" : "continuation in Omega of the rotated model"},
+                        {"omega_samples", c.omega_samples},
+                        {"factorizations", c.factorizations},
+                        {"solves", c.solves},
+                        {"seconds", c.seconds},
+                        {"seconds_per_omega_sample", c.seconds_per_omega},
+                        {"sweep_seconds_by_order", sweeps},
+                        {"seconds_per_sweep", c.seconds + top_sweep},
+                        {"autonomous_ssm_seconds", c.autonomous_ssm_seconds},
+                        {"ratio_to_autonomous_ssm", c.autonomous_ssm_seconds > 0 ? json(c.seconds / c.autonomous_ssm_seconds) : json(nullptr)},
+                        {"interpolation_forcing_tail", c.forcing_tail >= 0 ? json(c.forcing_tail) : json(nullptr)},
+                        {"interpolation_output_tail", c.output_tail >= 0 ? json(c.output_tail) : json(nullptr)}};
+  }
+  if (polar && !bifurcations.empty()) {
+    json bif = json::array();
+    for (const auto& b : bifurcations)
+      bif.push_back({{"type", to_string(b.type)}, {"omega_rad_s", b.omega}, {"amplitude", b.amplitude}, {"order", b.order}, {"branch", b.branch}});
+    j["bifurcations"] = bif;
+  }
   if (multimode) {
     // Every output row and master pair per point; orders keyed as in the polar path.
     j["frc_outputs"] = output_names;
@@ -186,7 +217,8 @@ std::string FullModelCheck::to_json() const {
                              {"relative_error", f.relative_error}, {"rho", f.rho}, {"inside_trusted_domain", f.inside_trusted_domain},
                              {"periods", f.periods}, {"seconds", f.seconds},
                              {"integrator_success", f.integrator_success}, {"integrator_message", f.integrator_message},
-                             {"shooting", f.shooting}, {"periodicity_defect", f.periodicity_defect}, {"newton_steps", f.newton_steps}});
+                             {"shooting", f.shooting}, {"periodicity_defect", f.periodicity_defect}, {"newton_steps", f.newton_steps},
+                             {"extrapolations", f.extrapolations}});
   const auto vec = [](const Eigen::VectorXd& v) { return std::vector<double>(v.data(), v.data() + v.size()); };
   for (const auto& f : multi_forced) {
     json by_order = json::array();
@@ -194,7 +226,8 @@ std::string FullModelCheck::to_json() const {
       by_order.push_back({{"order", f.orders[k]}, {"amplitudes_rom", vec(f.amplitude_rom.col(static_cast<Eigen::Index>(k)))},
                           {"relative_errors", vec(f.relative_error.col(static_cast<Eigen::Index>(k)))}});
     forced_checks.push_back({{"omega_rad_s", f.omega}, {"branch", f.branch}, {"amplitudes_full", vec(f.amplitude_full)},
-                             {"rom_by_order", by_order}, {"periods", f.periods}, {"periodicity_defect", f.periodicity_defect},
+                             {"rom_by_order", by_order}, {"periods", f.periods}, {"shooting", f.shooting},
+                             {"newton_steps", f.newton_steps}, {"periodicity_defect", f.periodicity_defect},
                              {"decay_rate", f.decay}, {"seconds", f.seconds}, {"integrator_success", f.integrator_success},
                              {"integrator_message", f.integrator_message}});
   }

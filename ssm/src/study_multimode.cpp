@@ -3,6 +3,8 @@
 // and per master pair.
 #include "study_multimode.hpp"
 
+#include "study_forced.hpp"
+
 #include <ssmkit/core/error.hpp>
 #include <ssmkit/core/ode.hpp>
 #include <ssmkit/core/timing.hpp>
@@ -113,26 +115,22 @@ void multimode_reduced_dynamics(const MechanicalSystem& system, const StudySpect
   say(options.progress, fmt::format("forced part: {} x {} cos({} Omega t), Omega in [{:.6g}, {:.6g}] rad/s, {} master pairs", f.eps, f.name,
                                     f.harmonic, lo, hi, r.pair_modes.size()));
   const auto t_forced = Clock::now();
-  ForcedDynamicsOptions fo;
-  fo.omega_low = lo;
-  fo.omega_high = hi;
-  fo.nodes = f.interpolation_nodes;
-  fo.order = *std::max_element(r.orders.begin(), r.orders.end());
-  fo.omega_reference = r.master_frequency;
-  fo.where = options.where + ".forcing";
-  auto top = std::make_shared<ForcedDynamics>(forced_dynamics(ssm, *study.builder, *r.load, fo));
+  std::shared_ptr<ForcedDynamics> top = study_forced_model(study, f, *r.load, lo, hi, r.master_frequency, options.where + ".forcing", r);
   r.forced_part_seconds = seconds_since(t_forced);
   {
     std::string ratios;
     for (std::size_t j = 0; j < top->form().ratios.size(); ++j)
       ratios += fmt::format("{}mode {} at {} Omega", j ? ", " : "", r.pair_modes[j], top->form().ratios[j]);
-    say(options.progress, fmt::format("phase-rotated reduced dynamics: {}; {} kept monomials, {} forcing terms", ratios,
-                                      top->form().monomials.size(), top->form().forcing.size()));
+    say(options.progress, fmt::format("phase-rotated reduced dynamics: {}; {} kept monomials, {} forcing terms (O(eps) part to p^{} at {} "
+                                      "Omega samples: {} factorisations, {:.3g} s; the autonomous SSM {:.3g} s)",
+                                      ratios, top->form().monomials.size(), top->form().forcing.size(), top->nonautonomous_order(),
+                                      r.forced_cost->omega_samples, r.forced_cost->factorizations, r.forced_cost->seconds, study.seconds));
   }
   const int o = static_cast<int>(system.outputs.rows());
   const int m = top->modes();
   for (int order : r.orders) {
-    const ForcedDynamics model = order == top->order() ? *top : top->truncated(order);
+    const auto t_sweep = Clock::now();
+    const ForcedDynamics model = model_at_order(*top, f, order);
     FrequencySweepOptions so;
     const FrequencySweep sweep = frequency_sweep(model, so);
     for (const std::string& w : sweep.warnings) {
@@ -164,6 +162,7 @@ void multimode_reduced_dynamics(const MechanicalSystem& system, const StudySpect
         (e.type == BifurcationType::fold ? folds : e.type == BifurcationType::hopf ? hopfs : bps)++;
       }
     }
+    r.forced_cost->sweep_seconds.push_back(seconds_since(t_sweep));
     say(options.progress, fmt::format("order {} forced response: {} branches, {} points, {} folds, {} Hopf points, {} branch points "
                                       "(seeds: {} tried, {} new branches{})",
                                       order, sweep.branches.size(), points, folds, hopfs, bps, sweep.seeds.tried, sweep.seeds.branches,
@@ -180,114 +179,6 @@ void multimode_reduced_dynamics(const MechanicalSystem& system, const StudySpect
 
 namespace ssmkit::ssm::detail {
 namespace {
-
-/// Newton at fixed Omega on a model's rotated field from x (damped by halving on ||F||); nullopt when it fails.
-std::optional<Eigen::VectorXd> fixed_point(const ForcedDynamics& model, Eigen::VectorXd x, double omega) {
-  const RotatingDynamics& f = model.dynamics();
-  const double eps = model.eps();
-  Eigen::VectorXd r = f.vector_field(x, omega, eps);
-  const double scale = omega * std::max(x.norm(), 1e-300);
-  for (int it = 0; it < 40; ++it) {
-    if (r.norm() <= 1e-12 * scale) return x;
-    const Eigen::VectorXd dx = f.jacobian(x, omega, eps).partialPivLu().solve(r);
-    double step = 1;
-    for (int half = 0; half < 30; ++half, step /= 2) {
-      const Eigen::VectorXd y = x - step * dx;
-      const Eigen::VectorXd ry = f.vector_field(y, omega, eps);
-      if (ry.allFinite() && ry.norm() < r.norm()) {
-        x = y;
-        r = ry;
-        break;
-      }
-    }
-    if (step < 1e-8) break;
-  }
-  if (r.norm() <= 1e-9 * scale) return x;
-  return std::nullopt;
-}
-
-/// The full model under the load from (x0, v0), one forcing period at a time (CVODE restarted per period, so only
-/// the output rows and a few period-start states are kept: N-sized memory whatever the run's length). With
-/// `extrapolate`, every 7 periods the period-start states z_0..z_6 (z = (x, v / Omega)) are combined by reduced
-/// rank extrapolation, z* = sum gamma_j z_j with sum gamma_j = 1 minimising ||sum gamma_j (z_{j+1} - z_j)||: the
-/// slow transients of a lightly damped structure (Floquet multipliers e^{lambda_j T} of the master modes, |.| ~ 1 -
-/// 2 pi zeta) are a few directions, which the extrapolation removes; the run goes on from z*, and the reported
-/// periodicity defect is always that of a period actually integrated.
-struct PeriodicRun {
-  std::vector<Eigen::VectorXd> period_maxima;   ///< per period: max_t |y(t)| per output (256 samples a period)
-  Eigen::VectorXd last_maxima;
-  double defect = 0;                            ///< of the last period
-  int periods = 0, extrapolations = 0;
-  bool success = true;
-  std::string message;
-  double seconds = 0;
-};
-
-PeriodicRun run_periods(const MechanicalSystem& s, const PeriodicLoad& load, double omega, Eigen::VectorXd x, Eigen::VectorXd v,
-                        int min_periods, int max_periods, double defect_target, bool extrapolate) {
-  const auto t0 = Clock::now();
-  MechanicalOde ode = MechanicalOde::of(s);
-  ode.external = [&load, omega](double t, const Eigen::Ref<const Eigen::VectorXd>&, const Eigen::Ref<const Eigen::VectorXd>&,
-                                Eigen::Ref<Eigen::VectorXd> g) {
-    g.setZero();
-    for (std::size_t h = 0; h < load.harmonics.size(); ++h) {
-      const int k = load.harmonics[h];
-      g += load.eps * (k == 0 ? 1.0 : 2.0) * (load.coefficients.col(static_cast<Eigen::Index>(h)) * std::polar(1.0, k * omega * t)).real();
-    }
-  };
-  const double T = 2 * std::numbers::pi / omega;
-  const Eigen::Index n = s.dof();
-  const Eigen::MatrixXd H(s.outputs);
-  constexpr int samples = 256, window = 7;
-  PeriodicRun run;
-  OdeOptions options;
-  options.relative_tolerance = 1e-9;
-  const auto stack = [&](const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
-    Eigen::VectorXd z(2 * n);
-    z << a, b / omega;
-    return z;
-  };
-  std::vector<Eigen::VectorXd> starts{stack(x, v)};
-  for (int p = 0; p < max_periods; ++p) {
-    options.absolute_tolerance = 1e-12 * std::max(1e-300, x.cwiseAbs().maxCoeff() + v.cwiseAbs().maxCoeff() / omega);
-    // The load is periodic: every period starts at t = 0.
-    const Trajectory tr = integrate(ode, x, v, Eigen::VectorXd::LinSpaced(samples + 1, 0.0, T), options);
-    if (!tr.summary.success) {
-      run.success = false;
-      run.message = tr.summary.message;
-      break;
-    }
-    Eigen::VectorXd maxima = Eigen::VectorXd::Zero(H.rows());
-    for (Eigen::Index k = 0; k < tr.states.cols(); ++k) maxima = maxima.cwiseMax((H * tr.states.col(k).head(n)).cwiseAbs());
-    x = tr.states.col(tr.states.cols() - 1).head(n);
-    v = tr.states.col(tr.states.cols() - 1).tail(n);
-    const Eigen::VectorXd z = stack(x, v);
-    run.defect = (z - starts.back()).norm() / std::max(z.norm(), 1e-300);
-    run.period_maxima.push_back(maxima);
-    run.periods = p + 1;
-    if (run.periods >= min_periods && run.defect <= defect_target) break;
-    starts.push_back(z);
-    if (extrapolate && static_cast<int>(starts.size()) == window + 1) {
-      Eigen::MatrixXd U(2 * n, window);
-      for (int j = 0; j < window; ++j) U.col(j) = starts[static_cast<std::size_t>(j + 1)] - starts[static_cast<std::size_t>(j)];
-      Eigen::MatrixXd G = U.transpose() * U;
-      G.diagonal().array() += 1e-14 * G.trace();
-      const Eigen::VectorXd y = G.ldlt().solve(Eigen::VectorXd::Ones(window));
-      const Eigen::VectorXd gamma = y / y.sum();
-      Eigen::VectorXd extrapolated = Eigen::VectorXd::Zero(2 * n);
-      for (int j = 0; j < window; ++j) extrapolated += gamma(j) * starts[static_cast<std::size_t>(j)];
-      if (extrapolated.allFinite()) {
-        x = extrapolated.head(n);
-        v = omega * extrapolated.tail(n);
-        ++run.extrapolations;
-      }
-      starts.assign(1, stack(x, v));
-    }
-  }
-  if (!run.period_maxima.empty()) run.last_maxima = run.period_maxima.back();
-  run.seconds = seconds_since(t0);
-  return run;
-}
 
 void say(const FullModelCheckOptions& o, const std::string& line) {
   if (o.progress) o.progress(line);
@@ -350,9 +241,10 @@ void multimode_full_model_check(const MechanicalSystem& system, const SsmStudy& 
     for (int i = 0; i < extra; ++i) chosen.push_back(high[static_cast<std::size_t>((i + 0.5) / extra * (high.size() - 1))]);
   }
   std::vector<ForcedDynamics> models;
-  for (int o : orders) models.push_back(o == top.order() ? top : top.truncated(o));
+  for (int o : orders) models.push_back(model_at_order(top, reduced, o));
   const Eigen::Index no = system.outputs.rows();
   const int max_periods = std::max(options.periods, 10 * options.periods);
+  const bool shooting = use_shooting(system, options);
   for (const auto* q : chosen) {
     if (options.checkpoint) options.checkpoint(fmt::format("the full-model check at Omega = {:.6g} rad/s", q->omega));
     FullModelCheck::MultiSteadyState st;
@@ -368,15 +260,19 @@ void multimode_full_model_check(const MechanicalSystem& system, const SsmStudy& 
     }
     Eigen::VectorXd x0, v0;
     top.full_state(*study.builder, q->state, q->omega, x0, v0);
-    say(options, fmt::format("full model: forced steady state at Omega = {:.6g} rad/s (branch {}) from the ROM's orbit, until periodic "
-                             "({} to {} periods)", q->omega, q->branch, options.periods, max_periods));
-    const PeriodicRun run = run_periods(system, *reduced.load, q->omega, x0, v0, options.periods, max_periods, 1e-7, true);
+    say(options, shooting ? fmt::format("full model: forced steady state at Omega = {:.6g} rad/s (branch {}) by shooting from the ROM's orbit",
+                                        q->omega, q->branch)
+                          : fmt::format("full model: forced steady state at Omega = {:.6g} rad/s (branch {}) from the ROM's orbit, until "
+                                        "periodic ({} to {} periods)", q->omega, q->branch, options.periods, max_periods));
+    const FullModelSteadyState run = full_model_steady_state(system, *reduced.load, q->omega, x0, v0, options, shooting);
     st.periods = run.periods;
+    st.shooting = run.shooting;
+    st.newton_steps = run.newton_steps;
     st.periodicity_defect = run.defect;
     st.seconds = run.seconds;
     st.integrator_success = run.success;
     st.integrator_message = run.message;
-    st.amplitude_full = run.last_maxima.size() ? run.last_maxima : Eigen::VectorXd::Constant(no, std::numeric_limits<double>::quiet_NaN());
+    st.amplitude_full = run.amplitudes;
     st.relative_error = st.amplitude_rom;
     for (Eigen::Index k = 0; k < st.relative_error.cols(); ++k)
       for (Eigen::Index r = 0; r < no; ++r)
@@ -384,10 +280,9 @@ void multimode_full_model_check(const MechanicalSystem& system, const SsmStudy& 
     std::string errors;
     for (std::size_t k = 0; k < orders.size(); ++k)
       errors += fmt::format("{}O({}) {:.3g} %", k ? ", " : "", orders[k], 100 * st.relative_error(row, static_cast<Eigen::Index>(k)));
-    say(options, fmt::format("  amplitude ROM {:.6g}, full model {:.6g} ({} periods, {} extrapolations, periodicity defect {:.2g}, "
-                             "{:.1f} s, {}): error {}",
-                             st.amplitude_rom(row, static_cast<Eigen::Index>(orders.size()) - 1), st.amplitude_full(row), st.periods,
-                             run.extrapolations, st.periodicity_defect, st.seconds, run.success ? "ok" : run.message, errors));
+    say(options, fmt::format("  amplitude ROM {:.6g}, full model {:.6g} ({}): error {}",
+                             st.amplitude_rom(row, static_cast<Eigen::Index>(orders.size()) - 1), st.amplitude_full(row), run.summary(),
+                             errors));
     check.multi_forced.push_back(std::move(st));
   }
   // Past a Hopf point: the unstable side's first point a little beyond it, run long enough to see the modulation grow.

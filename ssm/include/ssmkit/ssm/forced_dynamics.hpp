@@ -120,6 +120,11 @@ class ForcedDynamics {
   /// The same model with the autonomous part truncated at a lower order (1..order()): its monomials and output
   /// columns of higher degree dropped, the O(eps) part kept (no new solves).
   [[nodiscard]] ForcedDynamics truncated(int order) const;
+  /// The same with the O(eps) part cut to Taylor order nonautonomous_order (0..min(nonautonomous_order(), order - 1))
+  /// too: its forcing and output terms of higher degree in p dropped, no new solves. The O(eps) coefficients of
+  /// degree k do not depend on where the expansion stops, so this is forced_dynamics at (order,
+  /// nonautonomous_order) on the same nodes, to rounding; statistics() stay those of the solves made.
+  [[nodiscard]] ForcedDynamics truncated(int order, int nonautonomous_order) const;
   /// The linear response scale: max over the p^0 forcing terms of eps |c(Omega_ref)| / |Re lambda_j| (|w_j| at a
   /// linear resonance; |Re lambda_j| floored at 1e-6 |lambda_j| for an undamped pair).
   [[nodiscard]] double linear_scale() const;

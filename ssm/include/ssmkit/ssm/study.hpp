@@ -103,8 +103,14 @@ struct StudyForcing {
   int harmonic = 1;                 ///< k >= 1 of cos(k Omega t)
   double omega_low = 0.9;           ///< the range's ends as multiples of the first master's frequency, 0 < low < high
   double omega_high = 1.1;
-  int points = 2000;                ///< rho samples of the forced response (ForcedResponseOptions.rho_points)
-  int interpolation_nodes = 7;      ///< Chebyshev nodes of the forced part's output row over the range (>= 2)
+  int points = 2000;                ///< rho samples of the forced response (ForcedResponseOptions.rho_points; nonautonomous order 0)
+  int interpolation_nodes = 7;      ///< Chebyshev nodes of [low, high] where the O(eps) part is solved (>= 2)
+  /// Taylor order K in p of the O(eps) part (docs/ARCHITECTURE.md, "The O(eps) part to order K"): -1 (the
+  /// default): order - 1 at each reported order; 0: the load's p^0 part alone (a 2-D SSM: the polar level-set
+  /// sweep, the forced response of earlier versions); K >= 1: min(K, order - 1) at each reported order, at most
+  /// (the highest reported order) - 1. K > 0 costs (number of multi-indices of order <= K) factorisations per
+  /// node (a 2-D SSM: (K + 1)(K + 2) / 2), and the forced response is then continued in Omega (forced_dynamics.hpp).
+  int nonautonomous_order = -1;
 };
 
 struct ReducedDynamicsOptions {
@@ -162,6 +168,7 @@ struct ReducedDynamicsStudy {
     int branch;
     double rho;
     bool trusted;  ///< rho inside the trusted domain
+    Eigen::VectorXd state = {};  ///< nonautonomous order > 0: the rotated model's fixed point (Re w, Im w); else empty
   };
 
   /// A point of the forced response of a 2m-D normal-form SSM (m >= 2 complex pairs): a fixed point of the
@@ -203,10 +210,27 @@ struct ReducedDynamicsStudy {
   std::vector<std::string> output_names;    ///< every output row (multimode)
   std::vector<int> pair_modes;              ///< 1-based mode of each master pair (multimode)
   std::vector<MultiFrcPoint> multi_frc;     ///< every reported order (multimode with forcing)
-  std::vector<FrcBifurcation> bifurcations; ///< every reported order (multimode with forcing)
+  std::vector<FrcBifurcation> bifurcations; ///< every reported order (with forcing: multimode, or 2-D at nonautonomous order > 0)
   std::vector<MultiBackbonePoint> multi_backbone;  ///< every reported order (multimode)
-  /// The highest reported order's forced response model (multimode with forcing; shared with the full-model check).
+  /// The highest reported order's forced response model (multimode with forcing, and a 2-D SSM with forcing at
+  /// nonautonomous order > 0; shared with the full-model check).
   std::shared_ptr<const ForcedDynamics> forced_model;
+  /// What the O(eps) part cost (with forcing): its solves at the Omega samples and the sweeps made from it.
+  struct ForcedPartCost {
+    std::vector<int> nonautonomous_orders;  ///< K at each reported order (orders' order)
+    int omega_samples = 0;                  ///< Omega values where the O(eps) part was solved (Chebyshev nodes, + 1 for the
+                                            ///< p^0 model's resonant coefficient at the master frequency)
+    long factorizations = 0, solves = 0;    ///< of the builder's shifted solver over those solves
+    double seconds = 0;                     ///< wall time of the O(eps) solves
+    double seconds_per_omega = 0;           ///< seconds / omega_samples
+    std::vector<double> sweep_seconds;      ///< per reported order: the forced response from the model (no N-sized work)
+    double autonomous_ssm_seconds = 0;      ///< the SSM's compute() (SsmStudy::seconds), for the ratio
+    /// Chebyshev interpolation-error estimates of the O(eps) coefficients (ForcedDynamicsStatistics; the model's
+    /// paths only, -1 for the p^0 polar sweep's output interpolant).
+    double forcing_tail = -1, output_tail = -1;
+    bool level_set = false;  ///< the p^0 polar level-set sweep (a 2-D SSM at nonautonomous order 0), else continuation in Omega
+  };
+  std::optional<ForcedPartCost> forced_cost;
   int order = 0;                    ///< the SSM's (highest) order
   std::vector<ReducedMonomial> reduced_dynamics;  ///< every nonzero coefficient of R, by multi-index then row
   std::vector<MasterRatio> inner_resonances;      ///< of the master modes (master_ratios)
@@ -219,7 +243,7 @@ struct ReducedDynamicsStudy {
   double rho_trusted = 0, rho_backbone = 0, rho_frc = 0;
   std::vector<BackbonePoint> backbone;       ///< every order, in order
   std::vector<ResidualPoint> residuals;      ///< invariance residual at 1/4, 1/2, 1 of the backbone's rho
-  std::vector<FrcPoint> frc;                 ///< every order (empty without forcing)
+  std::vector<FrcPoint> frc;                 ///< every order (empty without forcing); rho = |w| of the rotated model at K > 0
   std::vector<std::string> messages;         ///< what a forced-response sweep reported (per order)
   std::optional<PeriodicLoad> load;
   PolarNormalForm top_form;                  ///< the highest order's polar form (forcing included)
@@ -230,7 +254,9 @@ struct ReducedDynamicsStudy {
   [[nodiscard]] std::vector<BackbonePoint> top_backbone() const;
   [[nodiscard]] std::vector<FrcPoint> top_frc() const;
   /// reduced_dynamics, inner_resonances, output_coefficients, normal_form_gamma, rho_convergence_estimate, rho_trusted, backbone(_by_order),
-  /// frc(_by_order), invariance_residual, timings.forced_part_s, timings.reduced_dynamics_s.
+  /// frc(_by_order), bifurcations (multimode; 2-D at nonautonomous order > 0), forced_part (nonautonomous_order(_by_order),
+  /// cost per Omega sample and per sweep, factorizations, ratio to the autonomous SSM), invariance_residual,
+  /// timings.forced_part_s, timings.reduced_dynamics_s.
   [[nodiscard]] std::string to_json() const;
 };
 
@@ -241,18 +267,30 @@ ReducedDynamicsStudy study_reduced_dynamics(const MechanicalSystem& system, cons
 
 // ---- the full model ---------------------------------------------------------------------------
 
+/// How the full-model check converges a forced steady state started on the ROM's orbit.
+enum class SteadyStateMethod {
+  automatic,  ///< shooting when the variational system N (1 + 2N) is at most FullModelCheckOptions::shooting_max_size, else periods
+  shooting,   ///< Newton on z(T) - z(0) (shooting.hpp): the periodicity defect to ~1e-9 in a few steps
+  periods,    ///< forcing periods from the ROM's orbit until the periodicity defect is below periodicity_tolerance
+};
+const char* to_string(SteadyStateMethod method);  ///< "auto", "shooting", "periods"
+
 struct FullModelCheckOptions {
   /// Forced steady states: the stable response's peak and points spread over where it is above
-  /// half the peak (0: none). Each starts on the ROM's orbit and runs `periods` periods; the
-  /// amplitude is measured over the last.
+  /// half the peak (2-D), the largest stable point of each stable piece of the response (2m-D); 0: none.
   int frequencies = 3;
-  int periods = 30;                 ///< >= 2
-  /// Converge each forced steady state by shooting (shooting.hpp: Newton on x(T) - x(0) from the ROM's
-  /// orbit, its periodicity defect reported) when the variational system N (1 + 2N) fits
-  /// ShootingOptions::max_dof; otherwise (and with false, the default: a beam of 30 DOF costs ~10 s per
-  /// orbit) integrate `periods` periods.
-  bool shooting = false;
+  /// >= 2: the periods method's least number of forcing periods (it runs on to 10 x periods until periodic).
+  int periods = 30;
+  SteadyStateMethod method = SteadyStateMethod::automatic;
+  /// automatic's bound on N (1 + 2N), >= 1: shooting integrates the orbit with its 2N variational directions per
+  /// Newton step (the 30-DOF beam: 1,830 states, ~1 s an orbit; the 298-DOF 1:3 beam: 178,110).
+  long shooting_max_size = 200000;
+  /// The periods method's target, in (0, 1): ||z(t) - z(t - T)|| / ||z(t)||, z = (x, v / Omega), at the end of a period.
+  /// Started on the ROM's orbit a lightly damped structure keeps the ROM's error as a transient decaying like
+  /// e^{-zeta omega t} (zeta ~ 4e-4: 0.2 % a period); reduced rank extrapolation every 7 periods removes it.
+  double periodicity_tolerance = 1e-7;
   bool free_decay = true;           ///< a free decay from the SSM at half the backbone's amplitude, 5 periods
+  std::string where = "FullModelCheckOptions";  ///< prefix of error messages (the CLI: "CONFIG: ssm.validation")
   StudyProgress progress;
   /// Called before each full-model run with what comes next (the CLI stops there on Ctrl-C).
   std::function<void(const std::string&)> checkpoint;
@@ -266,9 +304,12 @@ struct FullModelCheck {
     double seconds;
     bool integrator_success;
     std::string integrator_message;
-    bool shooting = false;          ///< converged by shooting (else: `periods` periods integrated)
-    double periodicity_defect = -1; ///< max(|x(T) - x(0)| / |x|, |v(T) - v(0)| / |v|) of the orbit (shooting; -1 otherwise)
+    bool shooting = false;          ///< converged by shooting (else: periods integrated until periodic)
+    /// shooting: max(|x(T) - x(0)| / |x|, |v(T) - v(0)| / |v|) of the orbit; periods: ||z(t) - z(t - T)|| / ||z(t)|| of
+    /// the last period, z = (x, v / Omega)
+    double periodicity_defect = -1;
     int newton_steps = 0;
+    int extrapolations = 0;         ///< periods: reduced rank extrapolations made
   };
   struct FreeDecay {
     double rho0 = 0;
@@ -285,8 +326,10 @@ struct FullModelCheck {
     Eigen::MatrixXd amplitude_rom;        ///< outputs x orders: max_t |y| on the ROM's orbit of that order
     Eigen::VectorXd amplitude_full;       ///< outputs: max_t |y| over the last period of the full model
     Eigen::MatrixXd relative_error;       ///< outputs x orders: |rom - full| / full
-    int periods = 0;                      ///< forcing periods integrated
-    double periodicity_defect = 0;        ///< ||z(t_end) - z(t_end - T)|| / ||z(t_end)||, z = (x, v / Omega)
+    int periods = 0;                      ///< forcing periods integrated (shooting: 0)
+    bool shooting = false;                ///< converged by shooting (its defect then as in ForcedSteadyState)
+    int newton_steps = 0;
+    double periodicity_defect = 0;        ///< periods: ||z(t_end) - z(t_end - T)|| / ||z(t_end)||, z = (x, v / Omega)
     double decay = 0;                     ///< the ROM's -max Re eigenvalue there (1/s): how fast a transient dies
     double seconds = 0;
     bool integrator_success = false;
