@@ -214,7 +214,6 @@ json run_ssm_job(const SsmJobArguments& args, std::ostream& log) {
   vo.periods = cfg.validation.periods;
   vo.free_decay = cfg.validation.free_decay;
   vo.method = cfg.validation.method;
-  vo.where = args.config + ": ssm.validation";
   vo.progress = say;
   vo.checkpoint = [&record](const std::string& next) { record.checkpoint(next); };
   const ssm::FullModelCheck check = ssm::check_on_full_model(sys, study, rd, vo);

@@ -13,6 +13,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
+#include <Eigen/QR>
 #include <Eigen/SparseCholesky>
 
 #include <algorithm>
@@ -54,6 +55,8 @@ void ShootingOptions::validate() const {
   v.require(max_dof >= 1, "ShootingOptions.max_dof", max_dof, ">= 1");
   v.require(monodromy_tolerance >= relative_tolerance && monodromy_tolerance <= 1e-2, "ShootingOptions.monodromy_tolerance",
             monodromy_tolerance, "in [relative_tolerance, 1e-2]");
+  v.require(krylov_max_iterations >= 1, "ShootingOptions.krylov_max_iterations", krylov_max_iterations, ">= 1");
+  v.require(krylov_tolerance > 0 && krylov_tolerance < 1, "ShootingOptions.krylov_tolerance", krylov_tolerance, "in (0, 1)");
   v.throw_if_any("ShootingOptions");
 }
 
@@ -81,6 +84,110 @@ struct FullModelShooting::Impl {
     ode.external = [this, omega](double t, const Eigen::Ref<const Eigen::VectorXd>&, const Eigen::Ref<const Eigen::VectorXd>&,
                                  Eigen::Ref<Eigen::VectorXd> g) { add_load(omega, t, g); };
     return ode;
+  }
+
+  /// The orbit and copies - 1 variational directions about it as one system of N copies DOF (block-diagonal
+  /// M, C, K, B; the force [f(x); Df(x) d_1; ...]; the load on the first block).
+  MechanicalOde variational_ode(Eigen::Index copies, double omega) const {
+    const Eigen::Index N = n();
+    MechanicalOde ode;
+    ode.M = block_diagonal(base.M, copies);
+    ode.C = block_diagonal(base.C, copies);
+    ode.K = block_diagonal(base.K, copies);
+    if (base.strain.enabled()) ode.strain = {block_diagonal(base.strain.B, copies), base.strain.alpha, base.strain.beta};
+    if (const auto force = system.force) {
+      ode.force = [force, N, copies](const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> f) {
+        Eigen::VectorXd fx = Eigen::VectorXd::Zero(N);
+        force->evaluate(x.head(N), fx);
+        f.head(N) = fx;
+        const Sparse J = force->tangent(x.head(N));
+        for (Eigen::Index c = 1; c < copies; ++c) f.segment(c * N, N) = J * x.segment(c * N, N);
+      };
+      ode.force_tangent = [force, N, copies](const Eigen::Ref<const Eigen::VectorXd>& x) {
+        return block_diagonal(force->tangent(x.head(N)), copies);
+      };
+    }
+    ode.external = [this, omega](double t, const Eigen::Ref<const Eigen::VectorXd>&, const Eigen::Ref<const Eigen::VectorXd>&,
+                                 Eigen::Ref<Eigen::VectorXd> g) { add_load(omega, t, g); };
+    return ode;
+  }
+
+  /// Phi d: the monodromy at z applied to the direction d = (dx, dv) (one run of the orbit and d, 2N DOF, at
+  /// the monodromy's tolerance; d scaled to max(|dx|, |dv| / Omega) = 1 for the run's absolute tolerances).
+  Eigen::VectorXd monodromy_times(const Eigen::VectorXd& z, double omega, const Eigen::VectorXd& d) const {
+    const Eigen::Index N = n();
+    const double size = std::max(d.head(N).cwiseAbs().maxCoeff(), d.tail(N).cwiseAbs().maxCoeff() / omega);
+    if (!(size > 0)) return Eigen::VectorXd::Zero(2 * N);
+    const MechanicalOde ode = variational_ode(2, omega);
+    Eigen::VectorXd x0(2 * N), v0(2 * N);
+    x0 << z.head(N), d.head(N) / size;
+    v0 << z.tail(N), d.tail(N) / size;
+    const double T = 2 * std::numbers::pi / omega;
+    const Trajectory tr = integrate(ode, x0, v0, Eigen::VectorXd(Eigen::Vector2d(0.0, T)), ode_options(z, omega, 2, options.monodromy_tolerance));
+    ++runs;
+    if (!tr.summary.success)
+      throw Error("FullModelShooting: variational integration at Omega", fmt::format("{:.9g} rad/s", omega),
+                  fmt::format("a run over the period (stopped at t = {:.6g} s of {:.6g}: {})", tr.summary.reached_time, T, tr.summary.message));
+    const Eigen::VectorXd end = tr.states.col(tr.states.cols() - 1);
+    Eigen::VectorXd out(2 * N);
+    out << end.segment(N, N), end.segment(3 * N, N);
+    return size * out;
+  }
+
+  /// One inexact Newton step by GMRES on (Phi - I) dz = z - z(T), in the variables y = (x, v / Omega) (balanced
+  /// displacements and velocities), from dz = 0, without restarts: Arnoldi with modified Gram-Schmidt (twice), the
+  /// small least-squares problem by QR each iteration. Stops when the residual has fallen by krylov_tolerance or
+  /// after krylov_max_iterations. The Ritz values of the Hessenberg matrix, + 1, estimate the multipliers of the
+  /// directions the Krylov space holds (the slow ones: the fast modes' multipliers are ~0, eigenvalues -1 of Phi - I).
+  struct KrylovStepResult {
+    Eigen::VectorXd dz;
+    int iterations = 0;
+    Eigen::VectorXcd ritz_multipliers;
+  };
+  KrylovStepResult krylov_step(const Eigen::VectorXd& z, const Eigen::VectorXd& zT, double omega) const {
+    const Eigen::Index N = n(), n2 = 2 * N;
+    Eigen::VectorXd w(n2);  // y = w .* z
+    w.head(N).setOnes();
+    w.tail(N).setConstant(1 / omega);
+    const Eigen::VectorXd b = w.cwiseProduct(z - zT);
+    const double beta = b.norm();
+    KrylovStepResult out;
+    out.dz = Eigen::VectorXd::Zero(n2);
+    if (!(beta > 0)) return out;
+    const int m = options.krylov_max_iterations;
+    std::vector<Eigen::VectorXd> V{b / beta};
+    Eigen::MatrixXd H = Eigen::MatrixXd::Zero(m + 1, m);
+    Eigen::VectorXd y;
+    int k = 0;
+    for (; k < m; ++k) {
+      const Eigen::VectorXd q = V.back();
+      Eigen::VectorXd a = w.cwiseProduct(monodromy_times(z, omega, q.cwiseQuotient(w))) - q;  // (Phi - I) in y
+      for (int pass = 0; pass < 2; ++pass)
+        for (int i = 0; i <= k; ++i) {
+          const double h = V[static_cast<std::size_t>(i)].dot(a);
+          H(i, k) += h;
+          a -= h * V[static_cast<std::size_t>(i)];
+        }
+      H(k + 1, k) = a.norm();
+      // min || beta e_1 - H y || over the k + 1 columns so far.
+      Eigen::VectorXd rhs = Eigen::VectorXd::Zero(k + 2);
+      rhs(0) = beta;
+      const Eigen::MatrixXd Hk = H.topLeftCorner(k + 2, k + 1);
+      const Eigen::HouseholderQR<Eigen::MatrixXd> qr(Hk);
+      y = qr.solve(rhs);
+      const double residual = (rhs - Hk * y).norm();
+      const bool breakdown = H(k + 1, k) <= 1e-14 * beta;
+      if (residual <= options.krylov_tolerance * beta || breakdown || k + 1 == m) {
+        ++k;
+        break;
+      }
+      V.push_back(a / H(k + 1, k));
+    }
+    out.iterations = k;
+    for (int i = 0; i < k; ++i) out.dz += y(i) * V[static_cast<std::size_t>(i)];
+    out.dz = out.dz.cwiseQuotient(w);
+    out.ritz_multipliers = Eigen::EigenSolver<Eigen::MatrixXd>(H.topLeftCorner(k, k), false).eigenvalues().array() + 1.0;
+    return out;
   }
 
   /// eps g(Omega t) into the first N entries of g.
@@ -114,31 +221,10 @@ struct FullModelShooting::Impl {
     require(z.size() == 2 * N && z.allFinite(), "FullModelShooting: state", z.size(), "2N = " + std::to_string(2 * N) + " finite entries");
     require(std::isfinite(omega) && omega > 0, "FullModelShooting: Omega", omega, "> 0 rad/s");
     const Eigen::Index copies = monodromy ? 1 + 2 * N : 1;
-    MechanicalOde ode;
-    if (copies == 1) {
-      ode = base;
-    } else {
+    if (copies > 1)
       require(N * copies <= options.max_dof, "ShootingOptions.max_dof", options.max_dof,
               fmt::format(">= N (1 + 2N) = {} for the dense monodromy of N = {}", N * copies, N));
-      ode.M = block_diagonal(base.M, copies);
-      ode.C = block_diagonal(base.C, copies);
-      ode.K = block_diagonal(base.K, copies);
-      if (base.strain.enabled()) ode.strain = {block_diagonal(base.strain.B, copies), base.strain.alpha, base.strain.beta};
-      if (const auto force = system.force) {
-        ode.force = [force, N, copies](const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> f) {
-          Eigen::VectorXd fx = Eigen::VectorXd::Zero(N);
-          force->evaluate(x.head(N), fx);
-          f.head(N) = fx;
-          const Sparse J = force->tangent(x.head(N));
-          for (Eigen::Index c = 1; c < copies; ++c) f.segment(c * N, N) = J * x.segment(c * N, N);
-        };
-        ode.force_tangent = [force, N, copies](const Eigen::Ref<const Eigen::VectorXd>& x) {
-          return block_diagonal(force->tangent(x.head(N)), copies);
-        };
-      }
-    }
-    ode.external = [this, omega](double t, const Eigen::Ref<const Eigen::VectorXd>&, const Eigen::Ref<const Eigen::VectorXd>&,
-                                 Eigen::Ref<Eigen::VectorXd> g) { add_load(omega, t, g); };
+    const MechanicalOde ode = copies == 1 ? base_with_load(omega) : variational_ode(copies, omega);
     Eigen::VectorXd x0 = Eigen::VectorXd::Zero(N * copies), v0 = Eigen::VectorXd::Zero(N * copies);
     x0.head(N) = z.head(N);
     v0.head(N) = z.tail(N);
@@ -222,12 +308,14 @@ FullModelOrbit FullModelShooting::orbit(const Eigen::VectorXd& x0, const Eigen::
   };
   Eigen::MatrixXd Phi;
   double previous = std::numeric_limits<double>::infinity();
+  const ShootingOptions& o = impl_->options;
+  out.krylov = o.solver == ShootingSolver::krylov || (o.solver == ShootingSolver::automatic && N * (1 + 2 * N) > o.max_dof);
   out.message = "Newton did not converge in " + std::to_string(impl_->options.max_iterations) + " steps";
   try {
     for (int it = 0;; ++it) {
-      const Eigen::VectorXd zT = impl_->flow(z, omega, &Phi, {}, nullptr);
+      const Eigen::VectorXd zT = impl_->flow(z, omega, out.krylov ? nullptr : &Phi, {}, nullptr);
       out.defect = defect_of(z, zT);
-      out.floquet_multipliers = Eigen::EigenSolver<Eigen::MatrixXd>(Phi, false).eigenvalues();
+      if (!out.krylov) out.floquet_multipliers = Eigen::EigenSolver<Eigen::MatrixXd>(Phi, false).eigenvalues();
       if (std::getenv("SSMKIT_SHOOTING_TRACE")) std::fprintf(stderr, "shooting: Omega %.9g, step %d, defect %.3e\n", omega, it, out.defect);
       if (out.defect <= impl_->options.defect_tolerance) {
         out.converged = true;
@@ -242,7 +330,14 @@ FullModelOrbit FullModelShooting::orbit(const Eigen::VectorXd& x0, const Eigen::
       }
       previous = out.defect;
       if (it == impl_->options.max_iterations) break;
-      z -= (Phi - Eigen::MatrixXd::Identity(2 * N, 2 * N)).partialPivLu().solve(zT - z);
+      if (out.krylov) {
+        const Impl::KrylovStepResult step = impl_->krylov_step(z, zT, omega);
+        z += step.dz;
+        out.krylov_iterations += step.iterations;
+        out.floquet_multipliers = step.ritz_multipliers;
+      } else {
+        z -= (Phi - Eigen::MatrixXd::Identity(2 * N, 2 * N)).partialPivLu().solve(zT - z);
+      }
       out.iterations = it + 1;
     }
     out.amplitude = amplitude(z, omega, output_row);

@@ -419,7 +419,7 @@ FullModelCheck check_on_full_model(const MechanicalSystem& system, const SsmStud
                                    const FullModelCheckOptions& options) {
   require(options.frequencies >= 0, "FullModelCheckOptions.frequencies", options.frequencies, ">= 0");
   require(options.periods >= 2, "FullModelCheckOptions.periods", options.periods, ">= 2");
-  require(options.shooting_max_size >= 1, "FullModelCheckOptions.shooting_max_size", options.shooting_max_size, ">= 1");
+  require(options.shooting_max_dof >= 1, "FullModelCheckOptions.shooting_max_dof", options.shooting_max_dof, ">= 1");
   require(options.periodicity_tolerance > 0 && options.periodicity_tolerance < 1, "FullModelCheckOptions.periodicity_tolerance",
           options.periodicity_tolerance, "in (0, 1)");
   const MechanicalSsm& ssm = study.ssm;
@@ -485,7 +485,7 @@ FullModelCheck check_on_full_model(const MechanicalSystem& system, const SsmStud
       say(options.progress, fmt::format("  amplitude ROM {:.6g}, full model {:.6g}: error {:.3g} % ({}){}", rom, full, 100 * err, run.summary(),
                                         inside ? "" : "  [beyond the trusted domain of the SSM]"));
       check.forced.push_back({omega, rom, full, err, rho, inside, run.periods, run.seconds, run.success, run.message, run.shooting, run.defect,
-                              run.newton_steps, run.extrapolations});
+                              run.newton_steps, run.krylov_iterations, run.extrapolations});
     }
   }
   if (reduced.multimode) detail::multimode_full_model_check(system, study, reduced, options, check);

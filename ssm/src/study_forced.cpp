@@ -164,23 +164,17 @@ std::optional<Eigen::VectorXd> largest_stable_fixed_point(const ForcedDynamics& 
 
 std::string FullModelSteadyState::summary() const {
   if (shooting)
-    return fmt::format("periodicity defect {:.1e}, {} Newton steps, {:.1f} s{}", defect, newton_steps, seconds,
-                       success ? "" : ": " + message);
+    return fmt::format("periodicity defect {:.1e}, {} Newton steps, {} GMRES iterations, {:.1f} s{}", defect, newton_steps,
+                       krylov_iterations, seconds, success ? "" : ": " + message);
   return fmt::format("{} periods, {} extrapolations, periodicity defect {:.2g}, {:.1f} s, {}", periods, extrapolations, defect, seconds,
                      success ? "ok" : message);
 }
 
 bool use_shooting(const MechanicalSystem& system, const FullModelCheckOptions& options) {
-  const long n = static_cast<long>(system.dof());
-  const long size = n * (1 + 2 * n);
   switch (options.method) {
     case SteadyStateMethod::periods: return false;
-    case SteadyStateMethod::automatic: return size <= std::min(options.shooting_max_size, ShootingOptions{}.max_dof);
-    case SteadyStateMethod::shooting:
-      require(size <= ShootingOptions{}.max_dof, options.where + ".method", "shooting",
-              fmt::format("a model whose variational system N (1 + 2N) = {} fits shooting's {} (N = {} DOF here: choose periods or auto)",
-                          size, ShootingOptions{}.max_dof, n));
-      return true;
+    case SteadyStateMethod::automatic: return static_cast<long>(system.dof()) <= options.shooting_max_dof;
+    case SteadyStateMethod::shooting: return true;
   }
   return false;
 }
@@ -192,7 +186,9 @@ FullModelSteadyState full_model_steady_state(const MechanicalSystem& system, con
   out.shooting = shooting;
   const Eigen::Index rows = system.outputs.rows();
   if (shooting) {
-    const FullModelShooting shooter(system, load);
+    ShootingOptions so;
+    so.solver = ShootingSolver::krylov;  // the check needs the orbit, not every multiplier: GMRES costs the slow modes only
+    const FullModelShooting shooter(system, load, so);
     const FullModelOrbit orbit = shooter.orbit(x0, v0, omega, 0);
     out.amplitudes.resize(rows);
     Eigen::VectorXd z(2 * system.dof());
@@ -200,6 +196,7 @@ FullModelSteadyState full_model_steady_state(const MechanicalSystem& system, con
     for (Eigen::Index r = 0; r < rows; ++r) out.amplitudes(r) = r == 0 ? orbit.amplitude : shooter.amplitude(z, omega, static_cast<int>(r));
     out.defect = orbit.defect;
     out.newton_steps = orbit.iterations;
+    out.krylov_iterations = orbit.krylov_iterations;
     out.success = orbit.converged;
     out.message = orbit.message;
     out.seconds = orbit.seconds;

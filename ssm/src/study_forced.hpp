@@ -45,7 +45,7 @@ struct FullModelSteadyState {
   Eigen::VectorXd amplitudes;      ///< max_t |y(t)| per output row over the converged period
   bool shooting = false;
   double defect = 0;               ///< FullModelCheck::ForcedSteadyState::periodicity_defect
-  int periods = 0, newton_steps = 0, extrapolations = 0;
+  int periods = 0, newton_steps = 0, krylov_iterations = 0, extrapolations = 0;
   bool success = false;            ///< the integrations succeeded (shooting: and Newton converged)
   std::string message;
   double seconds = 0;
@@ -53,8 +53,7 @@ struct FullModelSteadyState {
   [[nodiscard]] std::string summary() const;
 };
 
-/// Whether options.method picks shooting for `system`. Throws ssmkit::Error for method = shooting on a model
-/// whose variational system N (1 + 2N) exceeds ShootingOptions::max_dof.
+/// Whether options.method picks shooting for `system`.
 bool use_shooting(const MechanicalSystem& system, const FullModelCheckOptions& options);
 
 /// The full model under `load` at Omega from (x0, v0): by shooting (amplitudes from the converged orbit,

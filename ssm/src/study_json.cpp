@@ -218,7 +218,7 @@ std::string FullModelCheck::to_json() const {
                              {"periods", f.periods}, {"seconds", f.seconds},
                              {"integrator_success", f.integrator_success}, {"integrator_message", f.integrator_message},
                              {"shooting", f.shooting}, {"periodicity_defect", f.periodicity_defect}, {"newton_steps", f.newton_steps},
-                             {"extrapolations", f.extrapolations}});
+                             {"gmres_iterations", f.gmres_iterations}, {"extrapolations", f.extrapolations}});
   const auto vec = [](const Eigen::VectorXd& v) { return std::vector<double>(v.data(), v.data() + v.size()); };
   for (const auto& f : multi_forced) {
     json by_order = json::array();
@@ -227,7 +227,8 @@ std::string FullModelCheck::to_json() const {
                           {"relative_errors", vec(f.relative_error.col(static_cast<Eigen::Index>(k)))}});
     forced_checks.push_back({{"omega_rad_s", f.omega}, {"branch", f.branch}, {"amplitudes_full", vec(f.amplitude_full)},
                              {"rom_by_order", by_order}, {"periods", f.periods}, {"shooting", f.shooting},
-                             {"newton_steps", f.newton_steps}, {"periodicity_defect", f.periodicity_defect},
+                             {"newton_steps", f.newton_steps}, {"gmres_iterations", f.gmres_iterations},
+                             {"periodicity_defect", f.periodicity_defect},
                              {"decay_rate", f.decay}, {"seconds", f.seconds}, {"integrator_success", f.integrator_success},
                              {"integrator_message", f.integrator_message}});
   }

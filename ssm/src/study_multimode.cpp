@@ -268,6 +268,7 @@ void multimode_full_model_check(const MechanicalSystem& system, const SsmStudy& 
     st.periods = run.periods;
     st.shooting = run.shooting;
     st.newton_steps = run.newton_steps;
+    st.gmres_iterations = run.krylov_iterations;
     st.periodicity_defect = run.defect;
     st.seconds = run.seconds;
     st.integrator_success = run.success;

@@ -1,8 +1,11 @@
 // Periodic orbits of the full model M x'' + C x' + K x + f(x) = eps g(Omega t) by shooting
 // (docs/ARCHITECTURE.md, Time integration): Newton on z(T) - z(0) = 0, z = (x, v), T = 2 pi / Omega,
 // with the monodromy d z(T) / d z(0) from the variational equations M d'' + C d' + (K + Df(x)) d = 0
-// integrated alongside a copy of the orbit at a looser tolerance (one run of N (1 + 2N) DOF per Newton step:
-// small and medium models), the orbit itself in its own run at the options' tolerance.
+// integrated alongside a copy of the orbit at a looser tolerance, the orbit itself in its own run at the
+// options' tolerance. Newton's linear solve (Phi - I) dz = z - z(T) is either dense (the whole monodromy: one
+// run of N (1 + 2N) DOF per Newton step, small models) or matrix-free (GMRES, each iteration one run of the
+// orbit with one variational direction, 2N DOF: its cost is the number of Floquet multipliers away from 0,
+// the slow modes of a lightly damped structure, whatever N).
 // The flow is MechanicalOde::of(system) (its strain form included; the variational copies share it).
 // The periodicity defect max(|x(T) - x(0)| / |x|, |v(T) - v(0)| / |v|) says how periodic the orbit is;
 // the Floquet multipliers (the monodromy's eigenvalues) say whether it is stable (all inside the unit
@@ -24,6 +27,13 @@
 
 namespace ssmkit::ssm {
 
+/// Newton's linear solve of the shooting equations.
+enum class ShootingSolver {
+  automatic,  ///< dense when N (1 + 2N) <= max_dof, else krylov
+  dense,      ///< the whole monodromy (exact Floquet multipliers); needs N (1 + 2N) <= max_dof
+  krylov,     ///< GMRES with monodromy-vector products from one variational direction each (the multipliers: Ritz estimates)
+};
+
 struct ShootingOptions {
   double relative_tolerance = 1e-11;  ///< CVODE's relative tolerance of every run, (0, 1e-3]
   /// CVODE's relative tolerance of the variational run, [relative_tolerance, 1e-2]: Newton needs the monodromy
@@ -33,7 +43,12 @@ struct ShootingOptions {
   double defect_tolerance = 1e-9;     ///< Newton stops when the defect is below it (or below 100x it and not halving: the runs' accuracy), (0, 1)
   int max_iterations = 12;            ///< Newton steps at most, >= 1
   int samples = 4096;                 ///< output samples over the converged period for its amplitude, >= 16
-  long max_dof = 200000;              ///< N (1 + 2N) at most: the variational system's size, >= 1
+  long max_dof = 200000;              ///< N (1 + 2N) at most: the dense variational system's size, >= 1
+  ShootingSolver solver = ShootingSolver::automatic;
+  /// krylov: GMRES iterations per Newton step, >= 1 (each a 2N-DOF run over the period); it stops earlier when the
+  /// residual falls by krylov_tolerance
+  int krylov_max_iterations = 200;
+  double krylov_tolerance = 1e-6;     ///< krylov: relative residual of each Newton step's GMRES, (0, 1)
   void validate() const;
 };
 
@@ -45,8 +60,12 @@ struct FullModelOrbit {
   double amplitude = 0;                 ///< max over one period of |output row| (samples points)
   int iterations = 0;                   ///< Newton steps taken
   bool converged = false;               ///< defect <= defect_tolerance
-  Eigen::VectorXcd floquet_multipliers; ///< the monodromy's eigenvalues at the last Newton iterate
-  bool stable = false;                  ///< every multiplier inside the unit circle
+  /// dense: the monodromy's eigenvalues at the last Newton iterate; krylov: the Ritz values of the last Newton step's
+  /// Arnoldi basis (estimates of the multipliers of the slowest directions; empty when the start was already periodic)
+  Eigen::VectorXcd floquet_multipliers;
+  bool stable = false;                  ///< every multiplier (dense) or Ritz estimate (krylov) inside the unit circle
+  bool krylov = false;                  ///< Newton's steps were solved by GMRES
+  int krylov_iterations = 0;            ///< GMRES iterations (monodromy-vector products) over all Newton steps
   long integrations = 0;                ///< CVODE runs
   double seconds = 0;
   std::string message;                  ///< what stopped Newton (or an integration's failure)

@@ -269,8 +269,8 @@ ReducedDynamicsStudy study_reduced_dynamics(const MechanicalSystem& system, cons
 
 /// How the full-model check converges a forced steady state started on the ROM's orbit.
 enum class SteadyStateMethod {
-  automatic,  ///< shooting when the variational system N (1 + 2N) is at most FullModelCheckOptions::shooting_max_size, else periods
-  shooting,   ///< Newton on z(T) - z(0) (shooting.hpp): the periodicity defect to ~1e-9 in a few steps
+  automatic,  ///< shooting up to FullModelCheckOptions::shooting_max_dof DOF, periods beyond
+  shooting,   ///< Newton on z(T) - z(0) by matrix-free GMRES (shooting.hpp, ShootingSolver::krylov): defect ~1e-9
   periods,    ///< forcing periods from the ROM's orbit until the periodicity defect is below periodicity_tolerance
 };
 const char* to_string(SteadyStateMethod method);  ///< "auto", "shooting", "periods"
@@ -282,15 +282,15 @@ struct FullModelCheckOptions {
   /// >= 2: the periods method's least number of forcing periods (it runs on to 10 x periods until periodic).
   int periods = 30;
   SteadyStateMethod method = SteadyStateMethod::automatic;
-  /// automatic's bound on N (1 + 2N), >= 1: shooting integrates the orbit with its 2N variational directions per
-  /// Newton step (the 30-DOF beam: 1,830 states, ~1 s an orbit; the 298-DOF 1:3 beam: 178,110).
-  long shooting_max_size = 200000;
+  /// automatic's largest model for shooting, N >= 1: each GMRES iteration of a Newton step integrates the orbit
+  /// with one variational direction over a period, and a lightly damped structure needs about as many
+  /// iterations as it has Floquet multipliers away from 0 (its slow modes).
+  long shooting_max_dof = 1000;
   /// The periods method's target, in (0, 1): ||z(t) - z(t - T)|| / ||z(t)||, z = (x, v / Omega), at the end of a period.
   /// Started on the ROM's orbit a lightly damped structure keeps the ROM's error as a transient decaying like
   /// e^{-zeta omega t} (zeta ~ 4e-4: 0.2 % a period); reduced rank extrapolation every 7 periods removes it.
   double periodicity_tolerance = 1e-7;
   bool free_decay = true;           ///< a free decay from the SSM at half the backbone's amplitude, 5 periods
-  std::string where = "FullModelCheckOptions";  ///< prefix of error messages (the CLI: "CONFIG: ssm.validation")
   StudyProgress progress;
   /// Called before each full-model run with what comes next (the CLI stops there on Ctrl-C).
   std::function<void(const std::string&)> checkpoint;
@@ -309,6 +309,7 @@ struct FullModelCheck {
     /// the last period, z = (x, v / Omega)
     double periodicity_defect = -1;
     int newton_steps = 0;
+    int gmres_iterations = 0;       ///< shooting: monodromy-vector products over all Newton steps
     int extrapolations = 0;         ///< periods: reduced rank extrapolations made
   };
   struct FreeDecay {
@@ -328,7 +329,7 @@ struct FullModelCheck {
     Eigen::MatrixXd relative_error;       ///< outputs x orders: |rom - full| / full
     int periods = 0;                      ///< forcing periods integrated (shooting: 0)
     bool shooting = false;                ///< converged by shooting (its defect then as in ForcedSteadyState)
-    int newton_steps = 0;
+    int newton_steps = 0, gmres_iterations = 0;
     double periodicity_defect = 0;        ///< periods: ||z(t_end) - z(t_end - T)|| / ||z(t_end)||, z = (x, v / Omega)
     double decay = 0;                     ///< the ROM's -max Re eigenvalue there (1/s): how fast a transient dies
     double seconds = 0;
