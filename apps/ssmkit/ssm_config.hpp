@@ -23,10 +23,11 @@
 //     backbone: {points: 60, max_amplitude: 0}   # output amplitude range; 0: where the invariance residual < 1e-2
 //     validation: {frequencies: 3, periods: 10, free_decay: true}   # full-model checks (0 / false: none)
 //       method: auto               # auto | shooting | periods: how a forced steady state is converged from the ROM's
-//                                  # orbit. shooting: Newton on x(T) - x(0) with the variational equations (N (1 + 2N)
-//                                  # states: small models); periods: from `periods` up to 10 x periods forcing periods
-//                                  # until the periodicity defect is below 1e-7 (with extrapolation); auto: shooting
-//                                  # when N (1 + 2N) <= 200,000, else periods. The defect is printed beside each point.
+//                                  # orbit. shooting: Newton on x(T) - x(0), each step by GMRES on one variational
+//                                  # direction at a time (about 2 s an orbit at 30 DOF, 5 min at 300); periods: from
+//                                  # `periods` up to 10 x periods forcing periods until the periodicity defect is below
+//                                  # 1e-7 (with extrapolation); auto: shooting up to 100 DOF, else periods. The defect
+//                                  # is printed beside each point.
 //   solver:
 //     backend: auto                # auto | cholmod | umfpack | mumps: the shifted factorisations of the SSM
 //                                  # (ShiftedSolverOptions.backend; auto = ShiftedSolver's automatic choice)

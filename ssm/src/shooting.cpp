@@ -184,6 +184,12 @@ struct FullModelShooting::Impl {
       V.push_back(a / H(k + 1, k));
     }
     out.iterations = k;
+    if (std::getenv("SSMKIT_SHOOTING_TRACE")) {
+      Eigen::VectorXd rhs = Eigen::VectorXd::Zero(k + 1);
+      rhs(0) = beta;
+      std::fprintf(stderr, "shooting: GMRES %d iterations, relative residual %.2e\n", k,
+                   (rhs - H.topLeftCorner(k + 1, k) * y).norm() / beta);
+    }
     for (int i = 0; i < k; ++i) out.dz += y(i) * V[static_cast<std::size_t>(i)];
     out.dz = out.dz.cwiseQuotient(w);
     out.ritz_multipliers = Eigen::EigenSolver<Eigen::MatrixXd>(H.topLeftCorner(k, k), false).eigenvalues().array() + 1.0;

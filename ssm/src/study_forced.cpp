@@ -94,7 +94,9 @@ void polar_forced_response(const SsmStudy& study, const ReducedDynamicsOptions& 
   for (int order : r.orders) {
     const auto t0 = Clock::now();
     const ForcedDynamics model = model_at_order(*top, f, order);
-    const FrequencySweep sweep = frequency_sweep(model);
+    FrequencySweepOptions so;
+    so.max_step = 0.005;  // ~300 points over the range: the curve drawn smoothly (folds are bisected whatever the step)
+    const FrequencySweep sweep = frequency_sweep(model, so);
     for (const std::string& w : sweep.warnings) {
       r.messages.push_back(fmt::format("order {} FRC: {}", order, w));
       say(options.progress, r.messages.back());
@@ -148,13 +150,26 @@ std::optional<Eigen::VectorXd> fixed_point(const ForcedDynamics& model, Eigen::V
 
 std::optional<Eigen::VectorXd> largest_stable_fixed_point(const ForcedDynamics& model, const ReducedDynamicsStudy& r, int order,
                                                           double omega) {
-  std::optional<Eigen::VectorXd> best;
-  for (std::size_t k = 0; k + 1 < r.frc.size(); ++k) {
-    const auto &a = r.frc[k], &b = r.frc[k + 1];
-    if (a.order != order || b.order != order || a.branch != b.branch || a.state.size() == 0) continue;
-    if ((a.omega - omega) * (b.omega - omega) > 0) continue;
+  // Guesses: the chords of the order's segments bracketing Omega, and the points and folds within 5 % of the range
+  // of it (a step of the continuation may jump from the upper branch over a fold: no chord of the upper branch
+  // then brackets an Omega just below it).
+  std::vector<Eigen::VectorXd> guesses;
+  const double near = 0.05 * (model.omega_high() - model.omega_low());
+  for (std::size_t k = 0; k < r.frc.size(); ++k) {
+    const auto& a = r.frc[k];
+    if (a.order != order || a.state.size() == 0) continue;
+    if (std::abs(a.omega - omega) <= near) guesses.push_back(a.state);
+    if (k + 1 == r.frc.size()) continue;
+    const auto& b = r.frc[k + 1];
+    if (b.order != order || b.branch != a.branch || (a.omega - omega) * (b.omega - omega) > 0) continue;
     const double s = a.omega == b.omega ? 0.5 : (omega - a.omega) / (b.omega - a.omega);
-    const std::optional<Eigen::VectorXd> x = fixed_point(model, a.state + s * (b.state - a.state), omega);
+    guesses.push_back(a.state + s * (b.state - a.state));
+  }
+  for (const auto& e : r.bifurcations)
+    if (e.order == order && std::abs(e.omega - omega) <= near) guesses.push_back(e.state);
+  std::optional<Eigen::VectorXd> best;
+  for (const Eigen::VectorXd& g : guesses) {
+    const std::optional<Eigen::VectorXd> x = fixed_point(model, g, omega);
     if (x && stable_at(model, *x, omega) && (!best || x->norm() > best->norm())) best = x;
   }
   return best;
@@ -188,6 +203,9 @@ FullModelSteadyState full_model_steady_state(const MechanicalSystem& system, con
   if (shooting) {
     ShootingOptions so;
     so.solver = ShootingSolver::krylov;  // the check needs the orbit, not every multiplier: GMRES costs the slow modes only
+    // Periodic to 1e-8 (or stalled below 1e-6 at the runs' accuracy, as on the 298-DOF beam: ~2e-7): the amplitude
+    // is then within ~defect / |1 - mu| < 1e-5 of the orbit's, far below the ROM errors the check measures.
+    so.defect_tolerance = 1e-8;
     const FullModelShooting shooter(system, load, so);
     const FullModelOrbit orbit = shooter.orbit(x0, v0, omega, 0);
     out.amplitudes.resize(rows);

@@ -36,7 +36,8 @@ void polar_forced_response(const SsmStudy& study, const ReducedDynamicsOptions& 
 std::optional<Eigen::VectorXd> fixed_point(const ForcedDynamics& model, Eigen::VectorXd x, double omega);
 
 /// The largest stable fixed point of `model` at Omega (Newton from the chords of the order's points bracketing
-/// Omega, each root's stability from its Jacobian's eigenvalues); nullopt when none is found.
+/// Omega and from its points and folds near Omega, each root's stability from its Jacobian's eigenvalues);
+/// nullopt when none is found.
 std::optional<Eigen::VectorXd> largest_stable_fixed_point(const ForcedDynamics& model, const ReducedDynamicsStudy& r, int order,
                                                           double omega);
 

@@ -25,7 +25,9 @@ cli=$1
 work=$2
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
 beam="$root/data/configs/ssmtool-vonkarman-beam.yaml"
-fast=(--no-plots --set ssm.validation.frequencies=0 --set ssm.validation.free_decay=false)
+# nonautonomous_order 0: the forced response by the polar level-set sweep, on a fixed rho grid, so that the
+# two runs' FRC points pair up one to one (the continuation's steps at K > 0 depend on the values they compare).
+fast=(--no-plots --set ssm.validation.frequencies=0 --set ssm.validation.free_decay=false --set ssm.forcing.nonautonomous_order=0)
 rm -rf "$work" && mkdir -p "$work"
 
 # ---- export, then the same SSM from the files and from the built model --------------------------

@@ -5,6 +5,7 @@
 // state are W0 + eps W1 to p^K; K = 0 is the p^0 model.
 #include "../cantilever.hpp"
 
+#include <ssmkit/core/error.hpp>
 #include <ssmkit/ssm/forced_dynamics.hpp>
 #include <ssmkit/ssm/mechanical_spectrum.hpp>
 
@@ -127,6 +128,39 @@ TEST(ForcedDynamicsNonautonomous, OrderZeroIsThePzeroModel) {
   EXPECT_EQ(fd.form().forcing[0].harmonic, 1);
   EXPECT_EQ(fd.output_map().forced.size(), 1u);
   EXPECT_EQ(fd.statistics().factorizations, 5);
+}
+
+TEST(ForcedDynamicsNonautonomous, TruncatedIsTheModelBuiltAtTheLowerOrders) {
+  // truncated(order, K) of the O(5), K = 4 model drops terms of degree > order and > K in p; the O(eps) coefficients of
+  // degree <= K are the same solves whatever K the expansion stops at, so it is forced_dynamics at (order, K) on the
+  // same nodes: the field and the outputs agree to rounding (1e-12 of the linear term and of the output's size).
+  BeamCase& c = shared_case();
+  const ForcedDynamics top = forced_dynamics(c.ssm, c.builder, c.load, c.options(4));
+  ForcedDynamicsOptions low = c.options(2);
+  low.order = 3;
+  const ForcedDynamics built = forced_dynamics(c.ssm, c.builder, c.load, low);
+  const ForcedDynamics cut = top.truncated(3, 2);
+  EXPECT_EQ(cut.order(), 3);
+  EXPECT_EQ(cut.nonautonomous_order(), 2);
+  ASSERT_EQ(cut.form().forcing.size(), built.form().forcing.size());
+  ASSERT_EQ(cut.form().monomials.size(), built.form().monomials.size());
+  ASSERT_EQ(cut.output_map().forced.size(), built.output_map().forced.size());
+  const double phi_tip = c.ssm.master_vectors().cwiseAbs().maxCoeff();
+  const double r = 2e-3 / phi_tip;
+  const Eigen::VectorXd x = (Eigen::VectorXd(2) << 0.6 * r, -0.5 * r).finished();
+  for (double omega : {0.96 * c.omega_1, c.omega_1, 1.04 * c.omega_1}) {
+    const Eigen::VectorXd a = cut.dynamics().vector_field(x, omega, c.load.eps), b = built.dynamics().vector_field(x, omega, c.load.eps);
+    EXPECT_LT((a - b).norm(), 1e-12 * omega * x.norm()) << "Omega " << omega;
+    for (double t : {0.0, 0.4}) {
+      const Eigen::VectorXd ya = cut.outputs_at(x, omega, t), yb = built.outputs_at(x, omega, t);
+      EXPECT_LT((ya - yb).norm(), 1e-12 * yb.norm()) << "Omega " << omega << " t " << t;
+    }
+  }
+  // And it differs from the K = 4 model it was cut from by the dropped terms (the check is not vacuous).
+  const Eigen::VectorXd full = top.truncated(3).dynamics().vector_field(x, c.omega_1, c.load.eps);
+  EXPECT_GT((full - cut.dynamics().vector_field(x, c.omega_1, c.load.eps)).norm(), 1e-6 * c.load.eps * c.omega_1 * x.norm());
+  EXPECT_THROW((void)top.truncated(3, 3), Error);  // K above order - 1
+  EXPECT_THROW((void)built.truncated(3, 3), Error);
 }
 
 }  // namespace

@@ -57,6 +57,20 @@ TEST(MultimodeStudy, ForcedResponseOfTheOneToOnePlate) {
   ASSERT_FALSE(rd.multi_frc.empty());
   ASSERT_TRUE(rd.forced_model);
   const ForcedDynamics& model = *rd.forced_model;
+  // The O(eps) part to order 2 (the default, order - 1): R1's kept terms beyond the load's projection, each resonant
+  // at the ratios (RotatingDynamics validates it), and its cost, C(K + 4, 4) = 15 shifts Lambda_m + i Omega per node.
+  EXPECT_EQ(model.nonautonomous_order(), 2);
+  ASSERT_TRUE(rd.forced_cost);
+  EXPECT_EQ(rd.forced_cost->nonautonomous_orders, std::vector<int>{2});
+  EXPECT_EQ(rd.forced_cost->factorizations, 7 * 15);
+  int higher = 0;
+  for (const ForcingMonomial& f : model.form().forcing) {
+    int degree = 0;
+    for (int e : f.exponents) degree += e;
+    EXPECT_LE(degree, 2);
+    higher += degree > 0;
+  }
+  EXPECT_GT(higher, 0);
   const double lo = 0.95 * rd.master_frequency, hi = 1.1 * rd.master_frequency;
   double first = hi, last = lo;
   for (const auto& q : rd.multi_frc) {

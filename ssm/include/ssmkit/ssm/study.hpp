@@ -270,22 +270,24 @@ ReducedDynamicsStudy study_reduced_dynamics(const MechanicalSystem& system, cons
 /// How the full-model check converges a forced steady state started on the ROM's orbit.
 enum class SteadyStateMethod {
   automatic,  ///< shooting up to FullModelCheckOptions::shooting_max_dof DOF, periods beyond
-  shooting,   ///< Newton on z(T) - z(0) by matrix-free GMRES (shooting.hpp, ShootingSolver::krylov): defect ~1e-9
+  shooting,   ///< Newton on z(T) - z(0) by matrix-free GMRES (shooting.hpp, ShootingSolver::krylov) to a defect of 1e-8
   periods,    ///< forcing periods from the ROM's orbit until the periodicity defect is below periodicity_tolerance
 };
 const char* to_string(SteadyStateMethod method);  ///< "auto", "shooting", "periods"
 
 struct FullModelCheckOptions {
-  /// Forced steady states: the stable response's peak and points spread over where it is above
-  /// half the peak (2-D), the largest stable point of each stable piece of the response (2m-D); 0: none.
+  /// Forced steady states: the stable response's peak and points spread on both sides of it where it is above a
+  /// quarter of the peak, 1e-3 w_master or more from a fold (2-D), the largest stable point of each stable piece
+  /// of the response (2m-D); 0: none.
   int frequencies = 3;
   /// >= 2: the periods method's least number of forcing periods (it runs on to 10 x periods until periodic).
   int periods = 30;
   SteadyStateMethod method = SteadyStateMethod::automatic;
   /// automatic's largest model for shooting, N >= 1: each GMRES iteration of a Newton step integrates the orbit
   /// with one variational direction over a period, and a lightly damped structure needs about as many
-  /// iterations as it has Floquet multipliers away from 0 (its slow modes).
-  long shooting_max_dof = 1000;
+  /// iterations as it has Floquet multipliers away from 0 (its slow modes). Measured: the 30-DOF beam ~2 s an
+  /// orbit (9-13 iterations a step, 1-3 steps); the 298-DOF 1:3 beam ~5 min (16 a step, 4-5 steps).
+  long shooting_max_dof = 100;
   /// The periods method's target, in (0, 1): ||z(t) - z(t - T)|| / ||z(t)||, z = (x, v / Omega), at the end of a period.
   /// Started on the ROM's orbit a lightly damped structure keeps the ROM's error as a transient decaying like
   /// e^{-zeta omega t} (zeta ~ 4e-4: 0.2 % a period); reduced rank extrapolation every 7 periods removes it.

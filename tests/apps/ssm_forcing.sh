@@ -1,0 +1,62 @@
+#!/usr/bin/env bash
+# End-to-end: the `ssm.forcing.nonautonomous_order` and `ssm.validation.method` keys of `ssmkit ssm`
+# (apps/ssmkit/ssm_config.hpp). Bad values are errors naming the key, the value and the range, before
+# any computation; on a 4-element beam the default is order - 1 at each reported order, its cost is
+# (K + 1)(K + 2)/2 factorisations per Omega sample (a 2-D SSM, one load harmonic), the forced response is
+# continued with its folds located, and nonautonomous_order 0 is the polar level-set sweep.
+#   bash tests/apps/ssm_forcing.sh path/to/ssmkit WORKDIR
+set -euo pipefail
+cli=$1
+work=$2
+root=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
+config="$root/data/configs/ssmtool-vonkarman-beam.yaml"
+rm -rf "$work" && mkdir -p "$work"
+fails() {  # fails EXPECTED_TEXT --set ... : the run must fail and say EXPECTED_TEXT
+  local expected=$1
+  shift
+  if "$cli" ssm "$config" --no-plots --out "$work/bad" "$@" 2> "$work/bad.log"; then
+    echo "accepted: $*" >&2; exit 1
+  fi
+  grep -qF -- "$expected" "$work/bad.log" || { echo "no '$expected' in:" >&2; cat "$work/bad.log" >&2; exit 1; }
+}
+range="an integer 0..6 (below the highest of ssm.orders, 7; omit it for order - 1 at each order)"
+fails "ssm.forcing.nonautonomous_order = -1: $range" --set ssm.forcing.nonautonomous_order=-1
+fails "ssm.forcing.nonautonomous_order = 7: $range" --set ssm.forcing.nonautonomous_order=7
+fails "ssm.forcing.nonautonomous_order = 2.5: $range" --set ssm.forcing.nonautonomous_order=2.5
+fails "ssm.forcing.nonautonomous_order = two: $range" --set ssm.forcing.nonautonomous_order=two
+fails "ssm.forcing.nonautonomous_order = 3: an integer 0..2 (below the highest of ssm.orders, 3;" \
+  --set 'ssm.orders=[3]' --set ssm.forcing.nonautonomous_order=3
+fails "ssm.validation.method = fast: need auto, shooting or periods" --set ssm.validation.method=fast
+test ! -e "$work/bad/results.json"  # refused before any computation
+
+small=(--set mesh.elements=4 --set 'ssm.orders=[3,5]' --set ssm.validation.frequencies=0 --set ssm.validation.free_decay=false --no-plots)
+"$cli" ssm "$config" "${small[@]}" --out "$work/default" 2> "$work/default.log"
+"$cli" ssm "$config" "${small[@]}" --set ssm.forcing.nonautonomous_order=0 --out "$work/k0" 2> "$work/k0.log"
+"$cli" ssm "$config" "${small[@]}" --set ssm.forcing.nonautonomous_order=1 --out "$work/k1" 2> "$work/k1.log"
+python3 - "$work" <<'PY'
+import json, sys
+work = sys.argv[1]
+d = json.load(open(f"{work}/default/results.json"))
+f = d["forced_part"]
+assert f["nonautonomous_order_by_order"] == {"3": 2, "5": 4} and f["nonautonomous_order"] == 4, f
+assert f["method"] == "continuation in Omega of the rotated model", f
+# One model at the top order: (K + 1)(K + 2)/2 = 15 shifts Lambda_m + i Omega per Omega sample, one factorisation each.
+assert f["omega_samples"] == 7 and f["factorizations"] == 7 * 15, f
+assert f["seconds_per_omega_sample"] > 0 and f["seconds_per_sweep"] >= f["seconds"] > 0 and f["ratio_to_autonomous_ssm"] > 0, f
+# The hardening peak's two folds, per order, inside the range, on the curve the continuation drew.
+for o in (3, 5):
+    folds = sorted(b["omega_rad_s"] for b in d["bifurcations"] if b["order"] == o and b["type"] == "fold")
+    om = [p["omega_rad_s"] for p in d["frc_by_order"][str(o)]]
+    assert len(folds) == 2 and min(om) < folds[0] < folds[1] < max(om), (o, folds)
+    # stability changes exactly at the folds: two runs of stable points and one unstable run between them
+    flags = [p["stable"] for p in d["frc_by_order"][str(o)]]
+    changes = sum(a != b for a, b in zip(flags, flags[1:]))
+    assert changes == 2, (o, changes)
+k0 = json.load(open(f"{work}/k0/results.json"))
+assert k0["forced_part"]["method"] == "level set of the p^0 polar normal form", k0["forced_part"]
+assert k0["forced_part"]["nonautonomous_order_by_order"] == {"3": 0, "5": 0}, k0["forced_part"]
+assert "bifurcations" not in k0
+k1 = json.load(open(f"{work}/k1/results.json"))
+assert k1["forced_part"]["nonautonomous_order_by_order"] == {"3": 1, "5": 1} and k1["forced_part"]["factorizations"] == 7 * 3, k1["forced_part"]
+print("ssm forcing keys: ok")
+PY
