@@ -43,15 +43,20 @@ assert f["method"] == "continuation in Omega of the rotated model", f
 # One model at the top order: (K + 1)(K + 2)/2 = 15 shifts Lambda_m + i Omega per Omega sample, one factorisation each.
 assert f["omega_samples"] == 7 and f["factorizations"] == 7 * 15, f
 assert f["seconds_per_omega_sample"] > 0 and f["seconds_per_sweep"] >= f["seconds"] > 0 and f["ratio_to_autonomous_ssm"] > 0, f
-# The hardening peak's two folds, per order, inside the range, on the curve the continuation drew.
+# The hardening peak's folds, per order, inside the range. Stability changes only at a located bifurcation (a fold or
+# branch point: a real eigenvalue through 0; a Hopf point: a pair through the axis), and on the branch from the
+# linear response (branch 0: stable, a saddle between its saddle-node folds, stable again) at every one of them; a
+# fold of a seeded branch may join a saddle to a source, both unstable.
 for o in (3, 5):
-    folds = sorted(b["omega_rad_s"] for b in d["bifurcations"] if b["order"] == o and b["type"] == "fold")
-    om = [p["omega_rad_s"] for p in d["frc_by_order"][str(o)]]
-    assert len(folds) == 2 and min(om) < folds[0] < folds[1] < max(om), (o, folds)
-    # stability changes exactly at the folds: two runs of stable points and one unstable run between them
-    flags = [p["stable"] for p in d["frc_by_order"][str(o)]]
-    changes = sum(a != b for a, b in zip(flags, flags[1:]))
-    assert changes == 2, (o, changes)
+    frc, bif = d["frc_by_order"][str(o)], [b for b in d["bifurcations"] if b["order"] == o]
+    om = [p["omega_rad_s"] for p in frc]
+    folds = [b["omega_rad_s"] for b in bif if b["type"] == "fold"]
+    assert len(folds) >= 2 and all(min(om) < f < max(om) for f in folds), (o, folds)
+    for branch in {p["branch"] for p in frc}:
+        flags = [p["stable"] for p in frc if p["branch"] == branch]
+        changes = sum(a != b for a, b in zip(flags, flags[1:]))
+        located = sum(b["branch"] == branch for b in bif)
+        assert changes <= located and (branch != 0 or changes == located), (o, branch, changes, bif)
 k0 = json.load(open(f"{work}/k0/results.json"))
 assert k0["forced_part"]["method"] == "level set of the p^0 polar normal form", k0["forced_part"]
 assert k0["forced_part"]["nonautonomous_order_by_order"] == {"3": 0, "5": 0}, k0["forced_part"]

@@ -99,5 +99,43 @@ TEST(Shooting, NonlinearOrbitConvergesAndTheMonodromyIsTheFlowsDerivative) {
   EXPECT_LT((J.col(2 * n) - d).norm(), 1e-3 * d.norm());
 }
 
+TEST(Shooting, KrylovNewtonConvergesToTheDenseNewtonsOrbit) {
+  // Matrix-free Newton (GMRES on monodromy-vector products, ShootingSolver::krylov) and dense Newton from the same
+  // start reach the same orbit: each within its defect d <= 1e-9 times ||(Phi - I)^{-1}|| ~ 1 / |1 - mu_1| ~ 400 of
+  // it (mu_1 the resonant multiplier, 1 - mu_1 ~ 2 pi zeta_1 + the detuning), so 1e-6 apart at most.
+  const fem::FemModel model = ssmkit::fixtures::cantilever(4);
+  const MechanicalSystem& sys = model.system;
+  const Eigen::Index n = sys.dof();
+  MechanicalSpectrumOptions so;
+  so.count = 4;
+  const MechanicalSpectrum spectrum = mechanical_spectrum(sys, so);
+  const double omega = 1.01 * std::abs(spectrum.eigenvalues(0).imag());
+  const PeriodicLoad load = PeriodicLoad::cosine(sys.actuators.col(0), 1e-3);
+  const Eigen::MatrixXcd L = (Eigen::MatrixXd(sys.K) - omega * omega * Eigen::MatrixXd(sys.M)).cast<cd>() + cd(0, omega) * Eigen::MatrixXd(sys.C).cast<cd>();
+  const Eigen::VectorXcd X = L.partialPivLu().solve(Eigen::VectorXcd(load.eps * load.coefficients.col(0)));
+  ShootingOptions ko;
+  ko.solver = ShootingSolver::krylov;
+  const FullModelOrbit dense = FullModelShooting(sys, load).orbit(2 * X.real(), 2 * (cd(0, omega) * X).real(), omega, 0);
+  const FullModelOrbit krylov = FullModelShooting(sys, load, ko).orbit(2 * X.real(), 2 * (cd(0, omega) * X).real(), omega, 0);
+  ASSERT_TRUE(dense.converged) << dense.message;
+  ASSERT_TRUE(krylov.converged) << krylov.message;
+  EXPECT_FALSE(dense.krylov);
+  EXPECT_TRUE(krylov.krylov);
+  EXPECT_LT((krylov.x0 - dense.x0).norm(), 1e-6 * dense.x0.norm());
+  EXPECT_LT((krylov.v0 - dense.v0).norm(), 1e-6 * dense.v0.norm());
+  EXPECT_NEAR(krylov.amplitude, dense.amplitude, 1e-6 * dense.amplitude);
+  // Its cost: monodromy-vector products, fewer per Newton step than the dense monodromy's 2N directions (the fast
+  // modes' multipliers are ~0: GMRES needs about the slow ones).
+  ASSERT_GT(krylov.iterations, 0);
+  EXPECT_GT(krylov.krylov_iterations, 0);
+  EXPECT_LT(krylov.krylov_iterations, krylov.iterations * 2 * n);
+  // Its Ritz values hold the slowest multiplier: GMRES reaches its tolerance only once the Krylov space resolves the
+  // direction nearest 1 - mu = 0 (an isolated eigenvalue of Phi - I, the others cluster at -1), to ~the residual's
+  // reduction; 1e-3 leaves room.
+  ASSERT_GT(krylov.floquet_multipliers.size(), 0);
+  EXPECT_NEAR(krylov.floquet_multipliers.cwiseAbs().maxCoeff(), dense.floquet_multipliers.cwiseAbs().maxCoeff(), 1e-3);
+  EXPECT_EQ(krylov.stable, dense.stable);
+}
+
 }  // namespace
 }  // namespace ssmkit::ssm
