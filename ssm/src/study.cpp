@@ -433,34 +433,37 @@ FullModelCheck check_on_full_model(const MechanicalSystem& system, const SsmStud
   const bool top_order_reported = std::find(reduced.orders.begin(), reduced.orders.end(), P) != reduced.orders.end();
   if (reduced.polar && reduced.load && top_order_reported && options.frequencies > 0) {
     check.forced_checked = true;
-    // Frequencies: the stable response's peak and points spread on both sides of it over where it is above a quarter
-    // of the peak, each at least 1e-3 w_master from a stability change (a fold: the full model's lies ~1e-5 w_master
-    // from the ROM's, and a point beyond it would have no orbit on the same branch).
+    // Frequencies: the stable response's peak and points spread on both sides of it over where it is above a tenth of
+    // the peak, each at least 1e-3 w_master from a stability change (a fold: the full model's lies ~1e-5 w_master from
+    // the ROM's, and a point beyond it would have no orbit on the same branch) and from the points chosen before it.
     std::vector<double> changes;
     for (std::size_t k = 0; k + 1 < top_frc.size(); ++k)
       if (top_frc[k].branch == top_frc[k + 1].branch && top_frc[k].stable != top_frc[k + 1].stable)
         changes.push_back(0.5 * (top_frc[k].omega + top_frc[k + 1].omega));
-    const auto near_change = [&](double w) {
-      return std::any_of(changes.begin(), changes.end(), [&](double c) { return std::abs(w - c) < 1e-3 * w_master; });
+    const double gap = 1e-3 * w_master;
+    const auto apart = [&](double w, const std::vector<double>& from) {
+      return std::none_of(from.begin(), from.end(), [&](double c) { return std::abs(w - c) < gap; });
     };
     std::vector<std::pair<double, double>> stable;  // (omega, amplitude)
     for (const auto& f : top_frc)
-      if (f.stable && !near_change(f.omega)) stable.emplace_back(f.omega, f.amplitude);
+      if (f.stable && apart(f.omega, changes)) stable.emplace_back(f.omega, f.amplitude);
     std::sort(stable.begin(), stable.end());
     double peak = 0, omega_peak = 0;
     for (const auto& [w, a] : stable)
       if (a > peak) peak = a, omega_peak = w;
     std::vector<double> below, above;
     for (const auto& [w, a] : stable)
-      if (a >= 0.25 * peak && w != omega_peak) (w < omega_peak ? below : above).push_back(w);
+      if (a >= 0.1 * peak && std::abs(w - omega_peak) >= gap) (w < omega_peak ? below : above).push_back(w);
     std::vector<double> omegas;
     if (peak > 0) {
       omegas.push_back(omega_peak);
       const int extra = options.frequencies - 1;
       const int n_above = above.empty() ? 0 : below.empty() ? extra : extra / 2;
       const auto spread = [&](const std::vector<double>& side, int count) {
-        for (int i = 0; i < count && !side.empty(); ++i)
-          omegas.push_back(side[static_cast<std::size_t>((i + 0.5) / count * (side.size() - 1))]);
+        for (int i = 0; i < count && !side.empty(); ++i) {
+          const double w = side[static_cast<std::size_t>((i + 0.5) / count * (side.size() - 1))];
+          if (apart(w, omegas)) omegas.push_back(w);
+        }
       };
       spread(below, extra - n_above);
       spread(above, n_above);

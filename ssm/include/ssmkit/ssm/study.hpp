@@ -277,8 +277,8 @@ const char* to_string(SteadyStateMethod method);  ///< "auto", "shooting", "peri
 
 struct FullModelCheckOptions {
   /// Forced steady states: the stable response's peak and points spread on both sides of it where it is above a
-  /// quarter of the peak, 1e-3 w_master or more from a fold (2-D), the largest stable point of each stable piece
-  /// of the response (2m-D); 0: none.
+  /// tenth of the peak, 1e-3 w_master or more from a fold and from each other (2-D), the largest stable point of each
+  /// stable piece of the response (2m-D); 0: none.
   int frequencies = 3;
   /// >= 2: the periods method's least number of forcing periods (it runs on to 10 x periods until periodic).
   int periods = 30;
