@@ -29,7 +29,6 @@ namespace ssmkit::ssm {
 using detail::cd;
 using detail::kMb;
 using detail::multi_index_text;
-using detail::run_on_lanes;
 
 namespace {
 void check_strain_form(const MechanicalSystem& system, const StrainForm& sf) {

@@ -6,6 +6,7 @@
 
 #include <ssmkit/core/blas.hpp>
 #include <ssmkit/core/error.hpp>
+#include <ssmkit/core/lanes.hpp>
 #include <ssmkit/core/timing.hpp>
 
 #include "bordered_solver.hpp"
@@ -14,14 +15,11 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <atomic>
 #include <complex>
-#include <exception>
 #include <functional>
 #include <optional>
 #include <span>
 #include <string>
-#include <thread>
 #include <vector>
 
 namespace ssmkit::ssm::detail {
@@ -39,40 +37,6 @@ inline std::string multi_index_text(std::span<const int> m) {
   return s + ")";
 }
 
-
-/// Calls work(i, lane) for i = 0..count-1 on `lanes` threads (this one included), each lane
-/// taking the next i; the i marked in `serial_first` run before, one after the other on lane 0.
-/// When calls throw, the others stop taking work and the exception of the lowest i is rethrown
-/// (the same one whatever the timing).
-inline void run_on_lanes(int lanes, std::size_t count, const std::vector<bool>& serial_first,
-                  const std::function<void(std::size_t, int)>& work) {
-  if (lanes <= 1 || count <= 1) {
-    for (std::size_t i = 0; i < count; ++i) work(i, 0);
-    return;
-  }
-  for (std::size_t i = 0; i < count; ++i)
-    if (serial_first[i]) work(i, 0);
-  std::atomic<std::size_t> next{0};
-  std::atomic<bool> failed{false};
-  std::vector<std::exception_ptr> errors(count);
-  const auto lane_loop = [&](int lane) {
-    for (std::size_t i; !failed && (i = next++) < count;) {
-      if (serial_first[i]) continue;
-      try {
-        work(i, lane);
-      } catch (...) {
-        errors[i] = std::current_exception();
-        failed = true;
-      }
-    }
-  };
-  std::vector<std::thread> threads;
-  for (int lane = 1; lane < lanes; ++lane) threads.emplace_back(lane_loop, lane);
-  lane_loop(0);
-  for (std::thread& t : threads) t.join();
-  for (const std::exception_ptr& e : errors)
-    if (e) std::rethrow_exception(e);
-}
 
 /// Indices of items grouped by (kept set J, shift): items h and g share a group when their J are
 /// equal and |shift_h - shift_g| <= 1e-13 max(floor, |shift_g|). One factorisation and one block
@@ -134,51 +98,52 @@ struct MechanicalSsmBuilder::Impl {
   bool analysed_real = false, analysed_complex = false;  // a shift of that arithmetic was factorised (analysis made)
 
   /// The lanes lanes_for() starts from, before the memory budget: threads, at most one per
-  /// group, one with MUMPS or a BLAS unsafe for concurrent calls. No side effects.
+  /// group, one with MUMPS or a BLAS unsafe for concurrent calls (plan_lanes). No side effects.
   int planned_lanes(int groups) const {
-    int want = options.threads > 0 ? options.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-    want = std::max(1, std::min(want, groups));
-    if (options.solver.backend == FactorizationBackend::mumps || !blas.concurrent_calls_safe) want = 1;
-    return want;
+    return plan_lanes(groups, {.threads = options.threads,
+                               .serialised_backend = options.solver.backend == FactorizationBackend::mumps,
+                               .concurrent_blas = blas.concurrent_calls_safe})
+        .lanes;
   }
 
   /// Lanes for an order with `groups` independent shifts: options.threads (0: the hardware's
   /// threads), at most one per group, and no more than the memory budget holds when every lane
-  /// keeps one factor of the largest size seen so far next to the coefficients.
+  /// keeps one factor of the largest size seen so far next to the coefficients (plan_lanes).
   int lanes_for(int groups, double coefficients_mb) {
-    int want = options.threads > 0 ? options.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-    want = std::max(1, std::min(want, groups));
     const auto chosen = op->solver().auto_choice(true);
     const bool mumps = options.solver.backend == FactorizationBackend::mumps ||
                        (chosen && chosen->backend == FactorizationBackend::mumps);
-    if (want > 1 && mumps) {
-      // MUMPS calls are serialised process-wide (MPI_THREAD_SERIALIZED, core/src/mpi_session.hpp):
-      // more lanes would only wait for each other and hold more factors.
-      if (!mumps_lane_said)
-        progress("1 thread: the MUMPS backend factorises one shift at a time (its calls are serialised)");
-      mumps_lane_said = true;
-      want = 1;
-    }
-    if (want > 1 && !blas.concurrent_calls_safe) {
-      if (!blas_warned)
-        progress(fmt::format("1 thread: {} is not safe for concurrent calls (install the reference BLAS or a threaded "
-                             "OpenBLAS to factorise shifts concurrently)",
-                             blas.name));
-      blas_warned = true;
-      want = 1;
-    }
     const double factor_mb = op->stats().largest_factor_mb;
-    if (want > 1 && factor_mb > 0) {
-      const int fit = std::max(1, static_cast<int>((options.memory_budget_mb - coefficients_mb) / factor_mb));
-      if (fit < want) {
+    const LanePlan plan = plan_lanes(groups, {.threads = options.threads,
+                                              .serialised_backend = mumps,
+                                              .concurrent_blas = blas.concurrent_calls_safe,
+                                              .memory_mb = options.memory_budget_mb - coefficients_mb,
+                                              .lane_mb = factor_mb});
+    switch (plan.limit) {
+      case LanePlan::Limit::backend:
+        // MUMPS calls are serialised process-wide (MPI_THREAD_SERIALIZED, core/src/mpi_session.hpp):
+        // more lanes would only wait for each other and hold more factors.
+        if (!mumps_lane_said)
+          progress("1 thread: the MUMPS backend factorises one shift at a time (its calls are serialised)");
+        mumps_lane_said = true;
+        break;
+      case LanePlan::Limit::blas:
+        if (!blas_warned)
+          progress(fmt::format("1 thread: {} is not safe for concurrent calls (install the reference BLAS or a threaded "
+                               "OpenBLAS to factorise shifts concurrently)",
+                               blas.name));
+        blas_warned = true;
+        break;
+      case LanePlan::Limit::memory:
         progress(fmt::format("{} threads instead of {}: each holds a factor of about {:.0f} MB and the memory budget is "
                              "{:.0f} MB (MechanicalSsmOptions.memory_budget_mb)",
-                             fit, want, factor_mb, options.memory_budget_mb));
-        want = fit;
-      }
+                             plan.lanes, plan.wanted, factor_mb, options.memory_budget_mb));
+        break;
+      case LanePlan::Limit::none:
+        break;
     }
-    if (op->lanes() < want) op->set_lanes(want);
-    return want;
+    if (op->lanes() < plan.lanes) op->set_lanes(plan.lanes);
+    return plan.lanes;
   }
 
   /// One bordered solve per group of `items` (shift, kept set J, right-hand sides b and c; see
@@ -194,15 +159,13 @@ struct MechanicalSsmBuilder::Impl {
                                                            const std::vector<std::vector<std::size_t>>& groups, int lanes,
                                                            const std::function<std::string(const Item&)>& what) {
     std::vector<detail::BorderedSolver::Result> results(groups.size());
-    std::optional<SingleThreadedBlas> one_blas_thread;  // each lane one core: no BLAS threads on top
-    if (lanes > 1) one_blas_thread.emplace();
     std::vector<bool> serial_first(groups.size(), false);
     for (std::size_t g = 0; g < groups.size(); ++g) {
       bool& analysed = items[groups[g].front()].shift.imag() == 0 ? analysed_real : analysed_complex;
       if (!analysed) serial_first[g] = analysed = true;
     }
     const Eigen::Index n = sys.dof();
-    detail::run_on_lanes(lanes, groups.size(), serial_first, [&](std::size_t g, int lane) {
+    run_on_lanes(lanes, groups.size(), serial_first, [&](std::size_t g, int lane) {
       const std::vector<std::size_t>& group = groups[g];
       const Item& first = items[group.front()];
       const auto kJ = static_cast<Eigen::Index>(first.J.size()), width = static_cast<Eigen::Index>(group.size());

@@ -1,0 +1,92 @@
+// The O(eps) parts of the large-scale SSM (MechanicalSsmBuilder::forced and ::parametric;
+// docs/ARCHITECTURE.md, Non-autonomous part): the periodic loads and feedback forcings they are
+// asked for, and the coefficient tables they return.
+#pragma once
+
+#include <ssmkit/ssm/mechanical_ssm_result.hpp>
+
+#include <Eigen/Core>
+
+#include <vector>
+
+namespace ssmkit::ssm {
+
+/// A time-periodic load eps g(Omega t): g = sum_{k >= 1} (c_k e^{i k Omega t} + conj(c_k) e^{-i k Omega t}) + c_0
+/// (c_0 real). f0 cos(k Omega t) is c_k = f0 / 2; f0 sin(k Omega t) is c_k = -i f0 / 2.
+struct PeriodicLoad {
+  std::vector<int> harmonics;       ///< k >= 0, distinct
+  Eigen::MatrixXcd coefficients;    ///< N x harmonics, c_k
+  double eps = 1;                   ///< the amplitude factor eps
+  static PeriodicLoad cosine(const Eigen::VectorXd& shape, double eps, int harmonic = 1);
+  void validate(Eigen::Index n) const;
+};
+
+/// The leading-order (p^0) eps-part of the SSM for a periodic load at forcing frequency Omega:
+///   x = W(p) + eps sum_k (w1_k e^{i k Omega t} + c.c.),   R = R0(p) + eps sum_k (R1_k e^{i k Omega t} + c.c.),
+/// with shifts i k Omega; the (k, j) with |i k Omega_ref - lambda_j| <= tol |lambda_j| kept in R1
+/// (normal form: near-resonant forcing; graph: all). Omega_ref fixes the kept set for a whole
+/// frequency sweep (the FRC stays continuous in Omega).
+struct ForcedPart {
+  double omega = 0, eps = 1;
+  std::vector<int> harmonics;
+  Eigen::MatrixXcd w, u;     ///< N x harmonics
+  Eigen::MatrixXcd R;        ///< d x harmonics
+  std::vector<ShiftReport> solves;
+};
+
+/// One forcing of the O(eps) part (mechanical_control.hpp builds them from a feedback law):
+///   shape * [y(p)^powers] * e^{i harmonic phi},   y(p) = Hx W0(p) + Hv V0(p),
+/// the law's outputs along the autonomous SSM (W0, V0).
+struct ParametricForcing {
+  Eigen::VectorXd shape;    ///< N: the input's force shape b_i
+  std::vector<int> powers;  ///< alpha: one exponent >= 0 per output (empty: y^0 = 1)
+  int harmonic = 0;         ///< k >= 0
+};
+
+/// The response to one forcing, over the multi-indices of MechanicalSsm::index_set() up to the
+/// part's order (the first `columns` indices): x = sum_m w_m p^m e^{i k phi}, v = sum_m u_m p^m
+/// e^{i k phi}, p' gains sum_m R_m p^m e^{i k phi}. The real forcing shape y^alpha cos(k phi)
+/// responds with the real part on real points (conjugate p), sin(k phi) with the imaginary part.
+struct ParametricResponse {
+  Eigen::MatrixXcd w, u;  ///< N x columns
+  Eigen::MatrixXcd R;     ///< d x columns
+};
+
+/// What the parametric part cost and how well it was solved.
+struct ParametricPartStatistics {
+  long responses = 0;  ///< forcings solved for
+  long shifts = 0, factorizations = 0, solves = 0, rhs_columns = 0;
+  double max_backward_error = 0;
+  double seconds = 0, nonlinearity_seconds = 0, factor_seconds = 0, solve_seconds = 0;
+};
+
+struct ParametricPart {
+  double omega = 0;
+  int order = 0;           ///< Taylor order in p
+  Eigen::Index columns = 0;  ///< multi-indices of order <= order
+  std::vector<ParametricResponse> responses;  ///< one per forcing, in order
+  ParametricPartStatistics statistics;
+  std::vector<ShiftReport> worst_solves;
+};
+
+/// The eps-part of a periodic load to Taylor order `order` in p (MechanicalSsmBuilder::forced with
+/// the autonomous SSM; docs/ARCHITECTURE.md, Non-autonomous part): for each load harmonic k the
+/// response to c_k e^{i k Omega t},
+///   x = W0(p) + eps sum_k (X_k(p) e^{i k Omega t} + c.c.),   p' = R0(p) + eps sum_k (S_k(p) e^{i k Omega t} + c.c.),
+/// X_k = sum_m w_m p^m over the first `columns` multi-indices of MechanicalSsm::index_set(). On real
+/// points (conjugate p) the c.c. term is conj(X_k(p)) e^{-i k Omega t}: its coefficient at the swapped
+/// multi-index conj(m) is conj(w_m), and its row conj(j) is conj(S_k(j, m)) (for k = 0, c_0 real, the
+/// response is already real on real points and is not doubled). The (m, k, j) with
+/// |Lambda_m + i k Omega_ref - lambda_j| <= tol |lambda_j| are kept in S (the near-resonant terms of R1).
+/// At order 0 it is forced(load, Omega, Omega_ref).
+struct ForcedExpansion {
+  double omega = 0, eps = 1;
+  int order = 0;                              ///< Taylor order in p
+  Eigen::Index columns = 0;                   ///< multi-indices of order <= order
+  std::vector<int> harmonics;                 ///< the load's, in its order
+  std::vector<ParametricResponse> responses;  ///< one per harmonic: X_k (w, u) and S_k (R)
+  ParametricPartStatistics statistics;        ///< shifts, factorisations and seconds of this Omega
+  std::vector<ShiftReport> worst_solves;
+};
+
+}  // namespace ssmkit::ssm
