@@ -17,6 +17,7 @@
 #include <ssmkit/core/mechanical_system.hpp>
 #include <ssmkit/core/shifted_solver.hpp>
 
+#include "order_recursion.hpp"
 #include "shifted_operator.hpp"
 
 #include <Eigen/Core>
@@ -31,13 +32,8 @@ namespace ssmkit::ssm::detail {
 
 class BorderedSolver {
  public:
-  struct Result {
-    Eigen::MatrixXcd w;          ///< N x columns
-    Eigen::MatrixXcd r;          ///< |J| x columns
-    double backward_error = 0;   ///< worst column, after refinement
-    int steps = 0;               ///< refinement steps taken
-    double schur_rcond = 1;
-  };
+  using Result = CohomologicalSolution;  ///< w: N x columns, r: |J| x columns; backward error of the worst column
+
 
   BorderedSolver(const Eigen::SparseMatrix<double>& M, ShiftedOperator& op, const Eigen::VectorXcd& lambda,
                  const Eigen::MatrixXcd& phi, double tolerance, int max_steps)

@@ -16,6 +16,7 @@
 #include "mechanical_ssm_impl.hpp"
 
 #include <array>
+#include <functional>
 #include <cmath>
 #include <string>
 
@@ -23,7 +24,6 @@ namespace ssmkit::ssm {
 
 using detail::cd;
 using detail::kMb;
-using detail::multi_index_text;
 
 namespace {
 
@@ -58,6 +58,144 @@ Eigen::VectorXcd series_product(const std::vector<std::vector<std::array<Eigen::
 Eigen::Index output_rows(const Eigen::SparseMatrix<double>& Hx, const Eigen::SparseMatrix<double>& Hv) {
   return std::max(Hx.rows(), Hv.rows());
 }
+
+/// The O(eps) part as levels of the order recursion: orders 0..P of p, one table per forcing
+/// (harmonic k; conjugate multi-indices pair up for k = 0 only); the right-hand side of (m, k)
+/// the forcing's p^m coefficient minus [D f(W0) X]_m and the mixed terms of lower orders.
+class ParametricOrders final : public detail::RecursionProblem {
+ public:
+  using XSplittings = std::function<void(std::size_t, Eigen::Index, Splittings&)>;
+  ParametricOrders(const MechanicalSsm& e, const std::vector<ParametricForcing>& forcings, int order, Eigen::Index S1,
+                   std::vector<ParametricResponse>& responses, const std::vector<Eigen::VectorXcd>& power,
+                   const std::vector<std::vector<std::array<Eigen::Index, 2>>>& diff, ForceComposer* composer,
+                   XSplittings x_splittings, const Eigen::SparseMatrix<double>& M, const detail::ShiftedOperator& op,
+                   const Eigen::MatrixXcd& phi, ParametricPart& out, double& nonlinearity_s,
+                   const std::function<void(const std::string&)>& progress)
+      : e_(e), set_(e.index_set()), forcings_(forcings), order_(order), S1_(S1), responses_(responses), power_(power),
+        diff_(diff), composer_(composer), x_splittings_(std::move(x_splittings)), M_(M), op_(op), phi_(phi), out_(out),
+        nonlinearity_s_(nonlinearity_s), progress_(progress) {}
+
+  [[nodiscard]] int levels() const override { return order_ + 1; }
+  [[nodiscard]] std::vector<Eigen::Index> level(int k) const override {
+    const auto range = set_.of_order(k);
+    return {range.begin(), range.end()};
+  }
+  void tables_of(Eigen::Index /*i*/, std::vector<int>& tables) const override {
+    tables.resize(forcings_.size());
+    for (std::size_t b = 0; b < forcings_.size(); ++b) tables[b] = static_cast<int>(b);
+  }
+  [[nodiscard]] std::string describe(const detail::Equation& eq) const override {
+    return fmt::format("SSM eps-part, order {}, m = {}, harmonic {}", set_.order(eq.index),
+                       detail::multi_index_text(set_.exponents(eq.index)), eq.harmonic);
+  }
+  [[nodiscard]] double held_mb() const override {
+    const Eigen::Index n = e_.dof();
+    return (static_cast<double>(static_cast<Eigen::Index>(forcings_.size()) * S1_) * 2.0 * static_cast<double>(n) * sizeof(cd) +
+            (composer_ ? static_cast<double>(composer_->bytes()) : 0.0)) / kMb +
+           e_.displacement().size() * 2.0 * sizeof(cd) / kMb;
+  }
+
+  void begin_level(int /*k*/) override {
+    t_order_ = Clock::now();
+    before_ = op_.stats();
+  }
+
+  void assemble(std::span<detail::Equation> equations) override {
+    const int dim = e_.dimension();
+    const Eigen::Index n = e_.dof();
+    for (detail::Equation& eq : equations) {
+      const auto b = static_cast<std::size_t>(eq.table);
+      const Eigen::Index i = eq.index;
+      const ParametricResponse& X = responses_[b];
+      // [D f(W0) X]_m.
+      Eigen::VectorXcd f = Eigen::VectorXcd::Zero(n);
+      if (composer_ && set_.order(i) >= 1) {
+        const auto t0 = Clock::now();
+        x_splittings_(b, i, split_);
+        composer_->compose(x_index(b, i), split_.pairs, split_.triples, f);
+        nonlinearity_s_ += seconds_since(t0);
+      }
+      // mu_x, mu_v from lower orders.
+      Eigen::VectorXcd mu_x = Eigen::VectorXcd::Zero(n), mu_v = Eigen::VectorXcd::Zero(n);
+      for (const auto& [a, c] : diff_[static_cast<std::size_t>(i)]) {
+        const auto ma = set_.exponents(a);
+        for (int j = 0; j < dim; ++j) {
+          const double factor = ma[static_cast<std::size_t>(j)] + 1.0;
+          if (set_.order(c) >= 2) {  // D X R0 with R0 nonlinear: X_{a + e_j}, |a + e_j| < |m|
+            const cd r0 = e_.reduced()(j, c);
+            const Eigen::Index x = set_.raised(a, j);
+            if (r0 != 0.0 && x >= 0 && x < S1_) {
+              mu_x += (factor * r0) * X.w.col(x);
+              mu_v += (factor * r0) * X.u.col(x);
+            }
+          }
+          if (set_.order(a) >= 1) {  // D W0 S with W0 nonlinear: w0_{a + e_j}, S_c with |c| < |m|
+            const cd s = X.R(j, c);
+            const Eigen::Index x = set_.raised(a, j);
+            if (s != 0.0 && x >= 0) {
+              mu_x += (factor * s) * e_.displacement().col(x);
+              mu_v += (factor * s) * e_.velocity().col(x);
+            }
+          }
+        }
+      }
+      detail::second_order_right_hand_sides(eq, power_[b](i), &forcings_[b].shape, f, std::move(mu_x), mu_v, M_, op_, phi_);
+    }
+  }
+
+  void end_level(int k, const detail::LevelOutcome& result) override {
+    result.report(set_, out_.worst_solves);
+    if (composer_) {
+      const auto t0 = Clock::now();
+      for (const detail::Equation& eq : result.equations) {
+        const auto b = static_cast<std::size_t>(eq.table);
+        const ParametricResponse& X = responses_[b];
+        composer_->add(x_index(b, eq.index), X.w.col(eq.index));
+        if (eq.mirror >= 0) {
+          x_splittings_(b, eq.mirror, split_);
+          composer_->add_conjugate(x_index(b, eq.mirror), x_index(b, eq.index), X.w.col(eq.mirror), split_.pairs,
+                                   split_.triples);
+        }
+      }
+      nonlinearity_s_ += seconds_since(t0);
+    }
+    out_.statistics.max_backward_error = std::max(out_.statistics.max_backward_error, result.max_backward_error);
+    out_.statistics.shifts += static_cast<long>(result.groups.size());
+    const ShiftedSolverStats work = op_.stats().since(before_);
+    if (progress_)
+      progress_(fmt::format("eps-part order {}: {} forcings x {} multi-indices, {} shifts, {} factorisations, {} solves, "
+                            "{:.2f} s on {} thread{}, backward error {:.1e}",
+                            k, forcings_.size(), set_.of_order(k).size(), result.groups.size(), work.factorizations,
+                            work.solves, seconds_since(t_order_), result.lanes, result.lanes == 1 ? "" : "s",
+                            result.max_backward_error));
+  }
+
+ private:
+  /// The composer's index of X index (b, i): after W0's S indices, one block of S1 per forcing.
+  [[nodiscard]] Eigen::Index x_index(std::size_t b, Eigen::Index i) const {
+    return set_.size() + static_cast<Eigen::Index>(b) * S1_ + i;
+  }
+
+  const MechanicalSsm& e_;
+  const MultiIndexSet& set_;
+  const std::vector<ParametricForcing>& forcings_;
+  int order_;
+  Eigen::Index S1_;
+  std::vector<ParametricResponse>& responses_;
+  const std::vector<Eigen::VectorXcd>& power_;
+  const std::vector<std::vector<std::array<Eigen::Index, 2>>>& diff_;
+  ForceComposer* composer_;
+  XSplittings x_splittings_;
+  const Eigen::SparseMatrix<double>& M_;
+  const detail::ShiftedOperator& op_;
+  const Eigen::MatrixXcd& phi_;
+  ParametricPart& out_;
+  double& nonlinearity_s_;
+  const std::function<void(const std::string&)>& progress_;
+  Splittings split_;
+  Clock::time_point t_order_;
+  ShiftedSolverStats before_;
+};
 
 }  // namespace
 
@@ -97,7 +235,6 @@ ParametricPart MechanicalSsmBuilder::parametric(const MechanicalSsm& e, const st
 
   const MultiIndexSet& set = e.index_set();
   const Eigen::Index S = set.size(), S1 = MultiIndexSet::count(dim, order);
-  const auto nf = static_cast<Eigen::Index>(forcings.size());
   ParametricPart out;
   out.omega = omega;
   out.order = order;
@@ -161,141 +298,17 @@ ParametricPart MechanicalSsmBuilder::parametric(const MechanicalSsm& e, const st
 
   // A real forcing (k = 0) responds with conjugate coefficients at conjugate multi-indices:
   // X_{conj m} = conj(X_m), S_{j', conj m} = conj(S_{j, m}); only one of each pair is solved.
-  std::vector<std::pair<int, int>> conj_pairs;
-  for (int j = 0; j < dim; ++j)
-    if (d.conj[static_cast<std::size_t>(j)] > j) conj_pairs.emplace_back(j, d.conj[static_cast<std::size_t>(j)]);
-  const std::vector<Eigen::Index> cmap = set.conjugate_map(conj_pairs);
-  const auto mirrored = [&](std::size_t b, Eigen::Index i) {  // solved as the conjugate of an earlier index
-    return d.options.conjugate_symmetry && forcings[b].harmonic == 0 && cmap[static_cast<std::size_t>(i)] < i;
-  };
-
-  const auto& M = d.sys.M;
-  const ShiftedSolverStats before_all = d.op->stats();
-  for (int k = 0; k <= order; ++k) {
-    const auto t_order = Clock::now();
-    const ShiftedSolverStats before = d.op->stats();
-    struct Item {
-      std::size_t forcing;
-      Eigen::Index index;
-      cd shift;
-      std::vector<int> J;
-      Eigen::VectorXcd b, c, mu_x;
-    };
-    std::vector<Item> items;
-    for (const Eigen::Index i : set.of_order(k)) {
-      const auto m = set.exponents(i);
-      cd lambda_m = 0;
-      for (int j = 0; j < dim; ++j) lambda_m += static_cast<double>(m[static_cast<std::size_t>(j)]) * d.lambda(j);
-      for (std::size_t b = 0; b < forcings.size(); ++b) {
-        if (mirrored(b, i)) continue;
-        const int h = forcings[b].harmonic;
-        Item it;
-        it.forcing = b;
-        it.index = i;
-        it.shift = lambda_m + cd(0, h * omega);
-        it.J = (k == 0 && h == 0) ? std::vector<int>{} : d.kept(lambda_m + cd(0, h * ref));
-        const ParametricResponse& X = out.responses[b];
-        // [D f(W0) X]_m.
-        Eigen::VectorXcd f = Eigen::VectorXcd::Zero(n);
-        if (composer && k >= 1) {
-          const auto t0 = Clock::now();
-          x_splittings(b, i, split);
-          composer->compose(x_index(b, i), split.pairs, split.triples, f);
-          nonlinearity_s += seconds_since(t0);
-        }
-        // mu_x, mu_v from lower orders.
-        Eigen::VectorXcd mu_x = Eigen::VectorXcd::Zero(n), mu_v = Eigen::VectorXcd::Zero(n);
-        for (const auto& [a, c] : diff[static_cast<std::size_t>(i)]) {
-          const auto ma = set.exponents(a);
-          for (int j = 0; j < dim; ++j) {
-            const double factor = ma[static_cast<std::size_t>(j)] + 1.0;
-            if (set.order(c) >= 2) {  // D X R0 with R0 nonlinear: X_{a + e_j}, |a + e_j| < |m|
-              const cd r0 = e.reduced()(j, c);
-              const Eigen::Index x = set.raised(a, j);
-              if (r0 != 0.0 && x >= 0 && x < S1) {
-                mu_x += (factor * r0) * X.w.col(x);
-                mu_v += (factor * r0) * X.u.col(x);
-              }
-            }
-            if (set.order(a) >= 1) {  // D W0 S with W0 nonlinear: w0_{a + e_j}, S_c with |c| < |m|
-              const cd s = X.R(j, c);
-              const Eigen::Index x = set.raised(a, j);
-              if (s != 0.0 && x >= 0) {
-                mu_x += (factor * s) * e.displacement().col(x);
-                mu_v += (factor * s) * e.velocity().col(x);
-              }
-            }
-          }
-        }
-        const cd L = it.shift;
-        const Eigen::VectorXcd Mmu_x = detail::multiply(M, mu_x);
-        it.b = power[b](i) * forcings[b].shape.cast<cd>() - f - d.op->damping(mu_x) - detail::multiply(M, mu_v) - L * Mmu_x;
-        it.c.resize(static_cast<Eigen::Index>(it.J.size()));
-        for (std::size_t a = 0; a < it.J.size(); ++a) it.c(static_cast<Eigen::Index>(a)) = -(d.phi.col(it.J[a]).transpose() * Mmu_x)(0);
-        it.mu_x = std::move(mu_x);
-        items.push_back(std::move(it));
-      }
-    }
-    // One factorisation and block solve per (shift, kept set), shared by every forcing.
-    // (an absolute floor of 1: the shift 0 of a constant forcing at p^0)
-    const std::vector<std::vector<std::size_t>> groups = detail::group_by_shift(items, 1.0);
-    const double held_mb = (static_cast<double>(nf * S1) * 2.0 * static_cast<double>(n) * sizeof(cd) +
-                            (composer ? static_cast<double>(composer->bytes()) : 0.0)) / kMb + e.displacement().size() * 2.0 * sizeof(cd) / kMb;
-    const int lanes = d.lanes_for(static_cast<int>(groups.size()), held_mb);
-    const std::vector<detail::BorderedSolver::Result> results =
-        d.solve_groups<Item>(items, groups, lanes, [&](const Item& first) {
-          return fmt::format("SSM eps-part, order {}, m = {}, harmonic {}", k, multi_index_text(set.exponents(first.index)),
-                             forcings[first.forcing].harmonic);
-        });
-    double order_error = 0;
-    for (std::size_t g = 0; g < groups.size(); ++g) {
-      const auto& result = results[g];
-      const Item& lead = items[groups[g].front()];
-      order_error = std::max(order_error, result.backward_error);
-      out.worst_solves.push_back({lead.shift, set.multi_index(lead.index), lead.J, result.backward_error, result.schur_rcond});
-      for (std::size_t a = 0; a < groups[g].size(); ++a) {
-        const Item& it = items[groups[g][a]];
-        ParametricResponse& X = out.responses[it.forcing];
-        X.w.col(it.index) = result.w.col(static_cast<Eigen::Index>(a));
-        Eigen::VectorXcd u = it.shift * X.w.col(it.index) + it.mu_x;
-        for (std::size_t q = 0; q < it.J.size(); ++q) {
-          const cd r = result.r(static_cast<Eigen::Index>(q), static_cast<Eigen::Index>(a));
-          X.R(it.J[q], it.index) = r;
-          u += r * d.phi.col(it.J[q]);
-        }
-        X.u.col(it.index) = u;
-      }
-    }
-    // The conjugates of the real forcings' solved indices.
-    for (const Item& it : items) {
-      const Eigen::Index ci = cmap[static_cast<std::size_t>(it.index)];
-      if (ci == it.index || !mirrored(it.forcing, ci)) continue;
-      ParametricResponse& X = out.responses[it.forcing];
-      X.w.col(ci) = X.w.col(it.index).conjugate();
-      X.u.col(ci) = X.u.col(it.index).conjugate();
-      for (int j = 0; j < dim; ++j) X.R(d.conj[static_cast<std::size_t>(j)], ci) = std::conj(X.R(j, it.index));
-    }
-    if (composer) {
-      const auto t0 = Clock::now();
-      for (const Item& it : items) {
-        ParametricResponse& X = out.responses[it.forcing];
-        composer->add(x_index(it.forcing, it.index), X.w.col(it.index));
-        const Eigen::Index ci = cmap[static_cast<std::size_t>(it.index)];
-        if (ci != it.index && mirrored(it.forcing, ci)) {
-          x_splittings(it.forcing, ci, split);
-          composer->add_conjugate(x_index(it.forcing, ci), x_index(it.forcing, it.index), X.w.col(ci), split.pairs, split.triples);
-        }
-      }
-      nonlinearity_s += seconds_since(t0);
-    }
-    out.statistics.max_backward_error = std::max(out.statistics.max_backward_error, order_error);
-    out.statistics.shifts += static_cast<long>(groups.size());
-    const ShiftedSolverStats work = d.op->stats().since(before);
-    d.progress(fmt::format("eps-part order {}: {} forcings x {} multi-indices, {} shifts, {} factorisations, {} solves, "
-                           "{:.2f} s on {} thread{}, backward error {:.1e}",
-                           k, forcings.size(), set.of_order(k).size(), groups.size(), work.factorizations,
-                           work.solves, seconds_since(t_order), lanes, lanes == 1 ? "" : "s", order_error));
+  // (shift floor 1: the shift 0 of a constant forcing at p^0)
+  detail::RecursionSetup setup = d.recursion_setup(set, d.conjugate_map(set), omega, ref, 1.0);
+  for (std::size_t b = 0; b < forcings.size(); ++b) {
+    const int h = forcings[b].harmonic;
+    ParametricResponse& X = out.responses[b];
+    setup.tables.push_back({&X.w, &X.R, &X.u, h, h == 0 ? static_cast<int>(b) : -1});
   }
+  const ShiftedSolverStats before_all = d.op->stats();
+  ParametricOrders orders(e, forcings, order, S1, out.responses, power, diff, composer.get(), x_splittings, d.sys.M, *d.op,
+                          d.phi, out, nonlinearity_s, d.options.progress);
+  detail::solve_order_by_order(setup, orders, *d.cohomological);
   const ShiftedSolverStats work = d.op->stats().since(before_all);
   ParametricPartStatistics& st = out.statistics;
   st.responses = static_cast<long>(forcings.size());
@@ -306,9 +319,7 @@ ParametricPart MechanicalSsmBuilder::parametric(const MechanicalSsm& e, const st
   st.solve_seconds = work.solve_seconds;
   st.nonlinearity_seconds = nonlinearity_s;
   st.seconds = seconds_since(t_start);
-  std::sort(out.worst_solves.begin(), out.worst_solves.end(),
-            [](const ShiftReport& a, const ShiftReport& b) { return a.backward_error > b.backward_error; });
-  if (out.worst_solves.size() > 8) out.worst_solves.resize(8);
+  detail::keep_worst(out.worst_solves);
   return out;
 }
 

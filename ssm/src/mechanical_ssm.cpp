@@ -28,12 +28,133 @@ namespace ssmkit::ssm {
 
 using detail::cd;
 using detail::kMb;
-using detail::multi_index_text;
 
 namespace {
 void check_strain_form(const MechanicalSystem& system, const StrainForm& sf) {
   ssmkit::check_strain_form(system.M, system.C, system.K, sf, "MechanicalSsmOptions.strain");
 }
+
+/// The autonomous SSM as levels of the order recursion: orders 2..P, one table (w, u, R); the
+/// right-hand sides from the force composition [f∘W]_m and the mixed [DW R]_m terms of lower
+/// orders; after each order its coefficients join the composition and its statistics are kept.
+class AutonomousOrders final : public detail::RecursionProblem {
+ public:
+  struct Tables {
+    const Eigen::MatrixXcd &w, &u, &R;
+  };
+  AutonomousOrders(const MultiIndexSet& set, int order, Tables tables, const std::vector<Splittings>& split,
+                   ForceComposer* composer, const Eigen::SparseMatrix<double>& M, const detail::ShiftedOperator& op,
+                   const Eigen::MatrixXcd& phi, double coefficients_mb, std::vector<OrderStatistics>& stats,
+                   std::vector<ShiftReport>& worst, const std::function<void(const std::string&)>& progress)
+      : set_(set), order_(order), t_(tables), split_(split), composer_(composer), M_(M), op_(op), phi_(phi),
+        coefficients_mb_(coefficients_mb), stats_(stats), worst_(worst), progress_(progress) {}
+
+  [[nodiscard]] int levels() const override { return order_ - 1; }
+  [[nodiscard]] std::vector<Eigen::Index> level(int l) const override {
+    const auto range = set_.of_order(l + 2);
+    return {range.begin(), range.end()};
+  }
+  void tables_of(Eigen::Index /*i*/, std::vector<int>& tables) const override { tables.assign(1, 0); }
+  [[nodiscard]] double held_mb() const override { return coefficients_mb_; }
+  [[nodiscard]] std::string describe(const detail::Equation& e) const override {
+    return "SSM order " + std::to_string(set_.order(e.index)) + ", m = " + detail::multi_index_text(set_.exponents(e.index));
+  }
+
+  void begin_level(int l) override {
+    t_order_ = Clock::now();
+    before_ = op_.stats();
+    st_ = OrderStatistics{};
+    st_.order = l + 2;
+  }
+
+  void assemble(std::span<detail::Equation> equations) override {
+    const int dim = static_cast<int>(phi_.cols());
+    for (detail::Equation& eq : equations) {
+      const Eigen::Index i = eq.index;
+      const Splittings& s = split_[static_cast<std::size_t>(i)];
+      // Force composition [f∘W]_m.
+      Eigen::VectorXcd f = Eigen::VectorXcd::Zero(phi_.rows());
+      if (composer_) {
+        const auto t0 = Clock::now();
+        composer_->compose(i, s.pairs, s.triples, f);
+        st_.nonlinearity_seconds += seconds_since(t0);
+      }
+      // Mixed [DW R]_m terms: a = a' + e_j with |a| >= 2, R_b with |b| >= 2, a' + b = m.
+      Eigen::VectorXcd mu_x = Eigen::VectorXcd::Zero(phi_.rows()), mu_v = Eigen::VectorXcd::Zero(phi_.rows());
+      for (const auto& [ap, b] : s.pairs) {
+        if (b <= dim) continue;  // R of order 1 belongs to the L W_m term
+        for (int j = 0; j < dim; ++j) {
+          const cd rb = t_.R(j, b);
+          if (rb == 0.0) continue;
+          const Eigen::Index a = set_.raised(ap, j);
+          if (a < 0) continue;
+          const double factor = set_.exponents(ap)[static_cast<std::size_t>(j)] + 1.0;
+          mu_x += (factor * rb) * t_.w.col(a);
+          mu_v += (factor * rb) * t_.u.col(a);
+        }
+      }
+      detail::second_order_right_hand_sides(eq, 0, nullptr, f, std::move(mu_x), mu_v, M_, op_, phi_);
+    }
+  }
+
+  void end_level(int /*l*/, const detail::LevelOutcome& out) override {
+    OrderStatistics& st = st_;
+    const int k = st.order;
+    st.coefficients = static_cast<long>(set_.of_order(k).size());
+    st.solved = static_cast<long>(out.equations.size());
+    st.shifts = static_cast<long>(out.groups.size());
+    st.threads = out.lanes;
+    st.max_backward_error = out.max_backward_error;
+    st.refinement_steps = out.max_steps;
+    out.report(set_, worst_);
+    // The new coefficients join the composition of later orders.
+    if (composer_) {
+      const auto t0 = Clock::now();
+      for (const detail::Equation& eq : out.equations) {
+        composer_->add(eq.index, t_.w.col(eq.index));
+        if (eq.mirror >= 0) {
+          const Splittings& s = split_[static_cast<std::size_t>(eq.mirror)];
+          composer_->add_conjugate(eq.mirror, eq.index, t_.w.col(eq.mirror), s.pairs, s.triples);
+        }
+      }
+      st.nonlinearity_seconds += seconds_since(t0);
+    }
+    const ShiftedSolverStats work = op_.stats().since(before_);
+    st.factorizations = work.factorizations;
+    st.solves = work.solves;
+    st.rhs_columns = work.rhs_columns;
+    st.factor_seconds = work.factor_seconds;
+    st.solve_seconds = work.solve_seconds;
+    st.seconds = seconds_since(t_order_);
+    st.memory_mb = (static_cast<double>(set_.up_to_order(k).size()) * 2.0 * static_cast<double>(phi_.rows()) * sizeof(cd) +
+                    (composer_ ? static_cast<double>(composer_->bytes()) : 0.0)) / kMb;
+    if (progress_)
+      progress_(fmt::format("order {}: {} coefficients ({} solved), {} shifts, {} factorisations, {} solves, {:.2f} s on {} "
+                            "thread{} (work: factor {:.2f} s, solve {:.2f} s, nonlinearity {:.2f} s; {:.2f}x the serial "
+                            "factor+solve limit), backward error {:.1e}, {:.0f} MB",
+                            k, st.coefficients, st.solved, st.shifts, st.factorizations, st.solves, st.seconds, st.threads,
+                            st.threads == 1 ? "" : "s", st.factor_seconds, st.solve_seconds, st.nonlinearity_seconds,
+                            st.overhead_ratio(), st.max_backward_error, st.memory_mb));
+    stats_.push_back(st);
+  }
+
+ private:
+  const MultiIndexSet& set_;
+  int order_;
+  Tables t_;
+  const std::vector<Splittings>& split_;
+  ForceComposer* composer_;
+  const Eigen::SparseMatrix<double>& M_;
+  const detail::ShiftedOperator& op_;
+  const Eigen::MatrixXcd& phi_;
+  double coefficients_mb_;
+  std::vector<OrderStatistics>& stats_;
+  std::vector<ShiftReport>& worst_;
+  const std::function<void(const std::string&)>& progress_;
+  Clock::time_point t_order_;
+  ShiftedSolverStats before_;
+  OrderStatistics st_;
+};
 }  // namespace
 
 void MechanicalSsmOptions::validate() const {
@@ -251,6 +372,7 @@ MechanicalSsmBuilder::MechanicalSsmBuilder(const MechanicalSystem& system, const
     if (std::abs(d.lambda(j)) < std::abs(slowest)) slowest = d.lambda(j);
   d.op.emplace(system.K, d.C, system.M, d.options.strain, slowest, so);  // d.options and d.C outlive d.op
   d.bordered.emplace(system.M, *d.op, d.lambda, d.phi, d.options.solve_tolerance, d.options.refinement_steps);
+  d.cohomological.emplace(*d.op, *d.bordered, d.options);
 }
 
 MechanicalSsmBuilder::~MechanicalSsmBuilder() = default;
@@ -303,7 +425,7 @@ MechanicalSsm MechanicalSsmBuilder::compute() {
                            "outer resonances above are not checked (compute more modes)",
                            report.covered_frequency, report.needed_frequency));
   if (report.outer.resonant()) {
-    std::string msg = "outer resonance up to order " + std::to_string(P) + ":";
+    std::string msg = fmt::format("outer resonance up to order {}:", P);
     for (const auto& i : report.outer.items)
       if (i.violation) msg += " " + i.describe() + ";";
     throw Error(msg + " add the resonant mode to the master set, lower the order, or accept it by lowering "
@@ -344,10 +466,7 @@ MechanicalSsm MechanicalSsmBuilder::compute() {
   e.u_ = Eigen::MatrixXcd::Zero(n, S);
   e.R_ = Eigen::MatrixXcd::Zero(dim, S);
 
-  std::vector<std::pair<int, int>> conj_pairs;
-  for (int j = 0; j < dim; ++j)
-    if (d.conj[static_cast<std::size_t>(j)] > j) conj_pairs.emplace_back(j, d.conj[static_cast<std::size_t>(j)]);
-  const std::vector<Eigen::Index> cmap = set.conjugate_map(conj_pairs);
+  const std::vector<Eigen::Index> cmap = d.conjugate_map(set);
 
   // Splittings of every multi-index: ordered pairs (a, b), a + b = m, and triples, non-constant.
   std::vector<Splittings> split(static_cast<std::size_t>(S));
@@ -370,127 +489,12 @@ MechanicalSsm MechanicalSsmBuilder::compute() {
     e.stats_.push_back(first);
   }
 
-  const auto& M = d.sys.M;
-  for (int k = 2; k <= P; ++k) {
-    const auto t_order = Clock::now();
-    const ShiftedSolverStats before = d.op->stats();
-    OrderStatistics st;
-    st.order = k;
-    // Representatives of this order and their right-hand sides.
-    struct Item {
-      Eigen::Index index;
-      cd shift;
-      std::vector<int> J;
-      Eigen::VectorXcd b, c, mu_x;
-    };
-    std::vector<Item> items;
-    for (const Eigen::Index i : set.of_order(k)) {
-      ++st.coefficients;
-      if (opt.conjugate_symmetry && cmap[static_cast<std::size_t>(i)] < i) continue;  // the conjugate of an earlier one
-      Item it;
-      it.index = i;
-      const auto m = set.exponents(i);
-      for (int j = 0; j < dim; ++j) it.shift += static_cast<double>(m[static_cast<std::size_t>(j)]) * d.lambda(j);
-      it.J = d.kept(it.shift);
-      // Force composition [f∘W]_m.
-      Eigen::VectorXcd f = Eigen::VectorXcd::Zero(n);
-      if (composer) {
-        const auto t0 = Clock::now();
-        composer->compose(i, split[static_cast<std::size_t>(i)].pairs, split[static_cast<std::size_t>(i)].triples, f);
-        st.nonlinearity_seconds += seconds_since(t0);
-      }
-      // Mixed [DW R]_m terms: a = a' + e_j with |a| >= 2, R_b with |b| >= 2, a' + b = m.
-      Eigen::VectorXcd mu_x = Eigen::VectorXcd::Zero(n), mu_v = Eigen::VectorXcd::Zero(n);
-      for (const auto& [ap, b] : split[static_cast<std::size_t>(i)].pairs) {
-        if (b <= dim) continue;  // R of order 1 belongs to the L W_m term
-        for (int j = 0; j < dim; ++j) {
-          const cd rb = e.R_(j, b);
-          if (rb == 0.0) continue;
-          const Eigen::Index a = set.raised(ap, j);
-          if (a < 0) continue;
-          const double factor = set.exponents(ap)[static_cast<std::size_t>(j)] + 1.0;
-          mu_x += (factor * rb) * e.w_.col(a);
-          mu_v += (factor * rb) * e.u_.col(a);
-        }
-      }
-      const cd L = it.shift;
-      const Eigen::VectorXcd Mmu_x = detail::multiply(M, mu_x);
-      it.b = -f - d.op->damping(mu_x) - detail::multiply(M, mu_v) - L * Mmu_x;
-      it.c.resize(static_cast<Eigen::Index>(it.J.size()));
-      for (std::size_t a = 0; a < it.J.size(); ++a) it.c(static_cast<Eigen::Index>(a)) = -(d.phi.col(it.J[a]).transpose() * Mmu_x)(0);
-      it.mu_x = std::move(mu_x);
-      items.push_back(std::move(it));
-    }
-    st.solved = static_cast<long>(items.size());
-    // Group by (shift, kept set): one factorisation and one block solve each.
-    const std::vector<std::vector<std::size_t>> groups = detail::group_by_shift(items);
-    st.shifts = static_cast<long>(groups.size());
-    // The groups are independent (their right-hand sides come from lower orders only): each
-    // lane (a sibling ShiftedSolver on its own thread) takes the next group.
-    const int lanes = d.lanes_for(static_cast<int>(groups.size()), estimated_memory_mb());
-    st.threads = lanes;
-    std::vector<detail::BorderedSolver::Result> results =
-        d.solve_groups<Item>(items, groups, lanes, [&](const Item& first) {
-          return "SSM order " + std::to_string(k) + ", m = " + multi_index_text(set.exponents(first.index));
-        });
-    for (std::size_t g = 0; g < groups.size(); ++g) {
-      const std::vector<std::size_t>& group = groups[g];
-      const detail::BorderedSolver::Result& result = results[g];
-      const cd s = items[group.front()].shift;
-      st.max_backward_error = std::max(st.max_backward_error, result.backward_error);
-      st.refinement_steps = std::max(st.refinement_steps, result.steps);
-      e.worst_.push_back({s, set.multi_index(items[group.front()].index), items[group.front()].J, result.backward_error, result.schur_rcond});
-      for (std::size_t a = 0; a < group.size(); ++a) {
-        const Item& it = items[group[a]];
-        const Eigen::Index i = it.index;
-        e.w_.col(i) = result.w.col(static_cast<Eigen::Index>(a));
-        Eigen::VectorXcd u = s * e.w_.col(i) + it.mu_x;
-        for (std::size_t q = 0; q < it.J.size(); ++q) {
-          const cd r = result.r(static_cast<Eigen::Index>(q), static_cast<Eigen::Index>(a));
-          e.R_(it.J[q], i) = r;
-          u += r * d.phi.col(it.J[q]);
-        }
-        e.u_.col(i) = u;
-        const Eigen::Index ci = cmap[static_cast<std::size_t>(i)];
-        if (ci != i && opt.conjugate_symmetry) {
-          e.w_.col(ci) = e.w_.col(i).conjugate();
-          e.u_.col(ci) = e.u_.col(i).conjugate();
-          for (int j = 0; j < dim; ++j) e.R_(d.conj[static_cast<std::size_t>(j)], ci) = std::conj(e.R_(j, i));
-        }
-      }
-    }
-    results.clear();
-    // The new coefficients join the composition of later orders.
-    if (composer) {
-      const auto t0 = Clock::now();
-      for (const auto& it : items) {
-        composer->add(it.index, e.w_.col(it.index));
-        const Eigen::Index ci = cmap[static_cast<std::size_t>(it.index)];
-        if (ci != it.index && opt.conjugate_symmetry)
-          composer->add_conjugate(ci, it.index, e.w_.col(ci), split[static_cast<std::size_t>(ci)].pairs, split[static_cast<std::size_t>(ci)].triples);
-      }
-      st.nonlinearity_seconds += seconds_since(t0);
-    }
-    const ShiftedSolverStats work = d.op->stats().since(before);
-    st.factorizations = work.factorizations;
-    st.solves = work.solves;
-    st.rhs_columns = work.rhs_columns;
-    st.factor_seconds = work.factor_seconds;
-    st.solve_seconds = work.solve_seconds;
-    st.seconds = seconds_since(t_order);
-    st.memory_mb = (static_cast<double>(set.up_to_order(k).size()) * 2.0 * static_cast<double>(n) * sizeof(cd) +
-                    (composer ? static_cast<double>(composer->bytes()) : 0.0)) / kMb;
-    d.progress(fmt::format("order {}: {} coefficients ({} solved), {} shifts, {} factorisations, {} solves, {:.2f} s on {} "
-                           "thread{} (work: factor {:.2f} s, solve {:.2f} s, nonlinearity {:.2f} s; {:.2f}x the serial "
-                           "factor+solve limit), backward error {:.1e}, {:.0f} MB",
-                           k, st.coefficients, st.solved, st.shifts, st.factorizations, st.solves, st.seconds, st.threads,
-                           st.threads == 1 ? "" : "s", st.factor_seconds, st.solve_seconds, st.nonlinearity_seconds,
-                           st.overhead_ratio(), st.max_backward_error, st.memory_mb));
-    e.stats_.push_back(st);
-  }
-  // Keep only the worst few solves for the report.
-  std::sort(e.worst_.begin(), e.worst_.end(), [](const ShiftReport& a, const ShiftReport& b) { return a.backward_error > b.backward_error; });
-  if (e.worst_.size() > 8) e.worst_.resize(8);
+  detail::RecursionSetup setup = d.recursion_setup(set, cmap, 0, 0, 0);
+  setup.tables.push_back({&e.w_, &e.R_, &e.u_, 0, 0});
+  AutonomousOrders orders(set, P, {e.w_, e.u_, e.R_}, split, composer.get(), d.sys.M, *d.op, d.phi, estimate, e.stats_,
+                          e.worst_, d.options.progress);
+  detail::solve_order_by_order(setup, orders, *d.cohomological);
+  detail::keep_worst(e.worst_);  // only the worst few solves for the report
   return e;
 }
 
@@ -517,13 +521,10 @@ ForcedPart MechanicalSsmBuilder::forced(const PeriodicLoad& load, double omega, 
     const Eigen::MatrixXcd b = load.coefficients.col(h);
     const Eigen::MatrixXcd c = Eigen::MatrixXcd::Zero(static_cast<Eigen::Index>(J.size()), 1);
     const auto result = d.bordered->solve(s, J, b, c, fmt::format("forced SSM part, harmonic {} at Omega = {:.6g} rad/s", k, omega));
-    out.w.col(h) = result.w.col(0);
-    Eigen::VectorXcd u = s * out.w.col(h);
-    for (std::size_t q = 0; q < J.size(); ++q) {
-      out.R(J[q], h) = result.r(static_cast<Eigen::Index>(q), 0);
-      u += result.r(static_cast<Eigen::Index>(q), 0) * d.phi.col(J[q]);
-    }
-    out.u.col(h) = u;
+    detail::Equation eq;
+    eq.shift = s;
+    eq.J = J;
+    detail::store_solution({&out.w, &out.R, &out.u}, h, eq, s, result, 0, &d.phi);
     out.solves.push_back({s, {}, J, result.backward_error, result.schur_rcond});
   }
   d.op->clear();
