@@ -427,7 +427,7 @@ MechanicalSsm MechanicalSsmBuilder::compute() {
   if (report.outer.resonant()) {
     std::string msg = fmt::format("outer resonance up to order {}:", P);
     for (const auto& i : report.outer.items)
-      if (i.violation) msg += " " + i.describe() + ";";
+      if (i.violation) msg += fmt::format(" {};", i.describe());
     throw Error(msg + " add the resonant mode to the master set, lower the order, or accept it by lowering "
                       "resonance.resonance_tolerance");
   }
