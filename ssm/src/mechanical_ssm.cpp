@@ -10,6 +10,7 @@
 #include <ssmkit/core/splittings.hpp>
 
 #include "mechanical_ssm_impl.hpp"
+#include "resonance_scan.hpp"
 
 #include <fmt/format.h>
 
@@ -236,24 +237,20 @@ MechanicalResonanceReport check_mechanical_resonance(const MechanicalSpectrum& s
   r.needed_frequency = order * fastest;
   r.covered_frequency = spectrum.covered_frequency;
   r.complete = r.covered_frequency >= r.needed_frequency * (1 + options.near_resonance_tolerance);
-  const MultiIndexSet set(d, order);
-  for (Eigen::Index i = 0; i < set.size(); ++i) {
-    if (set.order(i) < 2) continue;
-    const std::vector<int> m = set.multi_index(i);
-    cd L = 0;
-    for (int j = 0; j < d; ++j) L += static_cast<double>(m[static_cast<std::size_t>(j)]) * spectrum.eigenvalues(master[static_cast<std::size_t>(j)]);
-    for (Eigen::Index l = 0; l < spectrum.eigenvalues.size(); ++l) {
-      const cd target = spectrum.eigenvalues(l);
-      const double dist = std::abs(L - target) / std::abs(target);
-      if (is_master[static_cast<std::size_t>(l)]) {
-        if (dist <= options.near_resonance_tolerance) r.inner.push_back({m, 0, static_cast<int>(l), L, target, dist, false, false});
-        continue;
-      }
-      r.outer.min_relative_distance = std::min(r.outer.min_relative_distance, dist);
-      if (dist <= options.near_resonance_tolerance)
-        r.outer.items.push_back({m, 0, static_cast<int>(l), L, target, dist, dist <= options.resonance_tolerance, false});
-    }
-  }
+  Eigen::VectorXcd master_lambda(d);
+  for (int j = 0; j < d; ++j) master_lambda(j) = spectrum.eigenvalues(master[static_cast<std::size_t>(j)]);
+  std::vector<int> every(static_cast<std::size_t>(spectrum.eigenvalues.size()));
+  std::iota(every.begin(), every.end(), 0);
+  detail::scan_resonances(master_lambda, order, 0, 0, spectrum.eigenvalues, every,
+                          [&](const std::vector<int>& m, int, int, cd L, int l, cd target, double dist) {
+                            if (is_master[static_cast<std::size_t>(l)]) {
+                              if (dist <= options.near_resonance_tolerance) r.inner.push_back({m, 0, l, L, target, dist, false, false});
+                              return;
+                            }
+                            r.outer.min_relative_distance = std::min(r.outer.min_relative_distance, dist);
+                            if (dist <= options.near_resonance_tolerance)
+                              r.outer.items.push_back({m, 0, l, L, target, dist, dist <= options.resonance_tolerance, false});
+                          });
   return r;
 }
 

@@ -1,7 +1,8 @@
 #include <ssmkit/ssm/spectrum.hpp>
 
 #include <ssmkit/core/error.hpp>
-#include <ssmkit/core/multi_index_set.hpp>
+
+#include "resonance_scan.hpp"
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
@@ -198,27 +199,15 @@ ResonanceReport check_nonresonance(const Spectrum& spectrum, const MasterSubspac
   r.max_harmonic = max_harmonic;
   r.omega = omega;
   r.min_relative_distance = std::numeric_limits<double>::infinity();
-  const int d = master.dimension();
-  const MultiIndexSet set(d, order);
-  for (Eigen::Index i = 0; i < set.size(); ++i) {
-    const std::vector<int> m = set.multi_index(i);
-    const int k = set.order(i);
-    cd lam = 0;
-    for (int j = 0; j < d; ++j) lam += static_cast<double>(m[static_cast<std::size_t>(j)]) * master.eigenvalues(j);
-    for (int h = -max_harmonic; h <= max_harmonic; ++h) {
-      if (k < 2 && h == 0) continue;  // the linear part: no cohomological equation
-      const cd s = lam + cd(0.0, h * omega);
-      for (int l : master.outer) {
-        const cd target = spectrum.eigenvalues(l);
-        const double dist = std::abs(s - target) / std::abs(target);
-        r.min_relative_distance = std::min(r.min_relative_distance, dist);
-        const bool real_part = h == 0 && k <= master.spectral_quotient &&
-                               std::abs(s.real() - target.real()) <= options.resonance_tolerance * std::abs(target.real());
-        if (dist <= options.near_resonance_tolerance || real_part)
-          r.items.push_back({m, h, l, s, target, dist, dist <= options.resonance_tolerance, real_part});
-      }
-    }
-  }
+  detail::scan_resonances(master.eigenvalues, order, max_harmonic, omega, spectrum.eigenvalues, master.outer,
+                          [&](const std::vector<int>& m, int k, int h, cd s, int l, cd target, double dist) {
+                            r.min_relative_distance = std::min(r.min_relative_distance, dist);
+                            const bool real_part = h == 0 && k <= master.spectral_quotient &&
+                                                   std::abs(s.real() - target.real()) <=
+                                                       options.resonance_tolerance * std::abs(target.real());
+                            if (dist <= options.near_resonance_tolerance || real_part)
+                              r.items.push_back({m, h, l, s, target, dist, dist <= options.resonance_tolerance, real_part});
+                          });
   return r;
 }
 
@@ -226,7 +215,7 @@ void require_nonresonant(const ResonanceReport& report) {
   if (!report.resonant()) return;
   std::string msg = "resonant spectrum for the requested order " + std::to_string(report.order) + ":";
   for (const auto& i : report.items)
-    if (i.violation) msg += " " + i.describe() + ";";
+    if (i.violation) msg.append(" ").append(i.describe()).append(";");
   msg += " lower the order or change the master subspace";
   throw Error(msg);
 }
