@@ -1,12 +1,12 @@
 """The Python package against the command-line tool and against independent references.
 
-Run by CTest (tests/CMakeLists.txt: python.pytest) with PYTHONPATH on build/python and SSMKIT_CLI,
-SSMKIT_SOURCE_DIR, SSMKIT_TEST_OUTPUT_DIR in the environment.
+Run by CTest (tests/CMakeLists.txt: python.test_*, one entry per file) with PYTHONPATH on
+build/python and SSMKIT_CLI, SSMKIT_SOURCE_DIR, SSMKIT_TEST_OUTPUT_DIR in the environment.
 """
+import ast
+import inspect
 import json
-import math
 import os
-import re
 import signal
 import subprocess
 import threading
@@ -18,57 +18,7 @@ import scipy.linalg
 
 import ssmkit
 
-SOURCE = os.environ["SSMKIT_SOURCE_DIR"]
-OUTPUT = os.environ["SSMKIT_TEST_OUTPUT_DIR"]
-CLI = os.environ["SSMKIT_CLI"]
-BEAM = os.path.join(SOURCE, "data/configs/ssmtool-vonkarman-beam.yaml")
-# Keys that measure this run (time, memory), not its mathematics: the rule of the tool's own
-# before/after comparisons (a key's unit suffix says what it is).
-VOLATILE = re.compile(r"(_s|seconds|wall_time_s|peak_rss_mb|memory_mb|_mb|overhead_ratio|_cpu_s)$")
-
-
-def volatile(key):
-    return VOLATILE.search(key) is not None
-
-
-def compare(a, b, path="results"):
-    """Structure exact; numbers equal to 1e-9 of their scale: two processes differ by rounding only
-    (their heaps differ, so the order of some reductions does: measured ~1e-13)."""
-    if isinstance(a, dict):
-        assert isinstance(b, dict), path
-        keys_a = {k for k in a if not volatile(k)}
-        keys_b = {k for k in b if not volatile(k)}
-        assert keys_a == keys_b, f"{path}: keys differ: {sorted(keys_a ^ keys_b)}"
-        for k in keys_a:
-            compare(a[k], b[k], f"{path}.{k}")
-    elif isinstance(a, list):
-        assert isinstance(b, list) and len(a) == len(b), f"{path}: lengths {len(a)} vs {len(b) if isinstance(b, list) else b}"
-        scale = max((abs(x) for x in a if isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x)), default=1.0)
-        for i, (x, y) in enumerate(zip(a, b)):
-            if isinstance(x, (int, float)) and not isinstance(x, bool) and isinstance(y, (int, float)):
-                assert x == y or abs(x - y) <= 1e-9 * max(scale, abs(x)), f"{path}[{i}]: {x} vs {y}"
-            else:
-                compare(x, y, f"{path}[{i}]")
-    elif isinstance(a, float) and isinstance(b, (int, float)):
-        assert a == b or abs(a - b) <= 1e-9 * max(abs(a), abs(b)), f"{path}: {a} vs {b}"
-    else:
-        assert a == b, f"{path}: {a!r} vs {b!r}"
-
-
-def test_run_ssm_gives_the_command_line_tools_results():
-    sets = ["ssm.validation.frequencies=1", "ssm.validation.periods=4"]
-    cli_out = os.path.join(OUTPUT, "python-cli-beam")
-    py_out = os.path.join(OUTPUT, "python-py-beam")
-    subprocess.run([CLI, "ssm", BEAM, "--out", cli_out, "--no-plots"] + [a for s in sets for a in ("--set", s)],
-                   check=True, capture_output=True)
-    with open(os.path.join(cli_out, "results.json")) as f:
-        cli = json.load(f)
-    py = ssmkit.run_ssm(BEAM, overrides=sets, out=py_out)
-    with open(os.path.join(py_out, "results.json")) as f:
-        written = json.load(f)
-    assert py == written  # the returned dict is the file
-    assert py["complete"] is True
-    compare(cli, py)
+from reference import BEAM, OUTPUT, SOURCE
 
 
 def test_model_matrices_and_modes_against_a_dense_eigen_solve():
@@ -102,17 +52,6 @@ def test_force_is_a_cubic_polynomial_with_no_linear_part():
     assert np.all(f(np.zeros(model.dof)) == 0)
 
 
-def test_bad_input_raises_ssmkit_error_with_the_tools_message():
-    with pytest.raises(ssmkit.Error, match="mesh.elements"):
-        ssmkit.load_model(BEAM, overrides={"mesh.elements": -3})
-    with pytest.raises(ssmkit.Error, match="no_such_key"):
-        ssmkit.run_ssm(BEAM, overrides={"ssm.no_such_key": 1}, out=os.path.join(OUTPUT, "python-bad"))
-    with pytest.raises(ssmkit.Error):
-        ssmkit.load_model(os.path.join(OUTPUT, "no-such-config.yaml"))
-    with pytest.raises(ssmkit.Error, match="count"):
-        ssmkit.load_model(BEAM).modes(0)
-
-
 def test_ctrl_c_raises_keyboard_interrupt_at_the_next_stage_and_keeps_python_handlers():
     # A job long enough that SIGINT after 0.3 s arrives before its end (assembly, spectrum and SSM
     # of 10,000 elements to O(7) take over a second even on a quiet fast machine); the job stops at
@@ -131,24 +70,36 @@ def test_ctrl_c_raises_keyboard_interrupt_at_the_next_stage_and_keeps_python_han
     assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
 
 
-def current_rss_mb():
-    with open("/proc/self/statm") as f:
-        return int(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE") / 2**20
+def test_ctrl_c_stops_a_library_call_at_its_next_stage():
+    # ssm_study holds no tool handler: Python's own SIGINT handler sets its flag while the C++
+    # stages run without the GIL, and the next stage boundary raises Python's KeyboardInterrupt.
+    # 10,000 elements to O(7): the spectrum and the SSM take over a second, SIGINT comes at 0.3 s.
+    model = ssmkit.load_model(BEAM, {"mesh.elements": 10000})
+    timer = threading.Timer(0.3, lambda: os.kill(os.getpid(), signal.SIGINT))
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        ssmkit.ssm_study(model, orders=[7], validation={"frequencies": 0, "free_decay": False})
+    timer.join()
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    # The package is usable afterwards.
+    assert ssmkit.load_model(BEAM).modes(1)["frequencies_rad_s"][0] > 0
 
 
-def test_repeated_models_are_freed():
-    overrides = {"mesh.elements": 20000}  # 60,000 DOF: K, M, C and the force hold ~ 20 MB
-    model = ssmkit.load_model(BEAM, overrides)
-    size = sum(a.data.nbytes + a.indices.nbytes for a in (model.K, model.M, model.C)) / 2**20
-    del model
-    before = current_rss_mb()
-    for _ in range(8):
-        m = ssmkit.load_model(BEAM, overrides)
-        _ = m.K
-        del m
-    growth = current_rss_mb() - before
-    # Eight leaked models would hold >= 8 x size; allocator caching keeps a few MB at most.
-    assert growth < 2 * size, f"RSS grew {growth:.1f} MB over 8 loads of a {size:.1f} MB model"
+def test_ctrl_c_inside_a_python_force_is_keyboard_interrupt_not_an_error():
+    # The System's checks call the force about ten times (0.1 s each here) in the calling thread,
+    # with no stage boundary in between: SIGINT at 0.3 s interrupts the callable itself, and the
+    # KeyboardInterrupt raised there comes out as itself, not as an ssmkit.Error of a failed call.
+    model = ssmkit.load_model(BEAM)
+
+    def slow_force(x):
+        time.sleep(0.1)
+        return model.force(x)
+
+    timer = threading.Timer(0.3, lambda: os.kill(os.getpid(), signal.SIGINT))
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        ssmkit.System(model.M, model.K, force=slow_force)
+    timer.join()
 
 
 def test_example_beam_backbone_runs_and_draws_its_figure():
@@ -162,49 +113,6 @@ def test_example_beam_backbone_runs_and_draws_its_figure():
         r = json.load(f)
     # The full model's forced steady states agree with the O(7) ROM (the tool's own check).
     assert all(v["relative_error"] < 0.01 for v in r["validation"]["forced_steady_states"] if v["inside_trusted_domain"])
-
-
-def gammas(study):
-    return np.array([complex(g["re"], g["im"]) for g in study.results["normal_form_gamma"]])
-
-
-def test_a_system_from_arrays_with_a_python_force_gives_the_built_models_ssm():
-    model = ssmkit.load_model(BEAM)
-    # The config's Rayleigh damping (damping: {alpha: 0, beta: 1.4285714285714286e-4}).
-    system = ssmkit.System(model.M, model.K, rayleigh=(0.0, 1.4285714285714286e-4), force=model.force, loads=model.loads,
-                           load_names=model.load_names, outputs=model.outputs, output_names=model.output_names,
-                           amplitude_scale=1e-3)
-    forcing = {"load": 0, "eps": 5e-4, "omega_range": (0.9, 1.1)}
-    no_check = {"frequencies": 0, "free_decay": False}
-    built = ssmkit.ssm_study(model, orders=[3, 5], forcing=forcing, validation=no_check)
-    blind = ssmkit.ssm_study(system, orders=[3, 5], forcing=forcing, validation=no_check)
-    assert system.force_calls > 0
-    # The same K, M, C and force, the force only through its evaluations (exact polarisation of a
-    # cubic), but the assembled K where the built model solves in strain form: the solves may differ
-    # by eps cond(K) (~1e-9 for this 10-element strip); measured 2e-13 and 1.7e-12 on gamma_1, gamma_2.
-    np.testing.assert_allclose(gammas(blind), gammas(built), rtol=1e-9)
-    # W(p) at a point of the backbone: real for conjugate p, the same displacement.
-    p = np.array([1e-3 * np.exp(0.4j), 1e-3 * np.exp(-0.4j)])
-    w_built, w_blind = built.displacement_at(p), blind.displacement_at(p)
-    assert np.abs(w_built.imag).max() <= 1e-12 * np.abs(w_built).max()
-    np.testing.assert_allclose(w_blind.real, w_built.real, atol=1e-9 * np.abs(w_built).max())
-    assert built.results["frc"] and blind.results["frc"]
-
-
-def test_a_python_force_that_fails_is_an_error_naming_the_call():
-    model = ssmkit.load_model(BEAM)
-
-    def broken(x):
-        if np.abs(x).max() > 1.0:
-            raise ValueError("element 7 inverted")
-        return model.force(x)
-
-    with pytest.raises(ssmkit.Error, match="element 7 inverted"):
-        system = ssmkit.System(model.M, model.K, force=broken, force_step=10.0)
-    with pytest.raises(ssmkit.Error, match="an array of N"):
-        ssmkit.System(model.M, model.K, force=lambda x: x[:3] ** 2)
-    with pytest.raises(ssmkit.Error, match="linear part"):
-        ssmkit.System(model.M, model.K, force=lambda x: model.force(x) + model.K @ x)
 
 
 def test_example_duffing_chain_reduces_a_python_model_and_checks_it_on_the_full_model():
@@ -237,4 +145,49 @@ def test_integrate_a_linear_oscillator_against_its_closed_form_with_a_python_for
     exact = xp + np.exp(-zeta * w * times) * (a * np.cos(wd * times) + b * np.sin(wd * times))
     # BDF at rtol 1e-10: the global error stays ~1e-8 of the amplitude over ~5 periods.
     assert np.abs(r["x"][0] - exact).max() < 1e-7 * np.abs(exact).max()
-    assert not r["x"].flags["OWNDATA"]  # a view of the integrator's result, not a copy
+    # x and v are views of the integrator's one result (its states' top and bottom rows), not copies.
+    assert not r["x"].flags["OWNDATA"] and not r["v"].flags["OWNDATA"]
+    assert r["x"].base is r["v"].base is r["times"].base
+    # The velocity is the displacement's derivative (central differences on dt = 0.05: (W dt)^2 / 6 ~ 1e-3).
+    dt = times[1] - times[0]
+    np.testing.assert_allclose((r["x"][0, 2:] - r["x"][0, :-2]) / (2 * dt), r["v"][0, 1:-1], rtol=0, atol=3e-3 * np.abs(r["v"]).max())
+
+
+def test_long_calls_release_the_gil():
+    # A Python thread counts while ssm_study runs on a built model (no Python callable inside): with
+    # the GIL held for the call it could not run at all until the call returned.
+    model = ssmkit.load_model(BEAM, {"mesh.elements": 3000})
+    ticks = []
+    done = threading.Event()
+
+    def count():
+        while not done.is_set():
+            ticks.append(time.monotonic())
+            time.sleep(0.005)
+
+    thread = threading.Thread(target=count)
+    start = time.monotonic()
+    thread.start()
+    ssmkit.ssm_study(model, orders=[5], validation={"frequencies": 0, "free_decay": False})
+    end = time.monotonic()
+    done.set()
+    thread.join()
+    during = [t for t in ticks if start < t < end]
+    # Ticks every 5 ms through the call (at least a tenth of them under a loaded machine).
+    assert len(during) > 0.1 * (end - start) / 0.005, (len(during), end - start)
+
+
+def test_the_stub_names_what_the_package_exports():
+    with open(os.path.join(os.path.dirname(ssmkit.__file__), "__init__.pyi")) as f:
+        stub = ast.parse(f.read())
+    names = {node.name for node in stub.body if isinstance(node, (ast.FunctionDef, ast.ClassDef))}
+    assert set(ssmkit.__all__) - {"__version__"} <= names, set(ssmkit.__all__) - names
+    for node in stub.body:
+        if isinstance(node, ast.ClassDef):
+            members = {m.name for m in node.body if isinstance(m, ast.FunctionDef)} - {"__init__"}
+            missing = [m for m in members if not hasattr(getattr(ssmkit, node.name), m)]
+            assert not missing, f"{node.name}: {missing} in the stub, not in the package"
+        elif isinstance(node, ast.FunctionDef):
+            assert callable(getattr(ssmkit, node.name))
+            # The stub's arguments are the function's.
+            assert [a.arg for a in node.args.args] == list(inspect.signature(getattr(ssmkit, node.name)).parameters), node.name
