@@ -5,7 +5,11 @@
 // periodicity defect reported) and the full model's fold (its Floquet multiplier's approach to +1 on the
 // upper branch, (1 - mu)^2 ~ Omega_fold - Omega extrapolated to 0). Prints JSON.
 // Run: build/benchmarks/bench_forced_response_accuracy [config (default data/configs/ssmtool-vonkarman-beam.yaml)]
-//        [eps (default: the config's ssm.forcing.eps)] [orders (default 3,5,7)]
+//        [eps (default 5e-4)] [orders (default 3,5,7)] [--range LO,HI] [--points W1,W2,...] [--fold 0|1]
+//   --range   the ROMs' Omega range, times w_1 (default 0.97,1.03; 9 Chebyshev nodes on it)
+//   --points  the comparison points, times w_1; "fold-D" is the top ROM's upper fold minus D w_1 (default
+//             0.985,0.995,fold-0.002,1.02); below the top ROM's fold the upper branch, above it the lower
+//   --fold    1 (default): also the full model's upper fold (dense monodromies: small models only); 0: skip it
 #include <ssmkit/fem/model_config.hpp>
 #include <ssmkit/fem/model.hpp>
 #include <ssmkit/ssm/forced_dynamics.hpp>
@@ -115,6 +119,22 @@ int main(int argc, char** argv) {
     std::stringstream s(argv[3]);
     for (std::string t; std::getline(s, t, ',');) orders.push_back(std::stoi(t));
   }
+  double range_lo = 0.97, range_hi = 1.03;
+  std::string point_list = "0.985,0.995,fold-0.002,1.02";
+  bool full_fold = true;
+  for (int a = 4; a + 1 < argc; a += 2) {
+    const std::string key = argv[a], value = argv[a + 1];
+    if (key == "--range") {
+      std::sscanf(value.c_str(), "%lf,%lf", &range_lo, &range_hi);
+    } else if (key == "--points") {
+      point_list = value;
+    } else if (key == "--fold") {
+      full_fold = value != "0";
+    } else {
+      std::fprintf(stderr, "unknown option %s (--range, --points, --fold)\n", key.c_str());
+      return 2;
+    }
+  }
   const int P = *std::max_element(orders.begin(), orders.end());
   nlohmann::json out;
   out["config"] = path;
@@ -133,7 +153,7 @@ int main(int argc, char** argv) {
   const double w1 = std::abs(spectrum.spectrum.eigenvalues(spectrum.master[0]).imag());
   out["omega_1"] = w1;
   const PeriodicLoad load = PeriodicLoad::cosine(sys.actuators.col(0), eps);
-  const double lo = 0.97 * w1, hi = 1.03 * w1;
+  const double lo = range_lo * w1, hi = range_hi * w1;
 
   // The ROMs: every order, K = 0 and K = order - 1.
   struct Rom {
@@ -159,7 +179,14 @@ int main(int argc, char** argv) {
   // the peak, one above the fold (single-valued on both sides except the upper-branch point).
   const Rom& top = roms.back();
   const double fold_rom = top.curve.fold;
-  std::vector<std::pair<double, bool>> points = {{0.985 * w1, true}, {0.995 * w1, true}, {fold_rom - 0.002 * w1, true}, {1.02 * w1, false}};
+  std::vector<std::pair<double, bool>> points;
+  {
+    std::stringstream s(point_list);
+    for (std::string t; std::getline(s, t, ',');) {
+      const double omega = t.rfind("fold-", 0) == 0 ? fold_rom - std::stod(t.substr(5)) * w1 : std::stod(t) * w1;
+      points.emplace_back(omega, fold_rom <= 0 || omega < fold_rom);
+    }
+  }
 
   // The full model at those points, from the top ROM's orbit.
   ShootingOptions sh;
@@ -191,7 +218,10 @@ int main(int argc, char** argv) {
   nlohmann::json fold_json;
   {
     std::vector<double> om, g;
-    FullModelOrbit o = orbits.size() > 2 ? orbits[2] : FullModelOrbit{};
+    // From the converged upper-branch orbit nearest below the top ROM's fold.
+    FullModelOrbit o;
+    for (const FullModelOrbit& q : orbits)
+      if (q.converged && q.omega < fold_rom && q.omega > o.omega) o = q;
     // d = (1 - mu_1)(1 - mu_2) over the two multipliers nearest +1 (a complex pair away from the fold, two
     // real ones near it, one of them reaching 1 there): real, and d^2 ~ Omega_f - Omega near the fold.
     const auto gap = [](const FullModelOrbit& orbit) {
@@ -200,8 +230,8 @@ int main(int argc, char** argv) {
       return ((1.0 - m[0]) * (1.0 - m[1])).real();
     };
     double omega = o.omega, step = 0.5 * (fold_rom - omega);
-    if (o.converged) om.push_back(omega), g.push_back(std::pow(gap(o), 2));
-    for (int k = 0; k < 16 && o.converged && step > 1e-8 * w1; ++k) {
+    if (full_fold && o.converged) om.push_back(omega), g.push_back(std::pow(gap(o), 2));
+    for (int k = 0; k < 16 && full_fold && o.converged && step > 1e-8 * w1; ++k) {
       std::fprintf(stderr, "fold search: Omega %.9f gap %.6e amplitude %.9g\n", omega, std::sqrt(g.back()), o.amplitude);
       double target = omega + step;
       const std::size_t n = om.size();
@@ -251,6 +281,7 @@ int main(int argc, char** argv) {
       row["nonautonomous_order"] = r.K;
       row["fold"] = r.curve.fold;
       row["fold_relative_error"] = std::abs(r.curve.fold - fold_full) / fold_full;
+      row["fold_error_rad_s"] = r.curve.fold - fold_full;
       row["continuation_seconds"] = r.curve.seconds;
       row["nonautonomous_seconds"] = r.fd.statistics().seconds;
       row["nonautonomous_seconds_per_node"] = r.fd.statistics().seconds_per_node;
@@ -264,8 +295,22 @@ int main(int argc, char** argv) {
           errs.push_back(nullptr);
           continue;
         }
-        const double a = r.fd.amplitudes(x, points[k].first)(0);
-        errs.push_back({{"omega", points[k].first}, {"amplitude", a}, {"relative_error", std::abs(a - full_amplitude[k]) / full_amplitude[k]}});
+        const double omega = points[k].first, a = r.fd.amplitudes(x, omega)(0);
+        // The same ROM with its O(eps) part solved at Omega itself (3 nodes on Omega (1 +- 1e-7)): the interpolation's
+        // share of the error is a - exact.
+        ForcedDynamicsOptions fo;
+        fo.omega_low = omega * (1 - 1e-7);
+        fo.omega_high = omega * (1 + 1e-7);
+        fo.nodes = 3;
+        fo.order = r.order;
+        fo.nonautonomous_order = r.K;
+        fo.omega_reference = w1;
+        const ForcedDynamics at = forced_dynamics(study.ssm, *study.builder, load, fo);
+        const Eigen::VectorXd xe = fixed_point(at.dynamics(), x, omega, eps);
+        const double exact = at.amplitudes(xe, omega)(0);
+        errs.push_back({{"omega", omega}, {"amplitude", a}, {"relative_error", std::abs(a - full_amplitude[k]) / full_amplitude[k]},
+                        {"error", a - full_amplitude[k]}, {"amplitude_solved_at_omega", exact},
+                        {"relative_error_solved_at_omega", std::abs(exact - full_amplitude[k]) / full_amplitude[k]}});
       }
       row["amplitudes"] = errs;
       table.push_back(row);
