@@ -10,6 +10,7 @@
 //   --points  the comparison points, times w_1; "fold-D" is the top ROM's upper fold minus D w_1 (default
 //             0.985,0.995,fold-0.002,1.02); below the top ROM's fold the upper branch, above it the lower
 //   --fold    1 (default): also the full model's upper fold (dense monodromies: small models only); 0: skip it
+//   --full    1 (default): the full model's orbits at the points; 0: the ROMs alone (interpolated against solved at Omega)
 #include <ssmkit/fem/model_config.hpp>
 #include <ssmkit/fem/model.hpp>
 #include <ssmkit/ssm/forced_dynamics.hpp>
@@ -121,7 +122,7 @@ int main(int argc, char** argv) {
   }
   double range_lo = 0.97, range_hi = 1.03;
   std::string point_list = "0.985,0.995,fold-0.002,1.02";
-  bool full_fold = true;
+  bool full_fold = true, full_orbits = true;
   for (int a = 4; a + 1 < argc; a += 2) {
     const std::string key = argv[a], value = argv[a + 1];
     if (key == "--range") {
@@ -130,8 +131,10 @@ int main(int argc, char** argv) {
       point_list = value;
     } else if (key == "--fold") {
       full_fold = value != "0";
+    } else if (key == "--full") {
+      full_orbits = value != "0";
     } else {
-      std::fprintf(stderr, "unknown option %s (--range, --points, --fold)\n", key.c_str());
+      std::fprintf(stderr, "unknown option %s (--range, --points, --fold, --full)\n", key.c_str());
       return 2;
     }
   }
@@ -196,7 +199,7 @@ int main(int argc, char** argv) {
   std::vector<FullModelOrbit> orbits;
   for (const auto& [omega, upper] : points) {
     Eigen::VectorXd x;
-    if (!rom_point(top.fd, top.curve, omega, eps, upper, x)) {
+    if (!full_orbits || !rom_point(top.fd, top.curve, omega, eps, upper, x)) {
       std::fprintf(stderr, "no ROM point at Omega = %g\n", omega);
       full_amplitude.push_back(NAN);
       continue;
@@ -291,7 +294,7 @@ int main(int argc, char** argv) {
       nlohmann::json errs = nlohmann::json::array();
       for (std::size_t k = 0; k < points.size(); ++k) {
         Eigen::VectorXd x;
-        if (!rom_point(r.fd, r.curve, points[k].first, eps, points[k].second, x) || std::isnan(full_amplitude[k])) {
+        if (!rom_point(r.fd, r.curve, points[k].first, eps, points[k].second, x)) {
           errs.push_back(nullptr);
           continue;
         }
@@ -308,9 +311,14 @@ int main(int argc, char** argv) {
         const ForcedDynamics at = forced_dynamics(study.ssm, *study.builder, load, fo);
         const Eigen::VectorXd xe = fixed_point(at.dynamics(), x, omega, eps);
         const double exact = at.amplitudes(xe, omega)(0);
-        errs.push_back({{"omega", omega}, {"amplitude", a}, {"relative_error", std::abs(a - full_amplitude[k]) / full_amplitude[k]},
-                        {"error", a - full_amplitude[k]}, {"amplitude_solved_at_omega", exact},
-                        {"relative_error_solved_at_omega", std::abs(exact - full_amplitude[k]) / full_amplitude[k]}});
+        nlohmann::json e = {{"omega", omega}, {"amplitude", a}, {"amplitude_solved_at_omega", exact},
+                            {"interpolation_relative_error", std::abs(a - exact) / exact}};
+        if (!std::isnan(full_amplitude[k])) {
+          e["relative_error"] = std::abs(a - full_amplitude[k]) / full_amplitude[k];
+          e["error"] = a - full_amplitude[k];
+          e["relative_error_solved_at_omega"] = std::abs(exact - full_amplitude[k]) / full_amplitude[k];
+        }
+        errs.push_back(e);
       }
       row["amplitudes"] = errs;
       table.push_back(row);
