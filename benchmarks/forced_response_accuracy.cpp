@@ -6,7 +6,8 @@
 // upper branch, (1 - mu)^2 ~ Omega_fold - Omega extrapolated to 0). Prints JSON.
 // Run: build/benchmarks/bench_forced_response_accuracy [config (default data/configs/ssmtool-vonkarman-beam.yaml)]
 //        [eps (default 5e-4)] [orders (default 3,5,7)] [--range LO,HI] [--points W1,W2,...] [--fold 0|1]
-//   --range   the ROMs' Omega range, times w_1 (default 0.97,1.03; 9 Chebyshev nodes on it)
+//   --range   the ROMs' Omega range, times w_1 (default 0.97,1.03)
+//   --nodes   the Chebyshev nodes on it where the O(eps) part is solved (default 9)
 //   --points  the comparison points, times w_1; "fold-D" is the top ROM's upper fold minus D w_1 (default
 //             0.985,0.995,fold-0.002,1.02); below the top ROM's fold the upper branch, above it the lower
 //   --fold    1 (default): also the full model's upper fold (dense monodromies: small models only); 0: skip it
@@ -123,10 +124,13 @@ int main(int argc, char** argv) {
   double range_lo = 0.97, range_hi = 1.03;
   std::string point_list = "0.985,0.995,fold-0.002,1.02";
   bool full_fold = true, full_orbits = true;
+  int nodes = 9;
   for (int a = 4; a + 1 < argc; a += 2) {
     const std::string key = argv[a], value = argv[a + 1];
     if (key == "--range") {
       std::sscanf(value.c_str(), "%lf,%lf", &range_lo, &range_hi);
+    } else if (key == "--nodes") {
+      nodes = std::stoi(value);
     } else if (key == "--points") {
       point_list = value;
     } else if (key == "--fold") {
@@ -134,7 +138,7 @@ int main(int argc, char** argv) {
     } else if (key == "--full") {
       full_orbits = value != "0";
     } else {
-      std::fprintf(stderr, "unknown option %s (--range, --points, --fold, --full)\n", key.c_str());
+      std::fprintf(stderr, "unknown option %s (--range, --nodes, --points, --fold, --full)\n", key.c_str());
       return 2;
     }
   }
@@ -170,7 +174,7 @@ int main(int argc, char** argv) {
       ForcedDynamicsOptions fo;
       fo.omega_low = lo;
       fo.omega_high = hi;
-      fo.nodes = 9;
+      fo.nodes = nodes;
       fo.order = order;
       fo.nonautonomous_order = K;
       fo.omega_reference = w1;
