@@ -53,111 +53,76 @@ py::dict design_dict(const control::TrackingDesign& d, py::handle owner) {
 
 }  // namespace
 
-std::shared_ptr<ControlRun> run_control_study(std::shared_ptr<const MechanicalSystem> system, const ControlArguments& a,
+std::shared_ptr<ControlRun> run_control_study(std::shared_ptr<const MechanicalSystem> system, ControlArguments arguments,
                                               const std::function<void(const std::string&)>& checkpoint) {
   auto run = std::make_shared<ControlRun>();
   run->system = std::move(system);
-  const MechanicalSystem& sys = *run->system;
-  const std::string where = "control_study";
+  arguments.where = "control_study";
+  arguments.checkpoint = checkpoint;
   const py::gil_scoped_release release;
-  control::TrackingPortsOptions po;
-  po.actuator = a.actuator;
-  po.feedback_displacements = a.feedback_displacements;
-  po.feedback_velocities = a.feedback_velocities;
-  po.tracked = a.tracked;
-  po.where = where;
-  run->ports = control::tracking_ports(sys, po);
-
-  checkpoint("the spectrum");
-  ssm::SpectrumForOrderOptions so;
-  so.order = a.ssm_order;
-  so.count = a.modes;
-  so.master_modes.clear();
-  for (int m : a.master_modes) so.master_modes.push_back(m - 1);
-  so.where = where;
-  run->spectrum = ssm::spectrum_for_order(sys, so);
-
-  checkpoint("the SSM");
-  ssm::MechanicalSsmOptions mo;
-  mo.order = a.ssm_order;
-  mo.threads = a.threads;
-  run->ssm = ssm::study_ssm(sys, run->spectrum, mo);
-
-  control::TrackingLawOptions lo;
-  lo.frequency = a.law_frequency;
-  lo.taylor_order = a.taylor_order;
-  lo.harmonics = a.harmonics;
-  lo.fit_gains = a.fit_gains;
-  lo.gain_regularization = a.gain_regularization;
-  lo.damping_ratio = a.damping_ratio;
-  lo.where = where;
-  run->law = control::tracking_law(run->spectrum, run->ports, lo);
-
-  checkpoint("the reduced models");
-  control::TrackingRomsOptions ro;
-  ro.parametric_order = a.parametric_order;
-  run->roms = control::tracking_roms(run->spectrum, run->ssm, *run->law, run->ports, ro);
-
-  control::TrackingSweepOptions wo;
-  wo.amplitudes = a.amplitudes;
-  wo.fit = a.fit;
-  wo.check = a.check;
-  wo.check.where = where + ": check";
-  wo.where = where;
-  wo.checkpoint = checkpoint;
-  run->sweep = control::sweep_tracking(sys, run->ports, *run->law, *run->roms, wo);
-  run->json = {run->law->to_json(), run->roms->to_json(), run->sweep.to_json(run->law->law)};
+  run->study = control::tracking_study(*run->system, arguments);
+  run->json = run->study->json_parts();
   return run;
 }
 
 void bind_control(py::module_& m) {
   using A = ControlArguments;
-  py::class_<A>(m, "ControlArguments")
-      .def(py::init<>())
-      .def_readwrite("actuator", &A::actuator)
-      .def_readwrite("feedback_displacements", &A::feedback_displacements)
-      .def_readwrite("feedback_velocities", &A::feedback_velocities)
-      .def_readwrite("tracked", &A::tracked)
-      .def_readwrite("master_modes", &A::master_modes)
-      .def_readwrite("ssm_order", &A::ssm_order)
-      .def_readwrite("parametric_order", &A::parametric_order)
-      .def_readwrite("modes", &A::modes)
-      .def_readwrite("threads", &A::threads)
-      .def_readwrite("damping_ratio", &A::damping_ratio)
-      .def_readwrite("law_frequency", &A::law_frequency)
-      .def_readwrite("taylor_order", &A::taylor_order)
-      .def_readwrite("harmonics", &A::harmonics)
-      .def_readwrite("fit_gains", &A::fit_gains)
-      .def_readwrite("gain_regularization", &A::gain_regularization)
-      .def_readwrite("amplitudes", &A::amplitudes)
-      .def_property("fit_steps_per_period", [](const A& a) { return a.fit.steps_per_period; }, [](A& a, int v) { a.fit.steps_per_period = v; })
-      .def_property("fit_periodicity_weight", [](const A& a) { return a.fit.periodicity_weight; },
-                    [](A& a, double v) { a.fit.periodicity_weight = v; })
-      .def_property("fit_effort_bound", [](const A& a) { return a.fit.effort_bound; }, [](A& a, double v) { a.fit.effort_bound = v; })
-      .def_property("fit_effort_weight", [](const A& a) { return a.fit.effort_weight; }, [](A& a, double v) { a.fit.effort_weight = v; })
-      .def_property("fit_max_iterations", [](const A& a) { return a.fit.max_iterations; }, [](A& a, int v) { a.fit.max_iterations = v; })
-      .def_property("check_periods", [](const A& a) { return a.check.periods; }, [](A& a, int v) { a.check.periods = v; })
-      .def_property("check_measure_periods", [](const A& a) { return a.check.measure_periods; },
-                    [](A& a, int v) { a.check.measure_periods = v; })
-      .def_property("check_samples_per_period", [](const A& a) { return a.check.samples_per_period; },
-                    [](A& a, int v) { a.check.samples_per_period = v; })
-      .def_property("check_relative_tolerance", [](const A& a) { return a.check.relative_tolerance; },
-                    [](A& a, double v) { a.check.relative_tolerance = v; })
-      .def_property("check_divergence_bound", [](const A& a) { return a.check.divergence_bound; },
-                    [](A& a, double v) { a.check.divergence_bound = v; });
+  py::class_<A> c(m, "ControlArguments");
+  c.def(py::init<>());
+  // Each flat keyword of control_study as a property over the stage option it sets.
+  const auto field = [&c]<class T>(const char* name, T& (*part)(A&)) {
+    c.def_property(name, [part](A& a) { return part(a); }, [part](A& a, const T& v) { part(a) = v; });
+  };
+  field("actuator", +[](A& a) -> int& { return a.ports.actuator; });
+  field("feedback_displacements", +[](A& a) -> std::vector<int>& { return a.ports.feedback_displacements; });
+  field("feedback_velocities", +[](A& a) -> std::vector<int>& { return a.ports.feedback_velocities; });
+  field("tracked", +[](A& a) -> int& { return a.ports.tracked; });
+  field("ssm_order", +[](A& a) -> int& { return a.spectrum.order; });
+  field("modes", +[](A& a) -> int& { return a.spectrum.count; });
+  field("threads", +[](A& a) -> int& { return a.ssm.threads; });
+  field("parametric_order", +[](A& a) -> int& { return a.roms.parametric_order; });
+  field("damping_ratio", +[](A& a) -> double& { return a.law.damping_ratio; });
+  field("law_frequency", +[](A& a) -> double& { return a.law.frequency; });
+  field("taylor_order", +[](A& a) -> int& { return a.law.taylor_order; });
+  field("harmonics", +[](A& a) -> std::vector<int>& { return a.law.harmonics; });
+  field("fit_gains", +[](A& a) -> bool& { return a.law.fit_gains; });
+  field("gain_regularization", +[](A& a) -> double& { return a.law.gain_regularization; });
+  field("amplitudes", +[](A& a) -> std::vector<double>& { return a.sweep.amplitudes; });
+  field("fit_steps_per_period", +[](A& a) -> int& { return a.sweep.fit.steps_per_period; });
+  field("fit_periodicity_weight", +[](A& a) -> double& { return a.sweep.fit.periodicity_weight; });
+  field("fit_effort_bound", +[](A& a) -> double& { return a.sweep.fit.effort_bound; });
+  field("fit_effort_weight", +[](A& a) -> double& { return a.sweep.fit.effort_weight; });
+  field("fit_max_iterations", +[](A& a) -> int& { return a.sweep.fit.max_iterations; });
+  field("check_periods", +[](A& a) -> int& { return a.sweep.check.periods; });
+  field("check_measure_periods", +[](A& a) -> int& { return a.sweep.check.measure_periods; });
+  field("check_samples_per_period", +[](A& a) -> int& { return a.sweep.check.samples_per_period; });
+  field("check_relative_tolerance", +[](A& a) -> double& { return a.sweep.check.relative_tolerance; });
+  field("check_divergence_bound", +[](A& a) -> double& { return a.sweep.check.divergence_bound; });
+  // 1-based in Python, as in the config; 0-based in the spectrum's options.
+  c.def_property(
+      "master_modes",
+      [](const A& a) {
+        std::vector<int> modes;
+        for (int m : a.spectrum.master_modes) modes.push_back(m + 1);
+        return modes;
+      },
+      [](A& a, const std::vector<int>& modes) {
+        a.spectrum.master_modes.clear();
+        for (int m : modes) a.spectrum.master_modes.push_back(m - 1);
+      });
 
   py::class_<ControlRun, std::shared_ptr<ControlRun>>(m, "ControlRun")
       .def_readonly("json", &ControlRun::json)
       .def_property_readonly("dof", [](const ControlRun& r) { return r.system->dof(); })
       .def_property_readonly("nnz", [](const ControlRun& r) { return r.system->K.nonZeros(); })
-      .def_property_readonly("spectrum_seconds", [](const ControlRun& r) { return r.spectrum.seconds; })
-      .def_property_readonly("ssm_seconds", [](const ControlRun& r) { return r.ssm.seconds; })
-      .def_property_readonly("omega", [](const ControlRun& r) { return r.sweep.omega; })
-      .def_property_readonly("actuator", [](const ControlRun& r) { return r.ports.actuator; })
+      .def_property_readonly("spectrum_seconds", [](const ControlRun& r) { return r.study->spectrum.seconds; })
+      .def_property_readonly("ssm_seconds", [](const ControlRun& r) { return r.study->ssm.seconds; })
+      .def_property_readonly("omega", [](const ControlRun& r) { return r.study->sweep.omega; })
+      .def_property_readonly("actuator", [](const ControlRun& r) { return r.study->ports.actuator; })
       .def_property_readonly("cases", [](py::object self) {
         const ControlRun& r = self.cast<const ControlRun&>();
         py::list cases;
-        for (const control::TrackingCase& c : r.sweep.cases) {
+        for (const control::TrackingCase& c : r.study->sweep.cases) {
           py::dict d;
           d["reference_amplitude"] = c.amplitude;
           d["ssm"] = design_dict(c.ssm, self);
@@ -168,7 +133,7 @@ void bind_control(py::module_& m) {
       })
       .def_property_readonly("sweep", [](const ControlRun& r) {
         // sweep.csv's columns: NaN where a design was not checked (or not fitted, for the ROM's RMSE).
-        const auto& c = r.sweep.cases;
+        const auto& c = r.study->sweep.cases;
         const double nan = std::numeric_limits<double>::quiet_NaN();
         py::dict t;
         t["reference_amplitude"] = column(c, [](const auto& k) { return k.amplitude; });

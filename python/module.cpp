@@ -132,6 +132,7 @@ py::dict ssm_arguments(const fem::ConfigTree& tree) {
     f["harmonic"] = c.forcing.harmonic;
     f["omega_range"] = py::make_tuple(c.forcing.omega_low, c.forcing.omega_high);
     f["points"] = c.forcing.points;
+    f["nonautonomous_order"] = c.forcing.nonautonomous_order >= 0 ? py::object(py::int_(c.forcing.nonautonomous_order)) : py::none();
     d["forcing"] = f;
   } else {
     d["forcing"] = py::none();
@@ -144,6 +145,7 @@ py::dict ssm_arguments(const fem::ConfigTree& tree) {
   v["frequencies"] = c.validation.frequencies;
   v["periods"] = c.validation.periods;
   v["free_decay"] = c.validation.free_decay;
+  v["method"] = ssm::to_string(c.validation.method);
   d["validation"] = v;
   return d;
 }
@@ -568,6 +570,7 @@ PYBIND11_MODULE(_ssmkit, m) {
       .def_readwrite("backbone_max_amplitude", &python::StudyArguments::backbone_max_amplitude)
       .def_readwrite("check_frequencies", &python::StudyArguments::check_frequencies)
       .def_readwrite("check_periods", &python::StudyArguments::check_periods)
+      .def_readwrite("check_method", &python::StudyArguments::check_method)
       .def_readwrite("free_decay", &python::StudyArguments::free_decay);
   m.def("_study_model", [](const Model& model, const python::StudyArguments& arguments) {
     // The study keeps its own copy of the system: the model may go first.

@@ -23,8 +23,8 @@ ssm::StudyForcing forcing_of(const MechanicalSystem& sys, const py::dict& d) {
   ssm::StudyForcing f;
   for (const auto& item : d) {
     const std::string key = item.first.cast<std::string>();
-    require(key == "load" || key == "eps" || key == "harmonic" || key == "omega_range" || key == "points", "ssm_study: forcing key", key,
-            "one of load, eps, harmonic, omega_range, points");
+    require(key == "load" || key == "eps" || key == "harmonic" || key == "omega_range" || key == "points" || key == "nonautonomous_order",
+            "ssm_study: forcing key", key, "one of load, eps, harmonic, omega_range, points, nonautonomous_order");
   }
   const int load = d.contains("load") ? d["load"].cast<int>() : 0;
   require(load >= 0 && load < sys.actuators.cols(), "ssm_study: forcing['load']", load,
@@ -40,7 +40,15 @@ ssm::StudyForcing forcing_of(const MechanicalSystem& sys, const py::dict& d) {
     f.omega_high = r[1];
   }
   if (d.contains("points")) f.points = d["points"].cast<int>();
+  // None or absent: order - 1 at each reported order (the study checks the range).
+  if (d.contains("nonautonomous_order") && !d["nonautonomous_order"].is_none()) f.nonautonomous_order = d["nonautonomous_order"].cast<int>();
   return f;
+}
+
+ssm::SteadyStateMethod steady_state_method(const std::string& name) {
+  for (const ssm::SteadyStateMethod m : {ssm::SteadyStateMethod::automatic, ssm::SteadyStateMethod::shooting, ssm::SteadyStateMethod::periods})
+    if (name == ssm::to_string(m)) return m;
+  throw Error("ssm_study: validation['method']", name, "one of auto, shooting, periods");
 }
 
 const Reduced& reduced_of(const StudyRun& r, const char* what) {
@@ -213,6 +221,11 @@ std::shared_ptr<StudyRun> run_study(std::shared_ptr<const MechanicalSystem> syst
   const int top = *std::max_element(a.orders.begin(), a.orders.end());
   std::optional<ssm::StudyForcing> forcing;
   if (a.forcing) forcing = forcing_of(sys, *a.forcing);
+  // What the later stages would reject, before the spectrum and the SSM are computed.
+  if (forcing)
+    require(forcing->nonautonomous_order >= -1 && forcing->nonautonomous_order <= top - 1, "ssm_study: forcing.nonautonomous_order",
+            forcing->nonautonomous_order, "0.." + std::to_string(top - 1) + " (below the highest order), or None for order - 1 at each order");
+  const ssm::SteadyStateMethod method = steady_state_method(a.check_method);
   const py::gil_scoped_release release;
   stage_checkpoint("the spectrum");
   ssm::SpectrumForOrderOptions so;
@@ -245,6 +258,7 @@ std::shared_ptr<StudyRun> run_study(std::shared_ptr<const MechanicalSystem> syst
     ssm::FullModelCheckOptions vo;
     vo.frequencies = a.check_frequencies;
     vo.periods = a.check_periods;
+    vo.method = method;
     vo.free_decay = a.free_decay;
     vo.checkpoint = stage_checkpoint;
     run->check = ssm::check_on_full_model(sys, run->ssm, *run->reduced, vo);

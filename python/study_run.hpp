@@ -35,11 +35,12 @@ struct StudyArguments {
   int modes = 10;
   std::string style = "normal_form";
   int output = 0;                    ///< row of system.outputs
-  std::optional<py::dict> forcing;   ///< {"load", "eps", "harmonic", "omega_range", "points"}
+  std::optional<py::dict> forcing;   ///< {"load", "eps", "harmonic", "omega_range", "points", "nonautonomous_order"}
   int backbone_points = 60;
   double backbone_max_amplitude = 0;  ///< output amplitude; 0: the trusted domain's edge
   int check_frequencies = 3;
   int check_periods = 10;
+  std::string check_method = "auto";  ///< auto | shooting | periods (FullModelCheckOptions::method)
   bool free_decay = true;
 };
 

@@ -1,5 +1,5 @@
 // `ssmkit control` and the design/check sweep of `ssmkit run` (control_job.hpp): parse the config,
-// call the SSM study's and the control study's stages (ssmkit/ssm/study.hpp,
+// run the control study (control::tracking_study, after the SSM study's spectrum and SSM:
 // ssmkit/control/study.hpp), write results.json, sweep.csv, tracking.csv and the PNG plots.
 #include "control_job.hpp"
 
@@ -46,71 +46,38 @@ json run_control_job(const ControlJobArguments& args, std::ostream& log, std::os
   const ModelSource model(config, build);
   const MechanicalSystem& sys = model.system();
   say(fmt::format("{} ({}): {} free DOF, nnz(K) = {}", model.description(), source, sys.dof(), sys.K.nonZeros()));
-  control::TrackingPortsOptions po;
-  po.actuator = index_of_name(sys.actuator_names, cfg.actuator, where + ".actuator", "an actuator");
+  control::TrackingStudyOptions options;
+  options.ports.actuator = index_of_name(sys.actuator_names, cfg.actuator, where + ".actuator", "an actuator");
   for (const auto& name : cfg.feedback_displacements)
-    po.feedback_displacements.push_back(index_of_name(sys.output_names, name, where + ".feedback_displacements", "an output"));
+    options.ports.feedback_displacements.push_back(index_of_name(sys.output_names, name, where + ".feedback_displacements", "an output"));
   for (const auto& name : cfg.feedback_velocities)
-    po.feedback_velocities.push_back(index_of_name(sys.output_names, name, where + ".feedback_velocities", "an output"));
-  po.tracked = index_of_name(sys.output_names, cfg.tracked, where + ".tracked", "an output");
-  po.where = where;
-  const control::TrackingPorts ports = control::tracking_ports(sys, po);
-
-  // ---- spectrum and the autonomous SSM ------------------------------------------------------------
-  record.checkpoint("the spectrum");
-  ssm::SpectrumForOrderOptions so;
-  so.order = cfg.ssm_order;
-  so.count = cfg.modes;
-  so.master_modes.clear();
-  for (int m : cfg.master_modes) so.master_modes.push_back(m - 1);
-  so.where = where;
-  so.progress = say;
-  const ssm::StudySpectrum spectrum = ssm::spectrum_for_order(sys, so);
-  const ssm::MechanicalSpectrum& sp = spectrum.spectrum;
-  const int first = spectrum.master_modes.front();
-  say(fmt::format("{} modes, {:.6g} .. {:.6g} rad/s in {:.2f} s (assembly {:.2f} s); first master w = {:.6g} rad/s, zeta = {:.3g}",
-                  sp.mode_count(), sp.frequencies(0), sp.frequencies(sp.mode_count() - 1), spectrum.seconds, model.setup_seconds(),
-                  sp.frequencies(first), sp.damping_ratios(first)));
-
-  record.checkpoint("the SSM");
-  ssm::MechanicalSsmOptions mo;
-  mo.order = cfg.ssm_order;
-  mo.threads = cfg.threads;
-  mo.progress = say;
-  const ssm::SsmStudy study = ssm::study_ssm(sys, spectrum, mo);
-  say(fmt::format("SSM of order {} in {:.2f} s", cfg.ssm_order, study.seconds));
-
-  // ---- the law, the two ROMs, the sweep -----------------------------------------------------------
-  control::TrackingLawOptions lo;
-  lo.frequency = cfg.law_frequency();
-  lo.taylor_order = cfg.law.taylor_order;
-  lo.harmonics = cfg.law.harmonics;
-  lo.fit_gains = cfg.law.fit_gains;
-  lo.gain_regularization = cfg.law.gain_regularization;
-  lo.damping_ratio = cfg.damping_ratio;
-  lo.where = where;
-  lo.progress = say;
-  const control::TrackingLaw law = control::tracking_law(spectrum, ports, lo);
-
-  record.checkpoint("the reduced models");
-  control::TrackingRomsOptions ro;
-  ro.parametric_order = cfg.parametric_order;
-  ro.progress = say;
-  const control::TrackingRoms roms = control::tracking_roms(spectrum, study, law, ports, ro);
-
-  control::TrackingSweepOptions wo;
-  wo.amplitudes = cfg.reference.amplitudes;
-  wo.fit = {cfg.fit.steps_per_period, cfg.fit.periodicity_weight, cfg.fit.effort_bound, cfg.fit.effort_weight, cfg.fit.max_iterations};
-  wo.check.periods = cfg.check.periods;
-  wo.check.measure_periods = cfg.check.measure_periods;
-  wo.check.samples_per_period = cfg.check.samples_per_period;
-  wo.check.relative_tolerance = cfg.check.relative_tolerance;
-  wo.check.divergence_bound = cfg.check.divergence_bound;
-  wo.check.where = where + ".check";
-  wo.where = where;
-  wo.progress = say;
-  wo.checkpoint = [&record](const std::string& next) { record.checkpoint(next); };
-  const control::TrackingSweep sweep = control::sweep_tracking(sys, ports, law, roms, wo);
+    options.ports.feedback_velocities.push_back(index_of_name(sys.output_names, name, where + ".feedback_velocities", "an output"));
+  options.ports.tracked = index_of_name(sys.output_names, cfg.tracked, where + ".tracked", "an output");
+  options.spectrum.order = cfg.ssm_order;
+  options.spectrum.count = cfg.modes;
+  options.spectrum.master_modes.clear();
+  for (int m : cfg.master_modes) options.spectrum.master_modes.push_back(m - 1);
+  options.ssm.threads = cfg.threads;
+  options.law.frequency = cfg.law_frequency();
+  options.law.taylor_order = cfg.law.taylor_order;
+  options.law.harmonics = cfg.law.harmonics;
+  options.law.fit_gains = cfg.law.fit_gains;
+  options.law.gain_regularization = cfg.law.gain_regularization;
+  options.law.damping_ratio = cfg.damping_ratio;
+  options.roms.parametric_order = cfg.parametric_order;
+  options.sweep.amplitudes = cfg.reference.amplitudes;
+  options.sweep.fit = {cfg.fit.steps_per_period, cfg.fit.periodicity_weight, cfg.fit.effort_bound, cfg.fit.effort_weight,
+                       cfg.fit.max_iterations};
+  options.sweep.check.periods = cfg.check.periods;
+  options.sweep.check.measure_periods = cfg.check.measure_periods;
+  options.sweep.check.samples_per_period = cfg.check.samples_per_period;
+  options.sweep.check.relative_tolerance = cfg.check.relative_tolerance;
+  options.sweep.check.divergence_bound = cfg.check.divergence_bound;
+  options.where = where;
+  options.progress = say;
+  options.checkpoint = [&record](const std::string& next) { record.checkpoint(next); };
+  const std::unique_ptr<control::TrackingStudy> study = control::tracking_study(sys, options);
+  const control::TrackingSweep& sweep = study->sweep;
 
   // ---- files ---------------------------------------------------------------------------------------
   json results;
@@ -121,9 +88,9 @@ json run_control_job(const ControlJobArguments& args, std::ostream& log, std::os
   results["element"] = model.element();
   results["ssm_order"] = cfg.ssm_order;
   results["master_modes"] = cfg.master_modes;
-  results["timings"] = {{"assembly_s", model.setup_seconds()}, {"spectrum_s", spectrum.seconds}, {"ssm_s", study.seconds}};
+  results["timings"] = {{"assembly_s", model.setup_seconds()}, {"spectrum_s", study->spectrum.seconds}, {"ssm_s", study->ssm.seconds}};
   // Each stage's keys merged in (objects key by key: timings).
-  for (const std::string& part : {law.to_json(), roms.to_json(), sweep.to_json(law.law)}) results.update(json::parse(part), true);
+  for (const std::string& part : study->json_parts()) results.update(json::parse(part), true);
   record.write("sweep.csv", sweep.sweep_csv());
   record.write("tracking.csv", sweep.tracking_csv());
   results["tracking_csv"] = {{"file", "tracking.csv"}, {"reference_amplitude", sweep.cases.back().amplitude}};

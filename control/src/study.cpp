@@ -355,4 +355,57 @@ TrackingSweep sweep_tracking(const MechanicalSystem& system, const TrackingPorts
   return sweep;
 }
 
+// ---- the whole study ----------------------------------------------------------------------------
+
+std::vector<std::string> TrackingStudy::json_parts() const {
+  if (!law || !roms) throw Error("TrackingStudy::json_parts: the study has not finished");
+  return {law->to_json(), roms->to_json(), sweep.to_json(law->law)};
+}
+
+std::unique_ptr<TrackingStudy> tracking_study(const MechanicalSystem& system, const TrackingStudyOptions& options) {
+  const auto next = [&options](const std::string& stage) {
+    if (options.checkpoint) options.checkpoint(stage);
+  };
+  auto study = std::make_unique<TrackingStudy>();
+  TrackingPortsOptions po = options.ports;
+  po.where = options.where;
+  study->ports = tracking_ports(system, po);
+
+  next("the spectrum");
+  ssm::SpectrumForOrderOptions so = options.spectrum;
+  so.where = options.where;
+  so.progress = options.progress;
+  study->spectrum = ssm::spectrum_for_order(system, so);
+  const ssm::MechanicalSpectrum& sp = study->spectrum.spectrum;
+  const int first = study->spectrum.master_modes.front();
+  say(options.progress, fmt::format("{} modes, {:.6g} .. {:.6g} rad/s in {:.2f} s; first master w = {:.6g} rad/s, zeta = {:.3g}",
+                                    sp.mode_count(), sp.frequencies(0), sp.frequencies(sp.mode_count() - 1), study->spectrum.seconds,
+                                    sp.frequencies(first), sp.damping_ratios(first)));
+
+  next("the SSM");
+  ssm::MechanicalSsmOptions mo = options.ssm;
+  mo.order = so.order;
+  mo.progress = options.progress;
+  study->ssm = ssm::study_ssm(system, study->spectrum, mo);
+  say(options.progress, fmt::format("SSM of order {} in {:.2f} s", mo.order, study->ssm.seconds));
+
+  TrackingLawOptions lo = options.law;
+  lo.where = options.where;
+  lo.progress = options.progress;
+  study->law = tracking_law(study->spectrum, study->ports, lo);
+
+  next("the reduced models");
+  TrackingRomsOptions ro = options.roms;
+  ro.progress = options.progress;
+  study->roms = tracking_roms(study->spectrum, study->ssm, *study->law, study->ports, ro);
+
+  TrackingSweepOptions wo = options.sweep;
+  wo.where = options.where;
+  wo.check.where = options.where + ".check";
+  wo.progress = options.progress;
+  wo.checkpoint = options.checkpoint;
+  study->sweep = sweep_tracking(system, study->ports, *study->law, *study->roms, wo);
+  return study;
+}
+
 }  // namespace ssmkit::control

@@ -9,6 +9,8 @@
 //     Q += w (H_a^T H_b + H_b^T H_a) / 2,  T += w (H_a S_b + H_b S_a),  w = 1 (a != b), 1/2 (a = b).
 #include "solid_composer.hpp"
 
+#include "point_slots.hpp"
+
 #include <ssmkit/core/error.hpp>
 #include "solid_point.hpp"
 
@@ -34,11 +36,7 @@ constexpr int kH = 9, kS = 6;  // H components (3 i + J), symmetric S components
 constexpr int kSym[3][3] = {{0, 5, 4}, {5, 1, 3}, {4, 3, 2}};
 constexpr int kRow[6] = {0, 1, 2, 1, 0, 0}, kCol[6] = {0, 1, 2, 2, 2, 1};
 
-struct PairTerm {
-  const double* a;
-  const double* b;
-  double weight;
-};
+using detail::PairTerm;
 
 struct Accumulators {
   double q_re[kS][kBlock], q_im[kS][kBlock], t_re[kH][kBlock], t_im[kH][kBlock];
@@ -103,18 +101,15 @@ void pair_kernel(const PairTerm& pair, Index points, Index p0, Index n, Accumula
 class SolidComposer final : public ForceComposer {
  public:
   explicit SolidComposer(const SolidForce& force)
-      : force_(force), points_(force.point_count()), acc_(std::make_unique<Accumulators>()) {}
+      : force_(force),
+        points_(force.point_count()),
+        slots_(static_cast<std::size_t>(2 * (kH + kS) * points_), force.dof()),
+        acc_(std::make_unique<Accumulators>()) {}
 
   void add(Index m, const Eigen::Ref<const Eigen::VectorXcd>& x) override {
-    require(x.size() == force_.dof(), "ForceComposer::add coefficient length", x.size(),
-            "need the force's N = " + std::to_string(force_.dof()));
-    require(m >= 0, "ForceComposer::add index", m, "need a non-negative index");
-    Slot& slot = slot_for(m);
-    require(slot.state != State::added, "ForceComposer::add index", m, "an index not added before (each index once)");
-    if (slot.state == State::empty) allocate(slot);  // a linear index: Q_m = 0
+    double* d = slots_.for_add(m, x.size(), "add");  // a linear index: Q_m = 0
     const LameConstants& l = force_.data().lame;
     const std::complex<double>* xs = x.data();
-    double* d = slot.data.data();
     const int per_element = force_.points_per_element();
     for (Index e = 0; e < force_.element_count(); ++e)
       for (int g = 0; g < per_element; ++g) {
@@ -135,46 +130,21 @@ class SolidComposer final : public ForceComposer {
           d[(2 * kH + kS + c) * points_ + p] = s.imag();
         }
       }
-    slot.state = State::added;
+    slots_.added(m);
   }
 
   void add_conjugate(Index m, Index source, const Eigen::Ref<const Eigen::VectorXcd>& x,
                      std::span<const std::array<Index, 2>>, std::span<const std::array<Index, 3>>) override {
-    require(x.size() == force_.dof(), "ForceComposer::add_conjugate coefficient length", x.size(),
-            "need the force's N = " + std::to_string(force_.dof()));
-    const double* from = stored(source);
-    Slot& slot = slot_for(m);  // after stored(): the pointer stays valid while slots_ grows (vectors move)
-    require(slot.state != State::added, "ForceComposer::add_conjugate index", m, "an index not added before (each index once)");
-    const std::size_t size = static_cast<std::size_t>(2 * (kH + kS) * points_);
-    slot.data.assign(from, from + size);
+    double* d = slots_.copy_for_conjugate(m, source, x.size());
     // H and S are real-linear in x (Q of the conjugate splittings is conj Q): negate the imaginary parts
-    for (Index k = kH * points_; k < 2 * kH * points_; ++k) slot.data[static_cast<std::size_t>(k)] *= -1;
-    for (Index k = (2 * kH + kS) * points_; k < 2 * (kH + kS) * points_; ++k) slot.data[static_cast<std::size_t>(k)] *= -1;
-    slot.state = State::added;
+    for (Index k = kH * points_; k < 2 * kH * points_; ++k) d[k] *= -1;
+    for (Index k = (2 * kH + kS) * points_; k < 2 * (kH + kS) * points_; ++k) d[k] *= -1;
+    slots_.added(m);
   }
 
   void compose(Index m, std::span<const std::array<Index, 2>> pairs, std::span<const std::array<Index, 3>>,
                Eigen::Ref<Eigen::VectorXcd> out) override {
-    require(out.size() == force_.dof(), "ForceComposer::compose out length", out.size(),
-            "need the force's N = " + std::to_string(force_.dof()));
-    require(m >= 0, "ForceComposer::compose index", m, "need a non-negative index");
-    terms_.clear();
-    std::size_t forward = 0, backward = 0;
-    for (const auto& [a, b] : pairs) {
-      if (a < b) ++forward;
-      if (a > b) ++backward;
-      if (a <= b) terms_.push_back({stored(a), stored(b), a == b ? 0.5 : 1.0});
-      else
-        (void)stored(a), (void)stored(b);  // checked, counted with (b, a)
-    }
-    require(forward == backward, "ForceComposer::compose pairs",
-            std::to_string(forward) + " with a < b vs " + std::to_string(backward) + " with a > b",
-            "every ordered pair (a, b) together with (b, a)");
-    Slot& slot = slot_for(m);
-    require(slot.state != State::added, "ForceComposer::compose index", m, "an index not added yet (compose before add)");
-    if (slot.state == State::empty) allocate(slot);
-    slot.state = State::composed;
-    double* pending = slot.data.data() + 2 * kH * points_;  // Q_m until add(m)
+    double* pending = slots_.for_compose(m, pairs, out.size(), terms_) + 2 * kH * points_;  // Q_m until add(m)
     const LameConstants& l = force_.data().lame;
     const int per_element = force_.points_per_element();
     std::complex<double>* o = out.data();
@@ -205,34 +175,13 @@ class SolidComposer final : public ForceComposer {
     }
   }
 
-  std::size_t bytes_per_index() const override { return static_cast<std::size_t>(2 * (kH + kS) * points_) * sizeof(double); }
-  std::size_t bytes() const override {
-    std::size_t total = 0;
-    for (const Slot& s : slots_) total += s.data.size() * sizeof(double);
-    return total;
-  }
+  std::size_t bytes_per_index() const override { return slots_.bytes_per_index(); }
+  std::size_t bytes() const override { return slots_.bytes(); }
 
  private:
-  enum class State { empty, composed, added };
-  struct Slot {
-    State state = State::empty;
-    std::vector<double> data;
-  };
-
-  Slot& slot_for(Index m) {
-    if (m >= static_cast<Index>(slots_.size())) slots_.resize(static_cast<std::size_t>(m) + 1);
-    return slots_[static_cast<std::size_t>(m)];
-  }
-  void allocate(Slot& slot) const { slot.data.assign(static_cast<std::size_t>(2 * (kH + kS) * points_), 0.0); }
-  const double* stored(Index k) const {
-    require(k >= 0 && k < static_cast<Index>(slots_.size()) && slots_[static_cast<std::size_t>(k)].state == State::added,
-            "ForceComposer index", k, "an index added before it is used in a splitting");
-    return slots_[static_cast<std::size_t>(k)].data.data();
-  }
-
   const SolidForce& force_;
   Index points_;
-  std::vector<Slot> slots_;
+  detail::PointSlots slots_;
   std::vector<PairTerm> terms_;
   std::unique_ptr<Accumulators> acc_;
 };

@@ -11,6 +11,8 @@
 // contribution of both orders.
 #include "von_karman_composer.hpp"
 
+#include "point_slots.hpp"
+
 #include <ssmkit/core/error.hpp>
 #include <ssmkit/fem/von_karman_force.hpp>
 
@@ -37,11 +39,7 @@ constexpr Index kBlock = 256;  // points per block: plate accumulators 10 x 256 
 
 // One unordered pair {a, b} of stored indices with the weight of its ordered pairs: 1 for
 // a != b (both orders summed inside the kernel), 1/2 for a == b.
-struct PairTerm {
-  const double* a;
-  const double* b;
-  double weight;
-};
+using detail::PairTerm;
 
 // Accumulators of one block: S (r components) and g = sum J(t_a)^T N_b (s components), real and
 // imaginary parts, component-major with stride kBlock.
@@ -164,20 +162,18 @@ template <int R, int S>
 class VonKarmanComposer final : public ForceComposer {
  public:
   explicit VonKarmanComposer(const VonKarmanForce& force)
-      : force_(force), points_(force.point_count()), acc_(std::make_unique<Accumulators<R, S>>()) {}
+      : force_(force),
+        points_(force.point_count()),
+        slots_(static_cast<std::size_t>(2 * (R + S) * points_), force.dof()),
+        acc_(std::make_unique<Accumulators<R, S>>()) {}
 
+  // A slot: t (re, im), then N (re, im); S_m in N's place while composed.
   void add(Index m, const Eigen::Ref<const Eigen::VectorXcd>& x) override {
-    require(x.size() == force_.dof(), "ForceComposer::add coefficient length", x.size(),
-            "need the force's N = " + std::to_string(force_.dof()));
-    require(m >= 0, "ForceComposer::add index", m, "need a non-negative index");
-    Slot& slot = slot_for(m);
-    require(slot.state != State::added, "ForceComposer::add index", m, "an index not added before (each index once)");
-    if (slot.state == State::empty) allocate(slot);  // a linear index: S_m = 0
+    double* t = slots_.for_add(m, x.size(), "add");  // a linear index: S_m = 0
     const RowMatrix& bm = force_.membrane_operator();
     const RowMatrix& g = force_.slope_operator();
     const double* weights = force_.weighted_dm().data();
     const std::complex<double>* xs = x.data();
-    double* t = slot.data.data();
     double* nn = t + 2 * S * points_;
     for (Index p = 0; p < points_; ++p) {
       for (int c = 0; c < S; ++c) {
@@ -196,31 +192,12 @@ class VonKarmanComposer final : public ForceComposer {
         nn[(R + i) * points_ + p] = ni.imag();
       }
     }
-    slot.state = State::added;
+    slots_.added(m);
   }
 
   void compose(Index m, std::span<const std::array<Index, 2>> pairs, std::span<const std::array<Index, 3>>,
                Eigen::Ref<Eigen::VectorXcd> out) override {
-    require(out.size() == force_.dof(), "ForceComposer::compose out length", out.size(),
-            "need the force's N = " + std::to_string(force_.dof()));
-    require(m >= 0, "ForceComposer::compose index", m, "need a non-negative index");
-    terms_.clear();
-    std::size_t forward = 0, backward = 0;
-    for (const auto& [a, b] : pairs) {
-      if (a < b) ++forward;
-      if (a > b) ++backward;
-      if (a <= b) terms_.push_back({stored(a), stored(b), a == b ? 0.5 : 1.0});
-      else
-        (void)stored(a), (void)stored(b);  // checked, counted with (b, a)
-    }
-    require(forward == backward, "ForceComposer::compose pairs",
-            std::to_string(forward) + " with a < b vs " + std::to_string(backward) + " with a > b",
-            "every ordered pair (a, b) together with (b, a)");
-    Slot& slot = slot_for(m);  // after stored(): slot_for may grow slots_, the pointers stay valid
-    require(slot.state != State::added, "ForceComposer::compose index", m, "an index not added yet (compose before add)");
-    if (slot.state == State::empty) allocate(slot);
-    slot.state = State::composed;
-    double* pending = slot.data.data() + 2 * S * points_;  // S_m until add(m)
+    double* pending = slots_.for_compose(m, pairs, out.size(), terms_) + 2 * S * points_;  // S_m until add(m)
     const RowMatrix& bm = force_.membrane_operator();
     const RowMatrix& g = force_.slope_operator();
     const double* weights = force_.weighted_dm().data();
@@ -250,34 +227,13 @@ class VonKarmanComposer final : public ForceComposer {
     }
   }
 
-  std::size_t bytes_per_index() const override { return static_cast<std::size_t>(2 * (R + S) * points_) * sizeof(double); }
-  std::size_t bytes() const override {
-    std::size_t total = 0;
-    for (const Slot& s : slots_) total += s.data.size() * sizeof(double);
-    return total;
-  }
+  std::size_t bytes_per_index() const override { return slots_.bytes_per_index(); }
+  std::size_t bytes() const override { return slots_.bytes(); }
 
  private:
-  enum class State { empty, composed, added };
-  struct Slot {
-    State state = State::empty;
-    std::vector<double> data;  // t (re, im), then N (re, im); S_m in N's place while composed
-  };
-
-  Slot& slot_for(Index m) {
-    if (m >= static_cast<Index>(slots_.size())) slots_.resize(static_cast<std::size_t>(m) + 1);
-    return slots_[static_cast<std::size_t>(m)];
-  }
-  void allocate(Slot& slot) const { slot.data.assign(static_cast<std::size_t>(2 * (R + S) * points_), 0.0); }
-  const double* stored(Index k) const {
-    require(k >= 0 && k < static_cast<Index>(slots_.size()) && slots_[static_cast<std::size_t>(k)].state == State::added,
-            "ForceComposer index", k, "an index added before it is used in a splitting");
-    return slots_[static_cast<std::size_t>(k)].data.data();
-  }
-
   const VonKarmanForce& force_;
   Index points_;
-  std::vector<Slot> slots_;
+  detail::PointSlots slots_;
   std::vector<PairTerm> terms_;
   std::unique_ptr<Accumulators<R, S>> acc_;
 };

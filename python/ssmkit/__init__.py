@@ -445,9 +445,10 @@ def ssm_study(model, master_modes=(1,), orders=(3, 5, 7), modes: int = 10, style
 
     The arguments are the keys of a config's `ssm:` section (``ssm_study(model, **model.ssm_arguments)``
     runs what `ssmkit ssm` runs on the model's config). output: an output's index or name;
-    forcing: {"load": index or name, "eps": ..., "harmonic": 1, "omega_range": (0.9, 1.1), "points": 2000}
-    (None: backbones only); validation: {"frequencies": 3, "periods": 10, "free_decay": True} (full-model
-    checks; 0 / False: none); backbone: {"points": 60, "max_amplitude": 0 (the trusted domain's edge)};
+    forcing: {"load": index or name, "eps": ..., "harmonic": 1, "omega_range": (0.9, 1.1), "points": 2000,
+    "nonautonomous_order": None (order - 1 at each order; 0: the p^0 forcing only)} (None: backbones only);
+    validation: {"frequencies": 3, "periods": 10, "free_decay": True, "method": "auto" (shooting up to 100 DOF,
+    periods beyond), "shooting" or "periods"} (full-model checks; 0 / False: none); backbone: {"points": 60, "max_amplitude": 0 (the trusted domain's edge)};
     master_frequency_range: (low, high) rad/s, every computed mode in it as masters instead of master_modes.
     """
     if not isinstance(model, (Model, System)):
@@ -467,8 +468,9 @@ def ssm_study(model, master_modes=(1,), orders=(3, 5, 7), modes: int = 10, style
         a.forcing = forcing
     b = _options("ssm_study: backbone", backbone, {"points": 60, "max_amplitude": 0.0})
     a.backbone_points, a.backbone_max_amplitude = int(b["points"]), float(b["max_amplitude"])
-    v = _options("ssm_study: validation", validation, {"frequencies": 3, "periods": 10, "free_decay": True})
+    v = _options("ssm_study: validation", validation, {"frequencies": 3, "periods": 10, "free_decay": True, "method": "auto"})
     a.check_frequencies, a.check_periods, a.free_decay = int(v["frequencies"]), int(v["periods"]), bool(v["free_decay"])
+    a.check_method = str(v["method"])
     if isinstance(model, Model):
         study = Study(_ssmkit._study_model(model._model, a))
     else:

@@ -38,16 +38,23 @@ void check_strain_form(const MechanicalSystem& system, const StrainForm& sf) {
 /// The autonomous SSM as levels of the order recursion: orders 2..P, one table (w, u, R); the
 /// right-hand sides from the force composition [f∘W]_m and the mixed [DW R]_m terms of lower
 /// orders; after each order its coefficients join the composition and its statistics are kept.
+/// The evaluations a black-box force has made so far, -1 for a force that does not count them.
+long force_calls(const NonlinearForce* force) {
+  if (!force) return -1;
+  return force->evaluation_count().value_or(-1);
+}
+
 class AutonomousOrders final : public detail::RecursionProblem {
  public:
   struct Tables {
     const Eigen::MatrixXcd &w, &u, &R;
   };
   AutonomousOrders(const MultiIndexSet& set, int order, Tables tables, const std::vector<Splittings>& split,
-                   ForceComposer* composer, const Eigen::SparseMatrix<double>& M, const detail::ShiftedOperator& op,
-                   const Eigen::MatrixXcd& phi, double coefficients_mb, std::vector<OrderStatistics>& stats,
-                   std::vector<ShiftReport>& worst, const std::function<void(const std::string&)>& progress)
-      : set_(set), order_(order), t_(tables), split_(split), composer_(composer), M_(M), op_(op), phi_(phi),
+                   ForceComposer* composer, const NonlinearForce* force, const Eigen::SparseMatrix<double>& M,
+                   const detail::ShiftedOperator& op, const Eigen::MatrixXcd& phi, double coefficients_mb,
+                   std::vector<OrderStatistics>& stats, std::vector<ShiftReport>& worst,
+                   const std::function<void(const std::string&)>& progress)
+      : set_(set), order_(order), t_(tables), split_(split), composer_(composer), force_(force), M_(M), op_(op), phi_(phi),
         coefficients_mb_(coefficients_mb), stats_(stats), worst_(worst), progress_(progress) {}
 
   [[nodiscard]] int levels() const override { return order_ - 1; }
@@ -64,6 +71,7 @@ class AutonomousOrders final : public detail::RecursionProblem {
   void begin_level(int l) override {
     t_order_ = Clock::now();
     before_ = op_.stats();
+    calls_before_ = force_calls(force_);
     st_ = OrderStatistics{};
     st_.order = l + 2;
   }
@@ -120,6 +128,7 @@ class AutonomousOrders final : public detail::RecursionProblem {
       }
       st.nonlinearity_seconds += seconds_since(t0);
     }
+    if (calls_before_ >= 0) st.force_calls = force_calls(force_) - calls_before_;
     const ShiftedSolverStats work = op_.stats().since(before_);
     st.factorizations = work.factorizations;
     st.solves = work.solves;
@@ -132,10 +141,11 @@ class AutonomousOrders final : public detail::RecursionProblem {
     if (progress_)
       progress_(fmt::format("order {}: {} coefficients ({} solved), {} shifts, {} factorisations, {} solves, {:.2f} s on {} "
                             "thread{} (work: factor {:.2f} s, solve {:.2f} s, nonlinearity {:.2f} s; {:.2f}x the serial "
-                            "factor+solve limit), backward error {:.1e}, {:.0f} MB",
+                            "factor+solve limit), backward error {:.1e}, {:.0f} MB{}",
                             k, st.coefficients, st.solved, st.shifts, st.factorizations, st.solves, st.seconds, st.threads,
                             st.threads == 1 ? "" : "s", st.factor_seconds, st.solve_seconds, st.nonlinearity_seconds,
-                            st.overhead_ratio(), st.max_backward_error, st.memory_mb));
+                            st.overhead_ratio(), st.max_backward_error, st.memory_mb,
+                            st.force_calls >= 0 ? fmt::format(", {} force calls", st.force_calls) : std::string()));
     stats_.push_back(st);
   }
 
@@ -145,6 +155,7 @@ class AutonomousOrders final : public detail::RecursionProblem {
   Tables t_;
   const std::vector<Splittings>& split_;
   ForceComposer* composer_;
+  const NonlinearForce* force_;
   const Eigen::SparseMatrix<double>& M_;
   const detail::ShiftedOperator& op_;
   const Eigen::MatrixXcd& phi_;
@@ -154,6 +165,7 @@ class AutonomousOrders final : public detail::RecursionProblem {
   const std::function<void(const std::string&)>& progress_;
   Clock::time_point t_order_;
   ShiftedSolverStats before_;
+  long calls_before_ = -1;
   OrderStatistics st_;
 };
 }  // namespace
@@ -472,6 +484,7 @@ MechanicalSsm MechanicalSsmBuilder::compute() {
   std::vector<Splittings> split(static_cast<std::size_t>(S));
   for (Eigen::Index m = 0; m < S; ++m) splittings(set, m, split[static_cast<std::size_t>(m)], d.sys.force != nullptr);
 
+  const long calls_before = force_calls(d.sys.force.get());
   std::unique_ptr<ForceComposer> composer = d.sys.force ? d.sys.force->make_composer() : nullptr;
   // The linear part: w_{e_j} = phi_j, u = lambda_j phi_j, R_{e_j} = lambda_j e_j.
   for (int j = 0; j < dim; ++j) {
@@ -485,13 +498,14 @@ MechanicalSsm MechanicalSsmBuilder::compute() {
     OrderStatistics first;
     first.order = 1;
     first.coefficients = dim;
+    if (calls_before >= 0) first.force_calls = force_calls(d.sys.force.get()) - calls_before;
     first.memory_mb = (dim * 2.0 * static_cast<double>(n) * sizeof(cd) + (composer ? static_cast<double>(composer->bytes()) : 0.0)) / kMb;
     e.stats_.push_back(first);
   }
 
   detail::RecursionSetup setup = d.recursion_setup(set, cmap, 0, 0, 0);
   setup.tables.push_back({&e.w_, &e.R_, &e.u_, 0, 0});
-  AutonomousOrders orders(set, P, {e.w_, e.u_, e.R_}, split, composer.get(), d.sys.M, *d.op, d.phi, estimate, e.stats_,
+  AutonomousOrders orders(set, P, {e.w_, e.u_, e.R_}, split, composer.get(), d.sys.force.get(), d.sys.M, *d.op, d.phi, estimate, e.stats_,
                           e.worst_, d.options.progress);
   detail::solve_order_by_order(setup, orders, *d.cohomological);
   detail::keep_worst(e.worst_);  // only the worst few solves for the report

@@ -51,6 +51,8 @@ std::shared_ptr<ForcedDynamics> study_forced_model(const SsmStudy& study, const 
   fo.where = where;
   MechanicalSsmBuilder& builder = *study.builder;
   const ShiftedSolverStats before = builder.solver_stats();
+  const NonlinearForce* force = builder.system().force.get();
+  const std::optional<long> calls_before = force ? force->evaluation_count() : std::nullopt;
   const auto t0 = Clock::now();
   auto model = std::make_shared<ForcedDynamics>(forced_dynamics(study.ssm, builder, load, fo));
   ReducedDynamicsStudy::ForcedPartCost cost;
@@ -60,6 +62,7 @@ std::shared_ptr<ForcedDynamics> study_forced_model(const SsmStudy& study, const 
   cost.omega_samples = fo.nodes;
   cost.factorizations = after.factorizations - before.factorizations;
   cost.solves = after.solves - before.solves;
+  if (calls_before) cost.force_calls = *force->evaluation_count() - *calls_before;
   cost.seconds_per_omega = cost.seconds / fo.nodes;
   cost.autonomous_ssm_seconds = study.seconds;
   cost.forcing_tail = model->statistics().forcing_tail;

@@ -73,7 +73,8 @@ std::string SsmStudy::to_json(const StudySpectrum& spectrum) const {
                          {"factorizations", st.factorizations}, {"solves", st.solves}, {"rhs_columns", st.rhs_columns},
                          {"seconds", st.seconds}, {"factor_s", st.factor_seconds}, {"solve_s", st.solve_seconds},
                          {"nonlinearity_s", st.nonlinearity_seconds}, {"overhead_ratio", st.overhead_ratio()},
-                         {"max_backward_error", st.max_backward_error}, {"memory_mb", st.memory_mb}});
+                         {"max_backward_error", st.max_backward_error}, {"memory_mb", st.memory_mb},
+                         {"force_calls", st.force_calls >= 0 ? json(st.force_calls) : json(nullptr)}});
   }
   j["timings"] = {{"per_order", per_order}, {"ssm_s", seconds}};
   j["factorizations"] = factorizations;
@@ -152,12 +153,13 @@ std::string ReducedDynamicsStudy::to_json() const {
                         {"omega_samples", c.omega_samples},
                         {"factorizations", c.factorizations},
                         {"solves", c.solves},
+                        {"force_calls", c.force_calls >= 0 ? json(c.force_calls) : json(nullptr)},
                         {"seconds", c.seconds},
                         {"seconds_per_omega_sample", c.seconds_per_omega},
                         {"sweep_seconds_by_order", sweeps},
                         {"seconds_per_sweep", c.seconds + top_sweep},
                         {"autonomous_ssm_seconds", c.autonomous_ssm_seconds},
-                        {"ratio_to_autonomous_ssm", c.autonomous_ssm_seconds > 0 ? json(c.seconds / c.autonomous_ssm_seconds) : json(nullptr)},
+                        {"time_ratio_to_autonomous_ssm", c.autonomous_ssm_seconds > 0 ? json(c.seconds / c.autonomous_ssm_seconds) : json(nullptr)},
                         {"interpolation_forcing_tail", c.forcing_tail >= 0 ? json(c.forcing_tail) : json(nullptr)},
                         {"interpolation_output_tail", c.output_tail >= 0 ? json(c.output_tail) : json(nullptr)}};
   }

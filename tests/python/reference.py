@@ -17,8 +17,8 @@ BEAM = os.path.join(SOURCE, "data/configs/ssmtool-vonkarman-beam.yaml")
 PLATE = os.path.join(SOURCE, "data/configs/ssmtool-vonkarman-plate.yaml")
 PLATE_1TO1 = os.path.join(SOURCE, "data/configs/ssmtool-plate-1to1.yaml")
 # Keys that measure this run (time, memory), not its mathematics: the rule of the tool's own
-# before/after comparisons (a key's unit suffix says what it is).
-VOLATILE = re.compile(r"(_s|seconds|wall_time_s|peak_rss_mb|memory_mb|_mb|overhead_ratio|_cpu_s)$")
+# before/after comparisons (a key's unit suffix says what it is; a ratio of times starts with time_ratio_).
+VOLATILE = re.compile(r"(_s|seconds|wall_time_s|peak_rss_mb|memory_mb|_mb|overhead_ratio|_cpu_s)$|^time_ratio_")
 
 
 def volatile(key):

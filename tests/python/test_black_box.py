@@ -31,8 +31,16 @@ def test_a_system_from_arrays_with_a_python_force_gives_the_built_models_ssm():
     system = twin(model, BEAM_RAYLEIGH, 1e-3)
     forcing = {"load": 0, "eps": 5e-4, "omega_range": (0.9, 1.1)}
     built = ssmkit.ssm_study(model, orders=[3, 5], forcing=forcing, validation=NO_CHECK)
+    calls = system.force_calls
     blind = ssmkit.ssm_study(system, orders=[3, 5], forcing=forcing, validation=NO_CHECK)
-    assert system.force_calls > 0
+    assert system.force_calls > calls
+    # The calls per order (every one of the SSM's orders past the linear one makes some) and those of
+    # the O(eps) part are parts of the study's calls; the built force counts none.
+    per_order = [o["force_calls"] for o in blind.results["timings"]["per_order"]]
+    assert all(c > 0 for c in per_order[1:]), per_order
+    forced = blind.results["forced_part"]["force_calls"]
+    assert forced >= 0 and sum(per_order) + forced <= system.force_calls - calls
+    assert all(o["force_calls"] is None for o in built.results["timings"]["per_order"])
     # The same K, M, C and force, the force only through its evaluations (exact polarisation of a
     # cubic), but the assembled K where the built model solves in strain form: the solves may differ
     # by eps cond(K) (~1e-9 for this 10-element strip); measured 2e-13 and 1.7e-12 on gamma_1, gamma_2.

@@ -65,8 +65,10 @@ def test_callables_held_by_the_cpp_side_are_released():
         system = ssmkit.System(M, K, rayleigh=(0.0, 0.05), force=force, tangent=tangent, loads=loads, outputs=outputs,
                                output_names=["x_end"], amplitude_scale=0.1)
         assert sys.getrefcount(force) == force_references + 1  # the system holds the force ...
+        # By periods: the references are what is counted here, not the orbit's convergence (shooting
+        # integrates the orbit once per GMRES iteration, each call of f a Python call).
         study = ssmkit.ssm_study(system, orders=[3, 5], forcing={"eps": 1e-3, "omega_range": (0.8, 1.2)},
-                                 validation={"frequencies": 1, "periods": 4})
+                                 validation={"frequencies": 1, "periods": 4, "method": "periods"})
         W = study.W
         run = ssmkit.integrate(system, np.zeros(n), np.zeros(n), np.linspace(0, 10, 11), forcing=forcing)
         control = ssmkit.control_study(system, actuator=0, feedback_displacements=[0], feedback_velocities=[0], tracked=0,

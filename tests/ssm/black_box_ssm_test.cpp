@@ -50,9 +50,20 @@ Compared compare(const MechanicalSystem& built, int order) {
   mo.threads = 1;
   const SsmStudy reference = study_ssm(built, spectrum, mo);
   const long before = box->calls();
-  const SsmStudy blind = study_ssm(box_system, spectrum, mo);
+  SsmStudy blind = prepare_ssm(box_system, spectrum, mo);
+  const long before_compute = box->calls();
+  compute_ssm(blind);
   Compared c;
   c.calls = box->calls() - before;
+  // Every evaluation of compute() is in exactly one order's count; the built force counts none.
+  long per_order = 0;
+  for (const OrderStatistics& st : blind.ssm.statistics()) {
+    if (st.order >= 2) EXPECT_GT(st.force_calls, 0) << "order " << st.order;
+    EXPECT_GE(st.force_calls, 0) << "order " << st.order;
+    per_order += st.force_calls;
+  }
+  EXPECT_EQ(per_order, box->calls() - before_compute);
+  for (const OrderStatistics& st : reference.ssm.statistics()) EXPECT_EQ(st.force_calls, -1) << "order " << st.order;
   const MultiIndexSet& set = reference.ssm.index_set();
   for (int k = 2; k <= order; ++k) {
     double diff = 0, size = 0;

@@ -15,7 +15,9 @@
 //   check_on_full_model  the full model (tracking_loop, CVODE) in closed loop from rest with a
 //                      fitted design, the tracking performance after the transient; two designs
 //                      concurrently;
-//   sweep_tracking     per reference amplitude: both designs and their full-model checks.
+//   sweep_tracking     per reference amplitude: both designs and their full-model checks;
+//   tracking_study     all of it in that order, after the SSM study's spectrum_for_order and
+//                      study_ssm: what `ssmkit control` and Python's control_study run.
 // Each result's to_json() gives the keys `ssmkit control` writes into results.json (a JSON object
 // as text: nlohmann/json stays inside the library), the sweep's CSV files come from the sweep.
 // Errors of bad input are ssmkit::Error naming `where` + the option (the CLI passes the config
@@ -38,6 +40,7 @@
 #include <Eigen/Core>
 
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -239,5 +242,50 @@ struct TrackingSweep {
 /// or what the fit throws (more free unknowns than samples).
 TrackingSweep sweep_tracking(const MechanicalSystem& system, const TrackingPorts& ports, const TrackingLaw& law,
                              const TrackingRoms& roms, const TrackingSweepOptions& options);
+
+// ---- the whole study ----------------------------------------------------------------------------
+
+/// Every stage's options, in the order tracking_study runs them. The stages' own `where`,
+/// `progress` and `checkpoint` fields are set from the study's (`where` as the prefix of every
+/// message; the sweep's full-model checks get where + ".check").
+struct TrackingStudyOptions {
+  TrackingPortsOptions ports;
+  /// The SSM's order, the modes computed and the 0-based masters (spectrum_for_order).
+  ssm::SpectrumForOrderOptions spectrum;
+  /// The SSM (study_ssm); its order is spectrum.order.
+  ssm::MechanicalSsmOptions ssm;
+  TrackingLawOptions law;
+  TrackingRomsOptions roms;
+  TrackingSweepOptions sweep;
+  std::string where = "TrackingStudyOptions";  ///< prefix of error messages (the CLI: "CONFIG: control")
+  StudyProgress progress;                      ///< one line per stage, design and check (may be empty)
+  /// Called before the spectrum, the SSM, the reduced models and each amplitude with what comes
+  /// next (the CLI and Python stop there on Ctrl-C by throwing; may be empty).
+  std::function<void(const std::string&)> checkpoint;
+};
+
+/// Every stage's result. The SSM's builder (and the SSM ROM through it) refers to `spectrum` and
+/// to the system given to tracking_study, so a study stays where it was made (no copy, no move):
+/// the system must outlive it.
+struct TrackingStudy {
+  TrackingPorts ports;
+  ssm::StudySpectrum spectrum;
+  ssm::SsmStudy ssm;
+  std::optional<TrackingLaw> law;     ///< set when the study returns
+  std::optional<TrackingRoms> roms;   ///< set when the study returns
+  TrackingSweep sweep;
+
+  TrackingStudy() = default;
+  TrackingStudy(const TrackingStudy&) = delete;
+  TrackingStudy& operator=(const TrackingStudy&) = delete;
+  /// The stages' results.json keys (each a JSON object as text, in stage order: the SSM's
+  /// spectrum and solver keys are the caller's to add, as `ssmkit control` adds only timings).
+  [[nodiscard]] std::vector<std::string> json_parts() const;
+};
+
+/// tracking_ports, spectrum_for_order, study_ssm, tracking_law, tracking_roms and sweep_tracking on
+/// `system` with `options`. Throws what the stages throw (ssmkit::Error naming options.where and the
+/// option for bad input) and what options.checkpoint throws.
+std::unique_ptr<TrackingStudy> tracking_study(const MechanicalSystem& system, const TrackingStudyOptions& options);
 
 }  // namespace ssmkit::control

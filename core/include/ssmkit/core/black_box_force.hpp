@@ -79,6 +79,7 @@ class BlackBoxForce final : public NonlinearForce {
   void check_linear_part(const Eigen::SparseMatrix<double>& K) const;
 
   [[nodiscard]] long calls() const { return calls_.load(); }  ///< evaluations of f so far
+  [[nodiscard]] std::optional<long> evaluation_count() const override { return calls(); }
   [[nodiscard]] double step() const { return step_; }         ///< the step s in use
   [[nodiscard]] bool has_tangent() const { return static_cast<bool>(tangent_) || groups_ > 0; }
   [[nodiscard]] int tangent_groups() const { return groups_; }  ///< column groups of the difference tangent (0: none)

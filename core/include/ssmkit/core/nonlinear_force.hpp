@@ -20,6 +20,7 @@
 #include <complex>
 #include <cstddef>
 #include <memory>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -46,6 +47,9 @@ class NonlinearForce {
   /// structure (fem::VonKarmanForce: quadrature-point products) overrides it. The composer
   /// refers to this force, which must outlive it.
   virtual std::unique_ptr<ForceComposer> make_composer() const;
+  /// Evaluations of f made so far when the force is known only by them (BlackBoxForce::calls();
+  /// the SSM reports them per order), else empty: a force whose forms are computed directly.
+  [[nodiscard]] virtual std::optional<long> evaluation_count() const { return std::nullopt; }
 
   Eigen::VectorXd operator()(const Eigen::Ref<const Eigen::VectorXd>& x) const {
     Eigen::VectorXd f(dof());

@@ -30,6 +30,9 @@ struct OrderStatistics {
   int refinement_steps = 0;       ///< most refinement steps one solve needed
   double memory_mb = 0;           ///< coefficients + composer data held after the order
   int threads = 1;                ///< lanes that factorised and solved this order's shifts concurrently
+  /// Evaluations of a black-box force (NonlinearForce::evaluation_count) made by this order's
+  /// compositions; -1 for a force that does not count them (a built composer).
+  long force_calls = -1;
   /// seconds / (factor_seconds + solve_seconds): how close the order is to its (serial) physical
   /// limit. factor_seconds and solve_seconds add up the work of every thread, so with several
   /// threads the ratio can fall below 1 (to about 1 / threads).

@@ -221,6 +221,7 @@ struct ReducedDynamicsStudy {
     int omega_samples = 0;                  ///< Omega values where the O(eps) part was solved (Chebyshev nodes, + 1 for the
                                             ///< p^0 model's resonant coefficient at the master frequency)
     long factorizations = 0, solves = 0;    ///< of the builder's shifted solver over those solves
+    long force_calls = -1;                  ///< evaluations of a black-box force by those solves (-1: not counted)
     double seconds = 0;                     ///< wall time of the O(eps) solves
     double seconds_per_omega = 0;           ///< seconds / omega_samples
     std::vector<double> sweep_seconds;      ///< per reported order: the forced response from the model (no N-sized work)

@@ -1,0 +1,113 @@
+// What the quadrature-point composers (von_karman_composer.cpp, solid_composer.cpp) share: one
+// slot of doubles per multi-index, its state (empty, composed: the pair sum of compose() kept
+// until add(); added: the index's own point values, usable in splittings), the checks of the
+// ForceComposer contract (force_composer.hpp) on indices, lengths and order of calls, and the
+// unordered pair terms of a splitting. Each composer owns the layout of a slot's doubles.
+#pragma once
+
+#include <ssmkit/core/error.hpp>
+
+#include <Eigen/Core>
+
+#include <array>
+#include <complex>
+#include <cstddef>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace ssmkit::fem::detail {
+
+/// One unordered pair {a, b} of a splitting: both ordered pairs' contribution, weight 1 (a != b)
+/// or 1/2 (a = b, counted once as (a, a)).
+struct PairTerm {
+  const double* a;
+  const double* b;
+  double weight;
+};
+
+class PointSlots {
+ public:
+  using Index = Eigen::Index;
+
+  /// doubles_per_index: the size of one index's slot; dof: the force's N (checked on every vector).
+  PointSlots(std::size_t doubles_per_index, Index dof) : size_(doubles_per_index), dof_(dof) {}
+
+  /// The slot of a new index m for add(): zero when it was not composed (a linear index), else
+  /// what compose() left in it. Call added(m) when its values are written.
+  double* for_add(Index m, Index length, const char* call) {
+    require(length == dof_, std::string("ForceComposer::") + call + " coefficient length", length,
+            "need the force's N = " + std::to_string(dof_));
+    require(m >= 0, std::string("ForceComposer::") + call + " index", m, "need a non-negative index");
+    Slot& slot = slot_for(m);
+    require(slot.state != State::added, std::string("ForceComposer::") + call + " index", m,
+            "an index not added before (each index once)");
+    if (slot.state == State::empty) slot.data.assign(size_, 0.0);
+    return slot.data.data();
+  }
+  void added(Index m) { slots_[static_cast<std::size_t>(m)].state = State::added; }
+
+  /// For add_conjugate(m, source): m's slot (checked as for add) filled with source's values.
+  double* copy_for_conjugate(Index m, Index source, Index length) {
+    const double* from = stored(source);
+    double* to = for_add(m, length, "add_conjugate");  // the pointer stays valid while slots_ grows (vectors move)
+    std::copy(from, from + size_, to);
+    return to;
+  }
+
+  /// For compose(m, pairs): the unordered pair terms into `terms` (every index checked as added,
+  /// every ordered pair (a, b) with its (b, a)) and m's slot, zeroed on first use and marked
+  /// composed, for the pair sum kept until add(m).
+  double* for_compose(Index m, std::span<const std::array<Index, 2>> pairs, Index out_length, std::vector<PairTerm>& terms) {
+    require(out_length == dof_, "ForceComposer::compose out length", out_length, "need the force's N = " + std::to_string(dof_));
+    require(m >= 0, "ForceComposer::compose index", m, "need a non-negative index");
+    terms.clear();
+    std::size_t forward = 0, backward = 0;
+    for (const auto& [a, b] : pairs) {
+      if (a < b) ++forward;
+      if (a > b) ++backward;
+      if (a <= b) terms.push_back({stored(a), stored(b), a == b ? 0.5 : 1.0});
+      else
+        (void)stored(a), (void)stored(b);  // checked, counted with (b, a)
+    }
+    require(forward == backward, "ForceComposer::compose pairs",
+            std::to_string(forward) + " with a < b vs " + std::to_string(backward) + " with a > b",
+            "every ordered pair (a, b) together with (b, a)");
+    Slot& slot = slot_for(m);  // after stored(): slot_for may grow slots_, the stored pointers stay valid
+    require(slot.state != State::added, "ForceComposer::compose index", m, "an index not added yet (compose before add)");
+    if (slot.state == State::empty) slot.data.assign(size_, 0.0);
+    slot.state = State::composed;
+    return slot.data.data();
+  }
+
+  /// The values of an added index k (an ssmkit::Error for any other).
+  [[nodiscard]] const double* stored(Index k) const {
+    require(k >= 0 && k < static_cast<Index>(slots_.size()) && slots_[static_cast<std::size_t>(k)].state == State::added,
+            "ForceComposer index", k, "an index added before it is used in a splitting");
+    return slots_[static_cast<std::size_t>(k)].data.data();
+  }
+
+  [[nodiscard]] std::size_t bytes_per_index() const { return size_ * sizeof(double); }
+  [[nodiscard]] std::size_t bytes() const {
+    std::size_t total = 0;
+    for (const Slot& s : slots_) total += s.data.size() * sizeof(double);
+    return total;
+  }
+
+ private:
+  enum class State { empty, composed, added };
+  struct Slot {
+    State state = State::empty;
+    std::vector<double> data;
+  };
+  Slot& slot_for(Index m) {
+    if (m >= static_cast<Index>(slots_.size())) slots_.resize(static_cast<std::size_t>(m) + 1);
+    return slots_[static_cast<std::size_t>(m)];
+  }
+
+  std::size_t size_;
+  Index dof_;
+  std::vector<Slot> slots_;
+};
+
+}  // namespace ssmkit::fem::detail
