@@ -34,6 +34,11 @@ __all__ = ["Error", "Model", "System", "Study", "ControlStudy", "integrate", "lo
 Overrides = Union[None, Mapping[str, Any], Sequence[str]]
 
 
+def _forward(owner: str, name: str, doc: str = "") -> property:
+    """A read-only property returning attribute `name` of the C++ object held in `owner` (no copy)."""
+    return property(lambda self: getattr(getattr(self, owner), name), doc=doc or None)
+
+
 def _override_strings(overrides: Overrides) -> list[str]:
     """{"mesh.elements": 40, "ssm.orders": [3, 5]} or ["mesh.elements=40"] -> the tool's --set strings."""
     if overrides is None:
@@ -82,10 +87,7 @@ class Model:
     def __init__(self, config: str, overrides: Overrides = None):
         self._model = _ssmkit.Model(str(config), _override_strings(overrides))
 
-    @property
-    def dof(self) -> int:
-        """Free degrees of freedom N."""
-        return self._model.dof
+    dof = _forward("_model", "dof", "Free degrees of freedom N.")
 
     @property
     def M(self):
@@ -112,17 +114,9 @@ class Model:
         """Load shapes (N x loads), one column per actuator of the config."""
         return self._model.loads
 
-    @property
-    def load_names(self) -> list[str]:
-        return self._model.load_names
-
-    @property
-    def output_names(self) -> list[str]:
-        return self._model.output_names
-
-    @property
-    def description(self) -> str:
-        return self._model.description
+    load_names = _forward("_model", "load_names")
+    output_names = _forward("_model", "output_names")
+    description = _forward("_model", "description")
 
     def force(self, x) -> _np.ndarray:
         """The nonlinear internal force f(x) at the displacement x (N)."""
@@ -138,15 +132,10 @@ class Model:
         the C++ side computed (no copy; each array's base keeps it alive)."""
         return self._model.modes(int(count))
 
-    @property
-    def control_arguments(self) -> dict:
-        """The config's `control:` section as control_study's keyword arguments (an Error without one)."""
-        return self._model.control_arguments
-
-    @property
-    def ssm_arguments(self) -> dict:
-        """The config's `ssm:` section as ssm_study's keyword arguments (defaults where a key is missing)."""
-        return self._model.ssm_arguments
+    control_arguments = _forward("_model", "control_arguments",
+                                 "The config's `control:` section as control_study's keyword arguments (an Error without one).")
+    ssm_arguments = _forward("_model", "ssm_arguments",
+                             "The config's `ssm:` section as ssm_study's keyword arguments (defaults where a key is missing).")
 
     def __repr__(self) -> str:
         return f"ssmkit.Model({self._model.config!r}: {self.description}, {self.dof} free DOF)"
@@ -262,17 +251,9 @@ class System:
                                       list(load_names), _canonical_csc(outputs), list(output_names), float(amplitude_scale),
                                       float(force_step), qi, qv, ci, cv)
 
-    @property
-    def dof(self) -> int:
-        return self._system.dof
-
-    @property
-    def load_names(self) -> list[str]:
-        return self._system.load_names
-
-    @property
-    def output_names(self) -> list[str]:
-        return self._system.output_names
+    dof = _forward("_system", "dof")
+    load_names = _forward("_system", "load_names")
+    output_names = _forward("_system", "output_names")
 
     @property
     def force_calls(self) -> int:
@@ -320,101 +301,43 @@ class Study:
         """The SSM's (highest) order."""
         return self._run.order
 
-    @property
-    def dimension(self) -> int:
-        """The SSM's dimension d (2 per master mode)."""
-        return self._run.dimension
-
-    @property
-    def master_eigenvalues(self) -> _np.ndarray:
-        return self._run.master_eigenvalues
-
-    @property
-    def W(self) -> _np.ndarray:
-        """The displacement coefficients w_m (N x len(exponents), complex): W(p) = sum_m w_m p^m (a view)."""
-        return self._run.W
-
-    @property
-    def V(self) -> _np.ndarray:
-        """The velocity coefficients u_m (N x len(exponents), complex): V(p) = sum_m u_m p^m (a view)."""
-        return self._run.V
-
-    @property
-    def R(self) -> _np.ndarray:
-        """The reduced dynamics' coefficients R_m (d x len(exponents), complex): p' = sum_m R_m p^m (a view)."""
-        return self._run.R
-
-    @property
-    def exponents(self) -> _np.ndarray:
-        """The multi-indices m (len x d, int) of the columns of W, V and R, over (q_1, conj q_1, q_2, ...)."""
-        return self._run.exponents
-
-    @property
-    def master_vectors(self) -> _np.ndarray:
-        """The master eigenvectors phi_j (N x d, complex; a view)."""
-        return self._run.master_vectors
-
-    @property
-    def spectrum(self) -> dict:
-        """eigenvalues, natural_frequencies_rad_s, damping_ratios, shapes (N x modes), vectors (N x eigenvalues)
-        of every computed mode (views), master_modes (1-based)."""
-        return self._run.spectrum
-
-    @property
-    def multimode(self) -> bool:
-        """A 2m-D SSM of m >= 2 master pairs (its tables carry every output and master pair)."""
-        return self._run.multimode
-
-    @property
-    def output_names(self) -> list:
-        """The outputs of the `amplitudes` columns (multimode), else the system's outputs."""
-        return self._run.output_names
-
-    @property
-    def backbone(self) -> dict:
-        """2-D SSM: order, amplitude (at the study's output), frequency_rad_s, damping, rho.
+    dimension = _forward("_run", "dimension", "The SSM's dimension d (2 per master mode).")
+    master_eigenvalues = _forward("_run", "master_eigenvalues")
+    W = _forward("_run", "W", "The displacement coefficients w_m (N x len(exponents), complex): W(p) = sum_m w_m p^m (a view).")
+    V = _forward("_run", "V", "The velocity coefficients u_m (N x len(exponents), complex): V(p) = sum_m u_m p^m (a view).")
+    R = _forward("_run", "R", "The reduced dynamics' coefficients R_m (d x len(exponents), complex): p' = sum_m R_m p^m "
+                              "(a view).")
+    exponents = _forward("_run", "exponents",
+                         "The multi-indices m (len x d, int) of the columns of W, V and R, over (q_1, conj q_1, q_2, ...).")
+    master_vectors = _forward("_run", "master_vectors", "The master eigenvectors phi_j (N x d, complex; a view).")
+    spectrum = _forward("_run", "spectrum",
+                        """eigenvalues, natural_frequencies_rad_s, damping_ratios, shapes (N x modes), vectors
+        (N x eigenvalues) of every computed mode (views), master_modes (1-based).""")
+    multimode = _forward("_run", "multimode", "A 2m-D SSM of m >= 2 master pairs (its tables carry every output and master pair).")
+    output_names = _forward("_run", "output_names",
+                            "The outputs of the `amplitudes` columns (multimode), else the system's outputs.")
+    backbone = _forward("_run", "backbone",
+                        """2-D SSM: order, amplitude (at the study's output), frequency_rad_s, damping, rho.
         2m-D: order, branch, frequency_rad_s, amplitude, amplitudes (points x outputs), master_amplitudes
-        (points x pairs), family (list of str)."""
-        return self._run.backbone
-
-    @property
-    def frc(self) -> dict:
-        """The forced response. 2-D SSM: order, omega_rad_s, amplitude, stable, branch, rho, trusted.
+        (points x pairs), family (list of str).""")
+    frc = _forward("_run", "frc",
+                   """The forced response. 2-D SSM: order, omega_rad_s, amplitude, stable, branch, rho, trusted.
         2m-D: order, omega_rad_s, amplitude (at the study's output), stable, branch, amplitudes (points x
-        outputs), master_amplitudes, modal_amplitudes (points x pairs), states (points x 2m), decay."""
-        return self._run.frc
-
-    @property
-    def bifurcations(self) -> dict:
-        """Folds, Hopf and branch points of a 2m-D SSM's forced response: type (list), order, branch,
-        segment, omega_rad_s, amplitude, frequency_rad_s (Hopf: the modulation's; else 0)."""
-        return self._run.bifurcations
-
-    @property
-    def invariance_residual(self) -> dict:
-        """order, rho, amplitude, relative_residual: the invariance residual on the full model along the backbone."""
-        return self._run.invariance_residual
-
-    @property
-    def reduced_dynamics(self) -> dict:
-        """Every nonzero coefficient of R: row, exponents (k x d), coefficient (complex)."""
-        return self._run.reduced_dynamics
-
-    @property
-    def gamma(self) -> _np.ndarray:
-        """The normal form's gamma_k (complex; 2-D normal-form SSMs)."""
-        return self._run.gamma
-
-    @property
-    def output_coefficients(self) -> _np.ndarray:
-        """Y_m = h^T w_m at the study's output over the exponents (complex)."""
-        return self._run.output_coefficients
-
-    @property
-    def validation(self) -> Union[None, dict]:
-        """The full-model check: forced_steady_states (columns as results.json's validation), free_decay
-        {times, full, rom (views), rho0, relative_rms_error, ...}; None for a system without outputs."""
-        return self._run.validation
+        outputs), master_amplitudes, modal_amplitudes (points x pairs), states (points x 2m), decay.""")
+    bifurcations = _forward("_run", "bifurcations",
+                            """Folds, Hopf and branch points of a 2m-D SSM's forced response: type (list), order,
+        branch, segment, omega_rad_s, amplitude, frequency_rad_s (Hopf: the modulation's; else 0).""")
+    invariance_residual = _forward("_run", "invariance_residual",
+                                   "order, rho, amplitude, relative_residual: the invariance residual on the full model "
+                                   "along the backbone.")
+    reduced_dynamics = _forward("_run", "reduced_dynamics",
+                                "Every nonzero coefficient of R: row, exponents (k x d), coefficient (complex).")
+    gamma = _forward("_run", "gamma", "The normal form's gamma_k (complex; 2-D normal-form SSMs).")
+    output_coefficients = _forward("_run", "output_coefficients",
+                                   "Y_m = h^T w_m at the study's output over the exponents (complex).")
+    validation = _forward("_run", "validation",
+                          """The full-model check: forced_steady_states (columns as results.json's validation),
+        free_decay {times, full, rom (views), rho0, relative_rms_error, ...}; None for a system without outputs.""")
 
     def displacement_at(self, p, order: int = 0) -> _np.ndarray:
         """W(p) (N): the SSM's displacement at the reduced coordinates p (real for conjugate pairs)."""
@@ -448,7 +371,8 @@ def ssm_study(model, master_modes=(1,), orders=(3, 5, 7), modes: int = 10, style
     forcing: {"load": index or name, "eps": ..., "harmonic": 1, "omega_range": (0.9, 1.1), "points": 2000,
     "nonautonomous_order": None (order - 1 at each order; 0: the p^0 forcing only)} (None: backbones only);
     validation: {"frequencies": 3, "periods": 10, "free_decay": True, "method": "auto" (shooting up to 100 DOF,
-    periods beyond), "shooting" or "periods"} (full-model checks; 0 / False: none); backbone: {"points": 60, "max_amplitude": 0 (the trusted domain's edge)};
+    periods beyond), "shooting" or "periods"} (full-model checks; 0 / False: none);
+    backbone: {"points": 60, "max_amplitude": 0 (the trusted domain's edge)};
     master_frequency_range: (low, high) rad/s, every computed mode in it as masters instead of master_modes.
     """
     if not isinstance(model, (Model, System)):
@@ -507,23 +431,15 @@ class ControlStudy:
         for part in run.json:
             _merge(self.results, _json.loads(part))
 
-    @property
-    def omega(self) -> float:
-        """The law's and the references' Omega, rad/s."""
-        return self._run.omega
+    omega = _forward("_run", "omega", "The law's and the references' Omega, rad/s.")
 
     @property
     def coefficient_names(self) -> list:
         """The law's coefficients in the order of each design's `coefficients`."""
         return self.results["coefficient_names"]
 
-    @property
-    def sweep(self) -> dict:
-        return self._run.sweep
-
-    @property
-    def cases(self) -> list:
-        return self._run.cases
+    sweep = _forward("_run", "sweep")
+    cases = _forward("_run", "cases")
 
 
 def control_study(model, actuator=0, feedback_displacements=(), feedback_velocities=(), tracked=0, master_modes=(1,),

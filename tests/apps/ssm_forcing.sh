@@ -42,7 +42,7 @@ assert f["nonautonomous_order_by_order"] == {"3": 2, "5": 4} and f["nonautonomou
 assert f["method"] == "continuation in Omega of the rotated model", f
 # One model at the top order: (K + 1)(K + 2)/2 = 15 shifts Lambda_m + i Omega per Omega sample, one factorisation each.
 assert f["omega_samples"] == 7 and f["factorizations"] == 7 * 15, f
-assert f["seconds_per_omega_sample"] > 0 and f["seconds_per_sweep"] >= f["seconds"] > 0 and f["time_ratio_to_autonomous_ssm"] > 0, f
+assert f["per_omega_sample_s"] > 0 and f["per_sweep_s"] >= f["seconds"] > 0 and f["time_ratio_to_autonomous_ssm"] > 0, f
 # The hardening peak's folds, per order, inside the range. Stability changes only at a located bifurcation (a fold or
 # branch point: a real eigenvalue through 0; a Hopf point: a pair through the axis), and on the branch from the
 # linear response (branch 0: stable, a saddle between its saddle-node folds, stable again) at every one of them; a

@@ -14,7 +14,10 @@
 
 #include <algorithm>
 #include <complex>
+#include <memory>
+#include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace ssmkit::control {
 namespace {
@@ -125,6 +128,50 @@ TEST(TrackingStudy, BadInputNamesTheOption) {
     FAIL() << "a damping ratio without a velocity term was accepted";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("test: control.damping_ratio"), std::string::npos) << e.what();
+  }
+}
+
+// tracking_study is the stages above in their order: its checkpoints come before the spectrum, the
+// SSM, the reduced models and each amplitude; a checkpoint that throws stops the study there (the
+// CLI's and Python's Ctrl-C); bad input carries the study's prefix.
+TEST(TrackingStudy, OneCallRunsTheStagesInOrderAndStopsAtACheckpoint) {
+  const fem::FemModel model = beam(10);
+  TrackingStudyOptions o;
+  o.ports = tip_ports();
+  o.spectrum.order = 3;
+  o.law.damping_ratio = 0.1;
+  o.roms.parametric_order = 1;
+  o.sweep.amplitudes = {0.0005};
+  o.sweep.fit.periodicity_weight = 1000;
+  o.sweep.check.periods = 6;
+  o.sweep.check.measure_periods = 2;
+  o.sweep.check.relative_tolerance = 1e-6;
+  o.where = "test: study";
+  std::vector<std::string> stages;
+  o.checkpoint = [&stages](const std::string& next) { stages.push_back(next); };
+  const std::unique_ptr<TrackingStudy> study = tracking_study(model.system, o);
+  EXPECT_EQ(stages, (std::vector<std::string>{"the spectrum", "the SSM", "the reduced models", "the designs for A = 0.0005"}));
+  ASSERT_TRUE(study->law && study->roms);
+  EXPECT_EQ(study->ssm.ssm.order(), 3);
+  ASSERT_EQ(study->sweep.cases.size(), 1u);
+  EXPECT_EQ(study->sweep.cases[0].ssm.status, "ok") << study->sweep.cases[0].ssm.message;
+  EXPECT_EQ(study->json_parts().size(), 3u);
+
+  stages.clear();
+  o.checkpoint = [&stages](const std::string& next) {
+    if (next == "the reduced models") throw std::runtime_error("stopped");
+    stages.push_back(next);
+  };
+  EXPECT_THROW((void)tracking_study(model.system, o), std::runtime_error);
+  EXPECT_EQ(stages, (std::vector<std::string>{"the spectrum", "the SSM"}));
+
+  o.checkpoint = {};
+  o.ports.tracked = 3;
+  try {
+    (void)tracking_study(model.system, o);
+    FAIL() << "an output row out of range was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("test: study.tracked = 3"), std::string::npos) << e.what();
   }
 }
 
