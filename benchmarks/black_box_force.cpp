@@ -3,7 +3,8 @@
 // data/configs/ssmtool-vonkarman-beam.yaml at a given size (JSON on stdout):
 //   build/benchmarks/bench_black_box_force [--elements 3334 ...] [--order 7]
 // Per size: the whole SSM's seconds for both, their ratio, the nonlinearity's seconds per order
-// (OrderStatistics::nonlinearity_seconds) for both, the black box's force calls, and the largest
+// (OrderStatistics::nonlinearity_seconds) for both, the black box's force calls (in all and per order,
+// OrderStatistics::force_calls), and the largest
 // relative difference of the coefficients (per order, against the order's largest) and of the
 // normal form's gamma_k. The shifted factorisations are the same for both (the
 // same spectrum and shifts), so the ratio is the nonlinearity's route alone plus shared work.
@@ -70,7 +71,8 @@ nlohmann::json run(int elements, int order) {
                          {"built_nonlinearity_s", r.nonlinearity_seconds},
                          {"black_box_nonlinearity_s", b.nonlinearity_seconds},
                          {"built_s", r.seconds},
-                         {"black_box_s", b.seconds}});
+                         {"black_box_s", b.seconds},
+                         {"black_box_force_calls", b.force_calls}});
   }
   return {{"elements", elements},
           {"dof", built.dof()},
