@@ -56,24 +56,39 @@ TEST(Shooting, LinearOrbitIsTheHarmonicResponse) {
   EXPECT_TRUE(orbit.stable);
 }
 
-TEST(Shooting, NonlinearOrbitConvergesAndTheMonodromyIsTheFlowsDerivative) {
-  const fem::FemModel model = ssmkit::fixtures::cantilever(4);
+/// The 4-element von Karman cantilever forced by its tip load (eps = 1e-3) at 1.01 of its first
+/// frequency, and the linear harmonic response there: the nonlinear orbit's start (~10 % from it).
+struct NearResonance {
+  fem::FemModel model = ssmkit::fixtures::cantilever(4);
   const MechanicalSystem& sys = model.system;
-  const Eigen::Index n = sys.dof();
-  MechanicalSpectrumOptions so;
-  so.count = 4;
-  const MechanicalSpectrum spectrum = mechanical_spectrum(sys, so);
-  const double omega = 1.01 * std::abs(spectrum.eigenvalues(0).imag());
-  const PeriodicLoad load = PeriodicLoad::cosine(sys.actuators.col(0), 1e-3);
-  const FullModelShooting shooting(sys, load);
-  // From the linear harmonic response (the nonlinear orbit is ~10 % away from it).
-  const Eigen::MatrixXcd L = (Eigen::MatrixXd(sys.K) - omega * omega * Eigen::MatrixXd(sys.M)).cast<cd>() + cd(0, omega) * Eigen::MatrixXd(sys.C).cast<cd>();
-  const Eigen::VectorXcd X = L.partialPivLu().solve(Eigen::VectorXcd(load.eps * load.coefficients.col(0)));
-  const FullModelOrbit orbit = shooting.orbit(2 * X.real(), 2 * (cd(0, omega) * X).real(), omega, 0);
+  Eigen::Index n = sys.dof();
+  double omega = 0;
+  PeriodicLoad load = PeriodicLoad::cosine(sys.actuators.col(0), 1e-3);
+  Eigen::VectorXd x0, v0;  // 2 Re X, 2 Re(i Omega X)
+
+  NearResonance() {
+    MechanicalSpectrumOptions so;
+    so.count = 4;
+    omega = 1.01 * std::abs(mechanical_spectrum(sys, so).eigenvalues(0).imag());
+    const Eigen::MatrixXcd L =
+        (Eigen::MatrixXd(sys.K) - omega * omega * Eigen::MatrixXd(sys.M)).cast<cd>() + cd(0, omega) * Eigen::MatrixXd(sys.C).cast<cd>();
+    const Eigen::VectorXcd X = L.partialPivLu().solve(Eigen::VectorXcd(load.eps * load.coefficients.col(0)));
+    x0 = 2 * X.real();
+    v0 = 2 * (cd(0, omega) * X).real();
+  }
+};
+
+TEST(Shooting, NonlinearOrbitConvergesAndTheMonodromyIsTheFlowsDerivative) {
+  const NearResonance c;
+  const MechanicalSystem& sys = c.sys;
+  const Eigen::Index n = c.n;
+  const double omega = c.omega;
+  const FullModelShooting shooting(sys, c.load);
+  const FullModelOrbit orbit = shooting.orbit(c.x0, c.v0, omega, 0);
   ASSERT_TRUE(orbit.converged) << orbit.message;
   EXPECT_LE(orbit.defect, 100 * ShootingOptions{}.defect_tolerance);
   EXPECT_GT(orbit.amplitude, 3e-4);  // a tip amplitude of 0.5 mm: the nonlinearity matters
-  EXPECT_GT((orbit.x0 - 2 * X.real()).norm(), 1e-2 * orbit.x0.norm());
+  EXPECT_GT((orbit.x0 - c.x0).norm(), 1e-2 * orbit.x0.norm());
   // The monodromy against central differences of the flow (error h^2 |z'''| + rtol / h: ~1e-5 relative).
   Eigen::VectorXd z(2 * n);
   z << orbit.x0, orbit.v0;
@@ -103,20 +118,12 @@ TEST(Shooting, KrylovNewtonConvergesToTheDenseNewtonsOrbit) {
   // Matrix-free Newton (GMRES on monodromy-vector products, ShootingSolver::krylov) and dense Newton from the same
   // start reach the same orbit: each within its defect d <= 1e-9 times ||(Phi - I)^{-1}|| ~ 1 / |1 - mu_1| ~ 400 of
   // it (mu_1 the resonant multiplier, 1 - mu_1 ~ 2 pi zeta_1 + the detuning), so 1e-6 apart at most.
-  const fem::FemModel model = ssmkit::fixtures::cantilever(4);
-  const MechanicalSystem& sys = model.system;
-  const Eigen::Index n = sys.dof();
-  MechanicalSpectrumOptions so;
-  so.count = 4;
-  const MechanicalSpectrum spectrum = mechanical_spectrum(sys, so);
-  const double omega = 1.01 * std::abs(spectrum.eigenvalues(0).imag());
-  const PeriodicLoad load = PeriodicLoad::cosine(sys.actuators.col(0), 1e-3);
-  const Eigen::MatrixXcd L = (Eigen::MatrixXd(sys.K) - omega * omega * Eigen::MatrixXd(sys.M)).cast<cd>() + cd(0, omega) * Eigen::MatrixXd(sys.C).cast<cd>();
-  const Eigen::VectorXcd X = L.partialPivLu().solve(Eigen::VectorXcd(load.eps * load.coefficients.col(0)));
+  const NearResonance c;
+  const Eigen::Index n = c.n;
   ShootingOptions ko;
   ko.solver = ShootingSolver::krylov;
-  const FullModelOrbit dense = FullModelShooting(sys, load).orbit(2 * X.real(), 2 * (cd(0, omega) * X).real(), omega, 0);
-  const FullModelOrbit krylov = FullModelShooting(sys, load, ko).orbit(2 * X.real(), 2 * (cd(0, omega) * X).real(), omega, 0);
+  const FullModelOrbit dense = FullModelShooting(c.sys, c.load).orbit(c.x0, c.v0, c.omega, 0);
+  const FullModelOrbit krylov = FullModelShooting(c.sys, c.load, ko).orbit(c.x0, c.v0, c.omega, 0);
   ASSERT_TRUE(dense.converged) << dense.message;
   ASSERT_TRUE(krylov.converged) << krylov.message;
   EXPECT_FALSE(dense.krylov);
