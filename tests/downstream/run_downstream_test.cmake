@@ -15,12 +15,14 @@ run(${CMAKE_COMMAND} --install "${SSMKIT_BINARY_DIR}" --prefix "${prefix}")
 set(config "${prefix}/share/ssmkit/configs/ssmtool-vonkarman-beam.yaml")
 run("${prefix}/bin/ssmkit" modes "${config}" --count 2 --out "${WORK_DIR}/cli")
 # A sanitized ssmkit needs the sanitizer runtime first in the user's program too, and the
-# program compiled with it: Eigen allocates differently under AddressSanitizer (no
-# EIGEN_MALLOC_ALREADY_ALIGNED), so a matrix allocated in the library and freed in the program
-# would be a bad free (seen: SymmetricEigenResult's destructor).
+# program compiled as the library is: with the sanitizer and with EIGEN_MALLOC_ALREADY_ALIGNED=1
+# (cmake/SsmkitTarget.cmake: under AddressSanitizer Eigen would otherwise use its own offset
+# allocation), so that a matrix allocated in the library and freed in the program is freed by the
+# same scheme (seen otherwise: a bad free in SymmetricEigenResult's destructor).
 set(extra)
 if(SSMKIT_SANITIZE)
-  set(extra "-DCMAKE_EXE_LINKER_FLAGS=-fsanitize=address,undefined" "-DCMAKE_CXX_FLAGS=-fsanitize=address,undefined")
+  set(extra "-DCMAKE_EXE_LINKER_FLAGS=-fsanitize=address,undefined"
+            "-DCMAKE_CXX_FLAGS=-fsanitize=address,undefined -DEIGEN_MALLOC_ALREADY_ALIGNED=1")
 endif()
 run(${CMAKE_COMMAND} -S "${DOWNSTREAM_SOURCE_DIR}" -B "${WORK_DIR}/build"
     -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_BUILD_TYPE=${CMAKE_BUILD_TYPE} -DSSMKIT_EXAMPLES_DIR=${SSMKIT_EXAMPLES_DIR} ${extra})
