@@ -13,6 +13,31 @@ namespace {
 
 using fem::ConfigReader;
 
+/// A list of {k, cos, sin} (ssm.forcing.harmonics, loads[i].harmonics): k >= 1 and distinct, finite amplitudes not both 0.
+std::vector<ssm::LoadHarmonic> read_harmonics(const ConfigReader& r, const YAML::Node& node, const std::string& key) {
+  if (!node.IsSequence() || node.size() == 0)
+    r.fail(node, key, ConfigReader::show(node), "need a non-empty list of {k, cos, sin}, e.g. [{k: 1, cos: 1}, {k: 3, cos: 0.2}]");
+  std::vector<ssm::LoadHarmonic> out;
+  for (std::size_t i = 0; i < node.size(); ++i) {
+    const YAML::Node h = node[i];
+    const std::string at = key + "[" + std::to_string(i) + "]";
+    r.require_map(h, at, {"k", "cos", "sin"});
+    ssm::LoadHarmonic a;
+    a.cos = r.given(h["cos"]) || r.given(h["sin"]) ? 0.0 : 1.0;
+    a.k = r.integer(h["k"], at + ".k", 0, "an integer k >= 1 (the harmonic cos(k Omega t))");
+    r.require(r.given(h["k"]), h, at + ".k", "the harmonic's k (an integer >= 1)");
+    r.require(a.k >= 1, h["k"], at + ".k", "an integer k >= 1 (the harmonic cos(k Omega t); k = 0, a static load, is not a forcing)");
+    for (std::size_t j = 0; j < out.size(); ++j)
+      r.require(out[j].k != a.k, h["k"], at + ".k",
+                "a harmonic not given before (k = " + std::to_string(a.k) + " is " + key + "[" + std::to_string(j) + "]: add their cos and sin)");
+    a.cos = r.real(h["cos"], at + ".cos", a.cos, "a finite amplitude");
+    a.sin = r.real(h["sin"], at + ".sin", 0.0, "a finite amplitude");
+    r.require(std::isfinite(a.cos) && std::isfinite(a.sin) && (a.cos != 0 || a.sin != 0), h, at, "finite cos and sin, not both 0");
+    out.push_back(a);
+  }
+  return out;
+}
+
 SsmJobConfig read(const fem::ConfigTree& config) {
   SsmJobConfig c;
   c.source = config.source;
@@ -51,13 +76,57 @@ SsmJobConfig read(const fem::ConfigTree& config) {
     r.require(c.threads >= 0 && c.threads <= 256, s["threads"], "ssm.threads", "0 (the machine's threads) .. 256");
 
     if (const YAML::Node f = s["forcing"]; r.given(f)) {
-      r.require_map(f, "ssm.forcing", {"load", "eps", "harmonic", "omega_range", "points", "nonautonomous_order"});
+      r.require_map(f, "ssm.forcing", {"type", "load", "eps", "harmonic", "harmonics", "loads", "base", "output_harmonics", "omega_range",
+                                       "points", "nonautonomous_order"});
       c.forcing.enabled = true;
+      c.forcing.type = r.text(f["type"], "ssm.forcing.type", c.forcing.type, "load or base");
+      r.require(c.forcing.type == "load" || c.forcing.type == "base", f["type"], "ssm.forcing.type",
+                "need load (a load shape or several, the default) or base (a support acceleration)");
+      const bool base = c.forcing.type == "base";
+      r.require(!r.given(f["harmonic"]) || !r.given(f["harmonics"]), f["harmonics"], "ssm.forcing.harmonics",
+                "either harmonic or harmonics, not both");
+      r.require(!r.given(f["loads"]) || (!r.given(f["load"]) && !r.given(f["harmonic"]) && !r.given(f["harmonics"])), f["loads"],
+                "ssm.forcing.loads", "either loads (each with its harmonics) or load with harmonic/harmonics, not both");
+      r.require(!base || (!r.given(f["load"]) && !r.given(f["loads"]) && !r.given(f["eps"])), f, "ssm.forcing",
+                "type base without load, loads or eps (the load is -M r a(t); its amplitude is base.acceleration)");
+      r.require(base == r.given(f["base"]), f["base"], "ssm.forcing.base",
+                base ? "a map {direction, acceleration, output} with type base" : "type base (set ssm.forcing.type: base)");
       c.forcing.load = r.text(f["load"], "ssm.forcing.load", c.forcing.load, "the name of an actuator of the model");
       c.forcing.eps = r.real(f["eps"], "ssm.forcing.eps", c.forcing.eps, "a finite number");
       r.require(std::isfinite(c.forcing.eps) && c.forcing.eps > 0, f["eps"], "ssm.forcing.eps", "a positive amplitude factor");
       c.forcing.harmonic = r.integer(f["harmonic"], "ssm.forcing.harmonic", c.forcing.harmonic, "an integer >= 1");
       r.require(c.forcing.harmonic >= 1, f["harmonic"], "ssm.forcing.harmonic", "an integer >= 1");
+      if (r.given(f["harmonics"])) c.forcing.harmonics = read_harmonics(r, f["harmonics"], "ssm.forcing.harmonics");
+      if (const YAML::Node loads = f["loads"]; r.given(loads)) {
+        if (!loads.IsSequence() || loads.size() == 0)
+          r.fail(loads, "ssm.forcing.loads", ConfigReader::show(loads), "need a non-empty list of {load, harmonics}");
+        for (std::size_t i = 0; i < loads.size(); ++i) {
+          const std::string at = "ssm.forcing.loads[" + std::to_string(i) + "]";
+          r.require_map(loads[i], at, {"load", "harmonics"});
+          SsmJobConfig::Forcing::NamedLoad l;
+          l.load = r.text(loads[i]["load"], at + ".load", "", "the name of an actuator of the model");
+          r.require(!l.load.empty(), loads[i], at + ".load", "the name of an actuator of the model");
+          l.harmonics = r.given(loads[i]["harmonics"]) ? read_harmonics(r, loads[i]["harmonics"], at + ".harmonics")
+                                                        : std::vector<ssm::LoadHarmonic>{{1, 1.0, 0.0}};
+          c.forcing.loads.push_back(std::move(l));
+        }
+      }
+      if (const YAML::Node b = f["base"]; base) {
+        r.require_map(b, "ssm.forcing.base", {"direction", "acceleration", "output"});
+        c.forcing.base.direction = r.text(b["direction"], "ssm.forcing.base.direction", "", "a translation direction of the model (u, v, w)");
+        r.require(!c.forcing.base.direction.empty(), b, "ssm.forcing.base.direction", "a translation direction of the model (u, v, w)");
+        c.forcing.base.acceleration = r.real(b["acceleration"], "ssm.forcing.base.acceleration", 0.0, "a positive amplitude (m/s^2)");
+        r.require(std::isfinite(c.forcing.base.acceleration) && c.forcing.base.acceleration > 0, b["acceleration"], "ssm.forcing.base.acceleration",
+                  "a positive amplitude a0 of a(t) = a0 sum_h (cos_h cos + sin_h sin)(k_h Omega t), m/s^2");
+        const std::string output = r.text(b["output"], "ssm.forcing.base.output", "relative", "relative or absolute");
+        r.require(output == "relative" || output == "absolute", b["output"], "ssm.forcing.base.output",
+                  "need relative (displacements relative to the base) or absolute (relative + the base's)");
+        c.forcing.base.absolute = output == "absolute";
+      }
+      c.forcing.output_harmonics = r.integer(f["output_harmonics"], "ssm.forcing.output_harmonics", c.forcing.output_harmonics,
+                                             "an integer 0..64 (harmonics 0..H of each output reported)");
+      r.require(!r.given(f["output_harmonics"]) || (c.forcing.output_harmonics >= 0 && c.forcing.output_harmonics <= 64), f["output_harmonics"],
+                "ssm.forcing.output_harmonics", "an integer 0..64 (harmonics 0..H of each output reported)");
       const auto range = r.reals(f["omega_range"], "ssm.forcing.omega_range", {c.forcing.omega_low, c.forcing.omega_high},
                                  "[low, high] as multiples of the master frequency");
       r.require(range.size() == 2 && std::isfinite(range[0]) && std::isfinite(range[1]) && range[0] > 0 && range[0] < range[1],

@@ -12,7 +12,12 @@
 //     forcing:                     # omit for backbones only
 //       load: body_force           # an actuator of the model (a user's model: a model.loads name): eps * (its load) * cos(harmonic Omega t)
 //       eps: 5.0e-4
-//       harmonic: 1
+//       harmonic: 1                # or harmonics: [{k: 1, cos: 1}, {k: 3, cos: 0.2, sin: 0}]: eps load sum (cos cos + sin sin)(k Omega t)
+//       # loads: [{load: body_force, harmonics: [{k: 1, cos: 1}]}, {load: tip, harmonics: [{k: 3, sin: 2}]}]  (instead of load)
+//       # type: base               # a support acceleration instead of a load (no load, loads, eps):
+//       # base: {direction: w, acceleration: 0.5, output: relative}   # a(t) = acceleration x the harmonics (m/s^2) along a
+//       #                          # translation of the constrained DOFs; inertial load -M r a(t); output relative | absolute
+//       output_harmonics: 3        # harmonics 0..H of every output at each FRC point (default max(3, highest load harmonic))
 //       omega_range: [0.9, 1.1]    # times the first master's frequency (a 2m-D SSM: continuation in Omega,
 //                                  # every output and master pair reported, folds, Hopf and branch points)
 //       points: 2000               # rho grid on which the level-set FRC brackets its turning points (nonautonomous_order 0)
@@ -76,6 +81,19 @@ struct SsmJobConfig {
     double omega_low = 0.9, omega_high = 1.1;
     int points = 2000;
     int nonautonomous_order = -1;  ///< -1: not given (order - 1 at each reported order)
+    std::string type = "load";     ///< load | base
+    std::vector<ssm::LoadHarmonic> harmonics;  ///< ssm.forcing.harmonics (empty: cos(harmonic Omega t))
+    struct NamedLoad {
+      std::string load;
+      std::vector<ssm::LoadHarmonic> harmonics;
+    };
+    std::vector<NamedLoad> loads;  ///< ssm.forcing.loads (empty: load with harmonic / harmonics)
+    struct Base {
+      std::string direction;
+      double acceleration = 0;     ///< m/s^2, a0
+      bool absolute = false;
+    } base;
+    int output_harmonics = -1;     ///< -1: not given (max(3, the load's highest harmonic))
   } forcing;
   struct Backbone {
     int points = 60;

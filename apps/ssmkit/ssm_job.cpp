@@ -40,8 +40,24 @@ void write_csv(OutputRecord& record, const std::string& name, const std::string&
   });
 }
 
+/// The FRC CSV's harmonic columns: ",NAME_hK" per output row and harmonic 0..H (amplitudes |C(r, h)|), from the
+/// first point that carries harmonics (all of them do on the continuation paths; none on the level-set sweep).
+std::string harmonic_columns(const std::vector<std::string>& names, Eigen::Index rows, Eigen::Index harmonics) {
+  std::string h;
+  for (Eigen::Index r = 0; r < rows; ++r)
+    for (Eigen::Index k = 0; k < harmonics; ++k)
+      h += fmt::format(",{}_h{}", static_cast<std::size_t>(r) < names.size() && !names[static_cast<std::size_t>(r)].empty()
+                                      ? names[static_cast<std::size_t>(r)] : fmt::format("output{}", r + 1), k);
+  return h;
+}
+
+void append_harmonics(std::vector<double>& row, const Eigen::MatrixXcd& C) {
+  for (Eigen::Index r = 0; r < C.rows(); ++r)
+    for (Eigen::Index k = 0; k < C.cols(); ++k) row.push_back(std::abs(C(r, k)));
+}
+
 /// The CSV files of the reduced dynamics (2-D normal form only).
-void write_reduced_dynamics_csv(OutputRecord& record, const ssm::ReducedDynamicsStudy& rd) {
+void write_reduced_dynamics_csv(OutputRecord& record, const ssm::ReducedDynamicsStudy& rd, const std::vector<std::string>& output_names) {
   std::vector<std::vector<double>> top, all, residuals, frc_top, frc_all;
   for (const auto& b : rd.backbone) {
     all.push_back({static_cast<double>(b.order), b.amplitude, b.frequency, b.damping, b.rho});
@@ -51,14 +67,18 @@ void write_reduced_dynamics_csv(OutputRecord& record, const ssm::ReducedDynamics
   for (const auto& f : rd.frc) {
     const double stable = f.stable ? 1.0 : 0.0, branch = static_cast<double>(f.branch);
     frc_all.push_back({static_cast<double>(f.order), f.omega, f.amplitude, stable, branch, f.rho});
-    if (f.order == rd.order) frc_top.push_back({f.omega, f.amplitude, stable, branch, f.rho});
+    append_harmonics(frc_all.back(), f.harmonics);
+    if (f.order == rd.order) frc_top.push_back({frc_all.back().begin() + 1, frc_all.back().end()});
   }
+  const std::string hc = rd.frc.empty() || rd.frc.front().harmonics.size() == 0
+                             ? ""
+                             : harmonic_columns(output_names, rd.frc.front().harmonics.rows(), rd.frc.front().harmonics.cols());
   write_csv(record, "backbone.csv", "amplitude,frequency_rad_s,damping,rho", top);
   write_csv(record, "backbone_by_order.csv", "order,amplitude,frequency_rad_s,damping,rho", all);
   write_csv(record, "invariance_residual.csv", "order,rho,amplitude,relative_residual", residuals);
   if (!frc_top.empty()) {
-    write_csv(record, "frc.csv", "omega_rad_s,amplitude,stable,branch,rho", frc_top);
-    write_csv(record, "frc_by_order.csv", "order,omega_rad_s,amplitude,stable,branch,rho", frc_all);
+    write_csv(record, "frc.csv", "omega_rad_s,amplitude,stable,branch,rho" + hc, frc_top);
+    write_csv(record, "frc_by_order.csv", "order,omega_rad_s,amplitude,stable,branch,rho" + hc, frc_all);
   }
 }
 
@@ -68,8 +88,11 @@ void write_multimode_csv(OutputRecord& record, const ssm::ReducedDynamicsStudy& 
     std::string h;
     for (const auto& name : rd.output_names) h += "," + name;
     for (int mode : rd.pair_modes) h += fmt::format(",w_abs_mode{}", mode);
-    if (std::string(what) == "frc")
+    if (std::string(what) == "frc") {
       for (int mode : rd.pair_modes) h += fmt::format(",modal_mode{}", mode);
+      if (!rd.multi_frc.empty() && rd.multi_frc.front().harmonics.size())
+        h += harmonic_columns(rd.output_names, rd.multi_frc.front().harmonics.rows(), rd.multi_frc.front().harmonics.cols());
+    }
     return h;
   };
   const auto append = [](std::vector<double>& row, const Eigen::VectorXd& v) { row.insert(row.end(), v.data(), v.data() + v.size()); };
@@ -80,6 +103,7 @@ void write_multimode_csv(OutputRecord& record, const ssm::ReducedDynamicsStudy& 
     append(row, f.outputs);
     append(row, f.masters);
     append(row, f.modal);
+    append_harmonics(row, f.harmonics);
     if (f.order == top) frc_top.push_back(row);
     row.insert(row.begin(), static_cast<double>(f.order));
     frc_all.push_back(row);
@@ -194,16 +218,42 @@ json run_ssm_job(const SsmJobArguments& args, std::ostream& log) {
   ro.backbone_max_amplitude = cfg.backbone.max_amplitude;
   ro.backbone_points = cfg.backbone.points;
   if (cfg.forcing.enabled) {
-    const int a = index_of_name(sys.actuator_names, cfg.forcing.load, args.config + ": ssm.forcing.load", "an actuator");
-    ro.forcing = ssm::StudyForcing{sys.actuators.col(a), cfg.forcing.load, cfg.forcing.eps, cfg.forcing.harmonic,
-                                   cfg.forcing.omega_low, cfg.forcing.omega_high, cfg.forcing.points};
-    ro.forcing->nonautonomous_order = cfg.forcing.nonautonomous_order;
+    const auto& f = cfg.forcing;
+    ro.forcing = ssm::StudyForcing{};
+    ssm::StudyForcing& sf = *ro.forcing;
+    sf.eps = f.eps;
+    sf.harmonic = f.harmonic;
+    sf.omega_low = f.omega_low;
+    sf.omega_high = f.omega_high;
+    sf.points = f.points;
+    sf.nonautonomous_order = f.nonautonomous_order;
+    sf.output_harmonics = f.output_harmonics;
+    const std::vector<ssm::LoadHarmonic> harmonics = !f.harmonics.empty() ? f.harmonics : std::vector<ssm::LoadHarmonic>{{f.harmonic, 1.0, 0.0}};
+    if (f.type == "base") {
+      const fem::FemModel* mesh = model.mesh_model();
+      require(mesh != nullptr, args.config + ": ssm.forcing.type", "base",
+              "a model built from the config (a user's model has no mesh to translate: give the inertial load -M r as a load)");
+      const fem::BaseTranslation r = fem::base_translation(*mesh, f.base.direction, args.config + ": ssm.forcing.base.direction");
+      sf.eps = f.base.acceleration;
+      sf.base = ssm::StudyBase{r.field, r.inertia, harmonics, f.base.direction, f.base.absolute};
+    } else if (!f.loads.empty()) {
+      for (std::size_t i = 0; i < f.loads.size(); ++i) {
+        const int a = index_of_name(sys.actuator_names, f.loads[i].load, args.config + ": ssm.forcing.loads[" + std::to_string(i) + "].load",
+                                    "an actuator");
+        sf.loads.push_back({sys.actuators.col(a), f.loads[i].load, f.loads[i].harmonics});
+      }
+    } else {
+      const int a = index_of_name(sys.actuator_names, f.load, args.config + ": ssm.forcing.load", "an actuator");
+      sf.shape = sys.actuators.col(a);
+      sf.name = f.load;
+      if (!f.harmonics.empty()) sf.loads.push_back({sf.shape, f.load, f.harmonics});
+    }
   }
   ro.where = args.config + ": ssm";
   ro.progress = say;
   const ssm::ReducedDynamicsStudy rd = ssm::study_reduced_dynamics(sys, spectrum, study, ro);
   merge(results, rd.to_json());
-  if (rd.polar) write_reduced_dynamics_csv(record, rd);
+  if (rd.polar) write_reduced_dynamics_csv(record, rd, sys.output_names);
   if (rd.multimode) write_multimode_csv(record, rd);
   record.write("results.json", results.dump(2) + "\n");
   record.checkpoint("the full-model validation");

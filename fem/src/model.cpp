@@ -170,4 +170,30 @@ FemModel build_model(const ModelConfig& config, const BuildOptions& options) {
   return model;
 }
 
+BaseTranslation base_translation(const FemModel& model, const std::string& direction, const std::string& key) {
+  require(model.config.element != "solid", key, direction, "a base excitation of element von_karman_beam or von_karman_plate");
+  const int comp = component_index(model.components, direction, key);
+  require(direction == "u" || direction == "v" || direction == "w", key, direction,
+          "a translation direction (u, v or w; a rotation such as " + direction + " is not a rigid translation)");
+  // The mesh without supports: its full mass matrix, so that (M r) includes the coupling of the free DOF to the
+  // supports' (a consistent mass matrix couples the first free nodes to them).
+  Discretisation d = discretise(model.config);
+  const DofMap all(d.mesh.node_count(), d.dofs_per_node, {});
+  const Assembly full = assemble(d.mesh, d.factory, all);
+  Eigen::VectorXd r = Eigen::VectorXd::Zero(all.full_count());
+  for (Eigen::Index node = 0; node < d.mesh.node_count(); ++node) r(all.full_index(node, comp)) = 1;
+  // A rigid translation: no elastic force (K r = 0 to rounding).
+  const Eigen::VectorXd Kr = full.K * r;
+  const double scale = Eigen::VectorXd(full.K.cwiseAbs() * r).maxCoeff();
+  require(Kr.cwiseAbs().maxCoeff() <= 1e-10 * scale, key, direction, "a rigid translation of the structure (K r = 0)");
+  BaseTranslation out;
+  out.field = model.dofs.restrict(r);
+  out.inertia = model.dofs.restrict(full.M * r);
+  require(out.field.cwiseAbs().maxCoeff() > 0, key, direction,
+          "a direction the structure moves in: every DOF along it is constrained (r = 0 on the free DOF)");
+  require(out.field.size() < r.size() && (r - model.dofs.expand(out.field)).cwiseAbs().maxCoeff() > 0, key, direction,
+          "a direction the boundary constrains (the supports move the structure; here no support holds " + direction + ")");
+  return out;
+}
+
 }  // namespace ssmkit::fem

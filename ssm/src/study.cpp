@@ -10,6 +10,7 @@
 #include <ssmkit/ssm/ssm_response.hpp>
 
 #include "study_forced.hpp"
+#include "study_harmonics.hpp"
 #include "study_multimode.hpp"
 
 #include <fmt/format.h>
@@ -255,9 +256,13 @@ ReducedDynamicsStudy study_reduced_dynamics(const MechanicalSystem& system, cons
   require(options.backbone_points >= 2, where + ".backbone.points", options.backbone_points, ">= 2");
   if (options.forcing) {
     const StudyForcing& f = *options.forcing;
-    require(f.shape.size() == system.dof(), where + ".forcing.load", f.shape.size(), "a load of N = " + std::to_string(system.dof()));
-    require(std::isfinite(f.eps) && f.eps > 0, where + ".forcing.eps", f.eps, "> 0");
-    require(f.harmonic >= 1, where + ".forcing.harmonic", f.harmonic, ">= 1");
+    (void)study_load(f, system, where + ".forcing");  // the load's shapes and harmonics (k >= 1, distinct)
+    require(std::isfinite(f.eps) && f.eps > 0, where + (f.base ? ".forcing.base.acceleration" : ".forcing.eps"), f.eps, "> 0");
+    require(f.output_harmonics >= -1 && f.output_harmonics <= 64, where + ".forcing.output_harmonics", f.output_harmonics,
+            "0..64 (-1: max(3, the load's highest harmonic))");
+    require(!detail::absolute_outputs(f) || f.nonautonomous_order != 0, where + ".forcing.base.output", "absolute",
+            "relative with nonautonomous_order 0 (the level-set sweep reports relative amplitudes only; omit "
+            "nonautonomous_order for the continuation, which reports absolute ones)");
     require(f.omega_low > 0 && f.omega_high > f.omega_low, where + ".forcing.omega_range", f.omega_low,
             "0 < low < high (multiples of the first master's frequency)");
     require(f.interpolation_nodes >= 2, where + ".forcing.interpolation_nodes", f.interpolation_nodes, ">= 2");
@@ -323,7 +328,7 @@ ReducedDynamicsStudy study_reduced_dynamics(const MechanicalSystem& system, cons
 
   std::optional<ForcedOutputInterpolant> forced_output;
   cd resonant_forcing = 0;
-  const int harmonic = options.forcing ? options.forcing->harmonic : 1;
+  const int harmonic = options.forcing && options.forcing->loads.empty() && !options.forcing->base ? options.forcing->harmonic : 1;
   // Nonautonomous order 0: the polar level-set sweep of the p^0 forcing (the forced response of earlier
   // versions, kept for comparison); otherwise the O(eps) part to order K continued in Omega (study_forced.hpp).
   const bool level_set = options.forcing && options.forcing->nonautonomous_order == 0;
@@ -332,9 +337,17 @@ ReducedDynamicsStudy study_reduced_dynamics(const MechanicalSystem& system, cons
     const StudyForcing& f = *options.forcing;
     lo = f.omega_low * r.master_frequency;
     hi = f.omega_high * r.master_frequency;
-    r.load = PeriodicLoad::cosine(f.shape, f.eps, f.harmonic);
-    say(options.progress, fmt::format("forced part: {} x {} cos({} Omega t), Omega in [{:.6g}, {:.6g}] rad/s", f.eps, f.name,
-                                      f.harmonic, lo, hi));
+    r.load = study_load(f, system, where + ".forcing");
+    r.forcing = f;
+    detail::require_regular_shifts(spectrum, ssm, *r.load, level_set ? 0 : detail::nonautonomous_order_at(f, *std::max_element(r.orders.begin(), r.orders.end())),
+                                   lo, hi, where + ".forcing");
+    std::string harmonics;
+    for (int k : r.load->harmonics) harmonics += (harmonics.empty() ? "" : ", ") + std::to_string(k);
+    const std::string what = f.base ? fmt::format("base acceleration {} x a(t) along {} (inertial load -M r a(t); {} outputs)", f.eps,
+                                                  f.base->direction, f.base->absolute ? "absolute" : "relative")
+                             : f.loads.empty() ? fmt::format("{} x {} cos({} Omega t)", f.eps, f.name, f.harmonic)
+                                               : fmt::format("{} x {} load(s)", f.eps, f.loads.size());
+    say(options.progress, fmt::format("forced part: {}, harmonics {} of Omega in [{:.6g}, {:.6g}] rad/s", what, harmonics, lo, hi));
   }
   if (level_set) {
     const StudyForcing& f = *options.forcing;
@@ -342,7 +355,12 @@ ReducedDynamicsStudy study_reduced_dynamics(const MechanicalSystem& system, cons
     const ShiftedSolverStats before = builder.solver_stats();
     forced_output.emplace(builder, *r.load, system.outputs, options.output_row, lo, hi, r.master_frequency, f.interpolation_nodes);
     // R1's resonant coefficient (the projection phi_1^T c_1: the same for every order and Omega).
-    resonant_forcing = builder.forced(*r.load, r.master_frequency, r.master_frequency).R(0, 0);
+    // With several harmonics only k = 1 is resonant at p^0 (Lambda_0 + i k Omega = i omega): its column is the one kept.
+    const ForcedPart resonant = builder.forced(*r.load, r.master_frequency, r.master_frequency);
+    const auto k1 = std::find(resonant.harmonics.begin(), resonant.harmonics.end(), harmonic);
+    require(k1 != resonant.harmonics.end(), where + ".forcing.harmonics", "no k = 1",
+            "a harmonic k = 1 with nonautonomous_order 0 (the p^0 forcing resonant with the master pair)");
+    resonant_forcing = resonant.R(0, k1 - resonant.harmonics.begin());
     r.forced_part_seconds = seconds_since(t_forced);
     const ShiftedSolverStats after = builder.solver_stats();
     ReducedDynamicsStudy::ForcedPartCost cost;
@@ -475,10 +493,13 @@ FullModelCheck check_on_full_model(const MechanicalSystem& system, const SsmStud
       // model's state on it (the polar p^0 model, or the rotated model with the O(eps) part to order K).
       double rom = 0, rho = 0;
       Eigen::VectorXd x0, v0;
+      Eigen::VectorXcd harmonics_rom, harmonics_full;
       if (reduced.forced_model) {
         const std::optional<Eigen::VectorXd> x = detail::largest_stable_fixed_point(*reduced.forced_model, reduced, P, omega);
         if (!x) continue;
-        rom = reduced.forced_model->amplitudes(*x, omega)(row);
+        Eigen::MatrixXcd C;
+        rom = detail::output_amplitude(*reduced.forced_model, *reduced.forcing, system, *x, omega, row, &C);
+        harmonics_rom = C.row(row).transpose();
         rho = x->norm();
         reduced.forced_model->full_state(builder, *x, omega, x0, v0);
       } else {
@@ -497,13 +518,30 @@ FullModelCheck check_on_full_model(const MechanicalSystem& system, const SsmStud
                                      : fmt::format("full model: forced steady state at Omega = {:.6g} rad/s from the ROM's orbit, until periodic "
                                                    "({} to {} periods)", omega, options.periods, std::max(options.periods, 10 * options.periods)));
       const detail::FullModelSteadyState run = detail::full_model_steady_state(system, load, omega, x0, v0, options, shooting);
-      const double full = run.amplitudes(row);
+      double full = run.amplitudes(row);
+      if (reduced.forced_model && run.success) {
+        // The converged orbit's harmonics (256 samples of one period: every harmonic below 128), the base's
+        // displacement added for absolute outputs, whose amplitude is then the maximum of that sum.
+        const StudyForcing& f = *reduced.forcing;
+        Eigen::MatrixXcd C = detail::full_model_harmonics(system, load, omega, run.x, run.v, 127, 256);
+        if (detail::absolute_outputs(f)) {
+          detail::add_base_displacement(C, f, system, omega);
+          full = detail::trigonometric_maximum(C.row(row).transpose());
+        }
+        harmonics_full = C.row(row).head(study_output_harmonics(f) + 1).transpose();
+      }
       const double err = std::abs(full - rom) / std::max(1e-300, full);
       const bool inside = rho <= reduced.rho_trusted;
       say(options.progress, fmt::format("  amplitude ROM {:.6g}, full model {:.6g}: error {:.3g} % ({}){}", rom, full, 100 * err, run.summary(),
                                         inside ? "" : "  [beyond the trusted domain of the SSM]"));
       check.forced.push_back({omega, rom, full, err, rho, inside, run.periods, run.seconds, run.success, run.message, run.shooting, run.defect,
-                              run.newton_steps, run.krylov_iterations, run.extrapolations});
+                              run.newton_steps, run.krylov_iterations, run.extrapolations, harmonics_rom, harmonics_full});
+      if (harmonics_full.size() > 1) {
+        std::string line;
+        for (Eigen::Index h = 1; h < harmonics_full.size(); ++h)
+          line += fmt::format("{}h{} {:.6g} / {:.6g}", h > 1 ? ", " : "", h, std::abs(harmonics_rom(h)), std::abs(harmonics_full(h)));
+        say(options.progress, "  harmonics' amplitudes ROM / full model: " + line);
+      }
     }
   }
   if (reduced.multimode) detail::multimode_full_model_check(system, study, reduced, options, check);

@@ -1,6 +1,7 @@
 // The study's forced response from ForcedDynamics and the full model's converged steady states
 // (study_forced.hpp).
 #include "study_forced.hpp"
+#include "study_harmonics.hpp"
 
 #include <ssmkit/core/error.hpp>
 #include <ssmkit/core/ode.hpp>
@@ -83,6 +84,54 @@ ForcedDynamics model_at_order(const ForcedDynamics& top, const ReducedDynamicsSt
   return top.truncated(order, K);
 }
 
+Eigen::VectorXd output_amplitudes(const ForcedDynamics& model, const StudyForcing& forcing, const MechanicalSystem& system,
+                                  const Eigen::VectorXd& x, double omega, Eigen::MatrixXcd* harmonics) {
+  const int H = study_output_harmonics(forcing);
+  if (!absolute_outputs(forcing)) {
+    if (harmonics) *harmonics = rom_harmonics(model, x, omega, H);
+    return model.amplitudes(x, omega);
+  }
+  // Every harmonic of the orbit (below half the samples), the base's displacement added, the maximum of the sum;
+  // the modal rows stay relative (a rigid translation has no modal part: phi^T M r is the mode's participation, not
+  // its deformation).
+  Eigen::MatrixXcd C = rom_harmonics(model, x, omega, std::max(H, model.samples_per_period() / 2 - 1));
+  add_base_displacement(C, forcing, system, omega);
+  if (harmonics) *harmonics = C.leftCols(H + 1);
+  Eigen::VectorXd a = model.amplitudes(x, omega);
+  for (Eigen::Index r = 0; r < C.rows(); ++r) a(r) = trigonometric_maximum(C.row(r).transpose());
+  return a;
+}
+
+double output_amplitude(const ForcedDynamics& model, const StudyForcing& forcing, const MechanicalSystem& system, const Eigen::VectorXd& x,
+                        double omega, int row, Eigen::MatrixXcd* harmonics) {
+  if (!absolute_outputs(forcing)) {
+    if (harmonics) *harmonics = rom_harmonics(model, x, omega, study_output_harmonics(forcing));
+    return model.amplitudes(x, omega)(row);
+  }
+  const int H = study_output_harmonics(forcing);
+  Eigen::MatrixXcd C = rom_harmonics(model, x, omega, std::max(H, model.samples_per_period() / 2 - 1));
+  add_base_displacement(C, forcing, system, omega);
+  if (harmonics) *harmonics = C.leftCols(H + 1);
+  return trigonometric_maximum(C.row(row).transpose());
+}
+
+std::string kept_forcing_terms(const ForcedDynamics& model) {
+  std::string kept;
+  for (const ForcingMonomial& t : model.form().forcing) {
+    std::string mono;
+    for (std::size_t l = 0; l < t.exponents.size(); ++l)
+      if (t.exponents[l]) mono += fmt::format("{}{}{}", l % 2 ? "conj(q" : "q", l / 2 + 1, l % 2 ? ")" : "") + (t.exponents[l] > 1 ? fmt::format("^{}", t.exponents[l]) : "");
+    kept += fmt::format("{}[pair {}] {} e^{{{}i Omega t}}", kept.empty() ? "" : ", ", t.row + 1, mono.empty() ? "1" : mono, t.harmonic);
+  }
+  std::string harmonics;
+  for (int k : model.load_harmonics()) {
+    const bool in_r = std::any_of(model.form().forcing.begin(), model.form().forcing.end(),
+                                  [&](const ForcingMonomial& t) { return std::abs(t.harmonic) == k; });
+    harmonics += fmt::format("{}{}{}", harmonics.empty() ? "" : ", ", k, in_r ? "" : " (W1 only)");
+  }
+  return fmt::format("O(eps) terms kept in the reduced dynamics (autonomous in the rotating frame): {}; load harmonics {}", kept, harmonics);
+}
+
 void polar_forced_response(const SsmStudy& study, const ReducedDynamicsOptions& options, double lo, double hi,
                            ReducedDynamicsStudy& r) {
   const StudyForcing& f = *options.forcing;
@@ -91,6 +140,8 @@ void polar_forced_response(const SsmStudy& study, const ReducedDynamicsOptions& 
                                     "autonomous SSM {:.3g} s)",
                                     top->nonautonomous_order(), r.forced_cost->omega_samples, r.forced_cost->factorizations,
                                     r.forced_cost->seconds, r.forced_cost->seconds_per_omega, study.seconds));
+  say(options.progress, kept_forcing_terms(*top));
+  const MechanicalSystem& system = study.builder->system();
   for (int order : r.orders) {
     const auto t0 = Clock::now();
     const ForcedDynamics model = model_at_order(*top, f, order);
@@ -105,13 +156,14 @@ void polar_forced_response(const SsmStudy& study, const ReducedDynamicsOptions& 
     for (std::size_t b = 0; b < sweep.branches.size(); ++b) {
       const ContinuationBranch& branch = sweep.branches[b];
       for (const ContinuationPoint& p : branch.points) {
-        const double amplitude = model.amplitudes(p.u, p.mu)(options.output_row);
+        Eigen::MatrixXcd harmonics;
+        const double amplitude = output_amplitude(model, f, system, p.u, p.mu, options.output_row, &harmonics);
         const double rho = p.u.norm();  // |w| = |q| on the orbit
-        r.frc.push_back({order, p.mu, amplitude, p.stable, static_cast<int>(b), rho, rho <= r.rho_trusted, p.u});
+        r.frc.push_back({order, p.mu, amplitude, p.stable, static_cast<int>(b), rho, rho <= r.rho_trusted, p.u, std::move(harmonics)});
         ++points;
       }
       for (const Bifurcation& e : branch.bifurcations) {
-        const double amplitude = model.amplitudes(e.u, e.mu)(options.output_row);
+        const double amplitude = output_amplitude(model, f, system, e.u, e.mu, options.output_row, nullptr);
         r.bifurcations.push_back({e.type, order, static_cast<int>(b), e.segment, e.mu, amplitude, e.frequency, e.u});
         (e.type == BifurcationType::fold ? folds : others)++;
       }
@@ -212,6 +264,8 @@ FullModelSteadyState full_model_steady_state(const MechanicalSystem& system, con
     Eigen::VectorXd z(2 * system.dof());
     z << orbit.x0, orbit.v0;
     for (Eigen::Index r = 0; r < rows; ++r) out.amplitudes(r) = r == 0 ? orbit.amplitude : shooter.amplitude(z, omega, static_cast<int>(r));
+    out.x = orbit.x0;
+    out.v = orbit.v0;
     out.defect = orbit.defect;
     out.newton_steps = orbit.iterations;
     out.krylov_iterations = orbit.krylov_iterations;
@@ -223,6 +277,8 @@ FullModelSteadyState full_model_steady_state(const MechanicalSystem& system, con
   const int max_periods = std::max(options.periods, 10 * options.periods);
   const PeriodicRun run = run_periods(system, load, omega, x0, v0, options.periods, max_periods, options.periodicity_tolerance, true);
   out.amplitudes = run.last_maxima.size() ? run.last_maxima : Eigen::VectorXd::Constant(rows, std::numeric_limits<double>::quiet_NaN());
+  out.x = run.x;
+  out.v = run.v;
   out.defect = run.defect;
   out.periods = run.periods;
   out.extrapolations = run.extrapolations;
@@ -278,6 +334,8 @@ PeriodicRun run_periods(const MechanicalSystem& s, const PeriodicLoad& load, dou
     x = tr.states.col(tr.states.cols() - 1).head(n);
     v = tr.states.col(tr.states.cols() - 1).tail(n);
     const Eigen::VectorXd z = stack(x, v);
+    run.x = x;
+    run.v = v;
     run.defect = (z - starts.back()).norm() / std::max(z.norm(), 1e-300);
     run.period_maxima.push_back(maxima);
     run.periods = p + 1;

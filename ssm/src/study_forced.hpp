@@ -26,6 +26,18 @@ ForcedDynamics model_at_order(const ForcedDynamics& top, const StudyForcing& for
 /// The same with K at order read from r.forced_cost (the study's record of it).
 ForcedDynamics model_at_order(const ForcedDynamics& top, const ReducedDynamicsStudy& r, int order);
 
+/// max_t |y_row(t)| on the orbit of the fixed point x (absolute with an absolute base output), and with `harmonics`
+/// the orbit's harmonics 0..study_output_harmonics(forcing) of every system output (study_harmonics.hpp).
+/// max_t |y(t)| of every row of the model's output map (absolute system outputs with an absolute base output; the
+/// modal rows relative), with `harmonics` as output_amplitude's.
+Eigen::VectorXd output_amplitudes(const ForcedDynamics& model, const StudyForcing& forcing, const MechanicalSystem& system,
+                                  const Eigen::VectorXd& x, double omega, Eigen::MatrixXcd* harmonics);
+double output_amplitude(const ForcedDynamics& model, const StudyForcing& forcing, const MechanicalSystem& system, const Eigen::VectorXd& x,
+                        double omega, int row, Eigen::MatrixXcd* harmonics);
+
+/// One line: the O(eps) terms of R1 the model keeps (pair, monomial, harmonic) and the load harmonics that enter W1 only.
+std::string kept_forcing_terms(const ForcedDynamics& model);
+
 /// The forced response of a 2-D SSM at nonautonomous order > 0: frequency_sweep of the model at every reported
 /// order into r.frc (amplitude at the output row, rho = |w|, trusted by r.rho_trusted) and r.bifurcations;
 /// r.forced_model is the top order's model.
@@ -44,6 +56,7 @@ std::optional<Eigen::VectorXd> largest_stable_fixed_point(const ForcedDynamics& 
 /// A forced steady state of the full model started at (x0, v0), converged by shooting or by periods.
 struct FullModelSteadyState {
   Eigen::VectorXd amplitudes;      ///< max_t |y(t)| per output row over the converged period
+  Eigen::VectorXd x, v;            ///< the converged orbit's state at t = 0 (a period start; the periods method: the last)
   bool shooting = false;
   double defect = 0;               ///< FullModelCheck::ForcedSteadyState::periodicity_defect
   int periods = 0, newton_steps = 0, krylov_iterations = 0, extrapolations = 0;
@@ -68,6 +81,7 @@ FullModelSteadyState full_model_steady_state(const MechanicalSystem& system, con
 struct PeriodicRun {
   std::vector<Eigen::VectorXd> period_maxima;   ///< per period: max_t |y(t)| per output (256 samples a period)
   Eigen::VectorXd last_maxima;
+  Eigen::VectorXd x, v;                         ///< the state at the end of the last period (t = 0 of the load's phase)
   double defect = 0;                            ///< of the last period
   int periods = 0, extrapolations = 0;
   bool success = true;

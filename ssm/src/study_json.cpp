@@ -6,6 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <map>
 
 namespace ssmkit::ssm {
@@ -25,6 +26,26 @@ json complex_list(const Eigen::VectorXcd& v) {
 std::vector<double> values(const Eigen::VectorXd& v, Eigen::Index count) { return {v.data(), v.data() + count}; }
 
 std::string text(const json& j) { return j.dump(); }
+
+/// Per output row: the harmonics C(r, h) as {re, im} and their amplitudes |C(r, h)|.
+void add_harmonics(json& point, const Eigen::MatrixXcd& C) {
+  if (C.size() == 0) return;
+  json complex_rows = json::array(), amplitude_rows = json::array();
+  for (Eigen::Index r = 0; r < C.rows(); ++r) {
+    complex_rows.push_back(complex_list(C.row(r).transpose()));
+    std::vector<double> a;
+    for (Eigen::Index h = 0; h < C.cols(); ++h) a.push_back(std::abs(C(r, h)));
+    amplitude_rows.push_back(a);
+  }
+  point["harmonics"] = complex_rows;
+  point["harmonic_amplitudes"] = amplitude_rows;
+}
+
+std::vector<double> magnitudes(const Eigen::VectorXcd& c) {
+  std::vector<double> a;
+  for (const cd& z : c) a.push_back(std::abs(z));
+  return a;
+}
 
 }  // namespace
 
@@ -127,9 +148,12 @@ std::string ReducedDynamicsStudy::to_json() const {
       if (load) {
         json fj = json::array();
         for (const auto& f : frc)
-          if (f.order == o)
-            fj.push_back({{"omega_rad_s", f.omega}, {"amplitude", f.amplitude}, {"stable", f.stable}, {"branch", f.branch},
-                          {"rho", f.rho}, {"trusted", f.trusted}});
+          if (f.order == o) {
+            json p = {{"omega_rad_s", f.omega}, {"amplitude", f.amplitude}, {"stable", f.stable}, {"branch", f.branch},
+                      {"rho", f.rho}, {"trusted", f.trusted}};
+            add_harmonics(p, f.harmonics);
+            fj.push_back(std::move(p));
+          }
         frcs[std::to_string(o)] = fj;
       }
     }
@@ -176,10 +200,12 @@ std::string ReducedDynamicsStudy::to_json() const {
       if (load) {
         json fj = json::array();
         for (const auto& f : multi_frc)
-          if (f.order == o)
-            fj.push_back({{"omega_rad_s", f.omega}, {"amplitude", f.outputs(output_row)}, {"stable", f.stable}, {"branch", f.branch},
-                          {"amplitudes", vec(f.outputs)}, {"master_amplitudes", vec(f.masters)},
-                          {"modal_amplitudes", vec(f.modal)}});
+          if (f.order == o) {
+            json p = {{"omega_rad_s", f.omega}, {"amplitude", f.outputs(output_row)}, {"stable", f.stable}, {"branch", f.branch},
+                      {"amplitudes", vec(f.outputs)}, {"master_amplitudes", vec(f.masters)}, {"modal_amplitudes", vec(f.modal)}};
+            add_harmonics(p, f.harmonics);
+            fj.push_back(std::move(p));
+          }
         frcs[std::to_string(o)] = fj;
       }
       json bj = json::array();
@@ -196,6 +222,25 @@ std::string ReducedDynamicsStudy::to_json() const {
       bif.push_back(e);
     }
     j["bifurcations"] = bif;
+  }
+  if (load && forcing) {
+    // What the load is and which of its O(eps) terms the reduced dynamics keeps (the rest enters W1 only).
+    const StudyForcing& f = *forcing;
+    json kept = json::array(), w1_only = json::array();
+    if (forced_model)
+      for (const ForcingMonomial& t : forced_model->form().forcing)
+        kept.push_back({{"pair", t.row + 1}, {"exponents", t.exponents}, {"harmonic", t.harmonic}});
+    for (int k : load->harmonics)
+      if (forced_model && std::none_of(forced_model->form().forcing.begin(), forced_model->form().forcing.end(),
+                                       [&](const ForcingMonomial& t) { return std::abs(t.harmonic) == k; }))
+        w1_only.push_back(k);
+    j["forced_load"] = {{"type", f.base ? "base" : "load"},
+                    {"load_harmonics", load->harmonics},
+                    {"output", f.base && f.base->absolute ? "absolute" : "relative"},
+                    {"output_harmonics", forced_model ? json(study_output_harmonics(f)) : json(nullptr)},
+                    {"kept_in_reduced_dynamics", forced_model ? kept : json(nullptr)},
+                    {"harmonics_in_w1_only", forced_model ? w1_only : json(nullptr)}};
+    if (f.base) j["forced_load"]["base"] = {{"direction", f.base->direction}, {"acceleration", f.eps}};
   }
   const std::string top = std::to_string(order);
   j["rho_convergence_estimate"] = rho_convergence;
@@ -219,6 +264,13 @@ std::string FullModelCheck::to_json() const {
                              {"integrator_success", f.integrator_success}, {"integrator_message", f.integrator_message},
                              {"shooting", f.shooting}, {"periodicity_defect", f.periodicity_defect}, {"newton_steps", f.newton_steps},
                              {"gmres_iterations", f.gmres_iterations}, {"extrapolations", f.extrapolations}});
+  for (std::size_t k = 0; k < forced.size(); ++k)
+    if (forced[k].harmonics_full.size()) {
+      forced_checks[k]["harmonics_rom"] = complex_list(forced[k].harmonics_rom);
+      forced_checks[k]["harmonics_full"] = complex_list(forced[k].harmonics_full);
+      forced_checks[k]["harmonic_amplitudes_rom"] = magnitudes(forced[k].harmonics_rom);
+      forced_checks[k]["harmonic_amplitudes_full"] = magnitudes(forced[k].harmonics_full);
+    }
   const auto vec = [](const Eigen::VectorXd& v) { return std::vector<double>(v.data(), v.data() + v.size()); };
   for (const auto& f : multi_forced) {
     json by_order = json::array();

@@ -4,6 +4,7 @@
 #include "study_multimode.hpp"
 
 #include "study_forced.hpp"
+#include "study_harmonics.hpp"
 
 #include <ssmkit/core/error.hpp>
 #include <ssmkit/core/ode.hpp>
@@ -111,9 +112,18 @@ void multimode_reduced_dynamics(const MechanicalSystem& system, const StudySpect
 
   const StudyForcing& f = *options.forcing;
   const double lo = f.omega_low * r.master_frequency, hi = f.omega_high * r.master_frequency;
-  r.load = PeriodicLoad::cosine(f.shape, f.eps, f.harmonic);
-  say(options.progress, fmt::format("forced part: {} x {} cos({} Omega t), Omega in [{:.6g}, {:.6g}] rad/s, {} master pairs", f.eps, f.name,
-                                    f.harmonic, lo, hi, r.pair_modes.size()));
+  r.load = study_load(f, system, options.where + ".forcing");
+  r.forcing = f;
+  require_regular_shifts(spectrum, ssm, *r.load, nonautonomous_order_at(f, *std::max_element(r.orders.begin(), r.orders.end())), lo, hi,
+                         options.where + ".forcing");
+  {
+    std::string harmonics;
+    for (int k : r.load->harmonics) harmonics += (harmonics.empty() ? "" : ", ") + std::to_string(k);
+    say(options.progress, fmt::format("forced part: {} x {}, harmonics {} of Omega in [{:.6g}, {:.6g}] rad/s, {} master pairs", f.eps,
+                                      f.base ? "the base's inertial load -M r a(t) along " + f.base->direction
+                                      : f.loads.empty() ? f.name : std::to_string(f.loads.size()) + " load(s)",
+                                      harmonics, lo, hi, r.pair_modes.size()));
+  }
   const auto t_forced = Clock::now();
   std::shared_ptr<ForcedDynamics> top = study_forced_model(study, f, *r.load, lo, hi, r.master_frequency, options.where + ".forcing", r);
   r.forced_part_seconds = seconds_since(t_forced);
@@ -121,7 +131,8 @@ void multimode_reduced_dynamics(const MechanicalSystem& system, const StudySpect
     std::string ratios;
     for (std::size_t j = 0; j < top->form().ratios.size(); ++j)
       ratios += fmt::format("{}mode {} at {} Omega", j ? ", " : "", r.pair_modes[j], top->form().ratios[j]);
-    say(options.progress, fmt::format("phase-rotated reduced dynamics: {}; {} kept monomials, {} forcing terms (O(eps) part to p^{} at {} "
+    say(options.progress, kept_forcing_terms(*top));
+  say(options.progress, fmt::format("phase-rotated reduced dynamics: {}; {} kept monomials, {} forcing terms (O(eps) part to p^{} at {} "
                                       "Omega samples: {} factorisations, {:.3g} s; the autonomous SSM {:.3g} s)",
                                       ratios, top->form().monomials.size(), top->form().forcing.size(), top->nonautonomous_order(),
                                       r.forced_cost->omega_samples, r.forced_cost->factorizations, r.forced_cost->seconds, study.seconds));
@@ -141,8 +152,8 @@ void multimode_reduced_dynamics(const MechanicalSystem& system, const StudySpect
     for (std::size_t b = 0; b < sweep.branches.size(); ++b) {
       const ContinuationBranch& branch = sweep.branches[b];
       for (const ContinuationPoint& p : branch.points) {
-        const Eigen::VectorXd a = model.amplitudes(p.u, p.mu);
         ReducedDynamicsStudy::MultiFrcPoint q;
+        const Eigen::VectorXd a = output_amplitudes(model, f, system, p.u, p.mu, &q.harmonics);
         q.order = order;
         q.omega = p.mu;
         q.branch = static_cast<int>(b);
@@ -157,7 +168,7 @@ void multimode_reduced_dynamics(const MechanicalSystem& system, const StudySpect
         ++points;
       }
       for (const Bifurcation& e : branch.bifurcations) {
-        const Eigen::VectorXd a = model.amplitudes(e.u, e.mu);
+        const Eigen::VectorXd a = output_amplitudes(model, f, system, e.u, e.mu, nullptr);
         r.bifurcations.push_back({e.type, order, static_cast<int>(b), e.segment, e.mu, a(options.output_row), e.frequency, e.u});
         (e.type == BifurcationType::fold ? folds : e.type == BifurcationType::hopf ? hopfs : bps)++;
       }
@@ -256,7 +267,8 @@ void multimode_full_model_check(const MechanicalSystem& system, const SsmStudy& 
     for (std::size_t k = 0; k < orders.size(); ++k) {
       // The lower orders' fixed point at the same Omega, continued from the top order's by Newton.
       const auto x = orders[k] == top_order ? std::optional<Eigen::VectorXd>(q->state) : fixed_point(models[k], q->state, q->omega);
-      if (x) st.amplitude_rom.col(static_cast<Eigen::Index>(k)) = models[k].amplitudes(*x, q->omega).head(no);
+      if (x)
+        st.amplitude_rom.col(static_cast<Eigen::Index>(k)) = output_amplitudes(models[k], *reduced.forcing, system, *x, q->omega, nullptr).head(no);
     }
     Eigen::VectorXd x0, v0;
     top.full_state(*study.builder, q->state, q->omega, x0, v0);
@@ -274,6 +286,12 @@ void multimode_full_model_check(const MechanicalSystem& system, const SsmStudy& 
     st.integrator_success = run.success;
     st.integrator_message = run.message;
     st.amplitude_full = run.amplitudes;
+    if (absolute_outputs(*reduced.forcing) && run.success) {
+      // Absolute outputs: the converged orbit's harmonics with the base's displacement added, their sum's maximum.
+      Eigen::MatrixXcd C = full_model_harmonics(system, *reduced.load, q->omega, run.x, run.v, 127, 256);
+      add_base_displacement(C, *reduced.forcing, system, q->omega);
+      for (Eigen::Index r = 0; r < no; ++r) st.amplitude_full(r) = trigonometric_maximum(C.row(r).transpose());
+    }
     st.relative_error = st.amplitude_rom;
     for (Eigen::Index k = 0; k < st.relative_error.cols(); ++k)
       for (Eigen::Index r = 0; r < no; ++r)

@@ -46,6 +46,18 @@ struct BuildOptions {
 /// not found, fixed output or spring DOF, mechanism, ...).
 FemModel build_model(const ModelConfig& config, const BuildOptions& options = {});
 
+/// A rigid translation of the whole structure along one direction (a base excitation: the supports move with it).
+struct BaseTranslation {
+  Eigen::VectorXd field;    ///< free DOF: r, 1 on every free DOF of the direction, 0 elsewhere
+  Eigen::VectorXd inertia;  ///< free DOF: (M r) with r on every DOF, fixed ones included (the supports' mass coupling)
+};
+
+/// The base translation along `direction` (a translation component of the element: u, w for the beam; u, v, w for
+/// the plate). Assembles the unconstrained mass matrix once. Throws ssmkit::Error naming `key` for a direction that
+/// is not a translation of the model, one constrained everywhere (r = 0 on the free DOF), one the boundary does not
+/// constrain anywhere (no support moves the structure), or element solid.
+BaseTranslation base_translation(const FemModel& model, const std::string& direction, const std::string& key);
+
 /// Index of the mesh node at (x, y, 0) within a relative tolerance 1e-9 of the model size, or an
 /// ssmkit::Error naming `key`.
 Eigen::Index node_at(const Mesh& mesh, double x, double y, const std::string& key);

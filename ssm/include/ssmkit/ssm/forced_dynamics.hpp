@@ -92,6 +92,8 @@ class ForcedDynamics {
   [[nodiscard]] int nonautonomous_order() const { return nonautonomous_order_; }
   [[nodiscard]] const ForcedDynamicsStatistics& statistics() const { return statistics_; }
   [[nodiscard]] double eps() const { return load_.eps; }
+  /// The load's harmonics k (PeriodicLoad::harmonics).
+  [[nodiscard]] const std::vector<int>& load_harmonics() const { return load_.harmonics; }
   [[nodiscard]] double omega_low() const { return lo_; }
   [[nodiscard]] double omega_high() const { return hi_; }
   [[nodiscard]] double omega_reference() const { return reference_; }

@@ -95,7 +95,37 @@ void compute_ssm(SsmStudy& study);
 
 // ---- reduced dynamics -------------------------------------------------------------------------
 
-/// A cosine load eps shape cos(harmonic Omega t) over Omega in [omega_low, omega_high] w_master.
+/// One harmonic of a load or of a base acceleration: cos cos(k Omega t) + sin sin(k Omega t).
+struct LoadHarmonic {
+  int k = 1;         ///< >= 1, distinct within a load
+  double cos = 1;    ///< finite (the load's units: its shape times this)
+  double sin = 0;    ///< finite
+};
+
+/// A load shape with its own harmonics: shape sum_h (cos_h cos(k_h Omega t) + sin_h sin(k_h Omega t)).
+struct StudyLoad {
+  Eigen::VectorXd shape;                ///< N
+  std::string name = "load";            ///< for progress lines
+  std::vector<LoadHarmonic> harmonics;  ///< >= 1, distinct k
+};
+
+/// A base excitation (docs/ARCHITECTURE.md, "Multi-harmonic loads and base excitation"): the supports translate
+/// along r with the acceleration a(t) = eps sum_h (cos_h cos(k_h Omega t) + sin_h sin(k_h Omega t)) (m/s^2); in
+/// displacements relative to the base the structure carries the inertial load -(M r) a(t).
+struct StudyBase {
+  Eigen::VectorXd field;                ///< N: r on the free DOF (a unit rigid translation along the base's direction)
+  /// N: (M r) on the free DOF from the whole field r (the supports' mass coupling included: a consistent mass
+  /// matrix couples the first free nodes to the constrained ones); empty: system.M * field.
+  Eigen::VectorXd inertia;
+  std::vector<LoadHarmonic> harmonics;  ///< of a(t) / eps, >= 1, distinct k
+  std::string direction = "base";       ///< for progress lines
+  /// The outputs (amplitudes, harmonics) as absolute displacements y + (H r) d(t), d(t) the base's displacement
+  /// -eps sum_h (cos_h cos + sin_h sin) / (k_h Omega)^2; false: relative to the base (the state's own).
+  bool absolute = false;
+};
+
+/// A periodic load over Omega in [omega_low, omega_high] w_master: eps shape cos(harmonic Omega t) (the default),
+/// eps sum of `loads` with their harmonics, or a base excitation (`base`).
 struct StudyForcing {
   Eigen::VectorXd shape;            ///< N: the load's shape (e.g. an actuator column)
   std::string name = "load";        ///< for progress lines
@@ -111,7 +141,22 @@ struct StudyForcing {
   /// (the highest reported order) - 1. K > 0 costs (number of multi-indices of order <= K) factorisations per
   /// node (a 2-D SSM: (K + 1)(K + 2) / 2), and the forced response is then continued in Omega (forced_dynamics.hpp).
   int nonautonomous_order = -1;
+  /// Several loads with their own harmonics, non-empty: the load is eps sum_l loads[l] (shape and harmonic unused).
+  std::vector<StudyLoad> loads;
+  /// A base excitation: the load is -eps (M r) a(t) (shape, harmonic and loads unused; eps the acceleration's amplitude).
+  std::optional<StudyBase> base;
+  /// Harmonics 0..H of each output reported at every forced-response point (H >= 0; -1: max(3, the load's highest
+  /// harmonic)). The continuation paths only (nonautonomous order > 0, or a 2m-D SSM); the level-set sweep reports none.
+  int output_harmonics = -1;
 };
+
+/// The study's periodic load (forcing.harmonic, loads or base): c_k = sum_l shape_l (cos - i sin) / 2 per distinct k,
+/// sorted by k (the single harmonic: PeriodicLoad::cosine). Throws ssmkit::Error naming `where`.loads[l].harmonics[h].k
+/// (or .base.harmonics) for k <= 0 or a k given twice, non-finite amplitudes, and shapes of the wrong size.
+PeriodicLoad study_load(const StudyForcing& forcing, const MechanicalSystem& system, const std::string& where);
+
+/// The highest output harmonic reported (StudyForcing::output_harmonics resolved).
+int study_output_harmonics(const StudyForcing& forcing);
 
 struct ReducedDynamicsOptions {
   std::vector<int> orders;          ///< reported orders, each 1..the SSM's order (empty: the SSM's order)
@@ -169,6 +214,9 @@ struct ReducedDynamicsStudy {
     double rho;
     bool trusted;  ///< rho inside the trusted domain
     Eigen::VectorXd state = {};  ///< nonautonomous order > 0: the rotated model's fixed point (Re w, Im w); else empty
+    /// outputs x (H + 1), H = StudyForcing::output_harmonics: y_r(t) = Re sum_h C(r, h) e^{i h Omega t} (C(r, 0) the
+    /// mean, real); absolute displacements with an absolute base output. Continuation paths only; else empty.
+    Eigen::MatrixXcd harmonics = {};
   };
 
   /// A point of the forced response of a 2m-D normal-form SSM (m >= 2 complex pairs): a fixed point of the
@@ -182,6 +230,7 @@ struct ReducedDynamicsStudy {
     Eigen::VectorXd masters;   ///< |w_j| per master pair: the normal-form amplitude
     Eigen::VectorXd modal;     ///< max_t |phi_j^T M x(t)| per master pair: the physical modal amplitude
     Eigen::VectorXd state;     ///< the fixed point (Re w_0, Im w_0, ...)
+    Eigen::MatrixXcd harmonics;  ///< outputs x (H + 1): as FrcPoint::harmonics (the system's output rows)
     double decay = 0;          ///< -max Re of the rotated Jacobian's eigenvalues (> 0: stable; small near a fold or Hopf point)
   };
   /// A fold, Hopf or branch point of that forced response.
@@ -246,6 +295,7 @@ struct ReducedDynamicsStudy {
   std::vector<FrcPoint> frc;                 ///< every order (empty without forcing); rho = |w| of the rotated model at K > 0
   std::vector<std::string> messages;         ///< what a forced-response sweep reported (per order)
   std::optional<PeriodicLoad> load;
+  std::optional<StudyForcing> forcing;       ///< the options' forcing (with a load)
   PolarNormalForm top_form;                  ///< the highest order's polar form (forcing included)
   double forced_part_seconds = -1;           ///< < 0: no forced part
   double seconds = 0;
@@ -313,6 +363,9 @@ struct FullModelCheck {
     int newton_steps = 0;
     int gmres_iterations = 0;       ///< shooting: monodromy-vector products over all Newton steps
     int extrapolations = 0;         ///< periods: reduced rank extrapolations made
+    /// Harmonics 0..H of the output row (as FrcPoint::harmonics): the ROM's orbit and the converged full-model orbit's
+    /// (one period integrated from it, 256 samples, a DFT); empty at nonautonomous order 0.
+    Eigen::VectorXcd harmonics_rom, harmonics_full;
   };
   struct FreeDecay {
     double rho0 = 0;

@@ -1,0 +1,224 @@
+// Multi-harmonic loads and base excitation in the study (study.hpp: StudyForcing::loads, ::base, study_load) on the
+// von Karman cantilever: the single harmonic given as a list is the `harmonic` load to the bit; a two-harmonic load
+// (cos Omega t + a small cos 3 Omega t) against converged full-model orbits, harmonic by harmonic; a base excitation
+// is the study of its inertial load given explicitly (the same load, to the bit), and its absolute outputs are the
+// relative ones plus the base's displacement (exact); bad harmonics, base directions and singular shifts name the key.
+#include <ssmkit/ssm/study.hpp>
+
+#include <ssmkit/core/error.hpp>
+
+#include "../cantilever.hpp"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <iomanip>
+#include <numbers>
+#include <sstream>
+#include <string>
+
+namespace ssmkit::ssm {
+namespace {
+
+using ::testing::HasSubstr;
+using cd = std::complex<double>;
+
+struct Beam {
+  explicit Beam(int elements, int order, std::vector<std::string> overrides = {})
+      : model(fixtures::cantilever(elements, overrides)), order(order) {
+    SpectrumForOrderOptions so;
+    so.order = order;
+    spectrum = spectrum_for_order(model.system, so);
+    MechanicalSsmOptions mo;
+    mo.order = order;
+    mo.threads = 1;
+    study = study_ssm(model.system, spectrum, mo);
+  }
+  fem::FemModel model;
+  int order;
+  StudySpectrum spectrum;
+  SsmStudy study;
+  ReducedDynamicsOptions options(const StudyForcing& f, std::vector<int> orders) const {
+    ReducedDynamicsOptions ro;
+    ro.orders = std::move(orders);
+    ro.forcing = f;
+    ro.where = "case: ssm";
+    return ro;
+  }
+  ReducedDynamicsStudy reduced(const StudyForcing& f, std::vector<int> orders) const {
+    return study_reduced_dynamics(model.system, spectrum, study, options(f, std::move(orders)));
+  }
+  StudyForcing cosine(double eps, double lo = 0.95, double hi = 1.05) const {
+    return StudyForcing{model.system.actuators.col(0), "load", eps, 1, lo, hi};
+  }
+};
+
+Beam& small_beam() {
+  static Beam b(4, 5);
+  return b;
+}
+
+double max_relative_difference(const std::vector<ReducedDynamicsStudy::FrcPoint>& a, const std::vector<ReducedDynamicsStudy::FrcPoint>& b) {
+  double worst = 0;
+  for (std::size_t k = 0; k < std::min(a.size(), b.size()); ++k)
+    worst = std::max({worst, std::abs(a[k].omega - b[k].omega) / a[k].omega, std::abs(a[k].amplitude - b[k].amplitude) / a[k].amplitude});
+  return worst;
+}
+
+TEST(StudyHarmonics, SingleHarmonicListIsTheHarmonicLoad) {
+  Beam& b = small_beam();
+  const StudyForcing plain = b.cosine(5e-4);
+  StudyForcing listed = plain;
+  listed.loads.push_back({plain.shape, "load", {{1, 1.0, 0.0}}});
+  // The same load coefficients, bit for bit (c_1 = shape (cos - i sin) / 2), so the same arithmetic after them.
+  const PeriodicLoad a = study_load(plain, b.model.system, "case"), c = study_load(listed, b.model.system, "case");
+  ASSERT_EQ(a.harmonics, c.harmonics);
+  EXPECT_EQ((a.coefficients - c.coefficients).cwiseAbs().maxCoeff(), 0.0);
+  for (int K : {0, -1}) {
+    StudyForcing p = plain, l = listed;
+    p.nonautonomous_order = l.nonautonomous_order = K;
+    const ReducedDynamicsStudy rp = b.reduced(p, {3, 5}), rl = b.reduced(l, {3, 5});
+    ASSERT_EQ(rp.frc.size(), rl.frc.size()) << "K = " << K;
+    ASSERT_FALSE(rp.frc.empty());
+    EXPECT_EQ(max_relative_difference(rp.frc, rl.frc), 0.0) << "K = " << K;
+  }
+}
+
+TEST(StudyHarmonics, HarmonicsOfTheOrbitAreItsFourierSeries) {
+  // Two harmonics of one load: the reported C(r, h) rebuild y(t) (a trigonometric polynomial: the DFT is exact), the
+  // largest |y| over the period is the reported amplitude, and the kept set is m1 - m2 + k = 1 (2-D, rotating frame).
+  Beam& b = small_beam();
+  StudyForcing f = b.cosine(5e-4);
+  f.loads.push_back({f.shape, "load", {{1, 1.0, 0.0}, {3, 0.2, 0.1}}});
+  f.output_harmonics = 5;
+  const ReducedDynamicsStudy r = b.reduced(f, {5});
+  ASSERT_TRUE(r.forced_model);
+  EXPECT_EQ(r.forced_model->load_harmonics(), (std::vector<int>{1, 3}));
+  bool third_kept = false;
+  for (const ForcingMonomial& t : r.forced_model->form().forcing) {
+    EXPECT_EQ(t.exponents[0] - t.exponents[1] + t.harmonic, 1) << "a kept term not autonomous in the rotating frame";
+    third_kept |= std::abs(t.harmonic) == 3;
+  }
+  // conj(q)^2 e^{3 i Omega t} (|m| = 2 <= K = 4) is resonant: the third harmonic enters the reduced dynamics.
+  EXPECT_TRUE(third_kept);
+  ASSERT_FALSE(r.frc.empty());
+  for (std::size_t k = 0; k < r.frc.size(); k += r.frc.size() / 7 + 1) {
+    const auto& p = r.frc[k];
+    ASSERT_EQ(p.harmonics.rows(), 1);
+    ASSERT_EQ(p.harmonics.cols(), 6);
+    double top = 0;
+    for (int j = 0; j < 64; ++j) {
+      const double t = 2 * std::numbers::pi / p.omega * j / 64;
+      double y = p.harmonics(0, 0).real();
+      for (int h = 1; h < 6; ++h) y += (p.harmonics(0, h) * std::polar(1.0, h * p.omega * t)).real();
+      // Harmonics above 5 are left out: bounded by the orbit's (degree order + K) tail, below 1e-3 of y here.
+      EXPECT_NEAR(y, r.forced_model->outputs_at(p.state, p.omega, t)(0), 1e-3 * p.amplitude);
+      top = std::max(top, std::abs(y));
+    }
+    EXPECT_LE(top, p.amplitude * (1 + 1e-3));
+    EXPECT_GE(top, p.amplitude * (1 - 1e-2));  // 64 samples: within (5 pi / 64)^2 / 2 = 3 % of the maximum, measured < 1 %
+  }
+}
+
+TEST(StudyHarmonics, BaseExcitationIsItsInertialLoad) {
+  Beam& b = small_beam();
+  const fem::BaseTranslation r = fem::base_translation(b.model, "w", "case.direction");
+  // A uniform beam translated along w: M r is the consistent load of the distributed inertia rho A (Hermite shape
+  // functions sum to 1 on a rigid translation), to rounding; the free-DOF block M_ff r_f alone misses the clamp's
+  // coupling to the first free node.
+  const double rho_a = 2700.0 * 1e-3 * 1.0;
+  EXPECT_LT((r.inertia - rho_a * b.model.transverse_load).norm(), 1e-13 * r.inertia.norm());
+  EXPECT_GT((r.inertia - b.model.system.M * r.field).norm(), 1e-3 * r.inertia.norm());
+
+  StudyForcing base;
+  base.eps = 0.2;  // m/s^2
+  base.omega_low = 0.95;
+  base.omega_high = 1.05;
+  base.base = StudyBase{r.field, r.inertia, {{1, 1.0, 0.0}, {3, 0.0, 0.5}}, "w", false};
+  StudyForcing load = base;
+  load.base.reset();
+  load.loads.push_back({-r.inertia, "-M r", {{1, 1.0, 0.0}, {3, 0.0, 0.5}}});
+  const PeriodicLoad lb = study_load(base, b.model.system, "case"), ll = study_load(load, b.model.system, "case");
+  ASSERT_EQ(lb.harmonics, ll.harmonics);
+  EXPECT_EQ((lb.coefficients - ll.coefficients).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ(lb.eps, ll.eps);
+  const ReducedDynamicsStudy rb = b.reduced(base, {5}), rl = b.reduced(load, {5});
+  ASSERT_EQ(rb.frc.size(), rl.frc.size());
+  ASSERT_FALSE(rb.frc.empty());
+  EXPECT_EQ(max_relative_difference(rb.frc, rl.frc), 0.0);
+
+  // Absolute outputs: the same orbits, every harmonic shifted by the base's displacement (H r) d_k with
+  // d_k = -eps (cos - i sin) / (k Omega)^2 (here the tip's w: H r = 1), exact to rounding.
+  StudyForcing absolute = base;
+  absolute.base->absolute = true;
+  const ReducedDynamicsStudy ra = b.reduced(absolute, {5});
+  ASSERT_EQ(ra.frc.size(), rb.frc.size());
+  for (std::size_t k = 0; k < ra.frc.size(); ++k) {
+    const auto &pa = ra.frc[k], &pr = rb.frc[k];
+    ASSERT_EQ(pa.omega, pr.omega);
+    const Eigen::VectorXcd shift = (pa.harmonics - pr.harmonics).row(0).transpose();
+    const cd d1 = -0.2 * cd(1.0, 0.0) / std::pow(pa.omega, 2), d3 = -0.2 * cd(0.0, -0.5) / std::pow(3 * pa.omega, 2);
+    EXPECT_LT(std::abs(shift(1) - d1), 1e-12 * std::abs(d1));
+    EXPECT_LT(std::abs(shift(3) - d3), 1e-12 * std::abs(d3));
+    EXPECT_LT(std::abs(shift(0)) + std::abs(shift(2)), 1e-12 * std::abs(pa.harmonics(0, 1)));
+    // Its amplitude is the largest |y_abs| over the period: at least each harmonic's share allows.
+    EXPECT_GE(pa.amplitude * (1 + 1e-12), std::abs(pa.harmonics(0, 1)) - std::abs(pa.harmonics(0, 3)) - std::abs(pa.harmonics(0, 2)) -
+                                               std::abs(pa.harmonics(0, 0)));
+  }
+}
+
+TEST(StudyHarmonics, BadHarmonicsAndBaseDirectionsNameTheKey) {
+  Beam& b = small_beam();
+  const auto fails = [&](const StudyForcing& f, const std::string& key, const std::string& what) {
+    try {
+      (void)b.reduced(f, {3});
+      ADD_FAILURE() << "accepted: " << key;
+    } catch (const Error& e) {
+      EXPECT_THAT(e.what(), HasSubstr(key));
+      EXPECT_THAT(e.what(), HasSubstr(what));
+    }
+  };
+  StudyForcing f = b.cosine(5e-4);
+  f.loads.push_back({f.shape, "load", {{0, 1.0, 0.0}}});
+  fails(f, "case: ssm.forcing.loads[0].harmonics[0].k = 0", "k >= 1");
+  f.loads[0].harmonics = {{1, 1.0, 0.0}, {-2, 1.0, 0.0}};
+  fails(f, "case: ssm.forcing.loads[0].harmonics[1].k = -2", "k >= 1");
+  f.loads[0].harmonics = {{1, 1.0, 0.0}, {3, 1.0, 0.0}, {1, 0.0, 1.0}};
+  fails(f, "case: ssm.forcing.loads[0].harmonics[2].k = 1", "a harmonic not given before");
+  StudyForcing base = b.cosine(0.2);
+  base.base = StudyBase{Eigen::VectorXd::Zero(b.model.system.dof()), {}, {{1, 1.0, 0.0}}, "w", false};
+  fails(base, "case: ssm.forcing.base.direction = w", "constrained everywhere");
+
+  for (const auto& [direction, what] : {std::pair<std::string, std::string>{"theta", "a translation direction"}, {"v", "unknown DOF direction"}}) {
+    try {
+      (void)fem::base_translation(b.model, direction, "case: ssm.forcing.base.direction");
+      ADD_FAILURE() << "accepted base direction " << direction;
+    } catch (const Error& e) {
+      EXPECT_THAT(e.what(), HasSubstr("case: ssm.forcing.base.direction = " + direction));
+      EXPECT_THAT(e.what(), HasSubstr(what));
+    }
+  }
+}
+
+TEST(StudyHarmonics, SingularShiftNamesTheHarmonicAndTheFrequency) {
+  // Undamped: Lambda_0 + 6 i Omega = i omega_2 at Omega = omega_2 / 6 = 1.045 omega_1, inside the range: the p^0 part of
+  // the sixth harmonic has a pole there (a singular shifted system), an error before any solve.
+  Beam b(4, 3, {"damping.type=none"});
+  StudyForcing f = b.cosine(5e-4, 0.9, 1.1);
+  f.loads.push_back({f.shape, "load", {{1, 1.0, 0.0}, {6, 0.1, 0.0}}});
+  const double w2 = b.spectrum.spectrum.frequencies(1);
+  try {
+    (void)b.reduced(f, {3});
+    ADD_FAILURE() << "a singular shift accepted";
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("case: ssm.forcing.harmonics = k = 6 at Omega = "));
+    std::ostringstream omega;
+    omega << std::setprecision(8) << w2 / 6;  // the message's {:.8g}
+    EXPECT_THAT(e.what(), HasSubstr(omega.str() + " rad/s"));
+  }
+}
+
+}  // namespace
+}  // namespace ssmkit::ssm
