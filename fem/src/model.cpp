@@ -191,7 +191,8 @@ BaseTranslation base_translation(const FemModel& model, const std::string& direc
   out.inertia = model.dofs.restrict(full.M * r);
   require(out.field.cwiseAbs().maxCoeff() > 0, key, direction,
           "a direction the structure moves in: every DOF along it is constrained (r = 0 on the free DOF)");
-  require(out.field.size() < r.size() && (r - model.dofs.expand(out.field)).cwiseAbs().maxCoeff() > 0, key, direction,
+  const Eigen::VectorXd free_part = model.dofs.expand(out.field);
+  require((r - free_part).cwiseAbs().maxCoeff() > 0, key, direction,
           "a direction the boundary constrains (the supports move the structure; here no support holds " + direction + ")");
   return out;
 }

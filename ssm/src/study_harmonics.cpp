@@ -78,8 +78,7 @@ PeriodicLoad study_load(const StudyForcing& forcing, const MechanicalSystem& sys
     check_harmonics(load.harmonics, key + ".harmonics");
     // cos cos(k phi) + sin sin(k phi) = ((cos - i sin) / 2) e^{ik phi} + c.c.
     for (const LoadHarmonic& h : load.harmonics) {
-      auto [at, fresh] = by_k.try_emplace(h.k, Eigen::VectorXcd::Zero(n));
-      at->second += load.shape.cast<cd>() * cd(0.5 * h.cos, -0.5 * h.sin);
+      by_k.try_emplace(h.k, Eigen::VectorXcd::Zero(n)).first->second += load.shape.cast<cd>() * cd(0.5 * h.cos, -0.5 * h.sin);
     }
   }
   PeriodicLoad out;
@@ -218,7 +217,7 @@ void require_regular_shifts(const StudySpectrum& spectrum, const MechanicalSsm& 
         if (!(omega >= lo && omega <= hi)) continue;
         if (std::abs(Lambda.real() - all(j).real()) > 1e-10 * std::abs(all(j))) continue;
         std::string m;
-        for (std::size_t c = 0; c < e.size(); ++c) m += (c ? "," : "") + std::to_string(e[c]);
+        for (std::size_t c = 0; c < e.size(); ++c) m += fmt::format("{}{}", c ? "," : "", e[c]);
         throw Error(where + ".harmonics", fmt::format("k = {} at Omega = {:.8g} rad/s", k, omega),
                     fmt::format("a forcing frequency range where no shift Lambda_m + i k Omega is singular: at m = ({}) the shift "
                                 "{:.8g}{:+.8g}i equals the eigenvalue {:.8g}{:+.8g}i of a mode that is not a master (an undamped "

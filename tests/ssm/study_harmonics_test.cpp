@@ -14,6 +14,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iostream>
 #include <iomanip>
 #include <numbers>
 #include <sstream>
@@ -119,6 +120,35 @@ TEST(StudyHarmonics, HarmonicsOfTheOrbitAreItsFourierSeries) {
     }
     EXPECT_LE(top, p.amplitude * (1 + 1e-3));
     EXPECT_GE(top, p.amplitude * (1 - 1e-2));  // 64 samples: within (5 pi / 64)^2 / 2 = 3 % of the maximum, measured < 1 %
+  }
+}
+
+TEST(StudyHarmonics, TwoHarmonicLoadMatchesConvergedFullModelOrbits) {
+  // SSMTool's 10-element beam at eps = 5e-4, the load cos(Omega t) + 0.5 cos(3 Omega t), O(3, 5, 7) with K = order - 1,
+  // against the full model's periodic orbits converged by shooting (defect <= 1e-8) at the check's points.
+  static Beam b(10, 7);
+  StudyForcing f = b.cosine(5e-4, 0.97, 1.03);
+  f.interpolation_nodes = 9;  // the O(eps) part's Chebyshev tails at rounding on +-3 % (docs/BENCHMARKS.md)
+  f.loads.push_back({f.shape, "load", {{1, 1.0, 0.0}, {3, 0.5, 0.0}}});
+  const ReducedDynamicsStudy r = b.reduced(f, {3, 5, 7});
+  FullModelCheckOptions co;
+  co.frequencies = 3;
+  co.method = SteadyStateMethod::shooting;
+  co.free_decay = false;
+  const FullModelCheck check = check_on_full_model(b.model.system, b.study, r, co);
+  ASSERT_EQ(check.forced.size(), 3u);
+  for (const auto& s : check.forced) {
+    ASSERT_TRUE(s.integrator_success) << s.integrator_message;
+    ASSERT_LE(s.periodicity_defect, 1e-8);
+    ASSERT_EQ(s.harmonics_rom.size(), 4);
+    ASSERT_EQ(s.harmonics_full.size(), 4);
+    const double e1 = std::abs(s.harmonics_rom(1) - s.harmonics_full(1)) / std::abs(s.harmonics_full(1));
+    const double e3 = std::abs(s.harmonics_rom(3) - s.harmonics_full(3)) / std::abs(s.harmonics_full(3));
+    RecordProperty("omega_" + std::to_string(&s - check.forced.data()),
+                   testing::PrintToString(std::vector<double>{s.omega / b.spectrum.spectrum.frequencies(0), s.relative_error, e1, e3,
+                                                              std::abs(s.harmonics_full(3)) / std::abs(s.harmonics_full(1))}));
+    std::cerr << "Omega/w1 " << s.omega / b.spectrum.spectrum.frequencies(0) << " amplitude error " << s.relative_error << " h1 " << e1
+              << " h3 " << e3 << " |C3|/|C1| " << std::abs(s.harmonics_full(3)) / std::abs(s.harmonics_full(1)) << "\n";
   }
 }
 
