@@ -286,8 +286,17 @@ json run_ssm_job(const SsmJobArguments& args, std::ostream& log) {
     write_csv(record, "validation.csv", header, rows);
   } else if (check.forced_checked) {
     std::vector<std::vector<double>> rows;
-    for (const auto& f : check.forced) rows.push_back({f.omega, f.amplitude_rom, f.amplitude_full, f.relative_error});
-    write_csv(record, "validation.csv", "omega_rad_s,amplitude_rom,amplitude_full,relative_error", rows);
+    // With harmonics (the continuation paths): |C_h| of the output row, ROM and full model, per harmonic.
+    const Eigen::Index nh = check.forced.empty() ? 0 : check.forced.front().harmonics_rom.size();
+    std::string header = "omega_rad_s,amplitude_rom,amplitude_full,relative_error";
+    for (Eigen::Index h = 0; h < nh; ++h) header += fmt::format(",rom_h{},full_h{}", h, h);
+    for (const auto& f : check.forced) {
+      rows.push_back({f.omega, f.amplitude_rom, f.amplitude_full, f.relative_error});
+      for (Eigen::Index h = 0; h < nh; ++h)
+        rows.back().insert(rows.back().end(), {h < f.harmonics_rom.size() ? std::abs(f.harmonics_rom(h)) : std::nan(""),
+                                               h < f.harmonics_full.size() ? std::abs(f.harmonics_full(h)) : std::nan("")});
+    }
+    write_csv(record, "validation.csv", header, rows);
   }
   if (check.free_decay) {
     const auto& d = *check.free_decay;

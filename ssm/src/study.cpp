@@ -523,12 +523,17 @@ FullModelCheck check_on_full_model(const MechanicalSystem& system, const SsmStud
         // The converged orbit's harmonics (256 samples of one period: every harmonic below 128), the base's
         // displacement added for absolute outputs, whose amplitude is then the maximum of that sum.
         const StudyForcing& f = *reduced.forcing;
-        Eigen::MatrixXcd C = detail::full_model_harmonics(system, load, omega, run.x, run.v, 127, 256);
-        if (detail::absolute_outputs(f)) {
-          detail::add_base_displacement(C, f, system, omega);
-          full = detail::trigonometric_maximum(C.row(row).transpose());
+        try {
+          Eigen::MatrixXcd C = detail::full_model_harmonics(system, load, omega, run.x, run.v, 127, 256);
+          if (detail::absolute_outputs(f)) {
+            detail::add_base_displacement(C, f, system, omega);
+            full = detail::trigonometric_maximum(C.row(row).transpose());
+          }
+          harmonics_full = C.row(row).head(study_output_harmonics(f) + 1).transpose();
+        } catch (const Error& e) {  // a numerical outcome: the point is kept without its harmonics
+          say(options.progress, std::string("  the orbit's harmonics: ") + e.what());
+          if (detail::absolute_outputs(f)) full = std::numeric_limits<double>::quiet_NaN();
         }
-        harmonics_full = C.row(row).head(study_output_harmonics(f) + 1).transpose();
       }
       const double err = std::abs(full - rom) / std::max(1e-300, full);
       const bool inside = rho <= reduced.rho_trusted;

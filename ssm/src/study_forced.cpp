@@ -94,9 +94,9 @@ Eigen::VectorXd output_amplitudes(const ForcedDynamics& model, const StudyForcin
   // Every harmonic of the orbit (below half the samples), the base's displacement added, the maximum of the sum;
   // the modal rows stay relative (a rigid translation has no modal part: phi^T M r is the mode's participation, not
   // its deformation).
-  Eigen::MatrixXcd C = rom_harmonics(model, x, omega, std::max(H, model.samples_per_period() / 2 - 1));
+  Eigen::MatrixXcd C = rom_harmonics(model, x, omega, model.samples_per_period() / 2 - 1);
   add_base_displacement(C, forcing, system, omega);
-  if (harmonics) *harmonics = C.leftCols(H + 1);
+  if (harmonics) *harmonics = C.leftCols(std::min<Eigen::Index>(H + 1, C.cols()));
   Eigen::VectorXd a = model.amplitudes(x, omega);
   for (Eigen::Index r = 0; r < C.rows(); ++r) a(r) = trigonometric_maximum(C.row(r).transpose());
   return a;
@@ -109,9 +109,9 @@ double output_amplitude(const ForcedDynamics& model, const StudyForcing& forcing
     return model.amplitudes(x, omega)(row);
   }
   const int H = study_output_harmonics(forcing);
-  Eigen::MatrixXcd C = rom_harmonics(model, x, omega, std::max(H, model.samples_per_period() / 2 - 1));
+  Eigen::MatrixXcd C = rom_harmonics(model, x, omega, model.samples_per_period() / 2 - 1);
   add_base_displacement(C, forcing, system, omega);
-  if (harmonics) *harmonics = C.leftCols(H + 1);
+  if (harmonics) *harmonics = C.leftCols(std::min<Eigen::Index>(H + 1, C.cols()));
   return trigonometric_maximum(C.row(row).transpose());
 }
 

@@ -114,8 +114,10 @@ Eigen::MatrixXcd dft(const Eigen::MatrixXd& y, int count) {
 bool absolute_outputs(const StudyForcing& forcing) { return forcing.base && forcing.base->absolute; }
 
 Eigen::MatrixXcd rom_harmonics(const ForcedDynamics& model, const Eigen::VectorXd& x, double omega, int count) {
-  // Every harmonic the orbit carries is below n / 2 (samples_per_period() = 16 x its highest): the DFT is exact.
-  const int n = std::max(model.samples_per_period(), 4 * (count + 1));
+  // Every harmonic the orbit carries is below n / 2 (samples_per_period() = 16 x its highest): the DFT is exact. The
+  // same n whatever `count`, so that each harmonic is the same number however many are asked for.
+  const int n = model.samples_per_period();
+  count = std::min(count, n / 2 - 1);
   const Eigen::Index rows = model.output_map().outputs;
   Eigen::MatrixXd y(rows, n);
   const double T = 2 * std::numbers::pi / omega;

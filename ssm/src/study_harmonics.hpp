@@ -10,8 +10,8 @@
 namespace ssmkit::ssm::detail {
 
 /// y(t) = Re sum_h C(:, h) e^{i h Omega t} of the model's system output rows on the orbit of the fixed point x, h = 0..count
-/// (C(:, 0) real, the mean): the DFT of samples_per_period() samples, exact to rounding for the orbit's trigonometric
-/// polynomial (its degree is below half the samples).
+/// (C(:, 0) real, the mean; count at most samples_per_period() / 2 - 1): the DFT of samples_per_period() samples, exact
+/// to rounding for the orbit's trigonometric polynomial (its degree is below half the samples).
 Eigen::MatrixXcd rom_harmonics(const ForcedDynamics& model, const Eigen::VectorXd& x, double omega, int count);
 
 /// The same for the full model's periodic orbit from (x0, v0) under `load`: one period integrated (CVODE, relative

@@ -288,9 +288,14 @@ void multimode_full_model_check(const MechanicalSystem& system, const SsmStudy& 
     st.amplitude_full = run.amplitudes;
     if (absolute_outputs(*reduced.forcing) && run.success) {
       // Absolute outputs: the converged orbit's harmonics with the base's displacement added, their sum's maximum.
-      Eigen::MatrixXcd C = full_model_harmonics(system, *reduced.load, q->omega, run.x, run.v, 127, 256);
-      add_base_displacement(C, *reduced.forcing, system, q->omega);
-      for (Eigen::Index r = 0; r < no; ++r) st.amplitude_full(r) = trigonometric_maximum(C.row(r).transpose());
+      try {
+        Eigen::MatrixXcd C = full_model_harmonics(system, *reduced.load, q->omega, run.x, run.v, 127, 256);
+        add_base_displacement(C, *reduced.forcing, system, q->omega);
+        for (Eigen::Index r = 0; r < no; ++r) st.amplitude_full(r) = trigonometric_maximum(C.row(r).transpose());
+      } catch (const Error& e) {  // a numerical outcome: the point is kept, its absolute amplitudes unknown
+        say(options, std::string("  the orbit's harmonics: ") + e.what());
+        st.amplitude_full.setConstant(std::numeric_limits<double>::quiet_NaN());
+      }
     }
     st.relative_error = st.amplitude_rom;
     for (Eigen::Index k = 0; k < st.relative_error.cols(); ++k)

@@ -6,6 +6,10 @@
 #include <ssmkit/ssm/study.hpp>
 
 #include <ssmkit/core/error.hpp>
+#include <ssmkit/core/ode.hpp>
+#include <ssmkit/ssm/shooting.hpp>
+
+#include <Eigen/LU>
 
 #include "../cantilever.hpp"
 
@@ -123,32 +127,100 @@ TEST(StudyHarmonics, HarmonicsOfTheOrbitAreItsFourierSeries) {
   }
 }
 
+/// Harmonics 0..count of output row 0 on the full model's periodic orbit from (x0, v0): one period (CVODE, relative
+/// tolerance 1e-11) at 256 samples, a DFT.
+Eigen::VectorXcd full_harmonics(const MechanicalSystem& system, const PeriodicLoad& load, double omega, const Eigen::VectorXd& x0,
+                                const Eigen::VectorXd& v0, int count) {
+  MechanicalOde ode = MechanicalOde::of(system);
+  ode.external = [&](double t, const Eigen::Ref<const Eigen::VectorXd>&, const Eigen::Ref<const Eigen::VectorXd>&, Eigen::Ref<Eigen::VectorXd> g) {
+    g.setZero();
+    for (std::size_t h = 0; h < load.harmonics.size(); ++h)
+      g += load.eps * 2.0 * (load.coefficients.col(static_cast<Eigen::Index>(h)) * std::polar(1.0, load.harmonics[h] * omega * t)).real();
+  };
+  constexpr int n = 256;
+  OdeOptions o;
+  o.relative_tolerance = 1e-11;
+  o.absolute_tolerance = 1e-14 * x0.cwiseAbs().maxCoeff();
+  const Trajectory tr = integrate(ode, x0, v0, Eigen::VectorXd::LinSpaced(n + 1, 0.0, 2 * std::numbers::pi / omega), o);
+  EXPECT_TRUE(tr.summary.success);
+  Eigen::VectorXcd C = Eigen::VectorXcd::Zero(count + 1);
+  for (int j = 0; j < n; ++j) {
+    const double y = (system.outputs * tr.states.col(j).head(system.dof()))(0);
+    for (int h = 0; h <= count; ++h) C(h) += (h ? 2.0 : 1.0) / n * y * std::polar(1.0, -2 * std::numbers::pi * h * j / n);
+  }
+  return C;
+}
+
 TEST(StudyHarmonics, TwoHarmonicLoadMatchesConvergedFullModelOrbits) {
   // SSMTool's 10-element beam at eps = 5e-4, the load cos(Omega t) + 0.5 cos(3 Omega t), O(3, 5, 7) with K = order - 1,
-  // against the full model's periodic orbits converged by shooting (defect <= 1e-8) at the check's points.
+  // against the full model's periodic orbits converged by shooting (defect <= 1e-8) at the check's three points.
+  // The tolerance is the method's error for the resonant harmonic alone, measured here: at each point the same beam
+  // and order under cos(Omega t) only, its ROM orbit against its converged full orbit. The non-resonant 3 Omega load
+  // adds its W1 (the shift 3 i Omega solved exactly, its p^m terms to K) and O(eps^2) cross terms, both small
+  // beside the resonant truncation error, so the two-harmonic ROM's errors stay within twice the one-harmonic ones
+  // (plus the shooting's 1e-8 / (1 - |mu|) ~ 4e-6 of the orbit, |mu| = e^{-2 pi zeta}). The third harmonic that the
+  // 3 Omega load adds, C3(two) - C3(one), is its own check: its ROM/full difference within 2 % of it.
   static Beam b(10, 7);
-  StudyForcing f = b.cosine(5e-4, 0.97, 1.03);
-  f.interpolation_nodes = 9;  // the O(eps) part's Chebyshev tails at rounding on +-3 % (docs/BENCHMARKS.md)
-  f.loads.push_back({f.shape, "load", {{1, 1.0, 0.0}, {3, 0.5, 0.0}}});
-  const ReducedDynamicsStudy r = b.reduced(f, {3, 5, 7});
+  StudyForcing one = b.cosine(5e-4, 0.97, 1.03);
+  one.interpolation_nodes = 9;  // the O(eps) part's Chebyshev tails at rounding on +-3 % (docs/BENCHMARKS.md)
+  StudyForcing two = one;
+  two.loads.push_back({one.shape, "load", {{1, 1.0, 0.0}, {3, 0.5, 0.0}}});
+  const ReducedDynamicsStudy r2 = b.reduced(two, {3, 5, 7}), r1 = b.reduced(one, {3, 5, 7});
   FullModelCheckOptions co;
   co.frequencies = 3;
   co.method = SteadyStateMethod::shooting;
   co.free_decay = false;
-  const FullModelCheck check = check_on_full_model(b.model.system, b.study, r, co);
+  const FullModelCheck check = check_on_full_model(b.model.system, b.study, r2, co);
   ASSERT_EQ(check.forced.size(), 3u);
+  ShootingOptions so;
+  so.solver = ShootingSolver::krylov;
+  so.defect_tolerance = 1e-10;
+  const FullModelShooting shoot1(b.model.system, *r1.load, so);
+  const ForcedDynamics& m1 = *r1.forced_model;
+  const double w1 = b.spectrum.spectrum.frequencies(0);
   for (const auto& s : check.forced) {
     ASSERT_TRUE(s.integrator_success) << s.integrator_message;
     ASSERT_LE(s.periodicity_defect, 1e-8);
     ASSERT_EQ(s.harmonics_rom.size(), 4);
     ASSERT_EQ(s.harmonics_full.size(), 4);
-    const double e1 = std::abs(s.harmonics_rom(1) - s.harmonics_full(1)) / std::abs(s.harmonics_full(1));
-    const double e3 = std::abs(s.harmonics_rom(3) - s.harmonics_full(3)) / std::abs(s.harmonics_full(3));
-    RecordProperty("omega_" + std::to_string(&s - check.forced.data()),
-                   testing::PrintToString(std::vector<double>{s.omega / b.spectrum.spectrum.frequencies(0), s.relative_error, e1, e3,
-                                                              std::abs(s.harmonics_full(3)) / std::abs(s.harmonics_full(1))}));
-    std::cerr << "Omega/w1 " << s.omega / b.spectrum.spectrum.frequencies(0) << " amplitude error " << s.relative_error << " h1 " << e1
-              << " h3 " << e3 << " |C3|/|C1| " << std::abs(s.harmonics_full(3)) / std::abs(s.harmonics_full(1)) << "\n";
+    // The one-harmonic ROM's orbit at the same Omega: Newton on its rotated field from the two-harmonic orbit's
+    // nearest point of the same study (the 3 Omega load moves the resonant orbit by ~1e-3 of it).
+    const ReducedDynamicsStudy::FrcPoint* near = nullptr;
+    for (const auto& p : r2.frc)
+      if (p.order == 7 && std::abs(p.amplitude - s.amplitude_rom) <= 0.05 * s.amplitude_rom &&
+          (!near || std::abs(p.omega - s.omega) < std::abs(near->omega - s.omega)))
+        near = &p;
+    ASSERT_NE(near, nullptr);
+    Eigen::VectorXd x = near->state;
+    for (int it = 0; it < 40; ++it) x -= m1.dynamics().jacobian(x, s.omega, m1.eps()).partialPivLu().solve(m1.dynamics().vector_field(x, s.omega, m1.eps()));
+    ASSERT_LT(m1.dynamics().vector_field(x, s.omega, m1.eps()).norm(), 1e-10 * s.omega * x.norm());
+    Eigen::VectorXd x0, v0;
+    m1.full_state(*b.study.builder, x, s.omega, x0, v0);
+    const FullModelOrbit orbit = shoot1.orbit(x0, v0, s.omega, 0);
+    ASSERT_TRUE(orbit.converged) << orbit.message;
+    const Eigen::VectorXcd c1_full = full_harmonics(b.model.system, *r1.load, s.omega, orbit.x0, orbit.v0, 3);
+    // The one-harmonic ROM's harmonics: the DFT of its orbit's output (exact for the trigonometric polynomial).
+    Eigen::VectorXcd c1_rom = Eigen::VectorXcd::Zero(4);
+    const int n = m1.samples_per_period();
+    for (int j = 0; j < n; ++j) {
+      const double y = m1.outputs_at(x, s.omega, 2 * std::numbers::pi / s.omega * j / n)(0);
+      for (int h = 0; h <= 3; ++h) c1_rom(h) += (h ? 2.0 : 1.0) / n * y * std::polar(1.0, -2 * std::numbers::pi * h * j / n);
+    }
+    const double one_amplitude = std::abs(m1.amplitudes(x, s.omega)(0) - orbit.amplitude) / orbit.amplitude;
+    const double one_h1 = std::abs(c1_rom(1) - c1_full(1)) / std::abs(c1_full(1));
+    const double two_h1 = std::abs(s.harmonics_rom(1) - s.harmonics_full(1)) / std::abs(s.harmonics_full(1));
+    const double two_h3 = std::abs(s.harmonics_rom(3) - s.harmonics_full(3)) / std::abs(s.harmonics_full(3));
+    const cd added_rom = s.harmonics_rom(3) - c1_rom(3), added_full = s.harmonics_full(3) - c1_full(3);
+    const double added = std::abs(added_rom - added_full) / std::abs(added_full);
+    std::cerr << "Omega/w1 " << s.omega / w1 << ": amplitude error two " << s.relative_error << " one " << one_amplitude << "; h1 two "
+              << two_h1 << " one " << one_h1 << "; h3 two " << two_h3 << "; |C3|/|C1| " << std::abs(s.harmonics_full(3)) / std::abs(s.harmonics_full(1))
+              << "; the 3 Omega load's C3: |added| / |C1| " << std::abs(added_full) / std::abs(s.harmonics_full(1)) << ", error " << added << "\n";
+    RecordProperty("errors_at_" + std::to_string(s.omega / w1),
+                   testing::PrintToString(std::vector<double>{s.relative_error, one_amplitude, two_h1, one_h1, two_h3, added}));
+    const double shooting = 4e-6;
+    EXPECT_LE(s.relative_error, 2 * one_amplitude + shooting);
+    EXPECT_LE(two_h1, 2 * one_h1 + shooting);
+    EXPECT_LE(added, 0.02);
   }
 }
 
@@ -180,7 +252,8 @@ TEST(StudyHarmonics, BaseExcitationIsItsInertialLoad) {
   EXPECT_EQ(max_relative_difference(rb.frc, rl.frc), 0.0);
 
   // Absolute outputs: the same orbits, every harmonic shifted by the base's displacement (H r) d_k with
-  // d_k = -eps (cos - i sin) / (k Omega)^2 (here the tip's w: H r = 1), exact to rounding.
+  // d_k = -eps (cos - i sin) / (k Omega)^2 (here the tip's w: H r = 1): the same DFT plus d_k, so exact to the
+  // rounding of that addition (1e-15 of |C| + |d|).
   StudyForcing absolute = base;
   absolute.base->absolute = true;
   const ReducedDynamicsStudy ra = b.reduced(absolute, {5});
@@ -190,9 +263,11 @@ TEST(StudyHarmonics, BaseExcitationIsItsInertialLoad) {
     ASSERT_EQ(pa.omega, pr.omega);
     const Eigen::VectorXcd shift = (pa.harmonics - pr.harmonics).row(0).transpose();
     const cd d1 = -0.2 * cd(1.0, 0.0) / std::pow(pa.omega, 2), d3 = -0.2 * cd(0.0, -0.5) / std::pow(3 * pa.omega, 2);
-    EXPECT_LT(std::abs(shift(1) - d1), 1e-12 * std::abs(d1));
-    EXPECT_LT(std::abs(shift(3) - d3), 1e-12 * std::abs(d3));
-    EXPECT_LT(std::abs(shift(0)) + std::abs(shift(2)), 1e-12 * std::abs(pa.harmonics(0, 1)));
+    const auto size = [&](int h) { return std::abs(pr.harmonics(0, h)) + std::abs(pa.harmonics(0, h)); };
+    EXPECT_LE(std::abs(shift(1) - d1), 1e-15 * (size(1) + std::abs(d1)));
+    EXPECT_LE(std::abs(shift(3) - d3), 1e-15 * (size(3) + std::abs(d3)));
+    EXPECT_EQ(shift(0), 0.0);
+    EXPECT_EQ(shift(2), 0.0);
     // Its amplitude is the largest |y_abs| over the period: at least each harmonic's share allows.
     EXPECT_GE(pa.amplitude * (1 + 1e-12), std::abs(pa.harmonics(0, 1)) - std::abs(pa.harmonics(0, 3)) - std::abs(pa.harmonics(0, 2)) -
                                                std::abs(pa.harmonics(0, 0)));
@@ -233,20 +308,29 @@ TEST(StudyHarmonics, BadHarmonicsAndBaseDirectionsNameTheKey) {
 }
 
 TEST(StudyHarmonics, SingularShiftNamesTheHarmonicAndTheFrequency) {
-  // Undamped: Lambda_0 + 6 i Omega = i omega_2 at Omega = omega_2 / 6 = 1.045 omega_1, inside the range: the p^0 part of
-  // the sixth harmonic has a pole there (a singular shifted system), an error before any solve.
-  Beam b(4, 3, {"damping.type=none"});
+  // Mass-proportional damping C = alpha M: every mode decays at Re lambda = -alpha / 2, so the shift
+  // Lambda_m + 5 i Omega at m = (1, 0) (Lambda_m = lambda_1) equals lambda_2 exactly where 5 Omega = Im lambda_2 - Im lambda_1,
+  // Omega = 1.054 omega_1, inside the range: the p^1 part of the fifth harmonic has a pole there (a singular shifted
+  // system), an error before any O(eps) solve.
+  Beam b(4, 3, {"damping.alpha=0.01", "damping.beta=0"});
   StudyForcing f = b.cosine(5e-4, 0.9, 1.1);
-  f.loads.push_back({f.shape, "load", {{1, 1.0, 0.0}, {6, 0.1, 0.0}}});
-  const double w2 = b.spectrum.spectrum.frequencies(1);
+  f.loads.push_back({f.shape, "load", {{1, 1.0, 0.0}, {5, 0.1, 0.0}}});
+  const Eigen::VectorXcd& lambda = b.spectrum.spectrum.eigenvalues;
+  std::vector<double> up;
+  for (const cd& l : lambda)
+    if (l.imag() > 0) up.push_back(l.imag());
+  std::sort(up.begin(), up.end());
+  const double expected = (up[1] - up[0]) / 5;
   try {
     (void)b.reduced(f, {3});
     ADD_FAILURE() << "a singular shift accepted";
   } catch (const Error& e) {
-    EXPECT_THAT(e.what(), HasSubstr("case: ssm.forcing.harmonics = k = 6 at Omega = "));
-    std::ostringstream omega;
-    omega << std::setprecision(8) << w2 / 6;  // the message's {:.8g}
-    EXPECT_THAT(e.what(), HasSubstr(omega.str() + " rad/s"));
+    const std::string message = e.what();
+    const std::string head = "case: ssm.forcing.harmonics = k = 5 at Omega = ";
+    ASSERT_THAT(message, HasSubstr(head));
+    EXPECT_THAT(message, HasSubstr("m = (1,0)"));
+    const double omega = std::stod(message.substr(message.find(head) + head.size()));
+    EXPECT_NEAR(omega, expected, 1e-7 * expected);  // printed to 8 digits
   }
 }
 
