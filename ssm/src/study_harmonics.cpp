@@ -61,6 +61,7 @@ PeriodicLoad study_load(const StudyForcing& forcing, const MechanicalSystem& sys
     check_harmonics(b.harmonics, where + ".base.harmonics");
     const Eigen::VectorXd inertia = b.inertia.size() ? b.inertia : Eigen::VectorXd(system.M * b.field);
     StudyForcing as_load;
+    as_load.eps = forcing.eps;  // the acceleration's amplitude a0
     as_load.loads.push_back({-inertia, "-M r", b.harmonics});
     return study_load(as_load, system, where);
   }

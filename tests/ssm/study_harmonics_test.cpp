@@ -157,9 +157,12 @@ TEST(StudyHarmonics, TwoHarmonicLoadMatchesConvergedFullModelOrbits) {
   // The tolerance is the method's error for the resonant harmonic alone, measured here: at each point the same beam
   // and order under cos(Omega t) only, its ROM orbit against its converged full orbit. The non-resonant 3 Omega load
   // adds its W1 (the shift 3 i Omega solved exactly, its p^m terms to K) and O(eps^2) cross terms, both small
-  // beside the resonant truncation error, so the two-harmonic ROM's errors stay within twice the one-harmonic ones
-  // (plus the shooting's 1e-8 / (1 - |mu|) ~ 4e-6 of the orbit, |mu| = e^{-2 pi zeta}). The third harmonic that the
-  // 3 Omega load adds, C3(two) - C3(one), is its own check: its ROM/full difference within 2 % of it.
+  // beside the resonant truncation error, so the two-harmonic ROM's errors stay within twice the one-harmonic ones,
+  // plus the full orbit's own error, defect / (1 - |mu|) of it (|mu| = e^{-2 pi zeta} of the slow mode). The third
+  // harmonic that the 3 Omega load adds, C3(two) - C3(one), is its own check: its p-dependent part has the resonant
+  // amplitude's relative error, so within twice the one-harmonic C1 error, plus the orbits' error on a part
+  // |C3| / |C1| of the signal. Measured: errors two vs one 4.8e-5 vs 4.9e-5 (the peak), 4.0e-6 vs 4.3e-6, 2.1e-6 vs
+  // 2.4e-6; the added C3 4.4e-5, 1.4e-6, 2.5e-7 off.
   static Beam b(10, 7);
   StudyForcing one = b.cosine(5e-4, 0.97, 1.03);
   one.interpolation_nodes = 9;  // the O(eps) part's Chebyshev tails at rounding on +-3 % (docs/BENCHMARKS.md)
@@ -217,10 +220,11 @@ TEST(StudyHarmonics, TwoHarmonicLoadMatchesConvergedFullModelOrbits) {
               << "; the 3 Omega load's C3: |added| / |C1| " << std::abs(added_full) / std::abs(s.harmonics_full(1)) << ", error " << added << "\n";
     RecordProperty("errors_at_" + std::to_string(s.omega / w1),
                    testing::PrintToString(std::vector<double>{s.relative_error, one_amplitude, two_h1, one_h1, two_h3, added}));
-    const double shooting = 4e-6;
+    const double slow = 1 - std::exp(-2 * std::numbers::pi * b.spectrum.spectrum.damping_ratios(0));
+    const double shooting = (s.periodicity_defect + orbit.defect) / slow;
     EXPECT_LE(s.relative_error, 2 * one_amplitude + shooting);
     EXPECT_LE(two_h1, 2 * one_h1 + shooting);
-    EXPECT_LE(added, 0.02);
+    EXPECT_LE(added, 2 * one_h1 + shooting * std::abs(s.harmonics_full(1)) / std::abs(added_full));
   }
 }
 
