@@ -172,6 +172,42 @@ json run_ssm_job(const SsmJobArguments& args, std::ostream& log) {
                                        : ranks > 1 ? FactorizationBackend::mumps
                                                    : FactorizationBackend::automatic;
 
+  // The forcing's loads and base translation from the model, before any computation (a bad name or direction
+  // stops the job here).
+  std::optional<ssm::StudyForcing> forcing;
+  if (cfg.forcing.enabled) {
+    const auto& f = cfg.forcing;
+    forcing = ssm::StudyForcing{};
+    ssm::StudyForcing& sf = *forcing;
+    sf.eps = f.eps;
+    sf.harmonic = f.harmonic;
+    sf.omega_low = f.omega_low;
+    sf.omega_high = f.omega_high;
+    sf.points = f.points;
+    sf.nonautonomous_order = f.nonautonomous_order;
+    sf.output_harmonics = f.output_harmonics;
+    const std::vector<ssm::LoadHarmonic> harmonics = !f.harmonics.empty() ? f.harmonics : std::vector<ssm::LoadHarmonic>{{f.harmonic, 1.0, 0.0}};
+    if (f.type == "base") {
+      const fem::FemModel* mesh = model.mesh_model();
+      require(mesh != nullptr, args.config + ": ssm.forcing.type", "base",
+              "a model built from the config (a user's model has no mesh to translate: give the inertial load -M r as a load)");
+      const fem::BaseTranslation r = fem::base_translation(*mesh, f.base.direction, args.config + ": ssm.forcing.base.direction");
+      sf.eps = f.base.acceleration;
+      sf.base = ssm::StudyBase{r.field, r.inertia, harmonics, f.base.direction, f.base.absolute};
+    } else if (!f.loads.empty()) {
+      for (std::size_t i = 0; i < f.loads.size(); ++i) {
+        const int a = index_of_name(sys.actuator_names, f.loads[i].load, args.config + ": ssm.forcing.loads[" + std::to_string(i) + "].load",
+                                    "an actuator");
+        sf.loads.push_back({sys.actuators.col(a), f.loads[i].load, f.loads[i].harmonics});
+      }
+    } else {
+      const int a = index_of_name(sys.actuator_names, f.load, args.config + ": ssm.forcing.load", "an actuator");
+      sf.shape = sys.actuators.col(a);
+      sf.name = f.load;
+      if (!f.harmonics.empty()) sf.loads.push_back({sf.shape, f.load, f.harmonics});
+    }
+  }
+
   // ---- spectrum and SSM ----------------------------------------------------------------------
   ssm::SpectrumForOrderOptions so;
   so.order = cfg.max_order();
@@ -217,38 +253,7 @@ json run_ssm_job(const SsmJobArguments& args, std::ostream& log) {
   ro.output_row = output_row;
   ro.backbone_max_amplitude = cfg.backbone.max_amplitude;
   ro.backbone_points = cfg.backbone.points;
-  if (cfg.forcing.enabled) {
-    const auto& f = cfg.forcing;
-    ro.forcing = ssm::StudyForcing{};
-    ssm::StudyForcing& sf = *ro.forcing;
-    sf.eps = f.eps;
-    sf.harmonic = f.harmonic;
-    sf.omega_low = f.omega_low;
-    sf.omega_high = f.omega_high;
-    sf.points = f.points;
-    sf.nonautonomous_order = f.nonautonomous_order;
-    sf.output_harmonics = f.output_harmonics;
-    const std::vector<ssm::LoadHarmonic> harmonics = !f.harmonics.empty() ? f.harmonics : std::vector<ssm::LoadHarmonic>{{f.harmonic, 1.0, 0.0}};
-    if (f.type == "base") {
-      const fem::FemModel* mesh = model.mesh_model();
-      require(mesh != nullptr, args.config + ": ssm.forcing.type", "base",
-              "a model built from the config (a user's model has no mesh to translate: give the inertial load -M r as a load)");
-      const fem::BaseTranslation r = fem::base_translation(*mesh, f.base.direction, args.config + ": ssm.forcing.base.direction");
-      sf.eps = f.base.acceleration;
-      sf.base = ssm::StudyBase{r.field, r.inertia, harmonics, f.base.direction, f.base.absolute};
-    } else if (!f.loads.empty()) {
-      for (std::size_t i = 0; i < f.loads.size(); ++i) {
-        const int a = index_of_name(sys.actuator_names, f.loads[i].load, args.config + ": ssm.forcing.loads[" + std::to_string(i) + "].load",
-                                    "an actuator");
-        sf.loads.push_back({sys.actuators.col(a), f.loads[i].load, f.loads[i].harmonics});
-      }
-    } else {
-      const int a = index_of_name(sys.actuator_names, f.load, args.config + ": ssm.forcing.load", "an actuator");
-      sf.shape = sys.actuators.col(a);
-      sf.name = f.load;
-      if (!f.harmonics.empty()) sf.loads.push_back({sf.shape, f.load, f.harmonics});
-    }
-  }
+  ro.forcing = forcing;
   ro.where = args.config + ": ssm";
   ro.progress = say;
   const ssm::ReducedDynamicsStudy rd = ssm::study_reduced_dynamics(sys, spectrum, study, ro);
