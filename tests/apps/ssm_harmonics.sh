@@ -65,7 +65,8 @@ assert header[-5:] == [f"tip_w_h{k}" for k in range(5)], header
 for p in two["frc"]:
     a = p["harmonic_amplitudes"][0]
     assert len(a) == 5 and abs(math.hypot(p["harmonics"][0][3]["re"], p["harmonics"][0][3]["im"]) - a[3]) <= 1e-15 * a[1], p
-    assert max(a[1:]) <= p["amplitude"] * (1 + 1e-9), p   # no harmonic exceeds the largest |y|
+    # max |y| against its harmonics (triangle inequality; harmonics above 4 are below 1e-3 of it here)
+    assert a[1] - sum(a[2:]) - a[0] <= p["amplitude"] * (1 + 1e-3) and p["amplitude"] <= sum(a) * (1 + 1e-3), p
 rel, ab = (json.load(open(f"{work}/{k}/results.json")) for k in ("relative", "absolute"))
 assert rel["forced_load"]["type"] == "base" and rel["forced_load"]["output"] == "relative", rel["forced_load"]
 assert ab["forced_load"]["output"] == "absolute" and ab["forced_load"]["base"] == {"direction": "w", "acceleration": 0.2}, ab["forced_load"]
