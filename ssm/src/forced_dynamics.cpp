@@ -100,7 +100,7 @@ ForcedDynamics unforced_dynamics(const MechanicalSsm& ssm, const MechanicalSyste
 }
 
 ForcedDynamics ForcedDynamics::make(const MechanicalSsm& ssm, const MechanicalSystem& system, MechanicalSsmBuilder* builder,
-                                    const PeriodicLoad& load, const ForcedDynamicsOptions& options) {
+                                    const PeriodicLoad& load, const ForcedDynamicsOptions& options, Expansion expansion) {
   const std::string& where = options.where;
   require(ssm.dof() == system.dof(), where + ": SSM", ssm.dof(), "an SSM of the builder's system (N = " + std::to_string(system.dof()) + ")");
   require(ssm.style() == ParametrizationStyle::normal_form, where + ": SSM style", "graph",
@@ -194,7 +194,7 @@ ForcedDynamics ForcedDynamics::make(const MechanicalSsm& ssm, const MechanicalSy
   stats.nodes = options.nodes;
   stats.nonautonomous_order = K;
   for (double w : builder ? nodes : std::vector<double>{}) {
-    const ForcedExpansion part = builder->forced(ssm, load, w, K, reference);
+    const ForcedExpansion part = expansion ? expansion(*builder, w, K, reference) : builder->forced(ssm, load, w, K, reference);
     stats.factorizations += part.statistics.factorizations;
     stats.solves += part.statistics.solves;
     stats.seconds += part.statistics.seconds;
@@ -246,7 +246,7 @@ ForcedDynamics ForcedDynamics::make(const MechanicalSsm& ssm, const MechanicalSy
           if (kept) form.forcing.push_back({j, e, harmonic, OmegaSeries::interpolate(lo, hi, values)});
         }
   }
-  if (builder && std::none_of(form.forcing.begin(), form.forcing.end(), [](const ForcingMonomial& f) {
+  if (builder && !expansion && std::none_of(form.forcing.begin(), form.forcing.end(), [](const ForcingMonomial& f) {
         return std::all_of(f.exponents.begin(), f.exponents.end(), [](int e) { return e == 0; });
       })) {
     std::string harmonics, frequencies;
@@ -260,6 +260,7 @@ ForcedDynamics ForcedDynamics::make(const MechanicalSsm& ssm, const MechanicalSy
   ForcedDynamics out{RotatingDynamics(std::move(form))};
   out.ssm_ = &ssm;
   out.load_ = load;
+  out.expansion_ = std::move(expansion);
   out.pair_ = pair;
   out.conj_ = conj;
   out.omega_ = omega;
@@ -385,7 +386,8 @@ void ForcedDynamics::full_state(MechanicalSsmBuilder& builder, const Eigen::Vect
   x0 = ssm_->displacement_at(p, order_).real();
   v0 = ssm_->velocity_at(p, order_).real();
   if (load_.harmonics.empty()) return;
-  const ForcedExpansion part = builder.forced(*ssm_, load_, omega, nonautonomous_order_, reference_);
+  const ForcedExpansion part = expansion_ ? expansion_(builder, omega, nonautonomous_order_, reference_)
+                                          : builder.forced(*ssm_, load_, omega, nonautonomous_order_, reference_);
   const Eigen::VectorXcd mono = ssm_->monomials(p, nonautonomous_order_).head(part.columns);
   for (std::size_t h = 0; h < part.harmonics.size(); ++h) {
     const double weight = part.harmonics[h] == 0 ? 1.0 : 2.0;
@@ -413,6 +415,7 @@ ForcedDynamics ForcedDynamics::truncated(int order) const {
   out.outputs_.autonomous = outputs_.autonomous.leftCols(out.columns_);
   out.ssm_ = ssm_;
   out.load_ = load_;
+  out.expansion_ = expansion_;
   out.pair_ = pair_;
   out.conj_ = conj_;
   out.omega_ = omega_;
@@ -473,6 +476,7 @@ void FrequencySweepOptions::validate() const {
   v.require(max_points >= 1, "FrequencySweepOptions.max_points", max_points, ">= 1");
   v.require(max_branches >= 1, "FrequencySweepOptions.max_branches", max_branches, ">= 1");
   v.require(std::isfinite(max_amplitude) && max_amplitude > 0, "FrequencySweepOptions.max_amplitude", max_amplitude, "> 0");
+  v.require(std::isfinite(scale) && scale >= 0, "FrequencySweepOptions.scale", scale, ">= 0 (0: the model's linear scale)");
   v.throw_if_any("FrequencySweepOptions");
 }
 
@@ -515,7 +519,7 @@ FrequencySweep frequency_sweep(const ForcedDynamics& model, const FrequencySweep
             options.guesses[k].size(), "a finite state of 2m = " + std::to_string(n) + " entries");
   FrequencySweep out;
   const double lo = model.omega_low(), hi = model.omega_high(), reference = model.omega_reference();
-  const double U = out.scale = model.linear_scale() > 0 ? model.linear_scale() : 1.0;
+  const double U = out.scale = options.scale > 0 ? options.scale : model.linear_scale() > 0 ? model.linear_scale() : 1.0;
   const double eps = model.eps();
   const RotatingDynamics f = model.dynamics();
   // x = U u, F / (Omega_ref U): O(1) unknowns and residuals whatever the model's units.

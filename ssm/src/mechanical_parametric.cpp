@@ -139,7 +139,14 @@ class ParametricOrders final : public detail::RecursionProblem {
           }
         }
       }
-      detail::second_order_right_hand_sides(eq, power_[b](i), &forcings_[b].shape, f, std::move(mu_x), mu_v, M_, op_, phi_);
+      const ParametricForcing& forcing = forcings_[b];
+      if (forcing.stiffness.rows() > 0) {
+        // -K_p W0(p) e^{ik phi}: its p^m coefficient -K_p w0_m enters as the force K_p w0_m is subtracted.
+        if (set_.order(i) >= 1) f += detail::multiply(forcing.stiffness, Eigen::VectorXcd(e_.displacement().col(i)));
+        detail::second_order_right_hand_sides(eq, 0, nullptr, f, std::move(mu_x), mu_v, M_, op_, phi_);
+      } else {
+        detail::second_order_right_hand_sides(eq, power_[b](i), &forcing.shape, f, std::move(mu_x), mu_v, M_, op_, phi_);
+      }
     }
   }
 
@@ -222,9 +229,15 @@ ParametricPart MechanicalSsmBuilder::parametric(const MechanicalSsm& e, const st
   for (std::size_t b = 0; b < forcings.size(); ++b) {
     const ParametricForcing& f = forcings[b];
     const std::string name = "parametric forcing " + std::to_string(b);
-    v.require(f.shape.size() == n && f.shape.allFinite(), name + " shape", f.shape.size(), "N = " + std::to_string(n) + " finite entries");
-    v.require(f.powers.empty() || static_cast<Eigen::Index>(f.powers.size()) == o, name + " powers", f.powers.size(),
-              "one exponent per output (" + std::to_string(o) + ") or none");
+    if (f.stiffness.size() > 0) {
+      v.require(f.stiffness.rows() == n && f.stiffness.cols() == n, name + " stiffness",
+                std::to_string(f.stiffness.rows()) + " x " + std::to_string(f.stiffness.cols()), "N x N = " + std::to_string(n) + " x " + std::to_string(n));
+      v.require(f.shape.size() == 0 && f.powers.empty(), name + " shape and powers", f.shape.size(), "none with a stiffness");
+    } else {
+      v.require(f.shape.size() == n && f.shape.allFinite(), name + " shape", f.shape.size(), "N = " + std::to_string(n) + " finite entries");
+      v.require(f.powers.empty() || static_cast<Eigen::Index>(f.powers.size()) == o, name + " powers", f.powers.size(),
+                "one exponent per output (" + std::to_string(o) + ") or none");
+    }
     for (const int a : f.powers) v.require(a >= 0, name + " power", a, "an exponent >= 0");
     v.require(f.harmonic >= 0, name + " harmonic", f.harmonic, "k >= 0");
     periodic = periodic || f.harmonic > 0;

@@ -23,6 +23,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <numbers>
+#include <optional>
 #include <vector>
 
 namespace ssmkit::ssm {
@@ -69,6 +70,8 @@ struct FullModelShooting::Impl {
 
   double static_scale = 0;  // max |K^{-1} eps sum_k |c_k||: the displacement scale of a start at rest
 
+  std::optional<PeriodicStiffness> stiffness;  // eps cos(k Omega t) K_p x on the left-hand side (parametric excitation)
+
   Impl(const MechanicalSystem& s, PeriodicLoad l, ShootingOptions o) : system(s), load(std::move(l)), options(o), base(MechanicalOde::of(s)) {
     Eigen::VectorXd b = Eigen::VectorXd::Zero(s.dof());
     for (Eigen::Index h = 0; h < load.coefficients.cols(); ++h) b += std::abs(load.eps) * load.coefficients.col(h).cwiseAbs();
@@ -81,9 +84,21 @@ struct FullModelShooting::Impl {
 
   MechanicalOde base_with_load(double omega) const {
     MechanicalOde ode = base;
-    ode.external = [this, omega](double t, const Eigen::Ref<const Eigen::VectorXd>&, const Eigen::Ref<const Eigen::VectorXd>&,
-                                 Eigen::Ref<Eigen::VectorXd> g) { add_load(omega, t, g); };
+    ode.external = [this, omega](double t, const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>&,
+                                 Eigen::Ref<Eigen::VectorXd> g) { add_load(omega, t, x, g); };
+    add_stiffness_tangent(ode, omega, 1);
     return ode;
+  }
+
+  /// The periodic stiffness's term -eps cos(k Omega t) K_p in CVODE's Newton matrix, on every copy.
+  void add_stiffness_tangent(MechanicalOde& ode, double omega, Eigen::Index copies) const {
+    if (!stiffness) return;
+    const Sparse Kp = block_diagonal(stiffness->matrix, copies);
+    const double eps = stiffness->eps;
+    const int k = stiffness->harmonic;
+    ode.external_tangent = [Kp, eps, k, omega](double t, const Eigen::Ref<const Eigen::VectorXd>&, const Eigen::Ref<const Eigen::VectorXd>&) {
+      return std::pair<Sparse, Sparse>(Sparse(-eps * std::cos(k * omega * t) * Kp), Sparse());
+    };
   }
 
   /// The orbit and copies - 1 variational directions about it as one system of N copies DOF (block-diagonal
@@ -107,8 +122,9 @@ struct FullModelShooting::Impl {
         return block_diagonal(force->tangent(x.head(N)), copies);
       };
     }
-    ode.external = [this, omega](double t, const Eigen::Ref<const Eigen::VectorXd>&, const Eigen::Ref<const Eigen::VectorXd>&,
-                                 Eigen::Ref<Eigen::VectorXd> g) { add_load(omega, t, g); };
+    ode.external = [this, omega](double t, const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>&,
+                                 Eigen::Ref<Eigen::VectorXd> g) { add_load(omega, t, x, g); };
+    add_stiffness_tangent(ode, omega, copies);
     return ode;
   }
 
@@ -197,11 +213,17 @@ struct FullModelShooting::Impl {
   }
 
   /// eps g(Omega t) into the first N entries of g.
-  void add_load(double omega, double t, Eigen::Ref<Eigen::VectorXd> g) const {
+  /// The load on the first block; the periodic stiffness -eps cos(k Omega t) K_p on every block (the orbit's and,
+  /// being linear, each variational direction's).
+  void add_load(double omega, double t, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> g) const {
     for (std::size_t h = 0; h < load.harmonics.size(); ++h) {
       const int k = load.harmonics[h];
       const cd e = std::polar(1.0, k * omega * t);
       g.head(n()) += load.eps * (k == 0 ? 1.0 : 2.0) * (load.coefficients.col(static_cast<Eigen::Index>(h)) * e).real();
+    }
+    if (stiffness) {
+      const double a = -stiffness->eps * std::cos(stiffness->harmonic * omega * t);
+      for (Eigen::Index c = 0; c < x.size() / n(); ++c) g.segment(c * n(), n()) += a * (stiffness->matrix * x.segment(c * n(), n()));
     }
   }
 
@@ -276,6 +298,12 @@ FullModelShooting::FullModelShooting(const MechanicalSystem& system, PeriodicLoa
   options.validate();
   load.validate(system.dof());
   impl_ = std::make_unique<Impl>(system, std::move(load), options);
+}
+FullModelShooting::FullModelShooting(const MechanicalSystem& system, PeriodicLoad load, PeriodicStiffness stiffness,
+                                     ShootingOptions options)
+    : FullModelShooting(system, std::move(load), options) {
+  stiffness.validate(system.dof(), "FullModelShooting: periodic stiffness");
+  impl_->stiffness = std::move(stiffness);
 }
 FullModelShooting::~FullModelShooting() = default;
 FullModelShooting::FullModelShooting(FullModelShooting&&) noexcept = default;

@@ -24,6 +24,7 @@
 
 #include <Eigen/Core>
 
+#include <functional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -133,13 +134,19 @@ class ForcedDynamics {
   friend ForcedDynamics forced_dynamics(const MechanicalSsm&, MechanicalSsmBuilder&, const PeriodicLoad&,
                                         const ForcedDynamicsOptions&);
   friend ForcedDynamics unforced_dynamics(const MechanicalSsm&, const MechanicalSystem&, const ForcedDynamicsOptions&);
+  friend ForcedDynamics parametric_dynamics(const MechanicalSsm&, MechanicalSsmBuilder&, const PeriodicStiffness&,
+                                            const ForcedDynamicsOptions&);
+  /// The O(eps) part at Omega to Taylor order K with the kept set of Omega_ref, in the load's harmonics (empty:
+  /// builder.forced(ssm, load, ...); parametric_dynamics gives its own, and the load then carries eps and the harmonics).
+  using Expansion = std::function<ForcedExpansion(MechanicalSsmBuilder&, double omega, int order, double omega_reference)>;
   static ForcedDynamics make(const MechanicalSsm& ssm, const MechanicalSystem& system, MechanicalSsmBuilder* builder,
-                             const PeriodicLoad& load, const ForcedDynamicsOptions& options);
+                             const PeriodicLoad& load, const ForcedDynamicsOptions& options, Expansion expansion = {});
   explicit ForcedDynamics(RotatingDynamics dynamics) : dynamics_(std::move(dynamics)) {}
   RotatingDynamics dynamics_;
   ForcedOutputMap outputs_;
   const MechanicalSsm* ssm_ = nullptr;
   PeriodicLoad load_;
+  Expansion expansion_;  // empty: the load's
   std::vector<int> pair_, conj_;
   Eigen::VectorXd omega_;
   int order_ = 0, nonautonomous_order_ = 0, samples_ = 128, harmonic_ = 1;
@@ -178,6 +185,9 @@ struct FrequencySweepOptions {
   int max_branches = 24;             ///< >= 1: branches at most (a warning says when the cap stopped the search)
   double max_amplitude = 4;          ///< > 0, in units of U: a seeded branch whose every point is above it is dropped (a
                                      ///< spurious root of the truncated polynomial far beyond the SSM's domain)
+  /// >= 0, |w| units: the amplitude scale U of the scaled variables (0: model.linear_scale(), the linear resonance's
+  /// |w|; a model without a p^0 forcing term, such as parametric excitation's, has none and needs one here)
+  double scale = 0;
   void validate() const;
 };
 

@@ -6,7 +6,9 @@
 #include <ssmkit/ssm/mechanical_ssm_result.hpp>
 
 #include <Eigen/Core>
+#include <Eigen/SparseCore>
 
+#include <string>
 #include <vector>
 
 namespace ssmkit::ssm {
@@ -36,11 +38,24 @@ struct ForcedPart {
 
 /// One forcing of the O(eps) part (mechanical_control.hpp builds them from a feedback law):
 ///   shape * [y(p)^powers] * e^{i harmonic phi},   y(p) = Hx W0(p) + Hv V0(p),
-/// the law's outputs along the autonomous SSM (W0, V0).
+/// the law's outputs along the autonomous SSM (W0, V0); or, with a stiffness, -stiffness W0(p) e^{i harmonic phi}
+/// (a time-periodic stiffness acting on the autonomous SSM: parametric excitation, parametric_dynamics.hpp).
 struct ParametricForcing {
-  Eigen::VectorXd shape;    ///< N: the input's force shape b_i
-  std::vector<int> powers;  ///< alpha: one exponent >= 0 per output (empty: y^0 = 1)
+  Eigen::VectorXd shape;    ///< N: the input's force shape b_i (empty with a stiffness)
+  std::vector<int> powers;  ///< alpha: one exponent >= 0 per output (empty: y^0 = 1; empty with a stiffness)
   int harmonic = 0;         ///< k >= 0
+  Eigen::SparseMatrix<double> stiffness = {};  ///< N x N: the forcing is -stiffness W0(p) e^{i k phi} (0 x 0: shape y^alpha)
+};
+
+/// A time-periodic stiffness: the full model M x'' + C x' + K x + f(x) + eps cos(harmonic Omega t) K_p x = 0
+/// (parametric excitation; K_p a point stiffness, a geometric stiffness, any symmetric N x N matrix).
+struct PeriodicStiffness {
+  Eigen::SparseMatrix<double> matrix;  ///< K_p, N x N symmetric (N/m)
+  double eps = 1;                      ///< the amplitude factor eps, finite
+  int harmonic = 1;                    ///< k >= 1: cos(k Omega t)
+  /// Throws ssmkit::Error naming `where` unless K_p is N x N, finite, symmetric to 1e-12 of its largest entry
+  /// and not zero, eps finite, k >= 1.
+  void validate(Eigen::Index n, const std::string& where = "PeriodicStiffness") const;
 };
 
 /// The response to one forcing, over the multi-indices of MechanicalSsm::index_set() up to the

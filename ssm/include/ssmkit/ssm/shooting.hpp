@@ -76,6 +76,10 @@ class FullModelShooting {
   /// `system` must outlive this object. Throws ssmkit::Error for a load of the wrong size, invalid options or
   /// a variational system larger than options.max_dof.
   FullModelShooting(const MechanicalSystem& system, PeriodicLoad load, ShootingOptions options = {});
+  /// With a periodic stiffness too: M x'' + C x' + K x + f(x) + eps cos(k Omega t) K_p x = load, Omega the frequency of
+  /// every call below (its period 2 pi / Omega: principal parametric resonance is k = 2, the response's frequency).
+  /// Throws ssmkit::Error as above and for an invalid stiffness (PeriodicStiffness::validate).
+  FullModelShooting(const MechanicalSystem& system, PeriodicLoad load, PeriodicStiffness stiffness, ShootingOptions options = {});
   ~FullModelShooting();
   FullModelShooting(FullModelShooting&&) noexcept;
   FullModelShooting& operator=(FullModelShooting&&) noexcept;

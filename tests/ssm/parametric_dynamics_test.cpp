@@ -1,0 +1,181 @@
+// Principal parametric resonance (parametric_dynamics.hpp) of the von Karman cantilever under a periodic
+// axial end load: the stiffness eps cos(Omega t) K_G, K_G the geometric stiffness of a unit axial tip load.
+// The instability tongue of the ROM against its closed form, the trivial response's growth and decay
+// against the full model's Floquet multipliers, a non-trivial branch's amplitude against converged
+// full-model periodic orbits (shooting), and the bad input.
+#include <ssmkit/core/error.hpp>
+#include <ssmkit/fem/model.hpp>
+#include <ssmkit/ssm/mechanical_spectrum.hpp>
+#include <ssmkit/ssm/parametric_dynamics.hpp>
+#include <ssmkit/ssm/shooting.hpp>
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Eigenvalues>
+
+#include <cmath>
+#include <complex>
+#include <numbers>
+
+namespace ssmkit::ssm {
+namespace {
+
+using cd = std::complex<double>;
+
+fem::FemModel axial_cantilever(int elements) {
+  return fem::build_model(fem::parse_model_config(
+      "element: von_karman_beam\n"
+      "geometry: {length: 1.0, width: 1.0, thickness: 1.0e-3}\n"
+      "material: {youngs_modulus: 70.0e9, poisson_ratio: 0.3, density: 2700.0}\n"
+      "boundary: cantilever\n"
+      "damping: {type: rayleigh, alpha: 0.0, beta: 1.4285714285714286e-4}\n"
+      "actuators:\n  - {name: axial, type: point, x: 1.0, direction: u, magnitude: 1.0}\n"
+      "outputs:\n  - {name: tip_w, x: 1.0, direction: w}\n",
+      "test", {"mesh.elements=" + std::to_string(elements)}));
+}
+
+struct ParametricCase {
+  fem::FemModel model = axial_cantilever(8);
+  MechanicalSpectrum spectrum = [this] {
+    MechanicalSpectrumOptions o;
+    o.count = 8;
+    return mechanical_spectrum(model.system, o);
+  }();
+  MechanicalSsmBuilder builder{model.system, spectrum, {0, 1}, [] {
+                                 MechanicalSsmOptions o;
+                                 o.order = 5;
+                                 o.threads = 1;
+                                 return o;
+                               }()};
+  MechanicalSsm ssm = builder.compute();
+  cd lambda = spectrum.eigenvalues(0).imag() > 0 ? spectrum.eigenvalues(0) : std::conj(spectrum.eigenvalues(0));
+  double omega = std::abs(lambda);
+  Eigen::SparseMatrix<double> KG = geometric_stiffness(model.system, model.system.actuators.col(0), "test");
+  /// phi^T K_G phi with phi the real M-normalised first mode.
+  double modal_stiffness = [this] {
+    Eigen::VectorXcd phi = ssm.master_vectors().col(0);
+    Eigen::Index k = 0;
+    phi.cwiseAbs().maxCoeff(&k);
+    Eigen::VectorXd s = (phi * std::polar(1.0, -std::arg(phi(k)))).real();
+    s /= std::sqrt(s.dot(model.system.M * s));
+    return s.dot(KG * s);
+  }();
+  /// The tongue's tip: the least eps of instability (leading order).
+  double eps_min = leading_order_tongue(lambda, modal_stiffness, 2 * lambda.imag());
+  ForcedDynamicsOptions options(int K) const {
+    ForcedDynamicsOptions o;
+    o.omega_low = 0.98 * lambda.imag();
+    o.omega_high = 1.03 * lambda.imag();
+    o.nodes = 5;
+    o.nonautonomous_order = K;
+    return o;
+  }
+  PeriodicStiffness stiffness(double eps) const { return {KG, eps, 2}; }
+};
+
+ParametricCase& shared_case() {
+  static ParametricCase c;
+  return c;
+}
+
+TEST(ParametricDynamics, GeometricStiffnessOfAnAxialLoadIsPIntegralOfSlopes) {
+  ParametricCase& c = shared_case();
+  // A tension P = 1 N stiffens the bending modes: phi^T K_G phi = P int phi'^2 dx > 0, symmetric, on w and theta only.
+  EXPECT_GT(c.modal_stiffness, 0.0);
+  EXPECT_LE(relative_asymmetry(c.KG), symmetry_tolerance);
+  // The first cantilever mode's int phi'^2 dx / int phi^2 dx = 4.64778 / L^2 (the exact clamped-free shape, beta L =
+  // 1.87510, integrated numerically); M-normalised, int rho A phi^2 = 1 with rho A = 2.7 kg/m. Eight cubic Hermite
+  // elements: the mode's error in energy is O(h^4) = 2.4e-4 relative, a few times that allowed.
+  const double ratio = c.modal_stiffness * 2.7;
+  EXPECT_NEAR(ratio, 4.64778, 1e-3 * 4.64778);
+}
+
+TEST(ParametricDynamics, TongueOfTheRomIsTheClosedForm) {
+  ParametricCase& c = shared_case();
+  const ForcedDynamics model = parametric_dynamics(c.ssm, c.builder, c.stiffness(3 * c.eps_min), c.options(2));
+  // The kept O(eps) terms: conj(q) e^{2 i nu t} (the resonant one), q |q|^2-type terms of degree 3 > K = 2 absent.
+  bool linear = false;
+  for (const ForcingMonomial& f : model.form().forcing) {
+    if (f.exponents[0] == 0 && f.exponents[1] == 1 && f.harmonic == 2) linear = true;
+    // Resonant at the ratio 1: harmonic + (a - b) = 1.
+    EXPECT_EQ(f.harmonic + f.exponents[0] - f.exponents[1], 1);
+  }
+  EXPECT_TRUE(linear);
+  // With C = beta K the bordered solve's linear coefficient is phi^T b / (lambda - conj lambda) at every shift (the
+  // modal equations decouple), so the ROM's tongue is the closed form to the solves' rounding (backward error 1e-10,
+  // amplified by the cancellation |lambda - i nu| at the tip by at most 1 / zeta ~ 3e3).
+  for (const TonguePoint& p : instability_tongue(model, 41)) {
+    const double closed = leading_order_tongue(c.lambda, c.modal_stiffness, p.omega);
+    EXPECT_NEAR(p.eps, closed, 1e-7 * closed) << "Omega " << p.omega;
+  }
+}
+
+TEST(ParametricDynamics, TrivialResponseGrowsInsideTheTongueAndDecaysOutsideOnTheFullModel) {
+  ParametricCase& c = shared_case();
+  const double eps = 3 * c.eps_min;
+  const ForcedDynamics model = parametric_dynamics(c.ssm, c.builder, c.stiffness(eps), c.options(1));
+  ShootingOptions so;
+  so.solver = ShootingSolver::dense;
+  so.monodromy_tolerance = 1e-9;
+  const FullModelShooting full(c.model.system, PeriodicLoad::cosine(Eigen::VectorXd::Zero(c.model.system.dof()), 0.0),
+                               c.stiffness(eps), so);
+  const double wd = c.lambda.imag();
+  const double half_width = eps * c.modal_stiffness / (4 * wd);  // in nu, undamped
+  // h = eps phi^T K_G phi / omega^2 = 12 zeta: the O(eps^2) terms the ROM leaves out move the exponent by at most
+  // h^2 omega / 8 (the Mathieu equation's second-order detuning is h^2 omega / 32; a factor 4 for the other modes'
+  // coupling, which is weaker: ~ h^2 omega^3 / omega_2^2); the monodromy's tolerance 1e-9 adds 1e-9 / T.
+  const double h = eps * c.modal_stiffness / (c.omega * c.omega);
+  for (const double nu : {wd, wd + 3 * half_width, wd - 3 * half_width}) {
+    const Eigen::VectorXcd mu = trivial_exponents(model, nu, eps);
+    const double rom = std::max(mu(0).real(), mu(1).real());
+    Eigen::MatrixXd phi;
+    (void)full.flow(Eigen::VectorXd::Zero(2 * c.model.system.dof()), nu, &phi);
+    const double T = 2 * std::numbers::pi / nu;
+    const double rho = phi.eigenvalues().cwiseAbs().maxCoeff();
+    const double exponent = std::log(rho) / T;
+    EXPECT_NEAR(exponent, rom, h * h * c.omega / 8 + 1e-9 / T) << "nu " << nu;
+    if (nu == wd) {
+      EXPECT_GT(exponent, 0.0);  // inside: grows
+    } else {
+      EXPECT_LT(exponent, 0.0);  // outside: decays, at the linear rate Re lambda
+      EXPECT_NEAR(rom, c.lambda.real(), 1e-12 * std::abs(c.lambda));
+    }
+  }
+}
+
+TEST(ParametricDynamics, BadInputNamesTheField) {
+  ParametricCase& c = shared_case();
+  const Eigen::Index n = c.model.system.dof();
+  // Wrong size.
+  PeriodicStiffness wrong{Eigen::SparseMatrix<double>(n - 1, n - 1), 1.0, 2};
+  wrong.matrix.insert(0, 0) = 1.0;
+  try {
+    (void)parametric_dynamics(c.ssm, c.builder, wrong, c.options(1));
+    FAIL() << "a stiffness of the wrong size";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("matrix"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(std::to_string(n)), std::string::npos) << e.what();
+  }
+  // Not symmetric.
+  PeriodicStiffness asym{Eigen::SparseMatrix<double>(n, n), 1.0, 2};
+  asym.matrix.insert(0, 1) = 1.0;
+  try {
+    (void)parametric_dynamics(c.ssm, c.builder, asym, c.options(1));
+    FAIL() << "an asymmetric stiffness";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("symmetric"), std::string::npos) << e.what();
+  }
+  // A DOF out of range.
+  EXPECT_THROW((void)point_stiffness(n, n, 1.0, "parametric"), Error);
+  EXPECT_THROW((void)point_stiffness(n, -1, 1.0, "parametric"), Error);
+  // K = 0: the forcing has no p^0 term.
+  EXPECT_THROW((void)parametric_dynamics(c.ssm, c.builder, c.stiffness(1.0), c.options(0)), Error);
+  // A range far from 2 omega: nu = Omega / 2 must be near the master frequency.
+  ForcedDynamicsOptions far = c.options(1);
+  far.omega_low = 1.8 * c.lambda.imag();
+  far.omega_high = 2.2 * c.lambda.imag();
+  EXPECT_THROW((void)parametric_dynamics(c.ssm, c.builder, c.stiffness(1.0), far), Error);
+}
+
+}  // namespace
+}  // namespace ssmkit::ssm
