@@ -13,6 +13,29 @@ namespace {
 
 using fem::ConfigReader;
 
+/// ssm.forcing.parametric: exactly one source of K_p (matrix | dof + stiffness | axial_load) and its study's sizes.
+void parse_parametric(const ConfigReader& r, const YAML::Node& f, SsmJobConfig::Forcing& forcing) {
+  const YAML::Node p = f["parametric"];
+  r.require(r.given(p), p, "ssm.forcing.parametric", "a map {matrix | dof + stiffness | axial_load} with type parametric");
+  r.require_map(p, "ssm.forcing.parametric", {"matrix", "dof", "stiffness", "axial_load", "tongue_points", "nodes"});
+  auto& q = forcing.parametric;
+  q.matrix = r.text(p["matrix"], "ssm.forcing.parametric.matrix", q.matrix, "a Matrix Market file");
+  q.dof = r.integer(p["dof"], "ssm.forcing.parametric.dof", q.dof, "a free DOF (0-based)");
+  q.stiffness = r.real(p["stiffness"], "ssm.forcing.parametric.stiffness", q.stiffness, "a stiffness (N/m)");
+  q.axial_load = r.text(p["axial_load"], "ssm.forcing.parametric.axial_load", q.axial_load, "the name of an actuator of the model");
+  const int sources = (r.given(p["matrix"]) ? 1 : 0) + (r.given(p["dof"]) ? 1 : 0) + (r.given(p["axial_load"]) ? 1 : 0);
+  r.require(sources == 1, p, "ssm.forcing.parametric", "exactly one of matrix, dof (with stiffness), axial_load");
+  r.require(!r.given(p["dof"]) || q.dof >= 0, p["dof"], "ssm.forcing.parametric.dof", "a free DOF >= 0 (0-based)");
+  r.require(r.given(p["dof"]) == r.given(p["stiffness"]), p, "ssm.forcing.parametric.stiffness",
+            "a stiffness (N/m) with dof, and only with dof");
+  r.require(!r.given(p["stiffness"]) || (std::isfinite(q.stiffness) && q.stiffness != 0), p["stiffness"],
+            "ssm.forcing.parametric.stiffness", "a finite nonzero stiffness (N/m)");
+  q.tongue_points = r.integer(p["tongue_points"], "ssm.forcing.parametric.tongue_points", q.tongue_points, "an integer 2..10000");
+  r.require(q.tongue_points >= 2 && q.tongue_points <= 10000, p["tongue_points"], "ssm.forcing.parametric.tongue_points", "2..10000");
+  q.nodes = r.integer(p["nodes"], "ssm.forcing.parametric.nodes", q.nodes, "an integer 2..64");
+  r.require(q.nodes >= 2 && q.nodes <= 64, p["nodes"], "ssm.forcing.parametric.nodes", "2..64");
+}
+
 SsmJobConfig read(const fem::ConfigTree& config) {
   SsmJobConfig c;
   c.source = config.source;
@@ -51,8 +74,15 @@ SsmJobConfig read(const fem::ConfigTree& config) {
     r.require(c.threads >= 0 && c.threads <= 256, s["threads"], "ssm.threads", "0 (the machine's threads) .. 256");
 
     if (const YAML::Node f = s["forcing"]; r.given(f)) {
-      r.require_map(f, "ssm.forcing", {"load", "eps", "harmonic", "omega_range", "points", "nonautonomous_order"});
+      r.require_map(f, "ssm.forcing", {"load", "eps", "harmonic", "omega_range", "points", "nonautonomous_order", "type", "parametric"});
       c.forcing.enabled = true;
+      c.forcing.type = r.text(f["type"], "ssm.forcing.type", c.forcing.type, "load or parametric");
+      r.require(c.forcing.type == "load" || c.forcing.type == "parametric", f["type"], "ssm.forcing.type", "load or parametric");
+      if (c.forcing.type == "parametric") {
+        c.forcing.omega_low = 0.97;
+        c.forcing.omega_high = 1.03;
+        parse_parametric(r, f, c.forcing);
+      }
       c.forcing.load = r.text(f["load"], "ssm.forcing.load", c.forcing.load, "the name of an actuator of the model");
       c.forcing.eps = r.real(f["eps"], "ssm.forcing.eps", c.forcing.eps, "a finite number");
       r.require(std::isfinite(c.forcing.eps) && c.forcing.eps > 0, f["eps"], "ssm.forcing.eps", "a positive amplitude factor");

@@ -20,6 +20,15 @@
 //                                  # reported order min(K, order - 1). Default: order - 1 at each order. 0: the load's p^0
 //                                  # part alone (a 2-D SSM: the polar level-set sweep of earlier versions, for comparison);
 //                                  # K > 0: the forced response continued in Omega, with folds (docs/ARCHITECTURE.md)
+//       type: load                 # load | parametric: a periodic stiffness eps cos(Omega t) K_p x near Omega = 2 omega
+//       parametric:                # type parametric: exactly one of matrix | dof + stiffness | axial_load
+//         matrix: kp.mtx           # K_p from a Matrix Market file (N x N over the free DOF, symmetric; relative to the config)
+//         dof: 12                  # a point stiffness at a free DOF (0-based) ...
+//         stiffness: 1.0           # ... of this stiffness (N/m)
+//         axial_load: tip_axial    # an actuator of the model: the geometric stiffness of its static load (an axial end load)
+//         tongue_points: 41        # Omega values of the instability tongue's boundary
+//         nodes: 7                 # Chebyshev nodes of the range where the O(eps) part is solved
+//                                  # (omega_range is then in multiples of 2 omega, default [0.97, 1.03]; nonautonomous_order >= 1)
 //     backbone: {points: 60, max_amplitude: 0}   # output amplitude range; 0: where the invariance residual < 1e-2
 //     validation: {frequencies: 3, periods: 10, free_decay: true}   # full-model checks (0 / false: none)
 //       method: auto               # auto | shooting | periods: how a forced steady state is converged from the ROM's
@@ -76,6 +85,16 @@ struct SsmJobConfig {
     double omega_low = 0.9, omega_high = 1.1;
     int points = 2000;
     int nonautonomous_order = -1;  ///< -1: not given (order - 1 at each reported order)
+    std::string type = "load";     ///< load | parametric
+    /// type parametric: eps cos(Omega t) K_p x, K_p from exactly one of matrix, dof + stiffness, axial_load.
+    struct Parametric {
+      std::string matrix;        ///< a Matrix Market file (relative to the config's folder), N x N symmetric
+      int dof = -1;              ///< a free DOF (0-based) of a point stiffness ...
+      double stiffness = 0;      ///< ... of this stiffness (N/m)
+      std::string axial_load;    ///< an actuator whose static load's geometric stiffness is K_p (a beam's axial end load)
+      int tongue_points = 41;
+      int nodes = 7;
+    } parametric;
   } forcing;
   struct Backbone {
     int points = 60;

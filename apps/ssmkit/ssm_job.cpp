@@ -9,6 +9,7 @@
 #include "pendulum_job.hpp"
 #include "report_values.hpp"
 #include "ssm_config.hpp"
+#include "ssm_parametric.hpp"
 #include "ssm_setup.hpp"
 
 #include <ssmkit/core/error.hpp>
@@ -142,6 +143,8 @@ json run_ssm_job(const SsmJobArguments& args, std::ostream& log) {
             "need a typical output amplitude > 0 for a model without a nonlinear force (it bounds the search for the SSM's "
             "trusted domain)");
   const int output_row = cfg.output.empty() ? 0 : index_of_name(sys.output_names, cfg.output, args.config + ": ssm.output", "an output");
+  const bool parametric = cfg.forcing.enabled && cfg.forcing.type == "parametric";
+  if (parametric) (void)parametric_stiffness(cfg, sys, args.config);  // bad input before the SSM is computed
   const std::string output_name = sys.output_names.empty() ? "output" : sys.output_names[static_cast<std::size_t>(output_row)];
   // solver.backend: every factorisation of the job (eigen solver and SSM); several ranks mean MUMPS.
   const FactorizationBackend backend = cfg.solver_backend != FactorizationBackend::automatic ? cfg.solver_backend
@@ -193,7 +196,7 @@ json run_ssm_job(const SsmJobArguments& args, std::ostream& log) {
   ro.output_row = output_row;
   ro.backbone_max_amplitude = cfg.backbone.max_amplitude;
   ro.backbone_points = cfg.backbone.points;
-  if (cfg.forcing.enabled) {
+  if (cfg.forcing.enabled && !parametric) {
     const int a = index_of_name(sys.actuator_names, cfg.forcing.load, args.config + ": ssm.forcing.load", "an actuator");
     ro.forcing = ssm::StudyForcing{sys.actuators.col(a), cfg.forcing.load, cfg.forcing.eps, cfg.forcing.harmonic,
                                    cfg.forcing.omega_low, cfg.forcing.omega_high, cfg.forcing.points};
@@ -206,6 +209,11 @@ json run_ssm_job(const SsmJobArguments& args, std::ostream& log) {
   if (rd.polar) write_reduced_dynamics_csv(record, rd);
   if (rd.multimode) write_multimode_csv(record, rd);
   record.write("results.json", results.dump(2) + "\n");
+  if (parametric) {
+    record.checkpoint("the parametric resonance");
+    run_parametric_stage(cfg, args.config, sys, spectrum, study, output_row, rd.rho_trusted, record, results, say);
+    record.write("results.json", results.dump(2) + "\n");
+  }
   record.checkpoint("the full-model validation");
 
   // ---- validation on the full model (CVODE, N x N Newton solves) ---------------------------

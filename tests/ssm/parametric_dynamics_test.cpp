@@ -15,7 +15,9 @@
 
 #include <cmath>
 #include <complex>
+#include <iostream>
 #include <numbers>
+#include <vector>
 
 namespace ssmkit::ssm {
 namespace {
@@ -140,6 +142,81 @@ TEST(ParametricDynamics, TrivialResponseGrowsInsideTheTongueAndDecaysOutsideOnTh
       EXPECT_LT(exponent, 0.0);  // outside: decays, at the linear rate Re lambda
       EXPECT_NEAR(rom, c.lambda.real(), 1e-12 * std::abs(c.lambda));
     }
+  }
+}
+
+/// Newton on the rotated field at fixed (nu, eps) from x (the fixed point of a lower-order model near the given one).
+Eigen::VectorXd fixed_point(const ForcedDynamics& model, Eigen::VectorXd x, double nu, double eps) {
+  for (int it = 0; it < 30; ++it) {
+    const Eigen::VectorXd F = model.dynamics().vector_field(x, nu, eps);
+    const Eigen::VectorXd dx = model.dynamics().jacobian(x, nu, eps).partialPivLu().solve(F);
+    x -= dx;
+    if (dx.norm() <= 1e-14 * x.norm()) break;
+  }
+  return x;
+}
+
+TEST(ParametricDynamics, NonTrivialBranchesAgainstFullModelOrbits) {
+  ParametricCase& c = shared_case();
+  const double eps = 3 * c.eps_min;
+  const ForcedDynamics model5 = parametric_dynamics(c.ssm, c.builder, c.stiffness(eps), c.options(4));
+  const ForcedDynamics model3 = model5.truncated(3, 2);
+  const double phi_tip = std::abs((c.model.system.outputs * c.ssm.master_vectors().col(0))(0));
+  FrequencySweepOptions fo;
+  fo.scale = 0.01 / (2 * phi_tip);  // |w| of a 1 cm tip amplitude
+  const FrequencySweep sweep = frequency_sweep(model5, fo);
+  for (const std::string& w : sweep.warnings) std::cout << "warning: " << w << "\n";
+  // The trivial branch's branch points are the tongue's boundaries at this eps: nu = omega_d +- sqrt(eps^2 |c|^2 -
+  // Re lambda^2), |c| = phi^T K_G phi / (4 omega_d) (exact: the tongue test). On the symmetric branch the bisection is
+  // exact to the event tolerance (1e-10 in arclength, 1e-10 (hi - lo) in nu).
+  const double wd = c.lambda.imag(), cabs = c.modal_stiffness / (4 * wd);
+  const double root = std::sqrt(eps * eps * cabs * cabs - c.lambda.real() * c.lambda.real());
+  int found = 0;
+  std::vector<const ContinuationPoint*> nontrivial;
+  for (const ContinuationBranch& b : sweep.branches) {
+    bool trivial = true;
+    for (const ContinuationPoint& p : b.points) trivial = trivial && p.u.norm() <= 1e-12 * fo.scale;
+    for (const Bifurcation& e : b.bifurcations)
+      if (trivial && e.type == BifurcationType::branch_point) {
+        ++found;
+        EXPECT_NEAR(std::abs(e.mu - wd), root, 1e-8 * wd) << "branch point at nu " << e.mu;
+      }
+    if (!trivial)
+      for (const ContinuationPoint& p : b.points) nontrivial.push_back(&p);
+  }
+  EXPECT_EQ(found, 2);
+  ASSERT_FALSE(nontrivial.empty());
+  // Full-model orbits at a stable and an unstable non-trivial point near nu = 1.01 omega_d (both branches reach past
+  // the tongue for a hardening pair), by shooting from the ROM's orbit.
+  ShootingOptions so;
+  so.solver = ShootingSolver::dense;
+  const FullModelShooting full(c.model.system, PeriodicLoad::cosine(Eigen::VectorXd::Zero(c.model.system.dof()), 0.0),
+                               c.stiffness(eps), so);
+  for (const bool stable : {true, false}) {
+    const ContinuationPoint* best = nullptr;
+    for (const ContinuationPoint* p : nontrivial)
+      if (p->stable == stable && (!best || std::abs(p->mu - 1.01 * wd) < std::abs(best->mu - 1.01 * wd))) best = p;
+    if (!best) {
+      ADD_FAILURE() << "no " << (stable ? "stable" : "unstable") << " non-trivial point";
+      continue;
+    }
+    const double nu = best->mu;
+    const Eigen::VectorXd x5 = fixed_point(model5, best->u, nu, eps);
+    const Eigen::VectorXd x3 = fixed_point(model3, x5, nu, eps);
+    const double a5 = model5.amplitudes(x5, nu)(0), a3 = model3.amplitudes(x3, nu)(0);
+    Eigen::VectorXd x0, v0;
+    model5.full_state(c.builder, x5, nu, x0, v0);
+    const FullModelOrbit orbit = full.orbit(x0, v0, nu, 0);
+    std::cout << (stable ? "stable" : "unstable") << " nu/omega_d " << nu / wd << " ROM O(3) " << a3 << " O(5) " << a5
+              << " full " << orbit.amplitude << " defect " << orbit.defect << " Newton " << orbit.iterations << " |mu|max "
+              << orbit.floquet_multipliers.cwiseAbs().maxCoeff() << "\n";
+    ASSERT_TRUE(orbit.converged) << orbit.message;
+    EXPECT_EQ(orbit.stable, stable);
+    // The truncation error falls with the order and the O(5) error is below the last increment |a5 - a3| (the series
+    // in the amplitude converges geometrically inside the trusted domain).
+    const double e5 = std::abs(a5 - orbit.amplitude), e3 = std::abs(a3 - orbit.amplitude);
+    EXPECT_LT(e5, e3);
+    EXPECT_LT(e5, std::abs(a5 - a3));
   }
 }
 
