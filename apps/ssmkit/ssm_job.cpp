@@ -211,7 +211,8 @@ json run_ssm_job(const SsmJobArguments& args, std::ostream& log) {
   record.write("results.json", results.dump(2) + "\n");
   if (parametric) {
     record.checkpoint("the parametric resonance");
-    run_parametric_stage(cfg, args.config, sys, spectrum, study, output_row, rd.rho_trusted, record, results, say);
+    run_parametric_stage(cfg, args.config, sys, spectrum, study, output_row, std::isfinite(rd.rho_trusted) ? rd.rho_trusted : 0.0, record,
+                         results, say);
     record.write("results.json", results.dump(2) + "\n");
   }
   record.checkpoint("the full-model validation");
