@@ -35,7 +35,7 @@ Eigen::SparseMatrix<double> parametric_stiffness(const SsmJobConfig& config, con
     std::filesystem::path path(p.matrix);
     if (path.is_relative()) path = std::filesystem::path(config_path).parent_path() / path;
     Eigen::SparseMatrix<double> k = fem::read_matrix_market(path.string());
-    ssm::PeriodicStiffness{k, config.forcing.eps, 1}.validate(n, key + ".matrix (" + path.string() + ")");
+    ssm::PeriodicStiffness{k, config.forcing.eps, 1}.validate(n, key);
     return k;
   }
   if (p.dof >= 0) return ssm::point_stiffness(n, p.dof, p.stiffness, key);

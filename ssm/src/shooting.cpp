@@ -304,6 +304,9 @@ FullModelShooting::FullModelShooting(const MechanicalSystem& system, PeriodicLoa
     : FullModelShooting(system, std::move(load), options) {
   stiffness.validate(system.dof(), "FullModelShooting: periodic stiffness");
   impl_->stiffness = std::move(stiffness);
+  // Without a load the rest state is a solution (the trivial orbit of parametric excitation): the displacement scale of
+  // the absolute tolerances is then the structure's (a start at rest has no other).
+  if (impl_->static_scale < 1e-200) impl_->static_scale = system.amplitude_scale > 0 ? system.amplitude_scale : 1e-3;
 }
 FullModelShooting::~FullModelShooting() = default;
 FullModelShooting::FullModelShooting(FullModelShooting&&) noexcept = default;

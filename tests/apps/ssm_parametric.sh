@@ -28,7 +28,7 @@ fails() {  # fails EXPECTED_TEXT CONFIG [--set ...]: the run must fail and say E
 printf '%%%%MatrixMarket matrix coordinate real general\n3 3 1\n1 1 1.0\n' > "$work/small.mtx"
 printf '%%%%MatrixMarket matrix coordinate real general\n12 12 2\n2 2 1.0\n2 3 1.0\n' > "$work/asym.mtx"
 with_map small 'parametric: {matrix: small.mtx}'
-fails "ssm.forcing.parametric.matrix ($work/small.mtx).matrix = 3 x 3: N x N = 12 x 12" "$work/small.yaml"
+fails "ssm.forcing.parametric.matrix = 3 x 3: N x N = 12 x 12" "$work/small.yaml"
 with_map asym 'parametric: {matrix: asym.mtx}'
 fails "a symmetric matrix" "$work/asym.yaml"
 with_map dof 'parametric: {dof: 12, stiffness: 1.0}'
