@@ -121,7 +121,8 @@ std::vector<TonguePoint> instability_tongue(const ForcedDynamics& model, int poi
     const Eigen::MatrixXd J1 = model.dynamics().jacobian(zero, nu, 1.0) - J0;
     // det(J0 + eps J1) = 0 <=> 1 / eps is an eigenvalue of -J0^{-1} J1 (J0 = lambda - i nu is regular off the backbone's
     // linear frequency's damped shift, |lambda - i nu| >= |Re lambda| > 0).
-    const Eigen::VectorXcd mu = (-J0.partialPivLu().solve(J1)).eigenvalues();
+    const Eigen::MatrixXd A = -J0.partialPivLu().solve(J1);
+    const Eigen::VectorXcd mu = A.eigenvalues();
     double best = std::numeric_limits<double>::infinity();
     for (const auto& m : mu)
       if (m.real() > 0 && std::abs(m.imag()) <= 1e-9 * std::abs(m)) best = std::min(best, 1.0 / m.real());

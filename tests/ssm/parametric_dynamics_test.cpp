@@ -4,6 +4,7 @@
 // against the full model's Floquet multipliers, a non-trivial branch's amplitude against converged
 // full-model periodic orbits (shooting), and the bad input.
 #include <ssmkit/core/error.hpp>
+#include <ssmkit/core/symmetry.hpp>
 #include <ssmkit/fem/model.hpp>
 #include <ssmkit/ssm/mechanical_spectrum.hpp>
 #include <ssmkit/ssm/parametric_dynamics.hpp>
