@@ -56,7 +56,9 @@ lam_re = d["eps_min_leading_order"] * d["modal_stiffness"] / (4 * wd)   # |Re la
 c = d["modal_stiffness"] / (4 * wd)
 root = math.sqrt((eps * c) ** 2 - lam_re ** 2)
 for o in d["orders"]:
-    bps = sorted(b["omega_rad_s"] for b in d["bifurcations"] if b["order"] == o and b["type"] == "branch point" and b["amplitude"] < 1e-9)
+    ids = {b["branch"] for b in d["branches"] if b["order"] == o}
+    trivial = {i for i in ids if all(b["trivial"] for b in d["branches"] if b["order"] == o and b["branch"] == i)}
+    bps = sorted(b["omega_rad_s"] for b in d["bifurcations"] if b["order"] == o and b["type"] == "branch_point" and b["branch"] in trivial)
     assert len(bps) == 2, (o, bps)
     assert abs(bps[0] - 2 * (wd - root)) < 1e-7 * wd and abs(bps[1] - 2 * (wd + root)) < 1e-7 * wd, (o, bps, wd, root)
     nontrivial = [b for b in d["branches"] if b["order"] == o and not b["trivial"]]
