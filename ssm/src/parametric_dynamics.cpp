@@ -131,6 +131,71 @@ std::vector<TonguePoint> instability_tongue(const ForcedDynamics& model, int poi
   return out;
 }
 
+FrequencySweep parametric_sweep(const ForcedDynamics& model, double scale, double max_step) {
+  require(std::isfinite(scale) && scale > 0, "parametric_sweep: scale", scale, "> 0 (|w| units)");
+  require(std::isfinite(max_step) && max_step > 0, "parametric_sweep: max_step", max_step, "> 0");
+  FrequencySweep out;
+  out.scale = scale;
+  const double lo = model.omega_low(), hi = model.omega_high(), reference = model.omega_reference(), eps = model.eps();
+  const RotatingDynamics f = model.dynamics();
+  const int n = 2 * model.modes();
+  const double U = scale;
+  ContinuationProblem problem;
+  problem.residual = [f, U, eps, reference](const Eigen::VectorXd& u, double nu) {
+    return Eigen::VectorXd(f.vector_field(U * u, nu, eps) / (reference * U));
+  };
+  problem.jacobian = [f, U, eps, reference](const Eigen::VectorXd& u, double nu) {
+    Eigen::MatrixXd j(u.size(), u.size() + 1);
+    const Eigen::VectorXd x = U * u;
+    j.leftCols(u.size()) = f.jacobian(x, nu, eps) / reference;
+    j.col(u.size()) = f.d_omega(x, nu, eps) / (reference * U);
+    return j;
+  };
+  ContinuationOptions co;
+  co.mu_min = lo;
+  co.mu_max = hi;
+  co.parameter_weight = 1 / (hi - lo);
+  co.max_step = max_step;
+  co.initial_step = max_step / 4;
+  co.min_step = 1e-7 * max_step;
+  co.residual_tolerance = 1e-10;
+  co.step_tolerance = 1e-10;
+  const auto note = [&](const ContinuationBranch& b, int id) {
+    for (const auto& [leg, name] : {std::pair{&b.summary.forward, "forward"}, std::pair{&b.summary.backward, "backward"}})
+      if (leg->stop == ContinuationStop::step_too_small || leg->stop == ContinuationStop::max_points)
+        out.warnings.push_back(fmt::format("branch {} {} leg stopped early ({}): {}", id, name, to_string(leg->stop), leg->message));
+  };
+  ContinuationBranch trivial = continue_branch(problem, Eigen::VectorXd::Zero(n), lo, co);
+  note(trivial, 0);
+  std::vector<ContinuationBranch> branches{trivial};
+  for (const Bifurcation& bp : trivial.bifurcations) {
+    if (bp.type != BifurcationType::branch_point) continue;
+    if (!bp.located) {
+      out.warnings.push_back(fmt::format("the trivial branch's branch point near nu = {:.9g} rad/s was not located", bp.mu));
+      continue;
+    }
+    // Known when a non-trivial branch found already has a branch point there (it came back to the trivial branch).
+    bool known = false;
+    for (std::size_t b = 1; b < branches.size() && !known; ++b)
+      for (const Bifurcation& e : branches[b].bifurcations)
+        known = known || (e.type == BifurcationType::branch_point && e.u.norm() <= 1e-6 && std::abs(e.mu - bp.mu) <= 1e-6 * (hi - lo));
+    if (known) continue;
+    ContinuationBranch other = continue_from_branch_point(problem, bp, co);
+    if (!other.summary.start_converged) {
+      out.warnings.push_back(fmt::format("no branch from the branch point at nu = {:.9g} rad/s: {}", bp.mu, other.summary.message));
+      continue;
+    }
+    note(other, static_cast<int>(branches.size()));
+    branches.push_back(std::move(other));
+  }
+  for (ContinuationBranch& b : branches) {
+    for (ContinuationPoint& p : b.points) p.u *= U;
+    for (Bifurcation& e : b.bifurcations) e.u *= U;
+  }
+  out.branches = std::move(branches);
+  return out;
+}
+
 double leading_order_tongue(std::complex<double> lambda, double modal_stiffness, double omega) {
   require(modal_stiffness != 0 && std::isfinite(modal_stiffness), "leading_order_tongue: modal stiffness", modal_stiffness,
           "finite and nonzero");

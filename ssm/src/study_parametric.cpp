@@ -115,8 +115,6 @@ ParametricStudy study_parametric(const MechanicalSystem& system, const StudySpec
   const double y1 = std::abs(cd((system.outputs.row(options.output_row) * ssm.master_vectors().col(q))(0)));
   double scale = options.scale;
   if (!(scale > 0)) scale = y1 > 0 ? (system.amplitude_scale > 0 ? system.amplitude_scale : 1e-3) / y1 : 1.0;
-  FrequencySweepOptions so;
-  so.scale = scale;
   std::vector<std::pair<int, ForcedDynamics>> models;
   for (int o : orders) {
     const int k = options.nonautonomous_order == -1 ? o - 1 : std::min(options.nonautonomous_order, o - 1);
@@ -125,7 +123,7 @@ ParametricStudy study_parametric(const MechanicalSystem& system, const StudySpec
   }
   std::vector<ContinuationPoint> top_points;  // the top order's non-trivial points, for the full-model orbits
   for (const auto& [o, m] : models) {
-    const FrequencySweep sweep = frequency_sweep(m, so);
+    const FrequencySweep sweep = parametric_sweep(m, scale);
     for (const std::string& w : sweep.warnings) out.warnings.push_back(fmt::format("order {}: {}", o, w));
     for (std::size_t b = 0; b < sweep.branches.size(); ++b) {
       const ContinuationBranch& br = sweep.branches[b];

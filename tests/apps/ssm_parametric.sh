@@ -67,7 +67,8 @@ for o in d["orders"]:
 h = eps * d["modal_stiffness"] / wd ** 2
 for t in d["validation"]["trivial"]:
     assert (t["exponent_full"] > 0) == t["inside_tongue"], t
-    assert abs(t["exponent_full"] - t["exponent_rom"]) <= h * h * wd / 8 + 1e-8, t
+    # O(eps^2) at the centre h^3 omega / 16, and the monodromy tolerance 1e-7 over the period 2 pi / nu
+    assert abs(t["exponent_full"] - t["exponent_rom"]) <= h ** 3 * wd / 16 + 1e-7 * t["omega_rad_s"] / (4 * math.pi), t
 assert {t["inside_tongue"] for t in d["validation"]["trivial"]} == {True, False}
 # Non-trivial orbits converged by shooting, stability as the ROM's, the error falling with the order.
 orbits = d["validation"]["orbits"]

@@ -16,6 +16,7 @@
 
 #include <cmath>
 #include <complex>
+#include <iomanip>
 #include <iostream>
 #include <numbers>
 #include <vector>
@@ -38,7 +39,7 @@ fem::FemModel axial_cantilever(int elements) {
 }
 
 struct ParametricCase {
-  fem::FemModel model = axial_cantilever(8);
+  fem::FemModel model = axial_cantilever(4);  // 12 DOF: the full-model runs (dense monodromies) take seconds
   MechanicalSpectrum spectrum = [this] {
     MechanicalSpectrumOptions o;
     o.count = 8;
@@ -82,15 +83,20 @@ ParametricCase& shared_case() {
 }
 
 TEST(ParametricDynamics, GeometricStiffnessOfAnAxialLoadIsPIntegralOfSlopes) {
-  ParametricCase& c = shared_case();
-  // A tension P = 1 N stiffens the bending modes: phi^T K_G phi = P int phi'^2 dx > 0, symmetric, on w and theta only.
-  EXPECT_GT(c.modal_stiffness, 0.0);
-  EXPECT_LE(relative_asymmetry(c.KG), symmetry_tolerance);
+  // A tension P = 1 N stiffens the bending modes: phi^T K_G phi = P int phi'^2 dx > 0, symmetric.
+  const fem::FemModel model = axial_cantilever(8);
+  const Eigen::SparseMatrix<double> KG = geometric_stiffness(model.system, model.system.actuators.col(0), "test");
+  EXPECT_LE(relative_asymmetry(KG), symmetry_tolerance);
+  MechanicalSpectrumOptions o;
+  o.count = 2;
+  const MechanicalSpectrum spectrum = mechanical_spectrum(model.system, o);
+  Eigen::VectorXd s = spectrum.modes.col(0);
+  s /= std::sqrt(s.dot(model.system.M * s));
   // The first cantilever mode's int phi'^2 dx / int phi^2 dx = 4.64778 / L^2 (the exact clamped-free shape, beta L =
   // 1.87510, integrated numerically); M-normalised, int rho A phi^2 = 1 with rho A = 2.7 kg/m. Eight cubic Hermite
   // elements: the mode's error in energy is O(h^4) = 2.4e-4 relative, a few times that allowed.
-  const double ratio = c.modal_stiffness * 2.7;
-  EXPECT_NEAR(ratio, 4.64778, 1e-3 * 4.64778);
+  EXPECT_NEAR(s.dot(KG * s) * 2.7, 4.64778, 1e-3 * 4.64778);
+  EXPECT_GT(shared_case().modal_stiffness, 0.0);
 }
 
 TEST(ParametricDynamics, TongueOfTheRomIsTheClosedForm) {
@@ -119,14 +125,17 @@ TEST(ParametricDynamics, TrivialResponseGrowsInsideTheTongueAndDecaysOutsideOnTh
   const ForcedDynamics model = parametric_dynamics(c.ssm, c.builder, c.stiffness(eps), c.options(1));
   ShootingOptions so;
   so.solver = ShootingSolver::dense;
-  so.monodromy_tolerance = 1e-9;
+  so.monodromy_tolerance = 1e-7;
   const FullModelShooting full(c.model.system, PeriodicLoad::cosine(Eigen::VectorXd::Zero(c.model.system.dof()), 0.0),
                                c.stiffness(eps), so);
   const double wd = c.lambda.imag();
   const double half_width = eps * c.modal_stiffness / (4 * wd);  // in nu, undamped
-  // h = eps phi^T K_G phi / omega^2 = 12 zeta: the O(eps^2) terms the ROM leaves out move the exponent by at most
-  // h^2 omega / 8 (the Mathieu equation's second-order detuning is h^2 omega / 32; a factor 4 for the other modes'
-  // coupling, which is weaker: ~ h^2 omega^3 / omega_2^2); the monodromy's tolerance 1e-9 adds 1e-9 / T.
+  // h = eps phi^T K_G phi / omega^2 = 12 zeta. The ROM keeps O(eps); the O(eps^2) terms it leaves out shift the
+  // detuning by delta_2 <= h^2 omega / 8 (the Mathieu equation's second-order shift of the tongue is h^2 omega / 32; a
+  // factor 4 for the other modes' coupling, weaker: ~ h^2 omega^3 / omega_2^2). At the tongue's centre the exponent
+  // sqrt(eps^2 |c|^2 - delta^2) is stationary in delta, so it moves by delta_2^2 / (eps |c|) <= h^3 omega / 16; outside
+  // the multipliers are a complex pair of modulus e^{Re lambda T} (Liouville, one mode), so only the coupling's
+  // O(h^2 zeta) moves it, below the same bound. The monodromy's tolerance 1e-7 adds 1e-7 / T.
   const double h = eps * c.modal_stiffness / (c.omega * c.omega);
   for (const double nu : {wd, wd + 3 * half_width, wd - 3 * half_width}) {
     const Eigen::VectorXcd mu = trivial_exponents(model, nu, eps);
@@ -136,7 +145,9 @@ TEST(ParametricDynamics, TrivialResponseGrowsInsideTheTongueAndDecaysOutsideOnTh
     const double T = 2 * std::numbers::pi / nu;
     const double rho = phi.eigenvalues().cwiseAbs().maxCoeff();
     const double exponent = std::log(rho) / T;
-    EXPECT_NEAR(exponent, rom, h * h * c.omega / 8 + 1e-9 / T) << "nu " << nu;
+    std::cout << std::setprecision(10) << "nu/omega_d " << nu / wd << " exponent full " << exponent << " ROM " << rom
+              << " bound " << h * h * h * c.omega / 16 + 1e-7 / T << "\n";
+    EXPECT_NEAR(exponent, rom, h * h * h * c.omega / 16 + 1e-7 / T) << "nu " << nu;
     if (nu == wd) {
       EXPECT_GT(exponent, 0.0);  // inside: grows
     } else {
@@ -163,9 +174,8 @@ TEST(ParametricDynamics, NonTrivialBranchesAgainstFullModelOrbits) {
   const ForcedDynamics model5 = parametric_dynamics(c.ssm, c.builder, c.stiffness(eps), c.options(4));
   const ForcedDynamics model3 = model5.truncated(3, 2);
   const double phi_tip = std::abs((c.model.system.outputs * c.ssm.master_vectors().col(0))(0));
-  FrequencySweepOptions fo;
-  fo.scale = 0.01 / (2 * phi_tip);  // |w| of a 1 cm tip amplitude
-  const FrequencySweep sweep = frequency_sweep(model5, fo);
+  const double scale = 0.01 / (2 * phi_tip);  // |w| of a 1 cm tip amplitude
+  const FrequencySweep sweep = parametric_sweep(model5, scale);
   for (const std::string& w : sweep.warnings) std::cout << "warning: " << w << "\n";
   // The trivial branch's branch points are the tongue's boundaries at this eps: nu = omega_d +- sqrt(eps^2 |c|^2 -
   // Re lambda^2), |c| = phi^T K_G phi / (4 omega_d) (exact: the tongue test). On the symmetric branch the bisection is
@@ -176,7 +186,7 @@ TEST(ParametricDynamics, NonTrivialBranchesAgainstFullModelOrbits) {
   std::vector<const ContinuationPoint*> nontrivial;
   for (const ContinuationBranch& b : sweep.branches) {
     bool trivial = true;
-    for (const ContinuationPoint& p : b.points) trivial = trivial && p.u.norm() <= 1e-12 * fo.scale;
+    for (const ContinuationPoint& p : b.points) trivial = trivial && p.u.norm() <= 1e-12 * scale;
     for (const Bifurcation& e : b.bifurcations)
       if (trivial && e.type == BifurcationType::branch_point) {
         ++found;

@@ -54,6 +54,14 @@ ForcedDynamics parametric_dynamics(const MechanicalSsm& ssm, MechanicalSsmBuilde
 /// Floquet multipliers over 2 pi / nu are their exponentials: growth when one has Re > 0).
 Eigen::VectorXcd trivial_exponents(const ForcedDynamics& model, double nu, double eps);
 
+/// The branches of a parametric_dynamics model over its range at its eps, continued in nu (continuation.hpp) on
+/// x / scale and F / (Omega_ref scale): the trivial branch from w = 0 at the low end, its branch points (the tongue's
+/// boundaries at this eps, located by bisection; exact on the symmetric branch), and from each the non-trivial branch
+/// (continue_from_branch_point), unless a non-trivial branch found already passes through it (the two boundaries'
+/// branches joined through a fold). Stability, folds, branch and Hopf points on every branch; u = x (|w| units),
+/// mu = nu. Numerical outcomes are warnings. Throws ssmkit::Error for scale <= 0 or max_step <= 0.
+FrequencySweep parametric_sweep(const ForcedDynamics& model, double scale, double max_step = 0.02);
+
 /// A point of the instability tongue's boundary: the excitation frequency Omega = 2 nu (rad/s) and the eps where the
 /// trivial response's largest real exponent crosses 0.
 struct TonguePoint {
