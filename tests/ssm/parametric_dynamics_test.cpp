@@ -99,6 +99,35 @@ TEST(ParametricDynamics, GeometricStiffnessOfAnAxialLoadIsPIntegralOfSlopes) {
   EXPECT_GT(shared_case().modal_stiffness, 0.0);
 }
 
+TEST(ParametricDynamics, PointStiffnessIsTheOutputForcingYAlphaOne) {
+  // A point stiffness k at DOF i as a stiffness forcing -k e_i e_i^T W0(p) is the output forcing shape y^1 with
+  // shape = -k e_i and y = x_i (the control forcings' form): the same right-hand sides at every multi-index, so the
+  // same O(eps) part to rounding (the solves' backward error, 1e-10 at most).
+  ParametricCase& c = shared_case();
+  const Eigen::Index n = c.model.system.dof();
+  int tip = 0;
+  for (int k = 0; k < c.model.system.outputs.outerSize(); ++k)
+    for (Eigen::SparseMatrix<double>::InnerIterator it(c.model.system.outputs, k); it; ++it) tip = static_cast<int>(it.col());
+  const double k = 3.0;
+  ParametricForcing matrix;
+  matrix.stiffness = point_stiffness(n, tip, k, "test");
+  matrix.harmonic = 2;
+  ParametricForcing output;
+  output.shape = -k * Eigen::VectorXd::Unit(n, tip);
+  output.powers = {1};
+  output.harmonic = 2;
+  Eigen::SparseMatrix<double> H(1, n);
+  H.insert(0, tip) = 1.0;
+  const double nu = c.lambda.imag();
+  const ParametricPart a = c.builder.parametric(c.ssm, {matrix}, {}, {}, nu, 3, nu);
+  const ParametricPart b = c.builder.parametric(c.ssm, {output}, H, {}, nu, 3, nu);
+  const ParametricResponse& x = a.responses[0];
+  const ParametricResponse& y = b.responses[0];
+  EXPECT_LE((x.w - y.w).norm(), 1e-9 * y.w.norm());
+  EXPECT_LE((x.R - y.R).norm(), 1e-9 * y.R.norm());
+  EXPECT_GT(y.R.norm(), 0.0);
+}
+
 TEST(ParametricDynamics, TongueOfTheRomIsTheClosedForm) {
   ParametricCase& c = shared_case();
   const ForcedDynamics model = parametric_dynamics(c.ssm, c.builder, c.stiffness(3 * c.eps_min), c.options(2));
