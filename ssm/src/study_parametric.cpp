@@ -169,14 +169,20 @@ ParametricStudy study_parametric(const MechanicalSystem& system, const StudySpec
       out.warnings.push_back(fmt::format("the trivial orbit's Floquet multipliers need the dense monodromy, N (1 + 2N) = {} > 2e5: skipped",
                                          N * (1 + 2 * N)));
     }
-    // Non-trivial orbits of the top order: the stable and the unstable point nearest the middle of the range beyond the
-    // tongue's upper boundary.
+    // Non-trivial orbits of the top order: the stable and the unstable point nearest the middle between the tongue's
+    // upper boundary and the highest nu the non-trivial branches reach (their fold, or the range's end): away from the
+    // fold, where shooting's Newton matrix Phi - I is nearly singular.
     const ForcedDynamics& top_model = models.back().second;
-    double upper = wd;
+    double upper = wd, reach = wd;
     for (const ParametricStudy::Event& e : out.bifurcations)
-      if (e.order == top && e.type == BifurcationType::branch_point) upper = std::max(upper, e.omega / 2);
-    const double target = 0.5 * (upper + fo.omega_high);
-    const FullModelShooting full(system, none, stiffness);
+      if (e.order == top && e.type == BifurcationType::branch_point && e.amplitude == 0) upper = std::max(upper, e.omega / 2);
+    for (const ContinuationPoint& p : top_points) reach = std::max(reach, p.mu);
+    const double target = 0.5 * (upper + reach);
+    // GMRES shooting: each iteration one variational direction (2N DOF), the dense monodromy's N (1 + 2N) per Newton step
+    // is what the trivial orbit's exact multipliers need, not these.
+    ShootingOptions krylov;
+    krylov.solver = ShootingSolver::krylov;
+    const FullModelShooting full(system, none, stiffness, krylov);
     for (bool stable : {true, false}) {
       const ContinuationPoint* best = nullptr;
       for (const ContinuationPoint& p : top_points)
