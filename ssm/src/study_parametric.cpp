@@ -40,7 +40,8 @@ Eigen::VectorXd fixed_point(const ForcedDynamics& model, Eigen::VectorXd x, doub
 
 }  // namespace
 
-ParametricStudy study_parametric(const MechanicalSystem& system, const StudySpectrum& spectrum, const SsmStudy& study,
+// The spectrum is not read (the SSM holds its masters); the parameter keeps the signature of the other study calls.
+ParametricStudy study_parametric(const MechanicalSystem& system, const StudySpectrum& /*spectrum*/, const SsmStudy& study,
                                  const ParametricStudyOptions& options) {
   const auto t_start = Clock::now();
   const std::string& where = options.where;
