@@ -104,6 +104,8 @@ std::vector<Equation> equations_of(const RecursionSetup& setup, RecursionProblem
       e.index = i;
       e.table = t;
       e.harmonic = table.harmonic;
+      for (std::size_t v = 0; v < setup.phase_harmonics.size(); ++v)
+        e.harmonic += setup.phase_harmonics[v] * m[static_cast<std::size_t>(setup.lambda.size()) + v];
       e.shift = lambda_m + cd(0, e.harmonic * setup.omega);
       if (i != 0 || e.harmonic != 0)
         e.J = kept_directions(lambda_m + cd(0, e.harmonic * setup.omega_reference), setup.lambda, setup.style,

@@ -4,8 +4,10 @@
 // level (an order, or a part of one whose equations do not depend on each other), for every
 // multi-index m of the level and every coefficient table ("channel": the autonomous SSM, one
 // forcing, one Fourier harmonic h) it has an equation in:
-//   shift      s = Lambda_m + i h Omega,   Lambda_m = sum_j m_j lambda_j over the master variables
-//              (further variables, the control coefficients D, have eigenvalue 0);
+//   shift      s = Lambda_m + i h Omega,   Lambda_m = sum_j m_j lambda_j over the master variables;
+//              further variables are phase variables of eigenvalue i h_v Omega (the load's u = eps e^{i Omega t}
+//              and conj(u): h_v = +1, -1, RecursionSetup::phase_harmonics), each adding h_v per exponent to h,
+//              or parameters of eigenvalue 0 (the control coefficients D);
 //   kept set   J = { j : graph style, or |Lambda_m + i h Omega_ref - lambda_j| <= tol |lambda_j| }
 //              (none at m = 0, h = 0), the master directions that go into the reduced dynamics R;
 //   right-hand sides from lower levels (the problem's assemble());
@@ -107,6 +109,9 @@ struct RecursionSetup {
   std::vector<Eigen::Index> conjugate_index;  ///< conj m per multi-index (empty: every m its own)
   std::vector<int> conjugate_row;          ///< conj j per master direction (empty: every j its own)
   double shift_floor = 0;                  ///< absolute floor of the shift comparison (group_by_shift)
+  /// h_v of the variables after the masters, in order: variable lambda.size() + v has eigenvalue i h_v Omega
+  /// and is never a kept direction (empty, or past its end: eigenvalue 0).
+  std::vector<int> phase_harmonics;
   std::vector<CoefficientTable> tables;
 };
 

@@ -173,6 +173,7 @@ void PhaseRotatedNormalForm::validate() const {
     const auto& c = forcing[k].coefficient.coefficients();
     v.require(std::all_of(c.begin(), c.end(), finite), name + ".coefficient", "a non-finite Chebyshev coefficient", "finite");
     validate_term(v, forcing[k], name, ratios, forcing[k].harmonic);
+    v.require(forcing[k].eps_power >= 1, name + ".eps_power", forcing[k].eps_power, "an integer >= 1");
   }
   v.throw_if_any("PhaseRotatedNormalForm");
 }
@@ -202,6 +203,9 @@ std::vector<int> max_exponents(const PhaseRotatedNormalForm& f) {
     for (std::size_t v = 0; v < out.size(); ++v) out[v] = std::max(out[v], t.exponents[v]);
   return out;
 }
+
+/// eps^n of a forcing term of power n.
+double eps_power(double eps, const ForcingMonomial& t) { return t.eps_power == 1 ? eps : std::pow(eps, t.eps_power); }
 
 cd term_value(const std::vector<int>& exponents, cd coefficient, const Powers& p) {
   for (std::size_t v = 0; v < exponents.size(); ++v) coefficient *= p.at(v, exponents[v]);
@@ -251,7 +255,7 @@ Eigen::VectorXd RotatingDynamics::vector_field(const Eigen::VectorXd& x, double 
   const Powers p(x, max_exponents(f));
   for (const ResonantMonomial& t : f.monomials) rhs[static_cast<std::size_t>(t.row)] += term_value(t.exponents, t.coefficient, p);
   for (const ForcingMonomial& t : f.forcing)
-    rhs[static_cast<std::size_t>(t.row)] += eps * term_value(t.exponents, t.coefficient.value(omega), p);
+    rhs[static_cast<std::size_t>(t.row)] += eps_power(eps, t) * term_value(t.exponents, t.coefficient.value(omega), p);
   return to_real(rhs);
 }
 
@@ -268,7 +272,7 @@ Eigen::MatrixXd RotatingDynamics::jacobian(const Eigen::VectorXd& x, double omeg
   }
   const Powers p(x, max_exponents(f));
   for (const ResonantMonomial& t : f.monomials) add_term_jacobian(jac, t.row, t.exponents, t.coefficient, p);
-  for (const ForcingMonomial& t : f.forcing) add_term_jacobian(jac, t.row, t.exponents, eps * t.coefficient.value(omega), p);
+  for (const ForcingMonomial& t : f.forcing) add_term_jacobian(jac, t.row, t.exponents, eps_power(eps, t) * t.coefficient.value(omega), p);
   return jac;
 }
 
@@ -281,18 +285,19 @@ Eigen::VectorXd RotatingDynamics::d_omega(const Eigen::VectorXd& x, double omega
     rhs[static_cast<std::size_t>(j)] = cd(0, -f.ratios[static_cast<std::size_t>(j)]) * cd(x(2 * j), x(2 * j + 1));
   const Powers p(x, max_exponents(f));
   for (const ForcingMonomial& t : f.forcing)
-    rhs[static_cast<std::size_t>(t.row)] += eps * term_value(t.exponents, t.coefficient.derivative(omega), p);
+    rhs[static_cast<std::size_t>(t.row)] += eps_power(eps, t) * term_value(t.exponents, t.coefficient.derivative(omega), p);
   return to_real(rhs);
 }
 
-Eigen::VectorXd RotatingDynamics::d_epsilon(const Eigen::VectorXd& x, double omega) const {
+Eigen::VectorXd RotatingDynamics::d_epsilon(const Eigen::VectorXd& x, double omega, double eps) const {
   const int m = modes();
   check_state(x, m);
   const PhaseRotatedNormalForm& f = *form_;
   std::vector<cd> rhs(static_cast<std::size_t>(m), 0.0);
   const Powers p(x, max_exponents(f));
   for (const ForcingMonomial& t : f.forcing)
-    rhs[static_cast<std::size_t>(t.row)] += term_value(t.exponents, t.coefficient.value(omega), p);
+    rhs[static_cast<std::size_t>(t.row)] +=
+        (t.eps_power == 1 ? 1.0 : t.eps_power * std::pow(eps, t.eps_power - 1)) * term_value(t.exponents, t.coefficient.value(omega), p);
   return to_real(rhs);
 }
 
@@ -326,7 +331,7 @@ ContinuationProblem RotatingDynamics::amplitude_response(double omega) const {
   p.jacobian = [self, omega](const Eigen::VectorXd& x, double eps) {
     Eigen::MatrixXd j(x.size(), x.size() + 1);
     j.leftCols(x.size()) = self.jacobian(x, omega, eps);
-    j.col(x.size()) = self.d_epsilon(x, omega);
+    j.col(x.size()) = self.d_epsilon(x, omega, eps);
     return j;
   };
   return p;

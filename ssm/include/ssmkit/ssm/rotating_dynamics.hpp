@@ -62,12 +62,14 @@ class OmegaSeries {
   std::vector<std::complex<double>> c_{std::complex<double>(0)};
 };
 
-/// One O(eps) term eps c(Omega) prod_l q_l^{a_l} conj(q_l)^{b_l} e^{i harmonic Omega t} of row `row`.
+/// One forcing term eps^n c(Omega) prod_l q_l^{a_l} conj(q_l)^{b_l} e^{i harmonic Omega t} of row `row` (n = 1: the
+/// O(eps) part; n > 1: products of the load, e.g. the eps^3 e^{3 i Omega t} term of a superharmonic resonance).
 struct ForcingMonomial {
   int row = 0;                  ///< j in [0, m)
   std::vector<int> exponents;   ///< 2m entries >= 0 (all 0: the p^0 term, the load's projection)
   int harmonic = 1;             ///< h, any integer: the term turns as e^{i h Omega t} (a conjugate load harmonic: h < 0)
-  OmegaSeries coefficient;      ///< per unit eps, finite
+  OmegaSeries coefficient;      ///< per unit eps^n, finite
+  int eps_power = 1;            ///< n >= 1: the power of eps the term carries
 };
 
 struct PhaseRotatedNormalForm {
@@ -98,8 +100,8 @@ class RotatingDynamics {
   [[nodiscard]] Eigen::MatrixXd jacobian(const Eigen::VectorXd& x, double omega, double eps) const;
   /// dx'/dOmega: (Re, Im of -i r_j w_j) plus eps times the forcing terms with their coefficients' derivatives.
   [[nodiscard]] Eigen::VectorXd d_omega(const Eigen::VectorXd& x, double omega, double eps) const;
-  /// dx'/deps: the forcing terms at (x, Omega).
-  [[nodiscard]] Eigen::VectorXd d_epsilon(const Eigen::VectorXd& x, double omega) const;
+  /// dx'/deps: the forcing terms at (x, Omega), each times n eps^{n-1} (terms of power n = 1 do not depend on eps).
+  [[nodiscard]] Eigen::VectorXd d_epsilon(const Eigen::VectorXd& x, double omega, double eps = 1) const;
 
   /// |w_j| per mode: the normal-form amplitude of each master pair on the periodic response.
   [[nodiscard]] Eigen::VectorXd amplitudes(const Eigen::VectorXd& x) const;
