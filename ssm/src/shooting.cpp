@@ -19,6 +19,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <complex>
 #include <limits>
 #include <cstdio>
 #include <cstdlib>
@@ -296,6 +297,21 @@ double FullModelShooting::amplitude(const Eigen::VectorXd& z, double omega, int 
   (void)impl_->flow(z, omega, nullptr, Eigen::VectorXd::LinSpaced(impl_->options.samples + 1, 0.0, T), &states);
   const Eigen::RowVectorXd h = Eigen::RowVectorXd(H.row(output_row));
   return (h * states).cwiseAbs().maxCoeff();
+}
+
+double FullModelShooting::harmonic_amplitude(const Eigen::VectorXd& z, double omega, int output_row, int h) const {
+  const Eigen::SparseMatrix<double>& H = impl_->system.outputs;
+  require(output_row >= 0 && output_row < H.rows(), "FullModelShooting: output row", output_row,
+          "0.." + std::to_string(H.rows() - 1));
+  require(h >= 1, "FullModelShooting: harmonic", h, ">= 1");
+  const double T = 2 * std::numbers::pi / omega;
+  const int n = impl_->options.samples;
+  Eigen::MatrixXd states;
+  (void)impl_->flow(z, omega, nullptr, Eigen::VectorXd::LinSpaced(n + 1, 0.0, T), &states);
+  const Eigen::RowVectorXd y = Eigen::RowVectorXd(H.row(output_row)) * states;
+  std::complex<double> sum = 0;
+  for (int k = 0; k < n; ++k) sum += y(k) * std::polar(1.0, -2 * std::numbers::pi * h * k / n);
+  return 2 * std::abs(sum) / n;
 }
 
 FullModelOrbit FullModelShooting::orbit(const Eigen::VectorXd& x0, const Eigen::VectorXd& v0, double omega, int output_row) const {

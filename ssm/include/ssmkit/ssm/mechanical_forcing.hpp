@@ -5,8 +5,11 @@
 
 #include <ssmkit/ssm/mechanical_ssm_result.hpp>
 
+#include <ssmkit/core/multi_index_set.hpp>
+
 #include <Eigen/Core>
 
+#include <memory>
 #include <vector>
 
 namespace ssmkit::ssm {
@@ -87,6 +90,28 @@ struct ForcedExpansion {
   std::vector<ParametricResponse> responses;  ///< one per harmonic: X_k (w, u) and S_k (R)
   ParametricPartStatistics statistics;        ///< shifts, factorisations and seconds of this Omega
   std::vector<ShiftReport> worst_solves;
+};
+
+/// The SSM over the master coordinates p and the load's phase variables u = eps e^{i Omega t}, conj(u)
+/// (MechanicalSsmBuilder::phase_expansion; docs/ARCHITECTURE.md, "Beyond O(eps): the load as phase variables"):
+///   x = W(p, u, conj u) = sum_n w_n p^m u^a conj(u)^b,   x' = V(p, u, conj u),   p' = R(p, u, conj u),   u' = i Omega u,
+/// n = (m, a, b) over `set` (variables p_1..p_d, u, conj u; total degree <= the SSM's order, a + b <= eps_order).
+/// The a = b = 0 columns are the autonomous SSM's; the others solve the shifts Lambda_m + i (a - b) Omega, and
+/// (n, j) with |Lambda_m + i (a - b) Omega_ref - lambda_j| <= tol |lambda_j| are kept in R: at Omega ~ omega_j / k
+/// the eps^k term u^k (and e.g. q u conj(u), q^2 conj(u)^3) are near-resonant and make the superharmonic
+/// resonance. On real points (conjugate p, u = eps e^{i Omega t}) W and V are real. The load's harmonic 1 is the
+/// only one (c u + conj(c) conj(u) = eps (c e^{i Omega t} + c.c.)).
+struct PhaseExpansion {
+  double omega = 0, eps = 1;
+  int order = 0;                               ///< total degree in (p, u, conj u): the autonomous SSM's order
+  int eps_order = 0;                           ///< a + b <= eps_order
+  std::shared_ptr<const MultiIndexSet> set;    ///< d + 2 variables
+  Eigen::MatrixXcd w, u;                       ///< N x |set|
+  Eigen::MatrixXcd R;                          ///< d x |set|
+  ParametricPartStatistics statistics;         ///< shifts, factorisations and seconds of this Omega
+  std::vector<ShiftReport> worst_solves;
+  /// p^m u^a conj(u)^b for every index at (p, u = eps e^{i Omega t}).
+  [[nodiscard]] Eigen::VectorXcd monomials(const Eigen::VectorXcd& p, double t) const;
 };
 
 }  // namespace ssmkit::ssm

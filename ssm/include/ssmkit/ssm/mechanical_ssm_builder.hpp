@@ -80,6 +80,11 @@ class MechanicalSsmBuilder {
   ParametricPart parametric(const MechanicalSsm& autonomous, const std::vector<ParametricForcing>& forcings,
                             const Eigen::SparseMatrix<double>& Hx, const Eigen::SparseMatrix<double>& Hv, double omega,
                             int order, double omega_reference = 0);
+  /// The SSM of `autonomous` (this builder's compute(), normal form) extended by the phase variables of `load`
+  /// (a single harmonic k = 1) at Omega: PhaseExpansion, to degree eps_order (1..autonomous.order()) in them.
+  /// One factorisation per distinct shift Lambda_m + i (a - b) Omega; kept sets at omega_reference (0: omega).
+  PhaseExpansion phase_expansion(const MechanicalSsm& autonomous, const PeriodicLoad& load, double omega, int eps_order,
+                                 double omega_reference = 0);
   /// Seconds of one numeric factorisation of K + s C + s^2 M (strain form: of its augmented
   /// matrix) on a fresh solver sharing the analysis: the unit of the physical-limit line.
   [[nodiscard]] double factorisation_seconds(std::complex<double> s) const;

@@ -87,6 +87,9 @@ class FullModelShooting {
   [[nodiscard]] FullModelOrbit orbit(const Eigen::VectorXd& x0, const Eigen::VectorXd& v0, double omega, int output_row) const;
   /// max over one period from z of |output row| (options.samples samples).
   [[nodiscard]] double amplitude(const Eigen::VectorXd& z, double omega, int output_row) const;
+  /// |y_h| of output row `output_row` over one period from z: twice the modulus of the h-th Fourier coefficient
+  /// (h >= 1) from options.samples uniform samples (exact for the harmonics below samples / 2, aliasing above).
+  [[nodiscard]] double harmonic_amplitude(const Eigen::VectorXd& z, double omega, int output_row, int h) const;
   /// F(u, Omega) = S^{-1} (z(T) - z), z = S u, S = diag(x_scale, v_scale) (m, m/s): the shooting equations for
   /// continue_branch (mu = Omega, rad/s), with the Jacobian [S^{-1} (Phi - I) S | S^{-1} dz(T)/dOmega]
   /// (dOmega by a central difference of two runs at Omega (1 +- 1e-6)).
