@@ -14,11 +14,14 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <Eigen/LU>
 #include <Eigen/SparseLU>
 
 #include <cmath>
 #include <complex>
+#include <cstdio>
 #include <memory>
+#include <tuple>
 
 namespace ssmkit::ssm {
 namespace {
@@ -58,7 +61,7 @@ struct Case {
   PeriodicLoad load;
   Case(MechanicalSystem s, int order, double eps) : system(std::move(s)) {
     MechanicalSpectrumOptions o;
-    o.count = 2;
+    o.count = 1;
     spectrum = mechanical_spectrum(system, o);
     MechanicalSsmOptions mo;
     mo.order = order;
@@ -95,23 +98,25 @@ double phase_residual(const Case& c, const PhaseExpansion& e, const Eigen::Vecto
 
 TEST(PhaseExpansion, SolvesTheForcedInvarianceToItsOrder) {
   // A truncation at total degree P in (p, u, conj u) (eps_order = P: no other cap) leaves a residual of degree
-  // P + 1: scaling p and eps by 1/2 divides it by 2^(P+1) = 16 at P = 3, up to the degree P + 2 terms (relative
-  // size ~ the amplitude, 0.05 here): the ratio is 16 (1 +- 0.2) at least (12 bounds it).
-  Case c(duffing(0.3, 1.0), 3, 0.1);
+  // P + 1, relative to |W| (degree 1) of degree P: scaling p and eps by 1/2 divides it by 2^P, up to the next
+  // degree's share (relative size ~ the amplitude, here <= 0.1): the ratio must exceed 0.85 x 2^P.
   const double omega = 1.0 / 3;
-  double previous = 0;
-  for (const double s : {1.0, 0.5, 0.25}) {
-    Case scaled(duffing(0.3, 1.0), 3, 0.1 * s);
-    const PhaseExpansion e = scaled.builder->phase_expansion(scaled.ssm, scaled.load, omega, 3, omega);
-    ASSERT_EQ(e.set->variables(), 4);
-    double worst = 0;
-    for (const double t : {0.0, 1.1, 4.0}) {
-      const cd q = std::polar(0.05 * s, 0.7);
-      worst = std::max(worst, phase_residual(scaled, e, (Eigen::VectorXcd(2) << q, std::conj(q)).finished(), t));
+  for (const int P : {3, 5}) {
+    double previous = 0;
+    for (const double s : {1.0, 0.5, 0.25}) {
+      Case scaled(duffing(0.3, 1.0), P, 0.1 * s);
+      const PhaseExpansion e = scaled.builder->phase_expansion(scaled.ssm, scaled.load, omega, P, omega);
+      ASSERT_EQ(e.set->variables(), 4);
+      double worst = 0;
+      for (const double t : {0.0, 1.1, 4.0}) {
+        const cd q = std::polar(0.05 * s, 0.7);
+        worst = std::max(worst, phase_residual(scaled, e, (Eigen::VectorXcd(2) << q, std::conj(q)).finished(), t));
+      }
+      if (previous > 0) EXPECT_GT(previous / worst, 0.85 * std::pow(2.0, P)) << "order " << P << ", scale " << s << ": residual " << worst;
+      previous = worst;
     }
-    if (previous > 0) EXPECT_GT(previous / worst, 12.0) << "amplitude scale " << s << ": residual " << worst;
-    previous = worst;
   }
+  Case c(duffing(0.3, 1.0), 3, 0.1);
   // The drive of the 1:3 resonance is kept in R: u^3 at Omega_ref = omega / 3, and no O(eps) term (u alone).
   const PhaseExpansion e = c.builder->phase_expansion(c.ssm, c.load, omega, 3, omega);
   const MultiIndexSet& set = *e.set;
@@ -121,6 +126,124 @@ TEST(PhaseExpansion, SolvesTheForcedInvarianceToItsOrder) {
   u1[2] = 1;
   EXPECT_NE(e.R(q, set.index_of(u3)), cd(0));
   EXPECT_EQ(e.R(q, set.index_of(u1)), cd(0));
+}
+
+// Newton on the rotated field at fixed Omega from x (analytic Jacobian).
+Eigen::VectorXd fixed_point(const RotatingDynamics& f, Eigen::VectorXd x, double omega, double eps) {
+  for (int it = 0; it < 50; ++it) {
+    const Eigen::VectorXd r = f.vector_field(x, omega, eps);
+    if (r.norm() < 1e-15 * (1 + x.norm()) * omega) break;
+    x -= f.jacobian(x, omega, eps).partialPivLu().solve(r);
+  }
+  return x;
+}
+
+// The peak of samples y(Omega_i) (equally spaced, the largest inside): the parabola through the top three.
+std::pair<double, double> parabola_peak(const std::vector<double>& omega, const std::vector<double>& y) {
+  std::size_t top = 1;
+  for (std::size_t i = 1; i + 1 < y.size(); ++i)
+    if (y[i] > y[top]) top = i;
+  const double h = omega[1] - omega[0], a = y[top - 1], b = y[top], c = y[top + 1];
+  const double shift = 0.5 * (a - c) / (a - 2 * b + c);
+  return {omega[top] + shift * h, b - 0.25 * (a - c) * shift};
+}
+
+struct PeakCheck {
+  double rom_omega = 0, rom_height = 0, full_omega = 0, full_height = 0, worst_defect = 0;
+  double height_error() const { return std::abs(rom_height - full_height) / full_height; }
+  double omega_error() const { return std::abs(rom_omega - full_omega); }
+};
+
+// The ROM's response curve over the range, its peak in harmonic k of the output located on a grid of 7 points
+// (spacing `h`) around the branch's maximum, and the full model's converged orbits (shooting from the ROM's state,
+// defect <= 1e-9) at the same frequencies, located the same way.
+PeakCheck check_peak(Case& c, const SuperharmonicOptions& options, double h) {
+  const SuperharmonicDynamics model = superharmonic_dynamics(c.ssm, *c.builder, c.load, options);
+  const ContinuationBranch branch = superharmonic_sweep(model);
+  EXPECT_FALSE(branch.points.empty()) << branch.summary.message;
+  const int k = options.ratio;
+  std::size_t top = 0;
+  double best = 0;
+  for (std::size_t i = 0; i < branch.points.size(); ++i) {
+    const double a = model.harmonic_amplitudes(branch.points[i].u, branch.points[i].mu, k)(0);
+    if (a > best) best = a, top = i;
+  }
+  const double centre = branch.points[top].mu;
+  std::vector<double> omega, rom, full;
+  PeakCheck out;
+  FullModelShooting shooting(c.system, c.load);
+  Eigen::VectorXd x = branch.points[top].u;
+  for (int i = -3; i <= 3; ++i) {
+    const double w = centre + i * h;
+    x = fixed_point(model.dynamics(), x, w, c.load.eps);
+    omega.push_back(w);
+    rom.push_back(model.harmonic_amplitudes(x, w, k)(0));
+    Eigen::VectorXd x0, v0;
+    model.full_state(*c.builder, x, w, x0, v0);
+    const FullModelOrbit orbit = shooting.orbit(x0, v0, w, 0);
+    EXPECT_TRUE(orbit.converged) << "Omega " << w << ": " << orbit.message;
+    out.worst_defect = std::max(out.worst_defect, orbit.defect);
+    Eigen::VectorXd z(x0.size() * 2);
+    z << orbit.x0, orbit.v0;
+    full.push_back(shooting.harmonic_amplitude(z, w, 0, k));
+  }
+  std::tie(out.rom_omega, out.rom_height) = parabola_peak(omega, rom);
+  std::tie(out.full_omega, out.full_height) = parabola_peak(omega, full);
+  return out;
+}
+
+TEST(Superharmonic, DuffingOneToThreePeakAgreesWithTheFullModel) {
+  // x'' + 0.04 x' + x + x^3 = 0.18 cos(Omega t): the linear response at omega / 3 has amplitude 0.2, its cube
+  // drives the master at 3 Omega; the peak of harmonic 3 (~0.05) sits ~3 % above omega / 3 (the hardening by the
+  // eps^2 term q u conj(u) of R), 1.5 half-widths: a purely nonlinear resonance, shifted by the nonlinearity.
+  // The truncation error of the expansion at total degree P is of relative size ~ (amplitude)^(P - 2) against its
+  // leading terms; the errors of the (3, 3) model estimate it at P = 3 and must fall at (5, 5) (the method
+  // converges), and the (5, 5) peak must lie within the (3, 3) model's error of the full model's (its error
+  // estimate bounds it).
+  SuperharmonicOptions o;
+  o.omega_low = 0.32;
+  o.omega_high = 0.355;
+  o.omega_reference = 1.0 / 3;
+  o.ratio = 3;
+  const double h = 0.0015;  // a fifth of the peak's half-width zeta omega / 3
+  Case low(duffing(0, 1.0), 3, 0.18);
+  o.eps_order = 3;
+  const PeakCheck p3 = check_peak(low, o, h);
+  Case high(duffing(0, 1.0), 5, 0.18);
+  o.eps_order = 5;
+  const PeakCheck p5 = check_peak(high, o, h);
+  std::printf("1:3 Duffing peak: full model Omega %.6f height %.6e (defect <= %.1e); O(3, eps^3) Omega %.6f height %.6e; "
+              "O(5, eps^5) Omega %.6f height %.6e\n",
+              p5.full_omega, p5.full_height, p5.worst_defect, p3.rom_omega, p3.rom_height, p5.rom_omega, p5.rom_height);
+  EXPECT_LT(p5.worst_defect, 1e-8);
+  EXPECT_GT(p5.full_omega, 1.0 / 3 + 0.005);  // clearly shifted by the nonlinearity
+  EXPECT_LT(p5.height_error(), p3.height_error());
+  EXPECT_LT(p5.omega_error(), p3.omega_error());
+  // The higher model's error within the lower one's error estimate (the difference of the two models).
+  EXPECT_LT(std::abs(p5.rom_height - p5.full_height), std::abs(p3.rom_height - p5.rom_height));
+  EXPECT_LT(p5.omega_error(), std::abs(p3.rom_omega - p5.rom_omega));
+}
+
+TEST(Superharmonic, BadInputNamesTheKey) {
+  Case c(duffing(0, 1.0), 3, 0.18);
+  SuperharmonicOptions o;
+  o.omega_low = 0.32;
+  o.omega_high = 0.35;
+  o.ratio = 1;
+  EXPECT_THAT([&] { (void)superharmonic_dynamics(c.ssm, *c.builder, c.load, o); },
+              ::testing::ThrowsMessage<Error>(HasSubstr(".k")));
+  o.ratio = 3;
+  o.eps_order = 2;
+  EXPECT_THAT([&] { (void)superharmonic_dynamics(c.ssm, *c.builder, c.load, o); },
+              ::testing::ThrowsMessage<Error>(HasSubstr("order_in_eps")));
+  o.eps_order = 5;  // above the SSM's order 3
+  EXPECT_THAT([&] { (void)superharmonic_dynamics(c.ssm, *c.builder, c.load, o); },
+              ::testing::ThrowsMessage<Error>(HasSubstr("order_in_eps")));
+  o.eps_order = 3;
+  o.omega_low = 0.48;  // omega / 2, not omega / 3
+  o.omega_high = 0.52;
+  EXPECT_THAT([&] { (void)superharmonic_dynamics(c.ssm, *c.builder, c.load, o); },
+              ::testing::ThrowsMessage<Error>(HasSubstr("omega_range")));
 }
 
 }  // namespace
