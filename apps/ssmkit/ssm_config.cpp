@@ -51,7 +51,7 @@ SsmJobConfig read(const fem::ConfigTree& config) {
     r.require(c.threads >= 0 && c.threads <= 256, s["threads"], "ssm.threads", "0 (the machine's threads) .. 256");
 
     if (const YAML::Node f = s["forcing"]; r.given(f)) {
-      r.require_map(f, "ssm.forcing", {"load", "eps", "harmonic", "omega_range", "points", "nonautonomous_order"});
+      r.require_map(f, "ssm.forcing", {"load", "eps", "harmonic", "omega_range", "points", "nonautonomous_order", "superharmonic"});
       c.forcing.enabled = true;
       c.forcing.load = r.text(f["load"], "ssm.forcing.load", c.forcing.load, "the name of an actuator of the model");
       c.forcing.eps = r.real(f["eps"], "ssm.forcing.eps", c.forcing.eps, "a finite number");
@@ -74,6 +74,18 @@ SsmJobConfig read(const fem::ConfigTree& config) {
                                                 expected_k);
       r.require(!r.given(f["nonautonomous_order"]) || (c.forcing.nonautonomous_order >= 0 && c.forcing.nonautonomous_order <= top - 1),
                 f["nonautonomous_order"], "ssm.forcing.nonautonomous_order", expected_k);
+      if (const YAML::Node h = f["superharmonic"]; r.given(h)) {
+        r.require_map(h, "ssm.forcing.superharmonic", {"k", "order_in_eps"});
+        const std::string expected_ratio = "an integer k >= 2 (the resonance Omega ~ omega / k; k = 1 is the primary one)";
+        c.forcing.superharmonic = r.integer(h["k"], "ssm.forcing.superharmonic.k", 3, expected_ratio);
+        r.require(c.forcing.superharmonic >= 2 && c.forcing.superharmonic <= 16, h["k"], "ssm.forcing.superharmonic.k", expected_ratio + ", at most 16");
+        const std::string expected_order = "an integer k.." + std::to_string(top) +
+                                           " (the drive eps^k needs degree k in the load; the highest of ssm.orders bounds it)";
+        c.forcing.order_in_eps = r.integer(h["order_in_eps"], "ssm.forcing.superharmonic.order_in_eps", c.forcing.superharmonic, expected_order);
+        r.require(c.forcing.order_in_eps >= c.forcing.superharmonic && c.forcing.order_in_eps <= top, h["order_in_eps"],
+                  "ssm.forcing.superharmonic.order_in_eps", expected_order);
+        r.require(c.forcing.harmonic == 1, f["harmonic"], "ssm.forcing.harmonic", "1 with superharmonic (the load's first harmonic)");
+      }
     }
     if (const YAML::Node b = s["backbone"]; r.given(b)) {
       r.require_map(b, "ssm.backbone", {"points", "max_amplitude"});

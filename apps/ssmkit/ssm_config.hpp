@@ -20,6 +20,10 @@
 //                                  # reported order min(K, order - 1). Default: order - 1 at each order. 0: the load's p^0
 //                                  # part alone (a 2-D SSM: the polar level-set sweep of earlier versions, for comparison);
 //                                  # K > 0: the forced response continued in Omega, with folds (docs/ARCHITECTURE.md)
+//       superharmonic: {k: 3, order_in_eps: 3}   # the superharmonic resonance Omega ~ omega / k (k >= 2) of a 2-D SSM:
+//                                  # omega_range then around 1/k (e.g. [0.33, 0.337]), harmonic 1; the SSM over the load's
+//                                  # phase variables to degree order_in_eps (k..the highest order; default k) in them
+//                                  # (docs/ARCHITECTURE.md, "Beyond O(eps)"); superharmonic.csv, results.json superharmonic
 //     backbone: {points: 60, max_amplitude: 0}   # output amplitude range; 0: where the invariance residual < 1e-2
 //     validation: {frequencies: 3, periods: 10, free_decay: true}   # full-model checks (0 / false: none)
 //       method: auto               # auto | shooting | periods: how a forced steady state is converged from the ROM's
@@ -76,6 +80,8 @@ struct SsmJobConfig {
     double omega_low = 0.9, omega_high = 1.1;
     int points = 2000;
     int nonautonomous_order = -1;  ///< -1: not given (order - 1 at each reported order)
+    int superharmonic = 0;         ///< k >= 2 of ssm.forcing.superharmonic (0: none)
+    int order_in_eps = 0;          ///< its order_in_eps (0: k)
   } forcing;
   struct Backbone {
     int points = 60;

@@ -198,6 +198,8 @@ json run_ssm_job(const SsmJobArguments& args, std::ostream& log) {
     ro.forcing = ssm::StudyForcing{sys.actuators.col(a), cfg.forcing.load, cfg.forcing.eps, cfg.forcing.harmonic,
                                    cfg.forcing.omega_low, cfg.forcing.omega_high, cfg.forcing.points};
     ro.forcing->nonautonomous_order = cfg.forcing.nonautonomous_order;
+    ro.forcing->superharmonic = cfg.forcing.superharmonic;
+    ro.forcing->order_in_eps = cfg.forcing.order_in_eps;
   }
   ro.where = args.config + ": ssm";
   ro.progress = say;
@@ -205,6 +207,11 @@ json run_ssm_job(const SsmJobArguments& args, std::ostream& log) {
   merge(results, rd.to_json());
   if (rd.polar) write_reduced_dynamics_csv(record, rd);
   if (rd.multimode) write_multimode_csv(record, rd);
+  if (rd.superharmonic) {
+    std::vector<std::vector<double>> rows;
+    for (const auto& p : rd.superharmonic->points) rows.push_back({p.omega, p.harmonic, p.amplitude, p.q, p.stable ? 1.0 : 0.0});
+    write_csv(record, "superharmonic.csv", fmt::format("omega_rad_s,harmonic_{},amplitude,q,stable", rd.superharmonic->k), rows);
+  }
   record.write("results.json", results.dump(2) + "\n");
   record.checkpoint("the full-model validation");
 
@@ -238,6 +245,12 @@ json run_ssm_job(const SsmJobArguments& args, std::ostream& log) {
     std::vector<std::vector<double>> rows;
     for (const auto& f : check.forced) rows.push_back({f.omega, f.amplitude_rom, f.amplitude_full, f.relative_error});
     write_csv(record, "validation.csv", "omega_rad_s,amplitude_rom,amplitude_full,relative_error", rows);
+  }
+  if (!check.superharmonic.empty()) {
+    std::vector<std::vector<double>> rows;
+    for (const auto& c : check.superharmonic)
+      rows.push_back({c.omega, c.harmonic_rom, c.harmonic_full, c.relative_error, c.periodicity_defect, c.converged ? 1.0 : 0.0});
+    write_csv(record, "superharmonic_validation.csv", "omega_rad_s,harmonic_rom,harmonic_full,relative_error,periodicity_defect,converged", rows);
   }
   if (check.free_decay) {
     const auto& d = *check.free_decay;

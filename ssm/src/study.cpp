@@ -10,6 +10,7 @@
 #include <ssmkit/ssm/ssm_response.hpp>
 
 #include "study_forced.hpp"
+#include "study_superharmonic.hpp"
 #include "study_multimode.hpp"
 
 #include <fmt/format.h>
@@ -242,6 +243,16 @@ std::vector<ReducedDynamicsStudy::FrcPoint> ReducedDynamicsStudy::top_frc() cons
 
 ReducedDynamicsStudy study_reduced_dynamics(const MechanicalSystem& system, const StudySpectrum& spectrum, const SsmStudy& study,
                                             const ReducedDynamicsOptions& options) {
+  if (options.forcing && options.forcing->superharmonic != 0) {
+    // The superharmonic resonance: the autonomous reduced dynamics as without a load, then the superharmonic model.
+    ReducedDynamicsOptions autonomous = options;
+    autonomous.forcing.reset();
+    ReducedDynamicsStudy r = study_reduced_dynamics(system, spectrum, study, autonomous);
+    const auto t0 = Clock::now();
+    detail::superharmonic_reduced_dynamics(system, study, options, r);
+    r.seconds += seconds_since(t0);
+    return r;
+  }
   const std::string& where = options.where;
   const MechanicalSsm& ssm = study.ssm;
   MechanicalSsmBuilder& builder = *study.builder;
@@ -429,6 +440,7 @@ FullModelCheck check_on_full_model(const MechanicalSystem& system, const SsmStud
   const double w_master = reduced.master_frequency;
   FullModelCheck check;
   const auto t0 = Clock::now();
+  check.superharmonic = detail::superharmonic_steady_states(system, study, reduced, options);
   const std::vector<ReducedDynamicsStudy::FrcPoint> top_frc = reduced.top_frc();
   const bool top_order_reported = std::find(reduced.orders.begin(), reduced.orders.end(), P) != reduced.orders.end();
   if (reduced.polar && reduced.load && top_order_reported && options.frequencies > 0) {

@@ -161,6 +161,28 @@ std::string ReducedDynamicsStudy::to_json() const {
                         {"interpolation_forcing_tail", c.forcing_tail >= 0 ? json(c.forcing_tail) : json(nullptr)},
                         {"interpolation_output_tail", c.output_tail >= 0 ? json(c.output_tail) : json(nullptr)}};
   }
+  if (superharmonic) {
+    const SuperharmonicResponse& s = *superharmonic;
+    json points = json::array();
+    for (const auto& p : s.points)
+      points.push_back({{"omega_rad_s", p.omega}, {"harmonic", p.harmonic}, {"amplitude", p.amplitude}, {"q", p.q}, {"stable", p.stable}});
+    j["superharmonic"] = {{"k", s.k},
+                          {"order_in_eps", s.order_in_eps},
+                          {"order", s.order},
+                          {"peak_omega_rad_s", s.peak_omega},
+                          {"peak_harmonic", s.peak_harmonic},
+                          {"invariance_residual_at_peak", s.residual_at_peak},
+                          {"points", points},
+                          {"omega_nodes", s.statistics.nodes},
+                          {"factorizations", s.statistics.factorizations},
+                          {"seconds_per_omega_node", s.statistics.seconds_per_node},
+                          {"seconds", s.statistics.seconds},
+                          {"sweep_seconds", s.sweep_seconds},
+                          {"interpolation_forcing_tail", s.statistics.forcing_tail},
+                          {"interpolation_output_tail", s.statistics.output_tail},
+                          {"max_backward_error", s.statistics.max_backward_error},
+                          {"continuation", s.message}};
+  }
   if (polar && !bifurcations.empty()) {
     json bif = json::array();
     for (const auto& b : bifurcations)
@@ -234,6 +256,14 @@ std::string FullModelCheck::to_json() const {
   }
   json validation = json::object();
   validation["forced_steady_states"] = forced_checks;
+  if (!superharmonic.empty()) {
+    json sh = json::array();
+    for (const auto& c : superharmonic)
+      sh.push_back({{"omega_rad_s", c.omega}, {"harmonic_rom", c.harmonic_rom}, {"harmonic_full", c.harmonic_full},
+                    {"relative_error", c.relative_error}, {"periodicity_defect", c.periodicity_defect}, {"converged", c.converged},
+                    {"newton_steps", c.newton_steps}, {"seconds", c.seconds}, {"message", c.message}});
+    validation["superharmonic_steady_states"] = sh;
+  }
   if (!output_names.empty()) validation["outputs"] = output_names;
   if (modulated)
     validation["past_hopf"] = {{"omega_rad_s", modulated->omega}, {"hopf_omega_rad_s", modulated->hopf_omega},

@@ -5,6 +5,8 @@
 // model (shooting) to the truncation error the expansion's orders estimate; bad input names its key.
 #include <ssmkit/ssm/superharmonic.hpp>
 
+#include "../cantilever.hpp"
+
 #include <ssmkit/core/error.hpp>
 #include <ssmkit/core/tensor_force.hpp>
 #include <ssmkit/ssm/mechanical_spectrum.hpp>
@@ -21,6 +23,8 @@
 #include <complex>
 #include <cstdio>
 #include <memory>
+#include <span>
+#include <string>
 #include <tuple>
 
 namespace ssmkit::ssm {
@@ -28,6 +32,12 @@ namespace {
 
 using ::testing::HasSubstr;
 using cd = std::complex<double>;
+
+std::string detail_text(std::span<const int> m) {
+  std::string s;
+  for (int a : m) s += std::to_string(a);
+  return s;
+}
 
 // x'' + 2 zeta x' + x + a2 x^2 + a3 x^3 = eps cos(Omega t) on DOF 0 (omega = 1 rad/s), beside an uncoupled
 // linear oscillator at 7.3 rad/s (above every shift of the expansions below) that the load does not touch.
@@ -157,8 +167,9 @@ struct PeakCheck {
 // The ROM's response curve over the range, its peak in harmonic k of the output located on a grid of 7 points
 // (spacing `h`) around the branch's maximum, and the full model's converged orbits (shooting from the ROM's state,
 // defect <= 1e-9) at the same frequencies, located the same way.
-PeakCheck check_peak(Case& c, const SuperharmonicOptions& options, double h) {
-  const SuperharmonicDynamics model = superharmonic_dynamics(c.ssm, *c.builder, c.load, options);
+PeakCheck check_peak(const MechanicalSystem& system, MechanicalSsmBuilder& builder, const MechanicalSsm& ssm, const PeriodicLoad& load,
+                     const SuperharmonicOptions& options, double h, bool full_model = true) {
+  const SuperharmonicDynamics model = superharmonic_dynamics(ssm, builder, load, options);
   const ContinuationBranch branch = superharmonic_sweep(model);
   EXPECT_FALSE(branch.points.empty()) << branch.summary.message;
   const int k = options.ratio;
@@ -171,15 +182,16 @@ PeakCheck check_peak(Case& c, const SuperharmonicOptions& options, double h) {
   const double centre = branch.points[top].mu;
   std::vector<double> omega, rom, full;
   PeakCheck out;
-  FullModelShooting shooting(c.system, c.load);
+  FullModelShooting shooting(system, load);
   Eigen::VectorXd x = branch.points[top].u;
   for (int i = -3; i <= 3; ++i) {
     const double w = centre + i * h;
-    x = fixed_point(model.dynamics(), x, w, c.load.eps);
+    x = fixed_point(model.dynamics(), x, w, load.eps);
     omega.push_back(w);
     rom.push_back(model.harmonic_amplitudes(x, w, k)(0));
+    if (!full_model) continue;
     Eigen::VectorXd x0, v0;
-    model.full_state(*c.builder, x, w, x0, v0);
+    model.full_state(builder, x, w, x0, v0);
     const FullModelOrbit orbit = shooting.orbit(x0, v0, w, 0);
     EXPECT_TRUE(orbit.converged) << "Omega " << w << ": " << orbit.message;
     out.worst_defect = std::max(out.worst_defect, orbit.defect);
@@ -188,7 +200,7 @@ PeakCheck check_peak(Case& c, const SuperharmonicOptions& options, double h) {
     full.push_back(shooting.harmonic_amplitude(z, w, 0, k));
   }
   std::tie(out.rom_omega, out.rom_height) = parabola_peak(omega, rom);
-  std::tie(out.full_omega, out.full_height) = parabola_peak(omega, full);
+  if (full_model) std::tie(out.full_omega, out.full_height) = parabola_peak(omega, full);
   return out;
 }
 
@@ -208,17 +220,17 @@ TEST(Superharmonic, DuffingOneToThreePeakAgreesWithTheFullModel) {
   const double h = 0.0015;  // a fifth of the peak's half-width zeta omega / 3
   Case low(duffing(0, 1.0), 3, 0.18);
   o.eps_order = 3;
-  const PeakCheck p3 = check_peak(low, o, h);
+  const PeakCheck p3 = check_peak(low.system, *low.builder, low.ssm, low.load, o, h, false);
   Case high(duffing(0, 1.0), 5, 0.18);
   o.eps_order = 5;
-  const PeakCheck p5 = check_peak(high, o, h);
+  const PeakCheck p5 = check_peak(high.system, *high.builder, high.ssm, high.load, o, h);
   std::printf("1:3 Duffing peak: full model Omega %.6f height %.6e (defect <= %.1e); O(3, eps^3) Omega %.6f height %.6e; "
               "O(5, eps^5) Omega %.6f height %.6e\n",
               p5.full_omega, p5.full_height, p5.worst_defect, p3.rom_omega, p3.rom_height, p5.rom_omega, p5.rom_height);
   EXPECT_LT(p5.worst_defect, 1e-8);
   EXPECT_GT(p5.full_omega, 1.0 / 3 + 0.005);  // clearly shifted by the nonlinearity
-  EXPECT_LT(p5.height_error(), p3.height_error());
-  EXPECT_LT(p5.omega_error(), p3.omega_error());
+  EXPECT_LT(p5.height_error(), std::abs(p3.rom_height - p5.full_height) / p5.full_height);
+  EXPECT_LT(p5.omega_error(), std::abs(p3.rom_omega - p5.full_omega));
   // The higher model's error within the lower one's error estimate (the difference of the two models).
   EXPECT_LT(std::abs(p5.rom_height - p5.full_height), std::abs(p3.rom_height - p5.rom_height));
   EXPECT_LT(p5.omega_error(), std::abs(p3.rom_omega - p5.rom_omega));
@@ -244,6 +256,81 @@ TEST(Superharmonic, BadInputNamesTheKey) {
   o.omega_high = 0.52;
   EXPECT_THAT([&] { (void)superharmonic_dynamics(c.ssm, *c.builder, c.load, o); },
               ::testing::ThrowsMessage<Error>(HasSubstr("omega_range")));
+}
+
+TEST(Superharmonic, DuffingOneToTwoPeakAgreesWithTheFullModel) {
+  // x'' + 0.04 x' + x + 0.3 x^2 + x^3 = 0.12 cos(Omega t) near omega / 2: the quadratic force drives the master at
+  // 2 Omega with the square of the linear response (amplitude 0.16): the eps^2 term u^2 of R. Tolerances as for 1:3.
+  SuperharmonicOptions o;
+  o.omega_low = 0.47;
+  o.omega_high = 0.53;
+  o.omega_reference = 0.5;
+  o.ratio = 2;
+  const double h = 0.002;  // a fifth of the half-width zeta omega / 2
+  Case low(duffing(0.3, 1.0), 3, 0.12);
+  o.eps_order = 3;
+  const PeakCheck p3 = check_peak(low.system, *low.builder, low.ssm, low.load, o, h, false);
+  Case high(duffing(0.3, 1.0), 5, 0.12);
+  o.eps_order = 5;
+  const PeakCheck p5 = check_peak(high.system, *high.builder, high.ssm, high.load, o, h);
+  std::printf("1:2 Duffing peak: full model Omega %.6f height %.6e (defect <= %.1e); O(3, eps^3) Omega %.6f height %.6e; "
+              "O(5, eps^5) Omega %.6f height %.6e\n",
+              p5.full_omega, p5.full_height, p5.worst_defect, p3.rom_omega, p3.rom_height, p5.rom_omega, p5.rom_height);
+  EXPECT_LT(p5.worst_defect, 1e-8);
+  EXPECT_LT(p5.height_error(), std::abs(p3.rom_height - p5.full_height) / p5.full_height);
+  EXPECT_LT(p5.omega_error(), std::abs(p3.rom_omega - p5.full_omega));
+  EXPECT_LT(std::abs(p5.rom_height - p5.full_height), std::abs(p3.rom_height - p5.rom_height));
+  EXPECT_LT(p5.omega_error(), std::abs(p3.rom_omega - p5.rom_omega));
+}
+
+// The SSMTool beam (10 elements, 30 DOF; omega_1 = 5.16806 rad/s, zeta_1 = 3.7e-4) under eps = 0.025 x the uniform
+// unit load near omega_1 / 3: the linear response there has a tip amplitude of 0.6 mm (0.6 h), the drive
+// eps^3 u^3 raises a harmonic-3 peak whose position is moved by the eps^2 term q u conj(u) (17.7 eps^2 rad/s on the
+// master's frequency: 0.2 % of omega_1 / 3, ~6 half-widths of the peak), and its height is set by the backbone
+// term |q|^2 q too: clearly nonlinear. Quadratic terms give no 1:2 resonance here: by the beam's symmetry
+// (w -> -w) the transverse master has no even harmonics, and the u^2 coefficient of R is rounding (1e-23 against
+// 0.08 of u^3 per eps^3), which the test checks. Tolerances as for the Duffing oscillator (orders 3 and 5).
+TEST(Superharmonic, BeamOneToThreePeakAgreesWithTheFullModel) {
+  fem::FemModel model = fixtures::cantilever(10);
+  MechanicalSpectrumOptions so;
+  so.count = 4;
+  so.rayleigh = model.system.rayleigh;
+  const MechanicalSpectrum spectrum = mechanical_spectrum(model.system, so);
+  const double w1 = std::abs(spectrum.eigenvalues(0).imag());
+  const PeriodicLoad load = PeriodicLoad::cosine(model.system.actuators.col(0), 0.025);
+  SuperharmonicOptions o;
+  o.omega_low = w1 / 3 * 0.995;
+  o.omega_high = w1 / 3 * 1.01;
+  o.omega_reference = w1 / 3;
+  o.ratio = 3;
+  const double h = 0.2 * std::abs(spectrum.eigenvalues(0).real()) / 3;  // a fifth of the peak's half-width
+  PeakCheck p[2];
+  for (const int order : {3, 5}) {
+    MechanicalSsmOptions mo;
+    mo.order = order;
+    mo.threads = 1;
+    MechanicalSsmBuilder builder(model.system, spectrum, eigenvalues_of_modes(spectrum, {0}), mo);
+    const MechanicalSsm ssm = builder.compute();
+    o.eps_order = 3;
+    p[order == 5] = check_peak(model.system, builder, ssm, load, o, h, order == 5);
+    if (order == 5) {
+      SuperharmonicOptions o2 = o;
+      o2.ratio = 2;
+      o2.omega_low = w1 / 2 * 0.99;
+      o2.omega_high = w1 / 2 * 1.01;
+      o2.omega_reference = w1 / 2;
+      const SuperharmonicDynamics m2 = superharmonic_dynamics(ssm, builder, load, o2);
+      for (const ForcingMonomial& f : m2.dynamics().form().forcing)
+        if (f.exponents[0] == 0 && f.exponents[1] == 0 && f.harmonic == 2) EXPECT_LT(std::abs(f.coefficient.value(w1 / 2)), 1e-15);
+    }
+  }
+  std::printf("1:3 beam peak (tip w, harmonic 3): full model Omega %.7f height %.6e m (defect <= %.1e); O(3) Omega %.7f height %.6e; "
+              "O(5) Omega %.7f height %.6e; omega_1 / 3 = %.7f\n",
+              p[1].full_omega, p[1].full_height, p[1].worst_defect, p[0].rom_omega, p[0].rom_height, p[1].rom_omega, p[1].rom_height, w1 / 3);
+  EXPECT_LT(p[1].worst_defect, 1e-7);
+  EXPECT_GT(p[1].full_omega - w1 / 3, 3 * h * 5);  // shifted by more than 3 half-widths
+  EXPECT_LT(p[1].height_error(), std::abs(p[0].rom_height - p[1].full_height) / p[1].full_height);
+  EXPECT_LT(p[1].omega_error(), std::abs(p[0].rom_omega - p[1].full_omega));
 }
 
 }  // namespace

@@ -20,6 +20,7 @@
 #include <ssmkit/core/sparse_factorization.hpp>
 #include <ssmkit/ssm/mechanical_spectrum.hpp>
 #include <ssmkit/ssm/forced_dynamics.hpp>
+#include <ssmkit/ssm/superharmonic.hpp>
 #include <ssmkit/ssm/mechanical_ssm.hpp>
 #include <ssmkit/ssm/polar_dynamics.hpp>
 
@@ -111,6 +112,10 @@ struct StudyForcing {
   /// (the highest reported order) - 1. K > 0 costs (number of multi-indices of order <= K) factorisations per
   /// node (a 2-D SSM: (K + 1)(K + 2) / 2), and the forced response is then continued in Omega (forced_dynamics.hpp).
   int nonautonomous_order = -1;
+  /// k >= 2: the superharmonic resonance Omega ~ omega / k of a 2-D normal-form SSM (superharmonic.hpp; omega_range
+  /// then multiples of the master frequency near 1 / k, the load's harmonic 1); 0: the load's own resonance.
+  int superharmonic = 0;
+  int order_in_eps = 0;             ///< the superharmonic phase expansion's degree in the load, k..the SSM's order (0: k)
 };
 
 struct ReducedDynamicsOptions {
@@ -231,6 +236,26 @@ struct ReducedDynamicsStudy {
     bool level_set = false;  ///< the p^0 polar level-set sweep (a 2-D SSM at nonautonomous order 0), else continuation in Omega
   };
   std::optional<ForcedPartCost> forced_cost;
+  /// The superharmonic resonance (StudyForcing::superharmonic; superharmonic.hpp) at the SSM's order.
+  struct SuperharmonicPoint {
+    double omega = 0;            ///< rad/s
+    double harmonic = 0;         ///< |y_k|: harmonic k of the output row
+    double amplitude = 0;        ///< max_t |y(t)| of the output row
+    double q = 0;                ///< |w|: the master's normal-form amplitude
+    bool stable = false;
+    Eigen::VectorXd state;       ///< the rotated model's fixed point (Re w, Im w)
+  };
+  struct SuperharmonicResponse {
+    int k = 0, order_in_eps = 0, order = 0;
+    std::vector<SuperharmonicPoint> points;   ///< the response curve by continuation in Omega
+    double peak_omega = 0, peak_harmonic = 0; ///< the largest |y_k| on the curve
+    double residual_at_peak = 0;              ///< the autonomous SSM's invariance residual at the peak's |q| (its domain)
+    SuperharmonicStatistics statistics;
+    double sweep_seconds = 0;
+    std::string message;                      ///< the continuation's outcome
+    std::shared_ptr<const SuperharmonicDynamics> model;
+  };
+  std::optional<SuperharmonicResponse> superharmonic;
   int order = 0;                    ///< the SSM's (highest) order
   std::vector<ReducedMonomial> reduced_dynamics;  ///< every nonzero coefficient of R, by multi-index then row
   std::vector<MasterRatio> inner_resonances;      ///< of the master modes (master_ratios)
@@ -348,7 +373,16 @@ struct FullModelCheck {
     double seconds = 0;
     bool integrator_success = false;
   };
+  /// A converged full-model orbit near the superharmonic peak: harmonic k of the output row against the ROM's.
+  struct SuperharmonicSteadyState {
+    double omega = 0, harmonic_rom = 0, harmonic_full = 0, relative_error = 0;
+    double periodicity_defect = 0, seconds = 0;
+    int newton_steps = 0;
+    bool converged = false;
+    std::string message;
+  };
   std::vector<ForcedSteadyState> forced;
+  std::vector<SuperharmonicSteadyState> superharmonic;
   std::vector<MultiSteadyState> multi_forced;
   std::optional<ModulatedResponse> modulated;
   std::vector<std::string> output_names;  ///< multimode: the rows of the amplitudes above

@@ -52,6 +52,7 @@ class SuperharmonicDynamics {
   [[nodiscard]] int ratio() const { return ratio_; }
   [[nodiscard]] int eps_order() const { return eps_order_; }
   [[nodiscard]] double eps() const { return load_.eps; }
+  [[nodiscard]] const PeriodicLoad& load() const { return load_; }
   [[nodiscard]] double omega_low() const { return lo_; }
   [[nodiscard]] double omega_high() const { return hi_; }
   [[nodiscard]] double omega_reference() const { return reference_; }
