@@ -95,7 +95,10 @@ std::vector<FullModelCheck::SuperharmonicSteadyState> superharmonic_steady_state
       if (best != top && std::find(chosen.begin(), chosen.end(), best) == chosen.end()) chosen.push_back(best);
     }
   std::sort(chosen.begin(), chosen.end());
-  FullModelShooting shooting(system, model.load());
+  // Newton's steps by GMRES, as the study's other forced checks (shooting.hpp: its cost is the slow modes, not N).
+  ShootingOptions so;
+  so.solver = ShootingSolver::krylov;
+  FullModelShooting shooting(system, model.load(), so);
   const int row = reduced.output_row;
   for (const std::size_t i : chosen) {
     if (options.checkpoint) options.checkpoint(fmt::format("superharmonic full-model orbit at Omega = {:.7g} rad/s", pts[i].omega));

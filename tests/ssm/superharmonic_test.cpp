@@ -182,7 +182,9 @@ PeakCheck check_peak(const MechanicalSystem& system, MechanicalSsmBuilder& build
   const double centre = branch.points[top].mu;
   std::vector<double> omega, rom, full;
   PeakCheck out;
-  FullModelShooting shooting(system, load);
+  ShootingOptions so;
+  so.solver = system.dof() > 4 ? ShootingSolver::krylov : ShootingSolver::dense;  // the study's choice past a few DOF
+  FullModelShooting shooting(system, load, so);
   Eigen::VectorXd x = branch.points[top].u;
   for (int i = -3; i <= 3; ++i) {
     const double w = centre + i * h;
