@@ -189,6 +189,8 @@ json run_ssm_job(const SsmJobArguments& args, std::ostream& log) {
     sf.points = f.points;
     sf.nonautonomous_order = f.nonautonomous_order;
     sf.output_harmonics = f.output_harmonics;
+    sf.superharmonic = f.superharmonic;
+    sf.order_in_eps = f.order_in_eps;
     const std::vector<ssm::LoadHarmonic> harmonics = !f.harmonics.empty() ? f.harmonics : std::vector<ssm::LoadHarmonic>{{f.harmonic, 1.0, 0.0}};
     if (f.type == "base") {
       const fem::FemModel* mesh = model.mesh_model();
@@ -263,6 +265,11 @@ json run_ssm_job(const SsmJobArguments& args, std::ostream& log) {
   merge(results, rd.to_json());
   if (rd.polar) write_reduced_dynamics_csv(record, rd, sys.output_names);
   if (rd.multimode) write_multimode_csv(record, rd);
+  if (rd.superharmonic) {
+    std::vector<std::vector<double>> rows;
+    for (const auto& p : rd.superharmonic->points) rows.push_back({p.omega, p.harmonic, p.amplitude, p.q, p.stable ? 1.0 : 0.0});
+    write_csv(record, "superharmonic.csv", fmt::format("omega_rad_s,harmonic_{},amplitude,q,stable", rd.superharmonic->k), rows);
+  }
   record.write("results.json", results.dump(2) + "\n");
   if (parametric) {
     record.checkpoint("the parametric resonance");
@@ -311,6 +318,12 @@ json run_ssm_job(const SsmJobArguments& args, std::ostream& log) {
                                                h < f.harmonics_full.size() ? std::abs(f.harmonics_full(h)) : std::nan("")});
     }
     write_csv(record, "validation.csv", header, rows);
+  }
+  if (!check.superharmonic.empty()) {
+    std::vector<std::vector<double>> rows;
+    for (const auto& c : check.superharmonic)
+      rows.push_back({c.omega, c.harmonic_rom, c.harmonic_full, c.relative_error, c.periodicity_defect, c.converged ? 1.0 : 0.0});
+    write_csv(record, "superharmonic_validation.csv", "omega_rad_s,harmonic_rom,harmonic_full,relative_error,periodicity_defect,converged", rows);
   }
   if (check.free_decay) {
     const auto& d = *check.free_decay;
