@@ -99,8 +99,8 @@ struct BenchCase {
   std::string anchor;     // a key of "cases" in one of data/anchors/*.json
   bool control = false;   // the control job (design on both ROMs, full-model checks) instead of the SSM stages
   int cross_cells = 0;    // solid: cells across the section, in y and in z (data/configs/morfe-beam-h27.yaml)
-  std::string config;     // a file of data/configs/; empty: the model's (case_config_file)
-  std::vector<std::string> overrides;  // applied after the size's, as --set would
+  std::string config = {};  // a file of data/configs/; empty: the model's (case_config_file)
+  std::vector<std::string> overrides = {};  // applied after the size's, as --set would
 };
 
 // About 10^3, 10^4, 10^5 DOF beams (3 DOF per node) and 10^3, 10^4, 6x10^4, 10^5 DOF plates

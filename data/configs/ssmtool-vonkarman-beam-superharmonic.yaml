@@ -4,7 +4,9 @@
 # first mode at 3 Omega (the eps^3 term of R), and the eps^2 term q u conj(u) moves the peak by ~0.2 % (several
 # half-widths of the peak, zeta_1 = 3.7e-4): clearly nonlinear, while the tip's superharmonic stays well inside the
 # SSM's trusted domain (the run prints the invariance residual at the peak). The SSM is expanded over the load's phase
-# variables u = eps e^{i Omega t}, conj u to degree order_in_eps (docs/ARCHITECTURE.md, "Beyond O(eps)").
+# variables u = eps e^{i Omega t}, conj u to degree order_in_eps (docs/ARCHITECTURE.md, "Beyond O(eps)"): degree 5,
+# because the eps^4 terms (q u^2 conj(u)^2, ...) still move the peak: at the peak the harmonic is 1.2e-4 off a converged
+# full-model orbit with degree 5 and 5.9e-3 with degree 3 (tests/apps/ssm_superharmonic.sh checks that it falls).
 #
 # Run:  ./ssmkit ssm data/configs/ssmtool-vonkarman-beam-superharmonic.yaml --out out/beam-superharmonic
 # Writes superharmonic.csv (Omega, harmonic 3 of tip_w, max |tip_w|, |q|, stability), superharmonic_validation.csv
@@ -29,5 +31,5 @@ ssm:
     eps: 0.025
     harmonic: 1
     omega_range: [0.3317, 0.3367]
-    superharmonic: {k: 3, order_in_eps: 3}
+    superharmonic: {k: 3, order_in_eps: 5}
   validation: {frequencies: 3, free_decay: false}
