@@ -6,10 +6,14 @@
 #include <ssmkit/core/error.hpp>
 
 #include <Eigen/Core>
+#include <pybind11/complex.h>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
+#include <algorithm>
+#include <complex>
 #include <cstddef>
+#include <limits>
 #include <string>
 #include <utility>
 #include <vector>
@@ -53,6 +57,27 @@ py::array_t<double> matrix_column(const std::vector<Row>& rows, Field field, Eig
     const Eigen::VectorXd& v = field(rows[i]);
     require(v.size() == length, name + " row " + std::to_string(i), v.size(), "values for " + std::to_string(length) + " columns");
     for (Eigen::Index k = 0; k < length; ++k) out(static_cast<py::ssize_t>(i), k) = v(k);
+  }
+  return a;
+}
+
+/// A complex matrix field of every row (outputs x harmonics) as a rows x outputs x harmonics array (a copy), each
+/// row's matrix at the front of its slice; NaN where a row holds fewer (a row without any: the whole slice NaN).
+template <class Row, class Field>
+py::array_t<std::complex<double>> complex_matrix_column(const std::vector<Row>& rows, Field field) {
+  Eigen::Index n_rows = 0, n_cols = 0;
+  for (const Row& r : rows) {
+    n_rows = std::max(n_rows, field(r).rows());
+    n_cols = std::max(n_cols, field(r).cols());
+  }
+  py::array_t<std::complex<double>> a({static_cast<py::ssize_t>(rows.size()), static_cast<py::ssize_t>(n_rows), static_cast<py::ssize_t>(n_cols)});
+  auto out = a.mutable_unchecked<3>();
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const Eigen::MatrixXcd& C = field(rows[i]);
+    for (Eigen::Index r = 0; r < n_rows; ++r)
+      for (Eigen::Index k = 0; k < n_cols; ++k)
+        out(static_cast<py::ssize_t>(i), r, k) = r < C.rows() && k < C.cols() ? C(r, k) : std::complex<double>(nan, nan);
   }
   return a;
 }

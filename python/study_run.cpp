@@ -94,6 +94,8 @@ py::dict frc_table(const Reduced& rd) {
     t["modal_amplitudes"] = matrix_column(f, [](const auto& p) -> const Eigen::VectorXd& { return p.modal; }, pairs, "frc modal");
     t["states"] = matrix_column(f, [](const auto& p) -> const Eigen::VectorXd& { return p.state; }, 2 * pairs, "frc states");
     t["decay"] = column(f, [](const auto& p) { return p.decay; });
+    if (std::any_of(f.begin(), f.end(), [](const auto& p) { return p.harmonics.size() > 0; }))
+      t["harmonics"] = complex_matrix_column(f, [](const auto& p) -> const Eigen::MatrixXcd& { return p.harmonics; });
     return t;
   }
   const auto& f = rd.frc;
@@ -104,6 +106,8 @@ py::dict frc_table(const Reduced& rd) {
   t["branch"] = column(f, [](const auto& p) { return p.branch; });
   t["rho"] = column(f, [](const auto& p) { return p.rho; });
   t["trusted"] = column(f, [](const auto& p) { return p.trusted; });
+  if (std::any_of(f.begin(), f.end(), [](const auto& p) { return p.harmonics.size() > 0; }))
+    t["harmonics"] = complex_matrix_column(f, [](const auto& p) -> const Eigen::MatrixXcd& { return p.harmonics; });
   return t;
 }
 

@@ -501,12 +501,7 @@ json run_case(const BenchCase& c, int threads, double budget_mb, const std::stri
     ro.orders = {c.order};
     ro.backbone_max_amplitude = h;
     ro.backbone_points = 60;
-    if (sc.forcing.enabled) {
-      const int a = cli::index_of_name(sys.actuator_names, sc.forcing.load, "ssmkit bench: ssm.forcing.load", "an actuator");
-      ro.forcing = ssm::StudyForcing{sys.actuators.col(a), sc.forcing.load, sc.forcing.eps, sc.forcing.harmonic,
-                                     sc.forcing.omega_low, sc.forcing.omega_high, sc.forcing.points};
-      ro.forcing->nonautonomous_order = sc.forcing.nonautonomous_order;
-    }
+    ro.forcing = cli::study_forcing(sc, sys, &model, "ssmkit bench: " + c.name);
     ro.where = "ssmkit bench: " + c.name;
     const ssm::ReducedDynamicsStudy rd = ssm::study_reduced_dynamics(sys, study_spectrum, study, ro);
     stages["reduced_dynamics_s"] = rd.seconds;

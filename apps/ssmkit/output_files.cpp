@@ -2,6 +2,8 @@
 
 #include <ssmkit/core/error.hpp>
 
+#include <fmt/format.h>
+
 #include <atomic>
 #include <cerrno>
 #include <csignal>
@@ -155,6 +157,16 @@ void OutputRecord::write(const std::string& name, const std::function<void(std::
 void OutputRecord::write_via_temporary(const std::string& name, const std::function<void(const fs::path&)>& write) {
   write_file_via_temporary(folder_ / name, write);
   add(name);
+}
+
+void OutputRecord::write_csv(const std::string& name, const std::string& header, const std::vector<std::vector<double>>& rows) {
+  write(name, [&](std::ostream& out) {
+    out << header << '\n';
+    for (const auto& r : rows) {
+      for (std::size_t i = 0; i < r.size(); ++i) out << (i ? "," : "") << fmt::format("{:.12g}", r[i]);
+      out << '\n';
+    }
+  });
 }
 
 void OutputRecord::add(const std::string& name) {

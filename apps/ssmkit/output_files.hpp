@@ -63,6 +63,8 @@ class OutputRecord {
   void write(const std::string& name, std::string_view content);
   void write(const std::string& name, const std::function<void(std::ostream&)>& write);
   void write_via_temporary(const std::string& name, const std::function<void(const std::filesystem::path&)>& write);
+  /// folder / name as a CSV table: the header line, then each row's values (12 significant digits), comma-separated.
+  void write_csv(const std::string& name, const std::string& header, const std::vector<std::vector<double>>& rows);
   /// Records a file finished by someone else (e.g. a plot script).
   void add(const std::string& name);
   const std::vector<std::string>& files() const { return files_; }

@@ -1,5 +1,7 @@
 #include "ssm_config.hpp"
 
+#include "ssm_setup.hpp"
+
 #include <ssmkit/core/error.hpp>
 
 #include <yaml-cpp/yaml.h>
@@ -235,6 +237,42 @@ int SsmJobConfig::max_order() const { return *std::max_element(orders.begin(), o
 
 SsmJobConfig parse_ssm_config(const fem::ConfigTree& config) {
   return fem::read_config(config, [&] { return read(config); });
+}
+
+std::optional<ssm::StudyForcing> study_forcing(const SsmJobConfig& config, const MechanicalSystem& system, const fem::FemModel* mesh,
+                                               const std::string& config_path) {
+  const SsmJobConfig::Forcing& f = config.forcing;
+  if (!f.enabled || f.type == "parametric") return std::nullopt;
+  ssm::StudyForcing sf;
+  sf.eps = f.eps;
+  sf.harmonic = f.harmonic;
+  sf.omega_low = f.omega_low;
+  sf.omega_high = f.omega_high;
+  sf.points = f.points;
+  sf.nonautonomous_order = f.nonautonomous_order;
+  sf.output_harmonics = f.output_harmonics;
+  sf.superharmonic = f.superharmonic;
+  sf.order_in_eps = f.order_in_eps;
+  const std::vector<ssm::LoadHarmonic> harmonics = !f.harmonics.empty() ? f.harmonics : std::vector<ssm::LoadHarmonic>{{f.harmonic, 1.0, 0.0}};
+  if (f.type == "base") {
+    require(mesh != nullptr, config_path + ": ssm.forcing.type", "base",
+            "a model built from the config (a user's model has no mesh to translate: give the inertial load -M r as a load)");
+    const fem::BaseTranslation r = fem::base_translation(*mesh, f.base.direction, config_path + ": ssm.forcing.base.direction");
+    sf.eps = f.base.acceleration;
+    sf.base = ssm::StudyBase{r.field, r.inertia, harmonics, f.base.direction, f.base.absolute};
+  } else if (!f.loads.empty()) {
+    for (std::size_t i = 0; i < f.loads.size(); ++i) {
+      const int a = index_of_name(system.actuator_names, f.loads[i].load, config_path + ": ssm.forcing.loads[" + std::to_string(i) + "].load",
+                                  "an actuator");
+      sf.loads.push_back({system.actuators.col(a), f.loads[i].load, f.loads[i].harmonics});
+    }
+  } else {
+    const int a = index_of_name(system.actuator_names, f.load, config_path + ": ssm.forcing.load", "an actuator");
+    sf.shape = system.actuators.col(a);
+    sf.name = f.load;
+    if (!f.harmonics.empty()) sf.loads.push_back({sf.shape, f.load, f.harmonics});
+  }
+  return sf;
 }
 
 }  // namespace ssmkit::cli

@@ -60,9 +60,11 @@
 
 #include <ssmkit/core/sparse_factorization.hpp>
 #include <ssmkit/fem/config_reader.hpp>
+#include <ssmkit/fem/model.hpp>
 #include <ssmkit/ssm/ssm_expansion.hpp>
 #include <ssmkit/ssm/study.hpp>
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -136,5 +138,12 @@ struct SsmJobConfig {
 /// Reads the `ssm` and `solver` sections of a config (fem/config_reader.hpp: read once, overrides
 /// applied); a missing section gives the defaults.
 SsmJobConfig parse_ssm_config(const fem::ConfigTree& config);
+
+/// The study's forcing of ssm.forcing (empty without one, and with type parametric: ssm_parametric.hpp runs that):
+/// loads by actuator name, a base translation on `mesh` (null: a user's model, which has none). Throws ssmkit::Error
+/// naming `config_path`: ssm.forcing.KEY for an unknown actuator, a base without a mesh or a direction constrained
+/// everywhere; before any computation.
+std::optional<ssm::StudyForcing> study_forcing(const SsmJobConfig& config, const MechanicalSystem& system, const fem::FemModel* mesh,
+                                               const std::string& config_path);
 
 }  // namespace ssmkit::cli

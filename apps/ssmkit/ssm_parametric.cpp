@@ -13,20 +13,6 @@
 
 namespace ssmkit::cli {
 
-namespace {
-
-void write_rows(OutputRecord& record, const std::string& name, const std::string& header, const std::vector<std::vector<double>>& rows) {
-  record.write(name, [&](std::ostream& out) {
-    out << header << '\n';
-    for (const auto& r : rows) {
-      for (std::size_t i = 0; i < r.size(); ++i) out << (i ? "," : "") << fmt::format("{:.12g}", r[i]);
-      out << '\n';
-    }
-  });
-}
-
-}  // namespace
-
 Eigen::SparseMatrix<double> parametric_stiffness(const SsmJobConfig& config, const MechanicalSystem& system, const std::string& config_path) {
   const auto& p = config.forcing.parametric;
   const std::string key = config_path + ": ssm.forcing.parametric";
@@ -68,11 +54,11 @@ void run_parametric_stage(const SsmJobConfig& config, const std::string& config_
   merge(results, ps.to_json());
   std::vector<std::vector<double>> tongue, branches, validation;
   for (std::size_t k = 0; k < ps.tongue.size(); ++k) tongue.push_back({ps.tongue[k].omega, ps.tongue[k].eps, ps.tongue_leading_order[k]});
-  write_rows(record, "parametric_tongue.csv", "omega_rad_s,eps_boundary,eps_boundary_leading_order", tongue);
+  record.write_csv("parametric_tongue.csv", "omega_rad_s,eps_boundary,eps_boundary_leading_order", tongue);
   for (const auto& b : ps.branches)
     branches.push_back({static_cast<double>(b.order), static_cast<double>(b.branch), b.omega, b.amplitude, b.rho, b.stable ? 1.0 : 0.0,
                         b.trivial ? 1.0 : 0.0});
-  write_rows(record, "parametric_branches.csv", "order,branch,omega_rad_s,amplitude,rho,stable,trivial", branches);
+  record.write_csv("parametric_branches.csv", "order,branch,omega_rad_s,amplitude,rho,stable,trivial", branches);
   if (!ps.orbit_checks.empty()) {
     std::string header = "omega_rad_s,stable_rom,stable_full,amplitude_full,periodicity_defect";
     for (int order : ps.orders) header += fmt::format(",amplitude_rom_o{},relative_error_o{}", order, order);
@@ -81,7 +67,7 @@ void run_parametric_stage(const SsmJobConfig& config, const std::string& config_
       for (std::size_t k = 0; k < c.amplitude_rom.size(); ++k) r.insert(r.end(), {c.amplitude_rom[k], c.relative_error[k]});
       validation.push_back(std::move(r));
     }
-    write_rows(record, "parametric_validation.csv", header, validation);
+    record.write_csv("parametric_validation.csv", header, validation);
   }
   for (const auto& t : ps.trivial_checks)
     say(fmt::format("parametric: trivial response at Omega = {:.6g} rad/s: exponent ROM {:.4e} 1/s, full model {:.4e} 1/s ({})", t.omega,

@@ -323,7 +323,9 @@ class Study:
     frc = _forward("_run", "frc",
                    """The forced response. 2-D SSM: order, omega_rad_s, amplitude, stable, branch, rho, trusted.
         2m-D: order, omega_rad_s, amplitude (at the study's output), stable, branch, amplitudes (points x
-        outputs), master_amplitudes, modal_amplitudes (points x pairs), states (points x 2m), decay.""")
+        outputs), master_amplitudes, modal_amplitudes (points x pairs), states (points x 2m), decay. Both, on the
+        continuation paths: harmonics (points x outputs x (H + 1), complex: y_r(t) = Re sum_h C[r, h] e^{i h Omega t},
+        C[r, 0] the mean; NaN for a point without them, the level-set sweep's).""")
     bifurcations = _forward("_run", "bifurcations",
                             """Folds, Hopf and branch points of a 2m-D SSM's forced response: type (list), order,
         branch, segment, omega_rad_s, amplitude, frequency_rad_s (Hopf: the modulation's; else 0).""")

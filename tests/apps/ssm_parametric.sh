@@ -39,7 +39,7 @@ config="$root/data/configs/vonkarman-beam-parametric.yaml"
 fails "ssm.forcing.omega_range = [0.45, 0.55]: a range around 1 (multiples of 2 omega" "$config" --set 'ssm.forcing.omega_range=[0.45,0.55]'
 # The kinds of forcing exclude each other's keys (the config reader, before any computation).
 fails "type parametric without loads, harmonics or output_harmonics" "$config" --set 'ssm.forcing.harmonics=[{k: 1, cos: 1}]'
-fails "ssm.forcing.parametric: type parametric (set ssm.forcing.type: parametric)" "$config" --set ssm.forcing.type=load
+fails "ssm.forcing.parametric = {axial_load: tip_axial}: type parametric (set ssm.forcing.type: parametric)" "$config" --set ssm.forcing.type=load
 test ! -e "$work/bad/results.json" || ! grep -q '"parametric"' "$work/bad/results.json"
 
 "$cli" ssm "$config" "${small[@]}" --out "$work/run" 2> "$work/run.log"

@@ -61,7 +61,15 @@ def test_tables_hold_the_tools_values(case):
             backbone_keys = ["amplitude", "frequency_rad_s", "damping", "rho"]
             frc_keys = ["omega_rad_s", "amplitude", "stable", "branch", "rho", "trusted"]
         compare(cli["backbone_by_order"][str(o)], rows(study.backbone, backbone_keys, o), f"{name}.backbone[{o}]")
-        compare(cli["frc_by_order"][str(o)], rows(study.frc, frc_keys, o), f"{name}.frc[{o}]")
+        expected = cli["frc_by_order"][str(o)]
+        got = rows(study.frc, frc_keys, o)
+        if "harmonics" in study.frc:
+            # The output harmonics (continuation paths): results.json's {re, im} per output row and their moduli.
+            for g, h in zip(got, study.frc["harmonics"][np.asarray(study.frc["order"]) == o]):
+                if not np.isnan(h).all():
+                    g["harmonics"] = [[{"re": c.real, "im": c.imag} for c in row] for row in h.tolist()]
+                    g["harmonic_amplitudes"] = np.abs(h).tolist()
+        compare(expected, got, f"{name}.frc[{o}]")
     assert len(study.frc["omega_rad_s"]) > 100  # every order's whole response, not a sample
     if study.multimode:
         assert study.output_names == cli["frc_outputs"]
