@@ -446,6 +446,13 @@ ForcedDynamics ForcedDynamics::truncated(int order, int nonautonomous_order) con
   return out;
 }
 
+ForcedDynamics ForcedDynamics::with_eps(double eps) const {
+  require(std::isfinite(eps) && eps >= 0, "ForcedDynamics::with_eps: eps", eps, "finite, >= 0");
+  ForcedDynamics out = *this;
+  out.load_.eps = eps;
+  return out;
+}
+
 double ForcedDynamics::linear_scale() const {
   const int m = modes();
   std::vector<cd> lambda(static_cast<std::size_t>(m), cd(0));

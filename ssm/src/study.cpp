@@ -9,6 +9,7 @@
 #include <ssmkit/ssm/shooting.hpp>
 #include <ssmkit/ssm/ssm_response.hpp>
 
+#include "study_amplitude.hpp"
 #include "study_forced.hpp"
 #include "study_harmonics.hpp"
 #include "study_multimode.hpp"
@@ -266,6 +267,7 @@ ReducedDynamicsStudy study_reduced_dynamics(const MechanicalSystem& system, cons
     require(f.omega_low > 0 && f.omega_high > f.omega_low, where + ".forcing.omega_range", f.omega_low,
             "0 < low < high (multiples of the first master's frequency)");
     require(f.interpolation_nodes >= 2, where + ".forcing.interpolation_nodes", f.interpolation_nodes, ">= 2");
+    detail::validate_amplitude_curves(f, where + ".forcing");
     const int top = *std::max_element(r.orders.begin(), r.orders.end());
     require(f.nonautonomous_order >= -1 && f.nonautonomous_order <= top - 1, where + ".forcing.nonautonomous_order", f.nonautonomous_order,
             "0.." + std::to_string(top - 1) + " (below the highest reported order " + std::to_string(top) +
@@ -332,6 +334,10 @@ ReducedDynamicsStudy study_reduced_dynamics(const MechanicalSystem& system, cons
   // Nonautonomous order 0: the polar level-set sweep of the p^0 forcing (the forced response of earlier
   // versions, kept for comparison); otherwise the O(eps) part to order K continued in Omega (study_forced.hpp).
   const bool level_set = options.forcing && options.forcing->nonautonomous_order == 0;
+  require(!level_set || options.forcing->amplitude_curves.empty(), where + ".forcing.amplitude_curves",
+          std::to_string(level_set ? options.forcing->amplitude_curves.size() : 0) + " curve(s)",
+          "nonautonomous_order > 0 (or omitted) for a 2-D SSM: the curves continue the rotated model, which the level-set "
+          "sweep of nonautonomous_order 0 does not build");
   double lo = 0, hi = 0;
   if (options.forcing) {
     const StudyForcing& f = *options.forcing;

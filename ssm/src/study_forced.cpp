@@ -1,6 +1,7 @@
 // The study's forced response from ForcedDynamics and the full model's converged steady states
 // (study_forced.hpp).
 #include "study_forced.hpp"
+#include "study_amplitude.hpp"
 #include "study_harmonics.hpp"
 
 #include <ssmkit/core/error.hpp>
@@ -176,6 +177,7 @@ void polar_forced_response(const SsmStudy& study, const ReducedDynamicsOptions& 
                                       model.nonautonomous_order(), sweep.branches.size(), points, folds,
                                       others ? fmt::format(", {} Hopf or branch points", others) : "", r.forced_cost->sweep_seconds.back()));
   }
+  amplitude_response(system, options, *top, r);
   r.forced_model = top;
 }
 

@@ -244,6 +244,31 @@ std::string ReducedDynamicsStudy::to_json() const {
                     {"harmonics_in_w1_only", forced_model ? w1_only : json(nullptr)}};
     if (f.base) j["forced_load"]["base"] = {{"direction", f.base->direction}, {"acceleration", f.eps}};
   }
+  if (!amplitude_curves.empty()) {
+    // Response-vs-amplitude curves at fixed Omega, every reported order: points, bifurcations in eps, and the fixed
+    // points where the curve crosses the study's eps.
+    const auto vec = [](const Eigen::VectorXd& v) { return std::vector<double>(v.data(), v.data() + v.size()); };
+    const auto point = [&](const AmplitudePoint& p) {
+      return json{{"eps", p.eps}, {"amplitude", p.outputs.size() > output_row ? p.outputs(output_row) : 0.0}, {"stable", p.stable},
+                  {"branch", p.branch}, {"decay_rate", p.decay}, {"amplitudes", vec(p.outputs)}, {"master_amplitudes", vec(p.masters)},
+                  {"modal_amplitudes", vec(p.modal)}};
+    };
+    json curves = json::array();
+    for (const AmplitudeResponse& c : amplitude_curves) {
+      json points = json::array(), events = json::array(), crossings = json::array();
+      for (const AmplitudePoint& p : c.points) points.push_back(point(p));
+      for (const AmplitudePoint& p : c.at_study_eps) crossings.push_back(point(p));
+      for (const AmplitudeBifurcation& b : c.bifurcations) {
+        json e = {{"type", to_string(b.type)}, {"eps", b.eps}, {"amplitude", b.amplitude}, {"branch", b.branch}, {"located", b.located}};
+        if (b.type == BifurcationType::hopf) e["frequency_rad_s"] = b.frequency;
+        events.push_back(std::move(e));
+      }
+      curves.push_back({{"order", c.order}, {"curve", c.curve}, {"omega_rad_s", c.omega},
+                        {"omega_ratio", master_frequency > 0 ? json(c.omega / master_frequency) : json(nullptr)}, {"eps_max", c.eps_max},
+                        {"points", points}, {"bifurcations", events}, {"at_study_eps", crossings}, {"warnings", c.warnings}});
+    }
+    j["amplitude_curves"] = curves;
+  }
   const std::string top = std::to_string(order);
   j["rho_convergence_estimate"] = rho_convergence;
   j["rho_trusted"] = rho_trusted;

@@ -3,6 +3,7 @@
 // and per master pair.
 #include "study_multimode.hpp"
 
+#include "study_amplitude.hpp"
 #include "study_forced.hpp"
 #include "study_harmonics.hpp"
 
@@ -179,6 +180,7 @@ void multimode_reduced_dynamics(const MechanicalSystem& system, const StudySpect
                                       order, sweep.branches.size(), points, folds, hopfs, bps, sweep.seeds.tried, sweep.seeds.branches,
                                       sweep.dropped ? fmt::format(", {} far beyond the linear response dropped", sweep.dropped) : ""));
   }
+  amplitude_response(system, options, *top, r);
   // The backbones up to 1.5 x the forced response's largest pair amplitude (where the forced response lives).
   double largest = 0;
   for (const auto& q : r.multi_frc) largest = std::max(largest, q.masters.maxCoeff());

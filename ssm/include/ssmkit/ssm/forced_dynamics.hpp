@@ -127,6 +127,10 @@ class ForcedDynamics {
   /// degree k do not depend on where the expansion stops, so this is forced_dynamics at (order,
   /// nonautonomous_order) on the same nodes, to rounding; statistics() stay those of the solves made.
   [[nodiscard]] ForcedDynamics truncated(int order, int nonautonomous_order) const;
+  /// The same model at another load amplitude eps (finite, >= 0): the rotated field already takes eps as an
+  /// argument (its O(eps) coefficients are per unit eps), and the O(eps) output terms, linear_scale() and
+  /// full_state() follow eps(); no new solves.
+  [[nodiscard]] ForcedDynamics with_eps(double eps) const;
   /// The linear response scale: max over the p^0 forcing terms of eps |c(Omega_ref)| / |Re lambda_j| (|w_j| at a
   /// linear resonance; |Re lambda_j| floored at 1e-6 |lambda_j| for an undamped pair).
   [[nodiscard]] double linear_scale() const;

@@ -124,6 +124,18 @@ struct StudyBase {
   bool absolute = false;
 };
 
+/// A response-vs-amplitude curve (docs/ARCHITECTURE.md, "Response against the forcing amplitude"): the fixed points of
+/// the phase-rotated reduced dynamics at one forcing frequency, continued in eps from 0 (the linear response) to eps_max.
+struct AmplitudeCurve {
+  /// The forcing frequency as a multiple of the first master's frequency (as omega_low, omega_high), inside
+  /// [omega_low, omega_high]: the O(eps) part is interpolated over that range only.
+  double omega = 1;
+  double eps_max = 0;       ///< > 0, finite: the curve's largest eps (StudyForcing::eps's units; a base: the acceleration)
+  /// > 0: the continuation's largest step in arclength of (x / U, eps / eps_max), U the linear response's |w| at eps_max.
+  double max_step = 0.01;
+  int max_points = 2000;    ///< >= 1: points per leg
+};
+
 /// A periodic load over Omega in [omega_low, omega_high] w_master: eps shape cos(harmonic Omega t) (the default),
 /// eps sum of `loads` with their harmonics, or a base excitation (`base`).
 struct StudyForcing {
@@ -148,6 +160,9 @@ struct StudyForcing {
   /// Harmonics 0..H of each output reported at every forced-response point (H >= 0; -1: max(3, the load's highest
   /// harmonic)). The continuation paths only (nonautonomous order > 0, or a 2m-D SSM); the level-set sweep reports none.
   int output_harmonics = -1;
+  /// Response-vs-amplitude curves at fixed Omega, each continued in eps at every reported order (the continuation
+  /// paths only: a 2-D SSM at nonautonomous order > 0, or a 2m-D SSM; empty: none).
+  std::vector<AmplitudeCurve> amplitude_curves;
 };
 
 /// The study's periodic load (forcing.harmonic, loads or base): c_k = sum_l shape_l (cos - i sin) / 2 per distinct k,
@@ -281,6 +296,42 @@ struct ReducedDynamicsStudy {
     bool level_set = false;  ///< the p^0 polar level-set sweep (a 2-D SSM at nonautonomous order 0), else continuation in Omega
   };
   std::optional<ForcedPartCost> forced_cost;
+  /// A point of a response-vs-amplitude curve (StudyForcing::amplitude_curves): a fixed point of the rotated model at
+  /// (Omega, eps).
+  struct AmplitudePoint {
+    int branch = 0;            ///< 0: the branch from the linear response at eps = 0; others from branch points or seeds
+    double eps = 0;
+    bool stable = false;
+    double decay = 0;          ///< -max Re of the rotated Jacobian's eigenvalues (1/s; > 0: stable)
+    Eigen::VectorXd outputs;   ///< max_t |y(t)| per output row of the system (absolute with an absolute base output)
+    Eigen::VectorXd masters;   ///< |w_j| per master pair: the normal-form amplitude
+    Eigen::VectorXd modal;     ///< max_t |phi_j^T M x(t)| per master pair
+    Eigen::VectorXd state;     ///< the fixed point (Re w_0, Im w_0, ...)
+  };
+  /// A fold, Hopf or branch point of a curve in eps.
+  struct AmplitudeBifurcation {
+    BifurcationType type = BifurcationType::fold;
+    int branch = 0, segment = 0;  ///< between the branch's points segment and segment + 1 (in the curve's order of the branch)
+    double eps = 0;
+    double amplitude = 0;      ///< at the output row
+    double frequency = 0;      ///< hopf: the frequency of the modulation born there (rad/s); else 0
+    bool located = true;       ///< bisected to the continuation's event tolerance
+    Eigen::VectorXd state;
+  };
+  /// One curve at one reported order.
+  struct AmplitudeResponse {
+    int order = 0;
+    int curve = 0;             ///< index into StudyForcing::amplitude_curves
+    double omega = 0;          ///< rad/s
+    double eps_max = 0;
+    std::vector<AmplitudePoint> points;               ///< by branch, each in arclength order
+    std::vector<AmplitudeBifurcation> bifurcations;
+    /// Where the curve crosses the study's eps (when <= eps_max): the fixed points at (Omega, StudyForcing::eps), the
+    /// Omega-response's points at this Omega (Newton at fixed eps from the crossing segment's chord).
+    std::vector<AmplitudePoint> at_study_eps;
+    std::vector<std::string> warnings;                ///< a leg that stopped early, a seed or crossing that failed
+  };
+  std::vector<AmplitudeResponse> amplitude_curves;  ///< every curve at every reported order (orders' order, then curves')
   int order = 0;                    ///< the SSM's (highest) order
   std::vector<ReducedMonomial> reduced_dynamics;  ///< every nonzero coefficient of R, by multi-index then row
   std::vector<MasterRatio> inner_resonances;      ///< of the master modes (master_ratios)

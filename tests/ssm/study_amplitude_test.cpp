@@ -1,0 +1,350 @@
+// The study's response-vs-amplitude curves (study.hpp, StudyForcing::amplitude_curves): the forced response at a
+// fixed Omega continued in eps from the linear response. What they must satisfy: at the study's eps the curve passes
+// through every fixed point of the Omega-response at that Omega (three between its folds, with two folds in eps
+// between them); on a Duffing oscillator at order 3 with the p^0 forcing alone the curve is the closed form
+// eps(|w|) of the normal form's fixed-point equation, its folds the roots of a quadratic; on a 1:1 pair (2m-D) every
+// point is a fixed point, stability changes only at located bifurcations and the Omega-response's points at the
+// study's eps lie on the curve; bad curves name their key.
+#include <ssmkit/ssm/study.hpp>
+
+#include <ssmkit/core/error.hpp>
+#include <ssmkit/core/tensor_force.hpp>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <Eigen/QR>
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <optional>
+#include <random>
+#include <string>
+
+namespace ssmkit::ssm {
+namespace {
+
+using ::testing::HasSubstr;
+using cd = std::complex<double>;
+
+// A Duffing oscillator x0'' + 0.02 x0' + x0 + x0^3 = eps cos(Omega t) inside four decoupled masses (M = I,
+// K = diag(1, 2.3^2, 4.1^2, 6.2^2), C = 0.02 M): x1 = x2 = x3 = 0 is invariant, so the 2-D SSM of mode 1 is that
+// plane and its reduced dynamics the oscillator's. At eps = 8e-3 the response is multivalued over ~1.02 < Omega < 1.05
+// (backbone 1 + 3 a^2 / 8, linear peak a = eps / 0.02 = 0.4).
+MechanicalSystem duffing() {
+  const int n = 4;
+  Eigen::VectorXd w(n);
+  w << 1.0, 2.3, 4.1, 6.2;
+  MechanicalSystem s;
+  s.M = Eigen::MatrixXd::Identity(n, n).sparseView();
+  s.K = Eigen::MatrixXd(w.cwiseAbs2().asDiagonal()).sparseView();
+  s.C = 0.02 * s.M;
+  s.rayleigh = RayleighDamping{0.02, 0};
+  s.force = std::make_shared<TensorForce>(n, std::vector<QuadraticEntry>{}, std::vector<CubicEntry>{{0, 0, 0, 0, 1.0}});
+  s.actuators = Eigen::VectorXd::Unit(n, 0);
+  s.outputs.resize(1, n);
+  s.outputs.insert(0, 0) = 1.0;
+  s.output_names = {"x0"};
+  s.amplitude_scale = 0.3;
+  return s;
+}
+
+struct Study {
+  MechanicalSystem system;
+  StudySpectrum spectrum;
+  SsmStudy study;
+  Study(MechanicalSystem s, std::vector<int> masters, int order) : system(std::move(s)) {
+    SpectrumForOrderOptions so;
+    so.order = order;
+    so.count = 3;
+    so.master_modes = masters;
+    spectrum = spectrum_for_order(system, so);
+    MechanicalSsmOptions mo;
+    mo.order = order;
+    mo.threads = 1;
+    study = study_ssm(system, spectrum, mo);
+  }
+};
+
+Study& duffing_study() {
+  static Study s(duffing(), {0}, 3);
+  return s;
+}
+
+constexpr double kEps = 8e-3;
+
+ReducedDynamicsOptions duffing_options(int K, double omega) {
+  ReducedDynamicsOptions ro;
+  ro.orders = {3};
+  ro.forcing = StudyForcing{Eigen::VectorXd::Unit(4, 0), "load", kEps, 1, 0.95, 1.1};
+  ro.forcing->nonautonomous_order = K;
+  ro.forcing->amplitude_curves = {AmplitudeCurve{omega, 2.5 * kEps}};
+  return ro;
+}
+
+/// The Omega-response's fixed points at Omega: Newton (analytic Jacobian, quadratic convergence) from the chord of
+/// every segment of the order's points bracketing Omega, duplicates dropped.
+template <class Points>
+std::vector<Eigen::VectorXd> omega_response_at(const ForcedDynamics& model, const Points& points, int order, double omega) {
+  const RotatingDynamics& f = model.dynamics();
+  std::vector<Eigen::VectorXd> out;
+  for (std::size_t k = 0; k + 1 < points.size(); ++k) {
+    const auto &a = points[k], &b = points[k + 1];
+    if (a.order != order || b.order != order || a.branch != b.branch || (a.omega - omega) * (b.omega - omega) > 0) continue;
+    Eigen::VectorXd x = a.state + (omega - a.omega) / (b.omega - a.omega) * (b.state - a.state);
+    for (int it = 0; it < 30; ++it) x -= f.jacobian(x, omega, model.eps()).partialPivLu().solve(f.vector_field(x, omega, model.eps()));
+    if (!(f.vector_field(x, omega, model.eps()).norm() < 1e-12 * omega * x.norm())) continue;
+    if (std::none_of(out.begin(), out.end(), [&](const Eigen::VectorXd& y) { return (y - x).norm() < 1e-8 * x.norm(); })) out.push_back(x);
+  }
+  return out;
+}
+
+/// Each of `expected` matched by one of `found` within rel * |x| (and as many of each).
+void expect_same_points(const std::vector<Eigen::VectorXd>& expected, const std::vector<ReducedDynamicsStudy::AmplitudePoint>& found,
+                        double rel) {
+  ASSERT_EQ(found.size(), expected.size());
+  for (const Eigen::VectorXd& x : expected) {
+    double best = std::numeric_limits<double>::infinity();
+    for (const auto& p : found) best = std::min(best, (p.state - x).norm() / x.norm());
+    EXPECT_LT(best, rel) << "the Omega-response's fixed point |w| = " << x.norm() << " is not on the amplitude curve";
+  }
+}
+
+TEST(StudyAmplitude, CurveAtTheStudysEpsPassesThroughEveryOmegaResponsePoint) {
+  Study& s = duffing_study();
+  const double ratio = 1.03;  // inside the Omega-response's multivalued range at kEps
+  const ReducedDynamicsStudy r = study_reduced_dynamics(s.system, s.spectrum, s.study, duffing_options(-1, ratio));
+  ASSERT_TRUE(r.forced_model);
+  ASSERT_EQ(r.amplitude_curves.size(), 1u);
+  const auto& curve = r.amplitude_curves[0];
+  const double omega = ratio * r.master_frequency;
+  EXPECT_DOUBLE_EQ(curve.omega, omega);
+  EXPECT_TRUE(curve.warnings.empty()) << curve.warnings.front();
+  const ForcedDynamics& model = *r.forced_model;
+  EXPECT_EQ(model.nonautonomous_order(), 2);  // the mixed O(eps) terms |q|^2 e^{i Omega t}, q^2 e^{-i Omega t} kept
+
+  const std::vector<Eigen::VectorXd> frc = omega_response_at(model, r.frc, 3, omega);
+  ASSERT_EQ(frc.size(), 3u) << "the Omega-response is not three-valued at Omega = " << ratio << " w1";
+  // The same fixed points: both are Newton-converged roots of the same field at (Omega, eps) to ~1e-14, so they agree
+  // to the conditioning of the roots (the middle, unstable one is the least well conditioned: 1e-10 is ample).
+  expect_same_points(frc, curve.at_study_eps, 1e-10);
+  // All three on the one branch from the linear response, which turns twice in eps: two located folds, one below
+  // and one above the study's eps, and the three crossings stable, unstable, stable in the order of |w|.
+  std::vector<double> folds;
+  for (const auto& e : curve.bifurcations) {
+    EXPECT_EQ(e.branch, 0);
+    if (e.type == BifurcationType::fold) {
+      EXPECT_TRUE(e.located);
+      folds.push_back(e.eps);
+    }
+  }
+  ASSERT_EQ(folds.size(), 2u);
+  std::sort(folds.begin(), folds.end());
+  EXPECT_LT(folds[0], kEps);
+  EXPECT_GT(folds[1], kEps);
+  std::vector<ReducedDynamicsStudy::AmplitudePoint> crossings = curve.at_study_eps;
+  std::sort(crossings.begin(), crossings.end(), [](const auto& a, const auto& b) { return a.state.norm() < b.state.norm(); });
+  for (const auto& p : crossings) EXPECT_EQ(p.branch, 0);
+  EXPECT_TRUE(crossings[0].stable);
+  EXPECT_FALSE(crossings[1].stable);
+  EXPECT_TRUE(crossings[2].stable);
+  // The curve starts at rest at eps = 0 and ends on eps_max; every point is a fixed point at its eps (the corrector's
+  // 1e-10 relative residual).
+  ASSERT_FALSE(curve.points.empty());
+  EXPECT_EQ(curve.points.front().eps, 0.0);
+  EXPECT_EQ(curve.points.front().state.norm(), 0.0);
+  EXPECT_DOUBLE_EQ(curve.points.back().eps, 2.5 * kEps);
+  const double U = model.with_eps(2.5 * kEps).linear_scale();
+  for (const auto& p : curve.points)
+    EXPECT_LT(model.dynamics().vector_field(p.state, omega, p.eps).norm(), 1e-9 * omega * U) << "at eps = " << p.eps;
+
+  // results.json: the new keys.
+  const nlohmann::json j = nlohmann::json::parse(r.to_json());
+  ASSERT_EQ(j["amplitude_curves"].size(), 1u);
+  EXPECT_EQ(j["amplitude_curves"][0]["points"].size(), curve.points.size());
+  EXPECT_DOUBLE_EQ(j["amplitude_curves"][0]["omega_ratio"].get<double>(), ratio);
+  EXPECT_EQ(j["amplitude_curves"][0]["at_study_eps"].size(), 3u);
+  EXPECT_EQ(j["amplitude_curves"][0]["bifurcations"][0]["type"], "fold");
+}
+
+TEST(StudyAmplitude, DuffingCurveIsTheNormalFormsClosedForm) {
+  // With the O(eps) part to p^1 at order 3 R1 keeps the load's p^0 term alone (no degree-1 term is resonant), and
+  // the rotated field of the 2-D normal form is w' = (lambda - i Omega) w + gamma |w|^2 w + eps f(Omega): at a fixed
+  // point eps |f| = |w| |mu + gamma s| with mu = lambda - i Omega, s = |w|^2. So along the curve
+  //   eps(s) = sqrt(s) |mu + gamma s| / |f|,
+  // and its folds are the stationary points of eps^2 |f|^2 = s |mu + gamma s|^2, the roots s of
+  //   3 |gamma|^2 s^2 + 4 Re(mu conj(gamma)) s + |mu|^2 = 0.
+  Study& s = duffing_study();
+  const double ratio = 1.03;
+  const ReducedDynamicsStudy r = study_reduced_dynamics(s.system, s.spectrum, s.study, duffing_options(1, ratio));
+  ASSERT_TRUE(r.forced_model);
+  const ForcedDynamics& model = *r.forced_model;
+  const double omega = ratio * r.master_frequency;
+  // The coefficients as the code's normal form has them.
+  cd lambda = 0, gamma = 0, force = 0;
+  int others = 0;
+  for (const ResonantMonomial& t : model.form().monomials) {
+    if (t.exponents == std::vector<int>{1, 0}) lambda += t.coefficient;
+    else if (t.exponents == std::vector<int>{2, 1}) gamma += t.coefficient;
+    else ++others;
+  }
+  for (const ForcingMonomial& t : model.form().forcing) {
+    if (t.exponents == std::vector<int>{0, 0} && t.harmonic == 1) force += t.coefficient.value(omega);
+    else ++others;
+  }
+  ASSERT_EQ(others, 0) << "the order-3 normal form has terms beyond lambda q, gamma |q|^2 q and the p^0 forcing";
+  ASSERT_GT(std::abs(gamma), 0);
+  const cd mu = lambda - cd(0, omega);
+  const auto eps_of = [&](double s2) { return std::sqrt(s2) * std::abs(mu + gamma * s2) / std::abs(force); };
+
+  ASSERT_EQ(r.amplitude_curves.size(), 1u);
+  const auto& curve = r.amplitude_curves[0];
+  // Each point: the continuation's corrector leaves ||F|| <= 1e-10 Omega_ref U (its scaled residual tolerance), which
+  // moves eps by <= 1e-10 Omega_ref U / |f|; relative to eps that is <= 1e-8 wherever |w| >= 1e-2 U (below, the first
+  // points near eps = 0, the bound is checked absolutely).
+  const double U = model.with_eps(2.5 * kEps).linear_scale(), reference = model.omega_reference();
+  for (const auto& p : curve.points) {
+    const double s2 = p.state.squaredNorm();
+    EXPECT_LE(std::abs(eps_of(s2) - p.eps), std::max(1e-8 * p.eps, 2e-10 * reference * U / std::abs(force))) << "at eps = " << p.eps;
+  }
+  // The folds: the quadratic's two positive roots. The bisection stops within 1e-10 in arclength of (w / U, eps /
+  // eps_max), so |w| is within 1e-10 U of the fold and s within 2 |w| 1e-10 U; eps is stationary there, so its error is
+  // second order (the corrector's residual bounds it as above).
+  const double qa = 3 * std::norm(gamma), qb = 4 * (mu * std::conj(gamma)).real(), qc = std::norm(mu);
+  const double disc = qb * qb - 4 * qa * qc;
+  ASSERT_GT(disc, 0) << "no folds in eps at Omega = " << ratio << " w1";
+  std::vector<double> roots{(-qb - std::sqrt(disc)) / (2 * qa), (-qb + std::sqrt(disc)) / (2 * qa)};
+  ASSERT_GT(roots[0], 0);
+  std::vector<const ReducedDynamicsStudy::AmplitudeBifurcation*> folds;
+  for (const auto& e : curve.bifurcations)
+    if (e.type == BifurcationType::fold) folds.push_back(&e);
+  ASSERT_EQ(folds.size(), 2u);
+  std::sort(folds.begin(), folds.end(), [](auto* a, auto* b) { return a->state.norm() < b->state.norm(); });
+  for (std::size_t k = 0; k < 2; ++k) {
+    const double s2 = folds[k]->state.squaredNorm();
+    EXPECT_LE(std::abs(s2 - roots[k]), 2 * std::sqrt(roots[k]) * 1e-10 * U + 1e-12 * roots[k]) << "fold " << k;
+    EXPECT_LE(std::abs(folds[k]->eps - eps_of(roots[k])), 1e-8 * folds[k]->eps) << "fold " << k;
+  }
+  // The upper fold in |w| is at the lower eps (the jump up), the lower at the higher eps (the jump down).
+  EXPECT_LT(folds[1]->eps, folds[0]->eps);
+}
+
+// Five masses, M = I, K = Q diag(w^2) Q^T with a random orthogonal Q, w = (10, 10.1, 36, 55, 71) rad/s: modes 1 and 2
+// in 1:1, C = 0.02 M + 1e-4 K, random quadratic and cubic tensors (forced_dynamics_test's system).
+MechanicalSystem one_to_one() {
+  const int n = 5;
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1, 1);
+  Eigen::MatrixXd A(n, n);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) A(i, j) = u(rng);
+  const Eigen::MatrixXd Q = Eigen::HouseholderQR<Eigen::MatrixXd>(A).householderQ();
+  Eigen::VectorXd w(n);
+  w << 10, 10.1, 36, 55, 71;
+  const Eigen::MatrixXd K = Q * w.cwiseAbs2().asDiagonal() * Q.transpose();
+  MechanicalSystem s;
+  s.M = Eigen::MatrixXd::Identity(n, n).sparseView();
+  s.K = (0.5 * (K + K.transpose())).sparseView();
+  s.C = 0.02 * s.M + 1e-4 * s.K;
+  s.rayleigh = RayleighDamping{0.02, 1e-4};
+  std::vector<QuadraticEntry> q;
+  std::vector<CubicEntry> c;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j)
+      for (int l = j; l < n; ++l) {
+        q.push_back({i, j, l, 20 * u(rng)});
+        for (int r = l; r < n; ++r) c.push_back({i, j, l, r, 40 * u(rng)});
+      }
+  s.force = std::make_shared<TensorForce>(n, q, c);
+  s.actuators = Eigen::VectorXd::LinSpaced(n, 1.0, 2.0);
+  s.outputs.resize(2, n);
+  s.outputs.insert(0, 0) = 1.0;
+  s.outputs.insert(1, 3) = 1.0;
+  s.amplitude_scale = 0.1;
+  return s;
+}
+
+TEST(StudyAmplitude, OneToOnePairCurveHoldsTheOmegaResponsesPoints) {
+  Study s(one_to_one(), {0, 1}, 3);
+  const double eps = 0.05, ratio = 1.005;
+  ReducedDynamicsOptions ro;
+  ro.orders = {3};
+  ro.forcing = StudyForcing{s.system.actuators.col(0), "load", eps, 1, 0.95, 1.06};
+  ro.forcing->amplitude_curves = {AmplitudeCurve{ratio, 3 * eps}};
+  const ReducedDynamicsStudy r = study_reduced_dynamics(s.system, s.spectrum, s.study, ro);
+  ASSERT_TRUE(r.multimode);
+  ASSERT_TRUE(r.forced_model);
+  ASSERT_EQ(r.amplitude_curves.size(), 1u);
+  const auto& curve = r.amplitude_curves[0];
+  const ForcedDynamics& model = *r.forced_model;
+  const double omega = ratio * r.master_frequency;
+  for (const std::string& w : curve.warnings) ADD_FAILURE() << w;
+  ASSERT_FALSE(curve.points.empty());
+  // Every point a fixed point at its eps (the corrector's 1e-10 relative residual), with both pairs' amplitudes.
+  const double U = model.with_eps(3 * eps).linear_scale();
+  for (const auto& p : curve.points) {
+    EXPECT_LT(model.dynamics().vector_field(p.state, omega, p.eps).norm(), 1e-9 * omega * U) << "at eps = " << p.eps;
+    EXPECT_EQ(p.masters.size(), 2);
+    EXPECT_EQ(p.outputs.size(), 2);
+  }
+  // Near eps = 0 the response is linear: x = eps x_1 + O(eps^3) (a normal form of a 1:1 pair has no quadratic terms, and
+  // no O(eps) term of degree 1 is resonant with a load of harmonic 1), x_1 = -J(0)^{-1} dF/deps. On the first points
+  // (|x| < 1e-2 U) the cubic remainder is below 1e-4 |x| relative, far below that.
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(4);
+  const Eigen::VectorXd x1 = -model.dynamics().jacobian(zero, omega, 0).partialPivLu().solve(model.dynamics().d_epsilon(zero, omega));
+  int linear = 0;
+  for (const auto& p : curve.points)
+    if (p.branch == 0 && p.eps > 0 && p.state.norm() < 1e-2 * U) {
+      EXPECT_LT((p.state - p.eps * x1).norm(), 1e-3 * p.state.norm()) << "at eps = " << p.eps;
+      ++linear;
+    }
+  EXPECT_GT(linear, 0);
+  // Stability changes only across a located bifurcation of the same branch, in that segment.
+  for (std::size_t k = 0, in_branch = 0; k + 1 < curve.points.size(); ++k, ++in_branch) {
+    const auto &a = curve.points[k], &b = curve.points[k + 1];
+    if (a.branch != b.branch) {
+      in_branch = static_cast<std::size_t>(-1);
+      continue;
+    }
+    if (a.stable == b.stable) continue;
+    bool located = false;
+    for (const auto& e : curve.bifurcations) located |= e.branch == a.branch && e.segment == static_cast<int>(in_branch);
+    EXPECT_TRUE(located) << "stability changes between eps = " << a.eps << " and " << b.eps << " without a bifurcation";
+  }
+  // At the study's eps the curve holds every fixed point of the Omega-response at this Omega.
+  std::vector<ReducedDynamicsStudy::MultiFrcPoint> points = r.multi_frc;
+  expect_same_points(omega_response_at(model, points, 3, omega), curve.at_study_eps, 1e-8);
+}
+
+TEST(StudyAmplitude, BadCurvesNameTheKey) {
+  Study& s = duffing_study();
+  const auto expect_error = [&](AmplitudeCurve c, int K, const std::string& key, const std::string& expected) {
+    ReducedDynamicsOptions ro = duffing_options(K, 1.0);
+    ro.forcing->amplitude_curves = {AmplitudeCurve{1.0, kEps}, c};
+    ro.where = "case: ssm";
+    try {
+      (void)study_reduced_dynamics(s.system, s.spectrum, s.study, ro);
+      ADD_FAILURE() << key << " accepted";
+    } catch (const Error& e) {
+      EXPECT_THAT(e.what(), HasSubstr("case: ssm.forcing." + key));
+      EXPECT_THAT(e.what(), HasSubstr(expected));
+    }
+  };
+  expect_error({1.2, kEps}, -1, "amplitude_curves[1].omega", "omega_range [0.95, 1.1]");
+  expect_error({0.9, kEps}, -1, "amplitude_curves[1].omega", "omega_range");
+  expect_error({std::nan(""), kEps}, -1, "amplitude_curves[1].omega", "omega_range");
+  expect_error({1.0, 0}, -1, "amplitude_curves[1].eps_max", "> 0");
+  expect_error({1.0, -1}, -1, "amplitude_curves[1].eps_max", "> 0");
+  expect_error({1.0, INFINITY}, -1, "amplitude_curves[1].eps_max", "finite");
+  expect_error({1.0, kEps, 0}, -1, "amplitude_curves[1].max_step", "> 0");
+  expect_error({1.0, kEps, 0.01, 0}, -1, "amplitude_curves[1].max_points", ">= 1");
+  // The level-set sweep of a 2-D SSM at nonautonomous order 0 builds no rotated model to continue.
+  expect_error({1.0, kEps}, 0, "amplitude_curves", "nonautonomous_order > 0");
+}
+
+}  // namespace
+}  // namespace ssmkit::ssm
