@@ -16,6 +16,8 @@ first w_abs_mode column; then
                                                           highest order, at the first output's panel
     backbone.csv     frequency_rad_s,amplitude,branch,<outputs>,w_abs_mode<k>... -> backbone.png: every branch, one
                                                           panel per output (labels from results.json's families)
+    amplitude_curve_K.csv  order,omega_rad_s,eps,amplitude,stable,branch   -> amplitude_curve_K.png: the output row's
+                                                          amplitude against eps at fixed Omega, highest order (any SSM)
 Each PNG is written to a temporary name in OUTDIR and renamed into place, so a reader never sees half a file.
 Exit status: 0 done, 1 bad or missing input (message on stderr), 2 usage, 3 no matplotlib for this interpreter.
 """
@@ -261,6 +263,40 @@ def main_multimode(out, paths):
     return True
 
 
+def amplitude_curve_figures(out):
+    """amplitude_curve_K.png per amplitude_curve_K.csv: the highest order's branches, solid stable, dashed unstable."""
+    written = []
+    for name in sorted(os.listdir(out)):
+        if not (name.startswith("amplitude_curve_") and name.endswith(".csv")):
+            continue
+        path = os.path.join(out, name)
+        data = read_csv(path, ["order", "omega_rad_s", "eps", "amplitude", "stable", "branch"])
+        if not data["order"]:
+            raise InputError("%s: no rows" % path)
+        top = max(data["order"])
+        keep = [i for i, o in enumerate(data["order"]) if o == top]
+        data = {k: [v[i] for i in keep] for k, v in data.items()}
+        fig, ax = plt.subplots(figsize=(5.2, 4.2))
+        labelled = set()
+        branches = by_branch(data, "eps", "amplitude", "stable")
+        for b in sorted(branches):
+            eps, amp, stable = branches[b]
+            for st, e, a in runs_by_stability(eps, amp, stable):
+                label = ("stable" if st else "unstable") if st not in labelled else None
+                labelled.add(st)
+                ax.plot(e, a, "-" if st else "--", color="C%d" % (b % 10), lw=1.6 if st else 1.2, label=label)
+        ax.set_xlabel(r"forcing amplitude $\varepsilon$")
+        ax.set_ylabel("amplitude")
+        ax.set_title(r"Response at $\Omega$ = %.6g rad/s (order %d)" % (data["omega_rad_s"][0], int(top)))
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7, loc="best")
+        fig.tight_layout()
+        png = os.path.join(out, name[:-4] + ".png")
+        save_atomically(fig, png)
+        written.append(png)
+    return written
+
+
 def main(argv):
     if len(argv) != 2 or argv[1].startswith("-"):
         print(__doc__, file=sys.stderr)
@@ -270,6 +306,7 @@ def main(argv):
     try:
         if not os.path.exists(paths["backbone"]) and not os.path.exists(paths["frc"]):
             raise InputError("%s: neither backbone.csv nor frc.csv is there" % out)
+        amplitude_curve_figures(out)
         if main_multimode(out, paths):
             return 0
         bb = None

@@ -2,6 +2,7 @@
 
 #include <ssmkit/core/error.hpp>
 
+#include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -77,7 +78,7 @@ SsmJobConfig read(const fem::ConfigTree& config) {
 
     if (const YAML::Node f = s["forcing"]; r.given(f)) {
       r.require_map(f, "ssm.forcing", {"type", "load", "eps", "harmonic", "harmonics", "loads", "base", "output_harmonics", "omega_range",
-                                       "points", "nonautonomous_order"});
+                                       "points", "nonautonomous_order", "amplitude_curves"});
       c.forcing.enabled = true;
       c.forcing.type = r.text(f["type"], "ssm.forcing.type", c.forcing.type, "load or base");
       r.require(c.forcing.type == "load" || c.forcing.type == "base", f["type"], "ssm.forcing.type",
@@ -143,6 +144,29 @@ SsmJobConfig read(const fem::ConfigTree& config) {
                                                 expected_k);
       r.require(!r.given(f["nonautonomous_order"]) || (c.forcing.nonautonomous_order >= 0 && c.forcing.nonautonomous_order <= top - 1),
                 f["nonautonomous_order"], "ssm.forcing.nonautonomous_order", expected_k);
+      if (const YAML::Node curves = f["amplitude_curves"]; r.given(curves)) {
+        if (!curves.IsSequence())
+          r.fail(curves, "ssm.forcing.amplitude_curves", ConfigReader::show(curves), "need a list of {omega, eps_max}");
+        for (std::size_t i = 0; i < curves.size(); ++i) {
+          const std::string at = "ssm.forcing.amplitude_curves[" + std::to_string(i) + "]";
+          r.require_map(curves[i], at, {"omega", "eps_max", "max_step", "max_points"});
+          ssm::AmplitudeCurve a;
+          r.require(r.given(curves[i]["omega"]) && r.given(curves[i]["eps_max"]), curves[i], at, "a map with omega and eps_max");
+          a.omega = r.real(curves[i]["omega"], at + ".omega", a.omega, "a multiple of the first master's frequency inside omega_range");
+          r.require(std::isfinite(a.omega) && a.omega >= c.forcing.omega_low && a.omega <= c.forcing.omega_high, curves[i]["omega"],
+                    at + ".omega",
+                    fmt::format("a multiple of the first master's frequency inside ssm.forcing.omega_range [{}, {}]", c.forcing.omega_low,
+                                c.forcing.omega_high));
+          a.eps_max = r.real(curves[i]["eps_max"], at + ".eps_max", a.eps_max, "a positive amplitude (the units of eps)");
+          r.require(std::isfinite(a.eps_max) && a.eps_max > 0, curves[i]["eps_max"], at + ".eps_max",
+                    "a positive amplitude: the curve's largest eps (type base: the largest acceleration)");
+          a.max_step = r.real(curves[i]["max_step"], at + ".max_step", a.max_step, "a positive arclength");
+          r.require(std::isfinite(a.max_step) && a.max_step > 0, curves[i]["max_step"], at + ".max_step", "a positive arclength");
+          a.max_points = r.integer(curves[i]["max_points"], at + ".max_points", a.max_points, "an integer >= 1");
+          r.require(a.max_points >= 1 && a.max_points <= 1000000, curves[i]["max_points"], at + ".max_points", "1..1e6 points");
+          c.forcing.amplitude_curves.push_back(a);
+        }
+      }
     }
     if (const YAML::Node b = s["backbone"]; r.given(b)) {
       r.require_map(b, "ssm.backbone", {"points", "max_amplitude"});

@@ -25,6 +25,10 @@
 //                                  # reported order min(K, order - 1). Default: order - 1 at each order. 0: the load's p^0
 //                                  # part alone (a 2-D SSM: the polar level-set sweep of earlier versions, for comparison);
 //                                  # K > 0: the forced response continued in Omega, with folds (docs/ARCHITECTURE.md)
+//       amplitude_curves: [{omega: 1.02, eps_max: 1.0e-3}]   # response against eps at fixed Omega (times the first
+//                                  # master's frequency, inside omega_range), continued from eps = 0 to eps_max, with
+//                                  # folds in eps; optional max_step (0.01) and max_points (2000). The continuation
+//                                  # paths only (not nonautonomous_order 0 of a 2-D SSM). One amplitude_curve_K.csv each.
 //     backbone: {points: 60, max_amplitude: 0}   # output amplitude range; 0: where the invariance residual < 1e-2
 //     validation: {frequencies: 3, periods: 10, free_decay: true}   # full-model checks (0 / false: none)
 //       method: auto               # auto | shooting | periods: how a forced steady state is converged from the ROM's
@@ -94,6 +98,7 @@ struct SsmJobConfig {
       bool absolute = false;
     } base;
     int output_harmonics = -1;     ///< -1: not given (max(3, the load's highest harmonic))
+    std::vector<ssm::AmplitudeCurve> amplitude_curves;  ///< ssm.forcing.amplitude_curves (empty: none)
   } forcing;
   struct Backbone {
     int points = 60;

@@ -22,6 +22,8 @@
 #include <algorithm>
 #include <filesystem>
 #include <iostream>
+#include <map>
+#include <set>
 #include <numbers>
 
 namespace ssmkit::cli {
@@ -130,6 +132,39 @@ void write_multimode_csv(OutputRecord& record, const ssm::ReducedDynamicsStudy& 
   }
 }
 
+/// One CSV per response-vs-amplitude curve, amplitude_curve_K.csv (K = the curve's index in the config): every
+/// reported order's points, the output row's amplitude, every output and each master pair's |w| and modal amplitude.
+void write_amplitude_curves_csv(OutputRecord& record, const ssm::ReducedDynamicsStudy& rd, const std::vector<std::string>& output_names) {
+  if (rd.amplitude_curves.empty()) return;
+  const auto append = [](std::vector<double>& row, const Eigen::VectorXd& v) { row.insert(row.end(), v.data(), v.data() + v.size()); };
+  std::map<int, std::vector<std::vector<double>>> rows;
+  std::map<int, std::string> headers;
+  for (const auto& c : rd.amplitude_curves) {
+    if (c.points.empty()) continue;
+    if (!headers.count(c.curve)) {
+      std::string h = "order,omega_rad_s,eps,amplitude,stable,branch,decay_rate";
+      const auto& p = c.points.front();
+      for (Eigen::Index r = 0; r < p.outputs.size(); ++r)
+        h += "," + (static_cast<std::size_t>(r) < output_names.size() && !output_names[static_cast<std::size_t>(r)].empty()
+                        ? output_names[static_cast<std::size_t>(r)] : fmt::format("output{}", r + 1));
+      for (const char* what : {"w_abs", "modal"})
+        for (Eigen::Index j = 0; j < p.masters.size(); ++j)
+          h += static_cast<std::size_t>(j) < rd.pair_modes.size() ? fmt::format(",{}_mode{}", what, rd.pair_modes[static_cast<std::size_t>(j)])
+                                                                  : fmt::format(",{}", what);
+      headers[c.curve] = h;
+    }
+    for (const auto& p : c.points) {
+      std::vector<double> row{static_cast<double>(c.order), c.omega, p.eps, p.outputs.size() > rd.output_row ? p.outputs(rd.output_row) : 0.0,
+                              p.stable ? 1.0 : 0.0, static_cast<double>(p.branch), p.decay};
+      append(row, p.outputs);
+      append(row, p.masters);
+      append(row, p.modal);
+      rows[c.curve].push_back(std::move(row));
+    }
+  }
+  for (const auto& [k, r] : rows) write_csv(record, fmt::format("amplitude_curve_{}.csv", k), headers[k], r);
+}
+
 }  // namespace
 
 json run_ssm_job(const SsmJobArguments& args, std::ostream& log) {
@@ -186,6 +221,7 @@ json run_ssm_job(const SsmJobArguments& args, std::ostream& log) {
     sf.points = f.points;
     sf.nonautonomous_order = f.nonautonomous_order;
     sf.output_harmonics = f.output_harmonics;
+    sf.amplitude_curves = f.amplitude_curves;
     const std::vector<ssm::LoadHarmonic> harmonics = !f.harmonics.empty() ? f.harmonics : std::vector<ssm::LoadHarmonic>{{f.harmonic, 1.0, 0.0}};
     if (f.type == "base") {
       const fem::FemModel* mesh = model.mesh_model();
@@ -260,6 +296,7 @@ json run_ssm_job(const SsmJobArguments& args, std::ostream& log) {
   merge(results, rd.to_json());
   if (rd.polar) write_reduced_dynamics_csv(record, rd, sys.output_names);
   if (rd.multimode) write_multimode_csv(record, rd);
+  write_amplitude_curves_csv(record, rd, sys.output_names);
   record.write("results.json", results.dump(2) + "\n");
   record.checkpoint("the full-model validation");
 
@@ -333,6 +370,10 @@ json run_ssm_job(const SsmJobArguments& args, std::ostream& log) {
   if (args.plots && (rd.polar || rd.multimode) && pendulum::run_plot_script({out.string()}, log, "plot_ssm.py")) {
     if (rd.polar || !rd.multi_backbone.empty()) record.add("backbone.png");
     if (!rd.top_frc().empty() || !rd.multi_frc.empty()) record.add("frc.png");
+    std::set<int> curves;
+    for (const auto& c : rd.amplitude_curves)
+      if (!c.points.empty()) curves.insert(c.curve);
+    for (int k : curves) record.add(fmt::format("amplitude_curve_{}.png", k));
   }
   say(fmt::format("wrote {} (results.json, CSV{}{}) in {:.1f} s", out.string(), args.plots ? ", PNG" : "",
                   results.contains("ssm_deformation") ? ", ssm.vtu" : "", seconds_since(t_start)));

@@ -3,8 +3,9 @@
 // through every fixed point of the Omega-response at that Omega (three between its folds, with two folds in eps
 // between them); on a Duffing oscillator at order 3 with the p^0 forcing alone the curve is the closed form
 // eps(|w|) of the normal form's fixed-point equation, its folds the roots of a quadratic; on a 1:1 pair (2m-D) every
-// point is a fixed point, stability changes only at located bifurcations and the Omega-response's points at the
-// study's eps lie on the curve; bad curves name their key.
+// point is a fixed point, the start is the series eps x1 + eps^3 x3 of the rotated field, stability changes only at
+// located bifurcations and the Omega-response's three points at the study's eps lie on the curve; bad curves name
+// their key.
 #include <ssmkit/ssm/study.hpp>
 
 #include <ssmkit/core/error.hpp>
@@ -33,8 +34,8 @@ using cd = std::complex<double>;
 
 // A Duffing oscillator x0'' + 0.02 x0' + x0 + x0^3 = eps cos(Omega t) inside four decoupled masses (M = I,
 // K = diag(1, 2.3^2, 4.1^2, 6.2^2), C = 0.02 M): x1 = x2 = x3 = 0 is invariant, so the 2-D SSM of mode 1 is that
-// plane and its reduced dynamics the oscillator's. At eps = 8e-3 the response is multivalued over ~1.02 < Omega < 1.05
-// (backbone 1 + 3 a^2 / 8, linear peak a = eps / 0.02 = 0.4).
+// plane and its reduced dynamics the oscillator's. At eps = 8e-3 the response is multivalued over ~1.03 < Omega < 1.06
+// (backbone 1 + 3 a^2 / 8, linear peak a = eps / 0.02 = 0.4; the O(3) model's folds lie at 1.032 and 1.057).
 MechanicalSystem duffing() {
   const int n = 4;
   Eigen::VectorXd w(n);
@@ -116,7 +117,7 @@ void expect_same_points(const std::vector<Eigen::VectorXd>& expected, const std:
 
 TEST(StudyAmplitude, CurveAtTheStudysEpsPassesThroughEveryOmegaResponsePoint) {
   Study& s = duffing_study();
-  const double ratio = 1.03;  // inside the Omega-response's multivalued range at kEps
+  const double ratio = 1.045;  // inside the Omega-response's multivalued range at kEps (its folds: 1.032 and 1.057 w1)
   const ReducedDynamicsStudy r = study_reduced_dynamics(s.system, s.spectrum, s.study, duffing_options(-1, ratio));
   ASSERT_TRUE(r.forced_model);
   ASSERT_EQ(r.amplitude_curves.size(), 1u);
@@ -270,7 +271,7 @@ MechanicalSystem one_to_one() {
 
 TEST(StudyAmplitude, OneToOnePairCurveHoldsTheOmegaResponsesPoints) {
   Study s(one_to_one(), {0, 1}, 3);
-  const double eps = 0.05, ratio = 1.005;
+  const double eps = 0.05, ratio = 0.99691;
   ReducedDynamicsOptions ro;
   ro.orders = {3};
   ro.forcing = StudyForcing{s.system.actuators.col(0), "load", eps, 1, 0.95, 1.06};
@@ -291,18 +292,29 @@ TEST(StudyAmplitude, OneToOnePairCurveHoldsTheOmegaResponsesPoints) {
     EXPECT_EQ(p.masters.size(), 2);
     EXPECT_EQ(p.outputs.size(), 2);
   }
-  // Near eps = 0 the response is linear: x = eps x_1 + O(eps^3) (a normal form of a 1:1 pair has no quadratic terms, and
-  // no O(eps) term of degree 1 is resonant with a load of harmonic 1), x_1 = -J(0)^{-1} dF/deps. On the first points
-  // (|x| < 1e-2 U) the cubic remainder is below 1e-4 |x| relative, far below that.
+  // Near eps = 0 the curve is the series x = eps x1 + eps^3 x3 + O(eps^5): the order-3 normal form of a 1:1 pair has
+  // linear and cubic terms N3 only (no quadratic one is resonant), and its O(eps) part terms of degree 0 and 2 (F0, F2;
+  // none of degree 1 is resonant with a load of harmonic 1), so
+  //   J0 x1 = -F0,   J0 x3 = -(N3(x1) + F2(x1)),   N3(x) = F(x, 0) - J0 x,   F2(x) = dF/deps(x) - F0.
+  // Where the cubic term is small (|eps^3 x3| <= 1e-2 |eps x1|) the next one is ~1e-2 of it; 0.1 |eps^3 x3| leaves a
+  // factor 10 for its coefficient, and |eps^3 x3| >= 1e-6 |x| keeps the corrector's 1e-10 U far below it.
+  const RotatingDynamics& f = model.dynamics();
   const Eigen::VectorXd zero = Eigen::VectorXd::Zero(4);
-  const Eigen::VectorXd x1 = -model.dynamics().jacobian(zero, omega, 0).partialPivLu().solve(model.dynamics().d_epsilon(zero, omega));
-  int linear = 0;
-  for (const auto& p : curve.points)
-    if (p.branch == 0 && p.eps > 0 && p.state.norm() < 1e-2 * U) {
-      EXPECT_LT((p.state - p.eps * x1).norm(), 1e-3 * p.state.norm()) << "at eps = " << p.eps;
-      ++linear;
-    }
-  EXPECT_GT(linear, 0);
+  const auto J0 = f.jacobian(zero, omega, 0).partialPivLu();
+  const Eigen::VectorXd F0 = f.d_epsilon(zero, omega);
+  const Eigen::VectorXd x1 = -J0.solve(F0);
+  const Eigen::VectorXd x3 = -J0.solve(Eigen::VectorXd(f.vector_field(x1, omega, 0) - f.jacobian(zero, omega, 0) * x1 + f.d_epsilon(x1, omega) - F0));
+  int series = 0;
+  double previous = -1;
+  for (const auto& p : curve.points) {
+    if (p.branch != 0 || p.eps < previous) break;  // the start of branch 0, up to its first fold in eps
+    previous = p.eps;
+    const double e = p.eps, cubic = std::pow(e, 3) * x3.norm();
+    if (e <= 0 || cubic > 1e-2 * e * x1.norm() || cubic < 1e-6 * p.state.norm()) continue;
+    EXPECT_LT((p.state - e * x1 - std::pow(e, 3) * x3).norm(), 0.1 * cubic) << "at eps = " << e;
+    ++series;
+  }
+  EXPECT_GT(series, 0);
   // Stability changes only across a located bifurcation of the same branch, in that segment.
   for (std::size_t k = 0, in_branch = 0; k + 1 < curve.points.size(); ++k, ++in_branch) {
     const auto &a = curve.points[k], &b = curve.points[k + 1];
@@ -315,9 +327,19 @@ TEST(StudyAmplitude, OneToOnePairCurveHoldsTheOmegaResponsesPoints) {
     for (const auto& e : curve.bifurcations) located |= e.branch == a.branch && e.segment == static_cast<int>(in_branch);
     EXPECT_TRUE(located) << "stability changes between eps = " << a.eps << " and " << b.eps << " without a bifurcation";
   }
-  // At the study's eps the curve holds every fixed point of the Omega-response at this Omega.
-  std::vector<ReducedDynamicsStudy::MultiFrcPoint> points = r.multi_frc;
-  expect_same_points(omega_response_at(model, points, 3, omega), curve.at_study_eps, 1e-8);
+  // At the study's eps the curve holds every fixed point of the Omega-response at this Omega: three here, between the
+  // Omega-response's two folds (0.99688 and 0.99694 w1, the 1:1 pair's softening peak), all on the branch from the
+  // linear response, which folds twice in eps around the study's eps.
+  const std::vector<Eigen::VectorXd> frc = omega_response_at(model, r.multi_frc, 3, omega);
+  ASSERT_EQ(frc.size(), 3u);
+  expect_same_points(frc, curve.at_study_eps, 1e-8);
+  for (const auto& p : curve.at_study_eps) EXPECT_EQ(p.branch, 0);
+  std::vector<double> folds;
+  for (const auto& e : curve.bifurcations)
+    if (e.type == BifurcationType::fold && e.branch == 0) folds.push_back(e.eps);
+  ASSERT_EQ(folds.size(), 2u);
+  EXPECT_LT(std::min(folds[0], folds[1]), eps);
+  EXPECT_GT(std::max(folds[0], folds[1]), eps);
 }
 
 TEST(StudyAmplitude, BadCurvesNameTheKey) {

@@ -356,7 +356,7 @@ struct ReducedDynamicsStudy {
   [[nodiscard]] std::vector<BackbonePoint> top_backbone() const;
   [[nodiscard]] std::vector<FrcPoint> top_frc() const;
   /// reduced_dynamics, inner_resonances, output_coefficients, normal_form_gamma, rho_convergence_estimate, rho_trusted, backbone(_by_order),
-  /// frc(_by_order), bifurcations (multimode; 2-D at nonautonomous order > 0), forced_part (nonautonomous_order(_by_order),
+  /// frc(_by_order), bifurcations (multimode; 2-D at nonautonomous order > 0), amplitude_curves (with curves), forced_part (nonautonomous_order(_by_order),
   /// cost per Omega sample and per sweep, factorizations, ratio to the autonomous SSM), invariance_residual,
   /// timings.forced_part_s, timings.reduced_dynamics_s.
   [[nodiscard]] std::string to_json() const;
