@@ -29,6 +29,15 @@
 //                                  # master's frequency, inside omega_range), continued from eps = 0 to eps_max, with
 //                                  # folds in eps; optional max_step (0.01) and max_points (2000). The continuation
 //                                  # paths only (not nonautonomous_order 0 of a 2-D SSM). One amplitude_curve_K.csv each.
+//       type: load                 # load | parametric: a periodic stiffness eps cos(Omega t) K_p x near Omega = 2 omega
+//       parametric:                # type parametric: exactly one of matrix | dof + stiffness | axial_load
+//         matrix: kp.mtx           # K_p from a Matrix Market file (N x N over the free DOF, symmetric; relative to the config)
+//         dof: 12                  # a point stiffness at a free DOF (0-based) ...
+//         stiffness: 1.0           # ... of this stiffness (N/m)
+//         axial_load: tip_axial    # an actuator of the model: the geometric stiffness of its static load (an axial end load)
+//         tongue_points: 41        # Omega values of the instability tongue's boundary
+//         nodes: 7                 # Chebyshev nodes of the range where the O(eps) part is solved
+//                                  # (omega_range is then in multiples of 2 omega, default [0.97, 1.03]; nonautonomous_order >= 1)
 //     backbone: {points: 60, max_amplitude: 0}   # output amplitude range; 0: where the invariance residual < 1e-2
 //     validation: {frequencies: 3, periods: 10, free_decay: true}   # full-model checks (0 / false: none)
 //       method: auto               # auto | shooting | periods: how a forced steady state is converged from the ROM's
@@ -85,7 +94,7 @@ struct SsmJobConfig {
     double omega_low = 0.9, omega_high = 1.1;
     int points = 2000;
     int nonautonomous_order = -1;  ///< -1: not given (order - 1 at each reported order)
-    std::string type = "load";     ///< load | base
+    std::string type = "load";     ///< load | base | parametric
     std::vector<ssm::LoadHarmonic> harmonics;  ///< ssm.forcing.harmonics (empty: cos(harmonic Omega t))
     struct NamedLoad {
       std::string load;
@@ -99,6 +108,15 @@ struct SsmJobConfig {
     } base;
     int output_harmonics = -1;     ///< -1: not given (max(3, the load's highest harmonic))
     std::vector<ssm::AmplitudeCurve> amplitude_curves;  ///< ssm.forcing.amplitude_curves (empty: none)
+    /// type parametric: eps cos(Omega t) K_p x, K_p from exactly one of matrix, dof + stiffness, axial_load.
+    struct Parametric {
+      std::string matrix;        ///< a Matrix Market file (relative to the config's folder), N x N symmetric
+      int dof = -1;              ///< a free DOF (0-based) of a point stiffness ...
+      double stiffness = 0;      ///< ... of this stiffness (N/m)
+      std::string axial_load;    ///< an actuator whose static load's geometric stiffness is K_p (a beam's axial end load)
+      int tongue_points = 41;
+      int nodes = 7;
+    } parametric;
   } forcing;
   struct Backbone {
     int points = 60;

@@ -9,6 +9,7 @@
 #include "pendulum_job.hpp"
 #include "report_values.hpp"
 #include "ssm_config.hpp"
+#include "ssm_parametric.hpp"
 #include "ssm_setup.hpp"
 
 #include <ssmkit/core/error.hpp>
@@ -201,6 +202,8 @@ json run_ssm_job(const SsmJobArguments& args, std::ostream& log) {
             "need a typical output amplitude > 0 for a model without a nonlinear force (it bounds the search for the SSM's "
             "trusted domain)");
   const int output_row = cfg.output.empty() ? 0 : index_of_name(sys.output_names, cfg.output, args.config + ": ssm.output", "an output");
+  const bool parametric = cfg.forcing.enabled && cfg.forcing.type == "parametric";
+  if (parametric) (void)parametric_stiffness(cfg, sys, args.config);  // bad input before the SSM is computed
   const std::string output_name = sys.output_names.empty() ? "output" : sys.output_names[static_cast<std::size_t>(output_row)];
   // solver.backend: every factorisation of the job (eigen solver and SSM); several ranks mean MUMPS.
   const FactorizationBackend backend = cfg.solver_backend != FactorizationBackend::automatic ? cfg.solver_backend
@@ -210,7 +213,7 @@ json run_ssm_job(const SsmJobArguments& args, std::ostream& log) {
   // The forcing's loads and base translation from the model, before any computation (a bad name or direction
   // stops the job here).
   std::optional<ssm::StudyForcing> forcing;
-  if (cfg.forcing.enabled) {
+  if (cfg.forcing.enabled && !parametric) {
     const auto& f = cfg.forcing;
     forcing = ssm::StudyForcing{};
     ssm::StudyForcing& sf = *forcing;
@@ -298,6 +301,12 @@ json run_ssm_job(const SsmJobArguments& args, std::ostream& log) {
   if (rd.multimode) write_multimode_csv(record, rd);
   write_amplitude_curves_csv(record, rd, sys.output_names);
   record.write("results.json", results.dump(2) + "\n");
+  if (parametric) {
+    record.checkpoint("the parametric resonance");
+    run_parametric_stage(cfg, args.config, sys, spectrum, study, output_row, std::isfinite(rd.rho_trusted) ? rd.rho_trusted : 0.0, record,
+                         results, say);
+    record.write("results.json", results.dump(2) + "\n");
+  }
   record.checkpoint("the full-model validation");
 
   // ---- validation on the full model (CVODE, N x N Newton solves) ---------------------------
