@@ -100,8 +100,8 @@ SsmJobConfig read(const fem::ConfigTree& config) {
     r.require(c.threads >= 0 && c.threads <= 256, s["threads"], "ssm.threads", "0 (the machine's threads) .. 256");
 
     if (const YAML::Node f = s["forcing"]; r.given(f)) {
-      r.require_map(f, "ssm.forcing", {"type", "load", "eps", "harmonic", "harmonics", "loads", "base", "parametric", "output_harmonics",
-                                       "omega_range", "points", "nonautonomous_order", "amplitude_curves"});
+      r.require_map(f, "ssm.forcing", {"type", "load", "eps", "harmonic", "harmonics", "loads", "base", "parametric", "superharmonic",
+                                       "output_harmonics", "omega_range", "points", "nonautonomous_order", "amplitude_curves"});
       c.forcing.enabled = true;
       c.forcing.type = r.text(f["type"], "ssm.forcing.type", c.forcing.type, "load, base or parametric");
       r.require(c.forcing.type == "load" || c.forcing.type == "base" || c.forcing.type == "parametric", f["type"], "ssm.forcing.type",
@@ -200,6 +200,22 @@ SsmJobConfig read(const fem::ConfigTree& config) {
           r.require(a.max_points >= 1 && a.max_points <= 1000000, curves[i]["max_points"], at + ".max_points", "1..1e6 points");
           c.forcing.amplitude_curves.push_back(a);
         }
+      }
+      if (const YAML::Node h = f["superharmonic"]; r.given(h)) {
+        r.require_map(h, "ssm.forcing.superharmonic", {"k", "order_in_eps"});
+        const std::string expected_ratio = "an integer k >= 2 (the resonance Omega ~ omega / k; k = 1 is the primary one)";
+        c.forcing.superharmonic = r.integer(h["k"], "ssm.forcing.superharmonic.k", 3, expected_ratio);
+        r.require(c.forcing.superharmonic >= 2 && c.forcing.superharmonic <= 16, h["k"], "ssm.forcing.superharmonic.k", expected_ratio + ", at most 16");
+        const std::string expected_order = "an integer k.." + std::to_string(top) +
+                                           " (the drive eps^k needs degree k in the load; the highest of ssm.orders bounds it)";
+        c.forcing.order_in_eps = r.integer(h["order_in_eps"], "ssm.forcing.superharmonic.order_in_eps", c.forcing.superharmonic, expected_order);
+        r.require(c.forcing.order_in_eps >= c.forcing.superharmonic && c.forcing.order_in_eps <= top, h["order_in_eps"],
+                  "ssm.forcing.superharmonic.order_in_eps", expected_order);
+        r.require(c.forcing.harmonic == 1, f["harmonic"], "ssm.forcing.harmonic", "1 with superharmonic (the load's first harmonic)");
+        r.require(c.forcing.type == "load" && !r.given(f["loads"]) && !r.given(f["harmonics"]), h, "ssm.forcing.superharmonic",
+                  "a single load (type load, its harmonic 1; no loads, harmonics, base or parametric) with superharmonic");
+        r.require(!r.given(f["amplitude_curves"]), f["amplitude_curves"], "ssm.forcing.amplitude_curves",
+                  "no superharmonic (the curves continue the primary resonance's rotated model in eps)");
       }
     }
     if (const YAML::Node b = s["backbone"]; r.given(b)) {

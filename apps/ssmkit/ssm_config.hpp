@@ -38,6 +38,10 @@
 //         tongue_points: 41        # Omega values of the instability tongue's boundary
 //         nodes: 7                 # Chebyshev nodes of the range where the O(eps) part is solved
 //                                  # (omega_range is then in multiples of 2 omega, default [0.97, 1.03]; nonautonomous_order >= 1)
+//       superharmonic: {k: 3, order_in_eps: 3}   # the superharmonic resonance Omega ~ omega / k (k >= 2) of a 2-D SSM:
+//                                  # omega_range then around 1/k (e.g. [0.33, 0.337]), harmonic 1; the SSM over the load's
+//                                  # phase variables to degree order_in_eps (k..the highest order; default k) in them
+//                                  # (docs/ARCHITECTURE.md, "Beyond O(eps)"); superharmonic.csv, results.json superharmonic
 //     backbone: {points: 60, max_amplitude: 0}   # output amplitude range; 0: where the invariance residual < 1e-2
 //     validation: {frequencies: 3, periods: 10, free_decay: true}   # full-model checks (0 / false: none)
 //       method: auto               # auto | shooting | periods: how a forced steady state is converged from the ROM's
@@ -117,6 +121,8 @@ struct SsmJobConfig {
       int tongue_points = 41;
       int nodes = 7;
     } parametric;
+    int superharmonic = 0;         ///< k >= 2 of ssm.forcing.superharmonic (0: none)
+    int order_in_eps = 0;          ///< its order_in_eps (0: k)
   } forcing;
   struct Backbone {
     int points = 60;
