@@ -366,6 +366,16 @@ TEST(StudyAmplitude, BadCurvesNameTheKey) {
   expect_error({1.0, kEps, 0.01, 0}, -1, "amplitude_curves[1].max_points", ">= 1");
   // The level-set sweep of a 2-D SSM at nonautonomous order 0 builds no rotated model to continue.
   expect_error({1.0, kEps}, 0, "amplitude_curves", "nonautonomous_order > 0");
+  // Nor the superharmonic study, which builds another model.
+  ReducedDynamicsOptions ro = duffing_options(-1, 1.0);
+  ro.forcing->superharmonic = 3;
+  ro.where = "case: ssm";
+  try {
+    (void)study_reduced_dynamics(s.system, s.spectrum, s.study, ro);
+    ADD_FAILURE() << "amplitude curves with superharmonic accepted";
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("case: ssm.forcing.amplitude_curves = 1 curve(s): none with superharmonic"));
+  }
 }
 
 }  // namespace
