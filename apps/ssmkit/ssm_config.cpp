@@ -4,6 +4,7 @@
 
 #include <ssmkit/core/error.hpp>
 
+#include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -102,7 +103,7 @@ SsmJobConfig read(const fem::ConfigTree& config) {
 
     if (const YAML::Node f = s["forcing"]; r.given(f)) {
       r.require_map(f, "ssm.forcing", {"type", "load", "eps", "harmonic", "harmonics", "loads", "base", "parametric", "superharmonic",
-                                       "output_harmonics", "omega_range", "points", "nonautonomous_order"});
+                                       "output_harmonics", "omega_range", "points", "nonautonomous_order", "amplitude_curves"});
       c.forcing.enabled = true;
       c.forcing.type = r.text(f["type"], "ssm.forcing.type", c.forcing.type, "load, base or parametric");
       r.require(c.forcing.type == "load" || c.forcing.type == "base" || c.forcing.type == "parametric", f["type"], "ssm.forcing.type",
@@ -119,6 +120,8 @@ SsmJobConfig read(const fem::ConfigTree& config) {
                 base ? "a map {direction, acceleration, output} with type base" : "type base (set ssm.forcing.type: base)");
       r.require(!parametric || (!r.given(f["loads"]) && !r.given(f["harmonics"]) && !r.given(f["output_harmonics"])), f, "ssm.forcing",
                 "type parametric without loads, harmonics or output_harmonics (the forcing is eps cos(Omega t) K_p x)");
+      r.require(!parametric || !r.given(f["amplitude_curves"]), f["amplitude_curves"], "ssm.forcing.amplitude_curves",
+                "type load or base (the curves continue a load's forced response in eps; type parametric has its own study)");
       r.require(parametric || !r.given(f["parametric"]), f["parametric"], "ssm.forcing.parametric", "type parametric (set ssm.forcing.type: parametric)");
       if (parametric) {
         c.forcing.omega_low = 0.97;
@@ -177,6 +180,29 @@ SsmJobConfig read(const fem::ConfigTree& config) {
                                                 expected_k);
       r.require(!r.given(f["nonautonomous_order"]) || (c.forcing.nonautonomous_order >= 0 && c.forcing.nonautonomous_order <= top - 1),
                 f["nonautonomous_order"], "ssm.forcing.nonautonomous_order", expected_k);
+      if (const YAML::Node curves = f["amplitude_curves"]; r.given(curves)) {
+        if (!curves.IsSequence())
+          r.fail(curves, "ssm.forcing.amplitude_curves", ConfigReader::show(curves), "need a list of {omega, eps_max}");
+        for (std::size_t i = 0; i < curves.size(); ++i) {
+          const std::string at = "ssm.forcing.amplitude_curves[" + std::to_string(i) + "]";
+          r.require_map(curves[i], at, {"omega", "eps_max", "max_step", "max_points"});
+          ssm::AmplitudeCurve a;
+          r.require(r.given(curves[i]["omega"]) && r.given(curves[i]["eps_max"]), curves[i], at, "a map with omega and eps_max");
+          a.omega = r.real(curves[i]["omega"], at + ".omega", a.omega, "a multiple of the first master's frequency inside omega_range");
+          r.require(std::isfinite(a.omega) && a.omega >= c.forcing.omega_low && a.omega <= c.forcing.omega_high, curves[i]["omega"],
+                    at + ".omega",
+                    fmt::format("a multiple of the first master's frequency inside ssm.forcing.omega_range [{}, {}]", c.forcing.omega_low,
+                                c.forcing.omega_high));
+          a.eps_max = r.real(curves[i]["eps_max"], at + ".eps_max", a.eps_max, "a positive amplitude (the units of eps)");
+          r.require(std::isfinite(a.eps_max) && a.eps_max > 0, curves[i]["eps_max"], at + ".eps_max",
+                    "a positive amplitude: the curve's largest eps (type base: the largest acceleration)");
+          a.max_step = r.real(curves[i]["max_step"], at + ".max_step", a.max_step, "a positive arclength");
+          r.require(std::isfinite(a.max_step) && a.max_step > 0, curves[i]["max_step"], at + ".max_step", "a positive arclength");
+          a.max_points = r.integer(curves[i]["max_points"], at + ".max_points", a.max_points, "an integer >= 1");
+          r.require(a.max_points >= 1 && a.max_points <= 1000000, curves[i]["max_points"], at + ".max_points", "1..1e6 points");
+          c.forcing.amplitude_curves.push_back(a);
+        }
+      }
       if (const YAML::Node h = f["superharmonic"]; r.given(h)) {
         r.require_map(h, "ssm.forcing.superharmonic", {"k", "order_in_eps"});
         const std::string expected_ratio = "an integer k >= 2 (the resonance Omega ~ omega / k; k = 1 is the primary one)";
@@ -190,6 +216,8 @@ SsmJobConfig read(const fem::ConfigTree& config) {
         r.require(c.forcing.harmonic == 1, f["harmonic"], "ssm.forcing.harmonic", "1 with superharmonic (the load's first harmonic)");
         r.require(c.forcing.type == "load" && !r.given(f["loads"]) && !r.given(f["harmonics"]), h, "ssm.forcing.superharmonic",
                   "a single load (type load, its harmonic 1; no loads, harmonics, base or parametric) with superharmonic");
+        r.require(!r.given(f["amplitude_curves"]), f["amplitude_curves"], "ssm.forcing.amplitude_curves",
+                  "no superharmonic (the curves continue the primary resonance's rotated model in eps)");
       }
     }
     if (const YAML::Node b = s["backbone"]; r.given(b)) {
@@ -251,6 +279,7 @@ std::optional<ssm::StudyForcing> study_forcing(const SsmJobConfig& config, const
   sf.points = f.points;
   sf.nonautonomous_order = f.nonautonomous_order;
   sf.output_harmonics = f.output_harmonics;
+  sf.amplitude_curves = f.amplitude_curves;
   sf.superharmonic = f.superharmonic;
   sf.order_in_eps = f.order_in_eps;
   const std::vector<ssm::LoadHarmonic> harmonics = !f.harmonics.empty() ? f.harmonics : std::vector<ssm::LoadHarmonic>{{f.harmonic, 1.0, 0.0}};

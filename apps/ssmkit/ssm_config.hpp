@@ -25,6 +25,10 @@
 //                                  # reported order min(K, order - 1). Default: order - 1 at each order. 0: the load's p^0
 //                                  # part alone (a 2-D SSM: the polar level-set sweep of earlier versions, for comparison);
 //                                  # K > 0: the forced response continued in Omega, with folds (docs/ARCHITECTURE.md)
+//       amplitude_curves: [{omega: 1.02, eps_max: 1.0e-3}]   # response against eps at fixed Omega (times the first
+//                                  # master's frequency, inside omega_range), continued from eps = 0 to eps_max, with
+//                                  # folds in eps; optional max_step (0.01) and max_points (2000). The continuation
+//                                  # paths only (not nonautonomous_order 0 of a 2-D SSM). One amplitude_curve_K.csv each.
 //       type: load                 # load | parametric: a periodic stiffness eps cos(Omega t) K_p x near Omega = 2 omega
 //       parametric:                # type parametric: exactly one of matrix | dof + stiffness | axial_load
 //         matrix: kp.mtx           # K_p from a Matrix Market file (N x N over the free DOF, symmetric; relative to the config)
@@ -109,6 +113,7 @@ struct SsmJobConfig {
       bool absolute = false;
     } base;
     int output_harmonics = -1;     ///< -1: not given (max(3, the load's highest harmonic))
+    std::vector<ssm::AmplitudeCurve> amplitude_curves;  ///< ssm.forcing.amplitude_curves (empty: none)
     /// type parametric: eps cos(Omega t) K_p x, K_p from exactly one of matrix, dof + stiffness, axial_load.
     struct Parametric {
       std::string matrix;        ///< a Matrix Market file (relative to the config's folder), N x N symmetric

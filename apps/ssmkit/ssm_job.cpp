@@ -24,6 +24,8 @@
 #include <algorithm>
 #include <filesystem>
 #include <iostream>
+#include <map>
+#include <set>
 #include <numbers>
 
 namespace ssmkit::cli {
@@ -175,6 +177,10 @@ json run_ssm_job(const SsmJobArguments& args, std::ostream& log) {
   if (args.plots && (rd.polar || rd.multimode) && pendulum::run_plot_script({out.string()}, log, "plot_ssm.py")) {
     if (rd.polar || !rd.multi_backbone.empty()) record.add("backbone.png");
     if (!rd.top_frc().empty() || !rd.multi_frc.empty()) record.add("frc.png");
+    std::set<int> curves;
+    for (const auto& c : rd.amplitude_curves)
+      if (!c.points.empty()) curves.insert(c.curve);
+    for (int k : curves) record.add(fmt::format("amplitude_curve_{}.png", k));
   }
   say(fmt::format("wrote {} (results.json, CSV{}{}) in {:.1f} s", out.string(), args.plots ? ", PNG" : "",
                   results.contains("ssm_deformation") ? ", ssm.vtu" : "", seconds_since(t_start)));

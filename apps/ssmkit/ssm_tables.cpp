@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 
 namespace ssmkit::cli {
 namespace {
@@ -99,11 +100,45 @@ void write_multimode_csv(OutputRecord& record, const ssm::ReducedDynamicsStudy& 
   }
 }
 
+/// One CSV per response-vs-amplitude curve, amplitude_curve_K.csv (K = the curve's index in the config): every
+/// reported order's points, the output row's amplitude, every output and each master pair's |w| and modal amplitude.
+void write_amplitude_curves_csv(OutputRecord& record, const ssm::ReducedDynamicsStudy& rd, const std::vector<std::string>& output_names) {
+  if (rd.amplitude_curves.empty()) return;
+  const auto append = [](std::vector<double>& row, const Eigen::VectorXd& v) { row.insert(row.end(), v.data(), v.data() + v.size()); };
+  std::map<int, std::vector<std::vector<double>>> rows;
+  std::map<int, std::string> headers;
+  for (const auto& c : rd.amplitude_curves) {
+    if (c.points.empty()) continue;
+    if (!headers.count(c.curve)) {
+      std::string h = "order,omega_rad_s,eps,amplitude,stable,branch,decay_rate";
+      const auto& p = c.points.front();
+      for (Eigen::Index r = 0; r < p.outputs.size(); ++r)
+        h += "," + (static_cast<std::size_t>(r) < output_names.size() && !output_names[static_cast<std::size_t>(r)].empty()
+                        ? output_names[static_cast<std::size_t>(r)] : fmt::format("output{}", r + 1));
+      for (const char* what : {"w_abs", "modal"})
+        for (Eigen::Index j = 0; j < p.masters.size(); ++j)
+          h += static_cast<std::size_t>(j) < rd.pair_modes.size() ? fmt::format(",{}_mode{}", what, rd.pair_modes[static_cast<std::size_t>(j)])
+                                                                  : fmt::format(",{}", what);
+      headers[c.curve] = h;
+    }
+    for (const auto& p : c.points) {
+      std::vector<double> row{static_cast<double>(c.order), c.omega, p.eps, p.outputs.size() > rd.output_row ? p.outputs(rd.output_row) : 0.0,
+                              p.stable ? 1.0 : 0.0, static_cast<double>(p.branch), p.decay};
+      append(row, p.outputs);
+      append(row, p.masters);
+      append(row, p.modal);
+      rows[c.curve].push_back(std::move(row));
+    }
+  }
+  for (const auto& [k, r] : rows) record.write_csv(fmt::format("amplitude_curve_{}.csv", k), headers[k], r);
+}
+
 }  // namespace
 
 void write_reduced_dynamics_tables(OutputRecord& record, const ssm::ReducedDynamicsStudy& rd, const std::vector<std::string>& output_names) {
   if (rd.polar) write_reduced_dynamics_csv(record, rd, output_names);
   if (rd.multimode) write_multimode_csv(record, rd);
+  write_amplitude_curves_csv(record, rd, output_names);
   if (rd.superharmonic) {
     std::vector<std::vector<double>> rows;
     for (const auto& p : rd.superharmonic->points) rows.push_back({p.omega, p.harmonic, p.amplitude, p.q, p.stable ? 1.0 : 0.0});

@@ -13,7 +13,7 @@ namespace ssmkit::cli {
 
 /// The reduced dynamics' tables: a 2-D normal form's backbone.csv, backbone_by_order.csv, invariance_residual.csv,
 /// frc.csv and frc_by_order.csv (with the output harmonics' columns NAME_hK on the continuation paths); a 2m-D SSM's
-/// backbones, forced response and bifurcations.csv; superharmonic.csv. `output_names`: the system's output rows.
+/// backbones, forced response and bifurcations.csv; amplitude_curve_K.csv per response-vs-amplitude curve; superharmonic.csv. `output_names`: the system's output rows.
 void write_reduced_dynamics_tables(OutputRecord& record, const ssm::ReducedDynamicsStudy& rd, const std::vector<std::string>& output_names);
 
 /// The full-model check's tables: validation.csv (the forced steady states: per order and output for a 2m-D SSM; per
