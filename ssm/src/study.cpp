@@ -254,7 +254,7 @@ ReducedDynamicsStudy study_reduced_dynamics(const MechanicalSystem& system, cons
     autonomous.forcing.reset();
     ReducedDynamicsStudy r = study_reduced_dynamics(system, spectrum, study, autonomous);
     const auto t0 = Clock::now();
-    detail::superharmonic_reduced_dynamics(system, study, options, r);
+    detail::superharmonic_reduced_dynamics(study, options, r);
     r.seconds += seconds_since(t0);
     return r;
   }

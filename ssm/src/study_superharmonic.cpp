@@ -13,8 +13,7 @@
 
 namespace ssmkit::ssm::detail {
 
-void superharmonic_reduced_dynamics(const MechanicalSystem& system, const SsmStudy& study, const ReducedDynamicsOptions& options,
-                                    ReducedDynamicsStudy& r) {
+void superharmonic_reduced_dynamics(const SsmStudy& study, const ReducedDynamicsOptions& options, ReducedDynamicsStudy& r) {
   const StudyForcing& f = *options.forcing;
   const std::string where = options.where + ".forcing.superharmonic";
   require(r.polar, where, "an SSM that is not a 2-D normal form of a complex pair",

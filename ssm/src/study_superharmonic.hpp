@@ -8,8 +8,7 @@
 namespace ssmkit::ssm::detail {
 
 /// The model at the SSM's order on the range, its response curve, the peak and the SSM's residual there, into r.
-void superharmonic_reduced_dynamics(const MechanicalSystem& system, const SsmStudy& study, const ReducedDynamicsOptions& options,
-                                    ReducedDynamicsStudy& r);
+void superharmonic_reduced_dynamics(const SsmStudy& study, const ReducedDynamicsOptions& options, ReducedDynamicsStudy& r);
 
 /// Converged full-model orbits (shooting from the ROM's state) at the peak and on both sides of it (where harmonic k
 /// is half the peak's), options.frequencies of them.
