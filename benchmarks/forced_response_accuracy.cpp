@@ -28,6 +28,7 @@
 #include <cmath>
 #include <complex>
 #include <cstdio>
+#include <ctime>
 #include <iostream>
 #include <sstream>
 #include <string>
@@ -210,10 +211,15 @@ int main(int argc, char** argv) {
     }
     Eigen::VectorXd x0, v0;
     top.fd.full_state(*study.builder, x, omega, x0, v0);
+    // The process's CPU time alongside the orbit's wall time: on a shared machine the two differ by the load.
+    const std::clock_t cpu0 = std::clock();
     const FullModelOrbit o = shooting.orbit(x0, v0, omega, 0);
-    std::fprintf(stderr, "full model at %.6f: %s, amplitude %.9g\n", omega, o.message.c_str(), o.amplitude);
+    const double cpu = static_cast<double>(std::clock() - cpu0) / CLOCKS_PER_SEC;
+    std::fprintf(stderr, "full model at %.6f: %s, amplitude %.9g, %d GMRES iterations, %.1f s wall, %.1f s CPU\n", omega,
+                 o.message.c_str(), o.amplitude, o.krylov_iterations, o.seconds, cpu);
     full.push_back({{"omega", omega}, {"amplitude", o.amplitude}, {"defect", o.defect}, {"newton_steps", o.iterations},
-                    {"converged", o.converged}, {"stable", o.stable}, {"seconds", o.seconds}, {"runs", o.integrations}});
+                    {"krylov", o.krylov}, {"gmres_iterations", o.krylov_iterations}, {"converged", o.converged},
+                    {"stable", o.stable}, {"seconds", o.seconds}, {"cpu_seconds", cpu}, {"runs", o.integrations}});
     full_amplitude.push_back(o.amplitude);
     orbits.push_back(o);
   }
@@ -247,6 +253,8 @@ int main(int argc, char** argv) {
         if (slope < 0) target = omega + std::min(step, 0.7 * (om[n - 1] - g[n - 1] / slope - omega));
       }
       const FullModelOrbit q = shooting.orbit(o.x0, o.v0, target, 0);
+      std::fprintf(stderr, "fold search: orbit at %.9f: %s, amplitude %.9g, %d GMRES iterations, %.1f s\n", target,
+                   q.message.c_str(), q.amplitude, q.krylov_iterations, q.seconds);
       if (!q.converged || q.amplitude < 0.9 * o.amplitude) {  // fell off the branch: a shorter step
         step = 0.3 * (target - omega);
         continue;
