@@ -12,6 +12,8 @@
 //             0.985,0.995,fold-0.002,1.02); below the top ROM's fold the upper branch, above it the lower
 //   --fold    1 (default): also the full model's upper fold (dense monodromies: small models only); 0: skip it
 //   --full    1 (default): the full model's orbits at the points; 0: the ROMs alone (interpolated against solved at Omega)
+//   --defect  the shooting's periodicity-defect tolerance (default: ShootingOptions' 1e-9)
+//   --fold-orbits  the fold search's orbits at most (default 16)
 #include <ssmkit/fem/model_config.hpp>
 #include <ssmkit/fem/model.hpp>
 #include <ssmkit/ssm/forced_dynamics.hpp>
@@ -30,6 +32,7 @@
 #include <cstdio>
 #include <ctime>
 #include <iostream>
+#include <limits>
 #include <sstream>
 #include <string>
 
@@ -126,6 +129,8 @@ int main(int argc, char** argv) {
   std::string point_list = "0.985,0.995,fold-0.002,1.02";
   bool full_fold = true, full_orbits = true;
   int nodes = 9;
+  double defect_tolerance = ShootingOptions{}.defect_tolerance;
+  int fold_orbits = 16;
   for (int a = 4; a + 1 < argc; a += 2) {
     const std::string key = argv[a], value = argv[a + 1];
     if (key == "--range") {
@@ -138,8 +143,12 @@ int main(int argc, char** argv) {
       full_fold = value != "0";
     } else if (key == "--full") {
       full_orbits = value != "0";
+    } else if (key == "--defect") {
+      defect_tolerance = std::stod(value);
+    } else if (key == "--fold-orbits") {
+      fold_orbits = std::stoi(value);
     } else {
-      std::fprintf(stderr, "unknown option %s (--range, --nodes, --points, --fold, --full)\n", key.c_str());
+      std::fprintf(stderr, "unknown option %s (--range, --nodes, --points, --fold, --full, --defect, --fold-orbits)\n", key.c_str());
       return 2;
     }
   }
@@ -198,6 +207,12 @@ int main(int argc, char** argv) {
 
   // The full model at those points, from the top ROM's orbit.
   ShootingOptions sh;
+  // The comparison needs the orbit's amplitude to ~1e-6 relative; its error is about defect / |1 - mu| (mu the
+  // multiplier nearest 1, |1 - mu| ~ 1e-2 on the plate's upper branch 0.003 w_1 below its fold), so a defect of
+  // 1e-8 is enough there, and it saves the second Newton step (a whole GMRES solve) that 1e-9 costs when the
+  // first step lands at 2e-9.
+  sh.defect_tolerance = defect_tolerance;
+  out["defect_tolerance"] = defect_tolerance;
   const FullModelShooting shooting(sys, load, sh);
   nlohmann::json full = nlohmann::json::array();
   std::vector<double> full_amplitude;
@@ -239,12 +254,13 @@ int main(int argc, char** argv) {
     // real ones near it, one of them reaching 1 there): real, and d^2 ~ Omega_f - Omega near the fold.
     const auto gap = [](const FullModelOrbit& orbit) {
       std::vector<std::complex<double>> m(orbit.floquet_multipliers.data(), orbit.floquet_multipliers.data() + orbit.floquet_multipliers.size());
+      if (m.size() < 2) return std::numeric_limits<double>::quiet_NaN();  // a start already periodic: no Newton step, no Ritz values
       std::sort(m.begin(), m.end(), [](auto a, auto b) { return std::abs(1.0 - a) < std::abs(1.0 - b); });
       return ((1.0 - m[0]) * (1.0 - m[1])).real();
     };
     double omega = o.omega, step = 0.5 * (fold_rom - omega);
     if (full_fold && o.converged) om.push_back(omega), g.push_back(std::pow(gap(o), 2));
-    for (int k = 0; k < 16 && full_fold && o.converged && step > 1e-8 * w1; ++k) {
+    for (int k = 0; k < fold_orbits && full_fold && o.converged && step > 1e-8 * w1; ++k) {
       std::fprintf(stderr, "fold search: Omega %.9f gap %.6e amplitude %.9g\n", omega, std::sqrt(g.back()), o.amplitude);
       double target = omega + step;
       const std::size_t n = om.size();
@@ -252,7 +268,26 @@ int main(int argc, char** argv) {
         const double slope = (g[n - 1] - g[n - 2]) / (om[n - 1] - om[n - 2]);
         if (slope < 0) target = omega + std::min(step, 0.7 * (om[n - 1] - g[n - 1] / slope - omega));
       }
-      const FullModelOrbit q = shooting.orbit(o.x0, o.v0, target, 0);
+      // The start: the previous orbit (at another Omega) or the top ROM's orbit at the target, whichever is
+      // nearer periodic there (one run each): below the ROM's fold the ROM's orbit is a few 1e-6 from periodic
+      // (one Newton step), the previous orbit ~1e-3 (two or three, each a GMRES solve).
+      Eigen::VectorXd sx0 = o.x0, sv0 = o.v0;
+      {
+        const auto defect = [&](const Eigen::VectorXd& x, const Eigen::VectorXd& v) {
+          Eigen::VectorXd z(x.size() + v.size());
+          z << x, v;
+          const Eigen::VectorXd zT = shooting.flow(z, target);
+          return std::max((zT.head(x.size()) - x).norm() / x.norm(), (zT.tail(v.size()) - v).norm() / v.norm());
+        };
+        Eigen::VectorXd xr, rx0, rv0;
+        if (rom_point(top.fd, top.curve, target, eps, true, xr)) {
+          top.fd.full_state(*study.builder, xr, target, rx0, rv0);
+          const double d_prev = defect(sx0, sv0), d_rom = defect(rx0, rv0);
+          std::fprintf(stderr, "fold search: start defects at %.9f: previous orbit %.3e, ROM %.3e\n", target, d_prev, d_rom);
+          if (d_rom < d_prev) sx0 = rx0, sv0 = rv0;
+        }
+      }
+      const FullModelOrbit q = shooting.orbit(sx0, sv0, target, 0);
       std::fprintf(stderr, "fold search: orbit at %.9f: %s, amplitude %.9g, %d GMRES iterations, %.1f s\n", target,
                    q.message.c_str(), q.amplitude, q.krylov_iterations, q.seconds);
       if (!q.converged || q.amplitude < 0.9 * o.amplitude) {  // fell off the branch: a shorter step
@@ -262,6 +297,9 @@ int main(int argc, char** argv) {
       step = target - omega;
       o = q;
       omega = target;
+      fold_json["search"].push_back({{"omega", omega}, {"gap", gap(o)}, {"amplitude", o.amplitude}, {"defect", o.defect},
+                                     {"newton_steps", o.iterations}, {"gmres_iterations", o.krylov_iterations}, {"seconds", o.seconds}});
+      if (std::isnan(gap(o))) continue;
       om.push_back(omega);
       g.push_back(std::pow(gap(o), 2));
       if (std::sqrt(g.back()) < 2e-5) break;  // within ~1e-6 rad/s of the fold: the fit extrapolates the rest
