@@ -2,6 +2,8 @@
 // load's p^0 part, rotated by the ratios, and the output rows of the orbit.
 #include <ssmkit/ssm/forced_dynamics.hpp>
 
+#include "frequency_continuation.hpp"
+
 #include <ssmkit/core/error.hpp>
 
 #include <fmt/format.h>
@@ -529,28 +531,8 @@ FrequencySweep frequency_sweep(const ForcedDynamics& model, const FrequencySweep
   const double U = out.scale = options.scale > 0 ? options.scale : model.linear_scale() > 0 ? model.linear_scale() : 1.0;
   const double eps = model.eps();
   const RotatingDynamics f = model.dynamics();
-  // x = U u, F / (Omega_ref U): O(1) unknowns and residuals whatever the model's units.
-  ContinuationProblem problem;
-  problem.residual = [f, U, eps, reference](const Eigen::VectorXd& u, double omega) {
-    return Eigen::VectorXd(f.vector_field(U * u, omega, eps) / (reference * U));
-  };
-  problem.jacobian = [f, U, eps, reference](const Eigen::VectorXd& u, double omega) {
-    Eigen::MatrixXd j(u.size(), u.size() + 1);
-    const Eigen::VectorXd x = U * u;
-    j.leftCols(u.size()) = f.jacobian(x, omega, eps) / reference;
-    j.col(u.size()) = f.d_omega(x, omega, eps) / (reference * U);
-    return j;
-  };
-  ContinuationOptions co;
-  co.mu_min = lo;
-  co.mu_max = hi;
-  co.parameter_weight = 1 / (hi - lo);  // the range spans one unit of arclength, as the linear peak does
-  co.max_step = options.max_step;
-  co.initial_step = options.max_step / 4;
-  co.min_step = 1e-7 * options.max_step;
-  co.max_points = options.max_points;
-  co.residual_tolerance = 1e-10;
-  co.step_tolerance = 1e-10;
+  const ContinuationProblem problem = detail::scaled_frequency_problem(f, U, eps, reference);
+  ContinuationOptions co = detail::frequency_continuation_options(lo, hi, options.max_step, options.max_points);
   std::vector<ContinuationBranch> branches;
 
   const auto note_legs = [&](const ContinuationBranch& b, int id) {

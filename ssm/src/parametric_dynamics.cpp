@@ -2,6 +2,8 @@
 // response model, the trivial response's exponents and the instability tongue.
 #include <ssmkit/ssm/parametric_dynamics.hpp>
 
+#include "frequency_continuation.hpp"
+
 #include <ssmkit/core/error.hpp>
 #include <ssmkit/core/symmetry.hpp>
 
@@ -140,26 +142,8 @@ FrequencySweep parametric_sweep(const ForcedDynamics& model, double scale, doubl
   const RotatingDynamics f = model.dynamics();
   const int n = 2 * model.modes();
   const double U = scale;
-  ContinuationProblem problem;
-  problem.residual = [f, U, eps, reference](const Eigen::VectorXd& u, double nu) {
-    return Eigen::VectorXd(f.vector_field(U * u, nu, eps) / (reference * U));
-  };
-  problem.jacobian = [f, U, eps, reference](const Eigen::VectorXd& u, double nu) {
-    Eigen::MatrixXd j(u.size(), u.size() + 1);
-    const Eigen::VectorXd x = U * u;
-    j.leftCols(u.size()) = f.jacobian(x, nu, eps) / reference;
-    j.col(u.size()) = f.d_omega(x, nu, eps) / (reference * U);
-    return j;
-  };
-  ContinuationOptions co;
-  co.mu_min = lo;
-  co.mu_max = hi;
-  co.parameter_weight = 1 / (hi - lo);
-  co.max_step = max_step;
-  co.initial_step = max_step / 4;
-  co.min_step = 1e-7 * max_step;
-  co.residual_tolerance = 1e-10;
-  co.step_tolerance = 1e-10;
+  const ContinuationProblem problem = detail::scaled_frequency_problem(f, U, eps, reference);
+  ContinuationOptions co = detail::frequency_continuation_options(lo, hi, max_step);
   const auto note = [&](const ContinuationBranch& b, int id) {
     for (const auto& [leg, name] : {std::pair{&b.summary.forward, "forward"}, std::pair{&b.summary.backward, "backward"}})
       if (leg->stop == ContinuationStop::step_too_small || leg->stop == ContinuationStop::max_points)

@@ -2,6 +2,8 @@
 // terms rotated at the ratio k, and the output rows of the orbit.
 #include <ssmkit/ssm/superharmonic.hpp>
 
+#include "frequency_continuation.hpp"
+
 #include <ssmkit/core/error.hpp>
 
 #include <fmt/format.h>
@@ -273,27 +275,8 @@ ContinuationBranch superharmonic_sweep(const SuperharmonicDynamics& model, doubl
   const double U = model.statistics().response_scale > 0 ? model.statistics().response_scale : 1.0;
   const double eps = model.eps();
   const RotatingDynamics f = model.dynamics();
-  ContinuationProblem problem;
-  problem.residual = [f, U, eps, reference](const Eigen::VectorXd& u, double omega) {
-    return Eigen::VectorXd(f.vector_field(U * u, omega, eps) / (reference * U));
-  };
-  problem.jacobian = [f, U, eps, reference](const Eigen::VectorXd& u, double omega) {
-    Eigen::MatrixXd j(u.size(), u.size() + 1);
-    const Eigen::VectorXd x = U * u;
-    j.leftCols(u.size()) = f.jacobian(x, omega, eps) / reference;
-    j.col(u.size()) = f.d_omega(x, omega, eps) / (reference * U);
-    return j;
-  };
-  ContinuationOptions co;
-  co.mu_min = lo;
-  co.mu_max = hi;
-  co.parameter_weight = 1 / (hi - lo);
-  co.max_step = max_step;
-  co.initial_step = max_step / 4;
-  co.min_step = 1e-7 * max_step;
-  co.max_points = max_points;
-  co.residual_tolerance = 1e-10;
-  co.step_tolerance = 1e-10;
+  const ContinuationProblem problem = detail::scaled_frequency_problem(f, U, eps, reference);
+  ContinuationOptions co = detail::frequency_continuation_options(lo, hi, max_step, max_points);
   co.direction = ContinuationDirection::forward;
   ContinuationBranch b = continue_branch(problem, model.linear_state(lo) / U, lo, co);
   for (ContinuationPoint& p : b.points) p.u *= U;
