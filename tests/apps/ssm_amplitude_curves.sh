@@ -11,14 +11,7 @@ work=$2
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
 config="$root/data/configs/ssmtool-vonkarman-beam.yaml"
 rm -rf "$work" && mkdir -p "$work"
-fails() {  # fails EXPECTED_TEXT --set ... : the run must fail and say EXPECTED_TEXT
-  local expected=$1
-  shift
-  if "$cli" ssm "$config" --no-plots --out "$work/bad" "$@" 2> "$work/bad.log"; then
-    echo "accepted: $*" >&2; exit 1
-  fi
-  grep -qF -- "$expected" "$work/bad.log" || { echo "no '$expected' in:" >&2; cat "$work/bad.log" >&2; exit 1; }
-}
+source "$root/tests/apps/ssm_fails.bash"  # fails EXPECTED_TEXT [--set ...]: the run of $config fails saying it
 fails "ssm.forcing.amplitude_curves[0].omega = 1.2: a multiple of the first master's frequency inside ssm.forcing.omega_range [0.9, 1.1]" \
   --set 'ssm.forcing.amplitude_curves=[{omega: 1.2, eps_max: 1.0e-3}]'
 fails "ssm.forcing.amplitude_curves[1].eps_max = 0: a positive amplitude" \

@@ -11,14 +11,7 @@ work=$2
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
 config="$root/data/configs/ssmtool-vonkarman-beam.yaml"
 rm -rf "$work" && mkdir -p "$work"
-fails() {  # fails EXPECTED_TEXT --set ... : the run must fail and say EXPECTED_TEXT
-  local expected=$1
-  shift
-  if "$cli" ssm "$config" --no-plots --out "$work/bad" "$@" 2> "$work/bad.log"; then
-    echo "accepted: $*" >&2; exit 1
-  fi
-  grep -qF -- "$expected" "$work/bad.log" || { echo "no '$expected' in:" >&2; cat "$work/bad.log" >&2; exit 1; }
-}
+source "$root/tests/apps/ssm_fails.bash"  # fails EXPECTED_TEXT [--set ...]: the run of $config fails saying it
 range="an integer 0..6 (below the highest of ssm.orders, 7; omit it for order - 1 at each order)"
 fails "ssm.forcing.nonautonomous_order = -1: $range" --set ssm.forcing.nonautonomous_order=-1
 fails "ssm.forcing.nonautonomous_order = 7: $range" --set ssm.forcing.nonautonomous_order=7

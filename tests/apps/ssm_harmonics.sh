@@ -11,14 +11,7 @@ work=$2
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
 config="$root/data/configs/ssmtool-vonkarman-beam.yaml"
 rm -rf "$work" && mkdir -p "$work"
-fails() {  # fails EXPECTED_TEXT --set ... : the run must fail and say EXPECTED_TEXT
-  local expected=$1
-  shift
-  if "$cli" ssm "$config" --no-plots --out "$work/bad" "$@" 2> "$work/bad.log"; then
-    echo "accepted: $*" >&2; exit 1
-  fi
-  grep -qF -- "$expected" "$work/bad.log" || { echo "no '$expected' in:" >&2; cat "$work/bad.log" >&2; exit 1; }
-}
+source "$root/tests/apps/ssm_fails.bash"  # fails EXPECTED_TEXT [--set ...]: the run of $config fails saying it
 fails "ssm.forcing.harmonics[0].k = 0: an integer k >= 1" --set 'ssm.forcing.harmonics=[{k: 0, cos: 1}]' --set ssm.forcing.harmonic=null
 fails "ssm.forcing.harmonics[1].k = 1: a harmonic not given before" \
   --set 'ssm.forcing.harmonics=[{k: 1, cos: 1}, {k: 1, sin: 1}]' --set ssm.forcing.harmonic=null

@@ -12,14 +12,7 @@ work=$2
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
 config="$root/data/configs/ssmtool-vonkarman-beam-superharmonic.yaml"
 rm -rf "$work" && mkdir -p "$work"
-fails() {  # fails EXPECTED_TEXT [--set ...]: the run of $config must fail and say EXPECTED_TEXT
-  local expected=$1
-  shift
-  if "$cli" ssm "$config" --no-plots --out "$work/bad" "$@" 2> "$work/bad.log"; then
-    echo "accepted: $*" >&2; exit 1
-  fi
-  grep -qF -- "$expected" "$work/bad.log" || { echo "no '$expected' in:" >&2; cat "$work/bad.log" >&2; exit 1; }
-}
+source "$root/tests/apps/ssm_fails.bash"  # fails EXPECTED_TEXT [--set ...]: the run of $config fails saying it
 fails "ssm.forcing.superharmonic.k" --set 'ssm.forcing.superharmonic={k: 1}'
 fails "ssm.forcing.superharmonic.order_in_eps" --set 'ssm.forcing.superharmonic={k: 3, order_in_eps: 2}'
 # The load as a list of harmonics (the key harmonic dropped): superharmonic takes a single cosine.
