@@ -8,6 +8,8 @@
 // their key.
 #include <ssmkit/ssm/study.hpp>
 
+#include "../one_to_one_masses.hpp"
+
 #include <ssmkit/core/error.hpp>
 #include <ssmkit/core/tensor_force.hpp>
 
@@ -234,43 +236,11 @@ TEST(StudyAmplitude, DuffingCurveIsTheNormalFormsClosedForm) {
   EXPECT_LT(folds[1]->eps, folds[0]->eps);
 }
 
-// Five masses, M = I, K = Q diag(w^2) Q^T with a random orthogonal Q, w = (10, 10.1, 36, 55, 71) rad/s: modes 1 and 2
-// in 1:1, C = 0.02 M + 1e-4 K, random quadratic and cubic tensors (forced_dynamics_test's system).
-MechanicalSystem one_to_one() {
-  const int n = 5;
-  std::mt19937 rng(11);
-  std::uniform_real_distribution<double> u(-1, 1);
-  Eigen::MatrixXd A(n, n);
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < n; ++j) A(i, j) = u(rng);
-  const Eigen::MatrixXd Q = Eigen::HouseholderQR<Eigen::MatrixXd>(A).householderQ();
-  Eigen::VectorXd w(n);
-  w << 10, 10.1, 36, 55, 71;
-  const Eigen::MatrixXd K = Q * w.cwiseAbs2().asDiagonal() * Q.transpose();
-  MechanicalSystem s;
-  s.M = Eigen::MatrixXd::Identity(n, n).sparseView();
-  s.K = (0.5 * (K + K.transpose())).sparseView();
-  s.C = 0.02 * s.M + 1e-4 * s.K;
-  s.rayleigh = RayleighDamping{0.02, 1e-4};
-  std::vector<QuadraticEntry> q;
-  std::vector<CubicEntry> c;
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < n; ++j)
-      for (int l = j; l < n; ++l) {
-        q.push_back({i, j, l, 20 * u(rng)});
-        for (int r = l; r < n; ++r) c.push_back({i, j, l, r, 40 * u(rng)});
-      }
-  s.force = std::make_shared<TensorForce>(n, q, c);
-  s.actuators = Eigen::VectorXd::LinSpaced(n, 1.0, 2.0);
-  s.outputs.resize(2, n);
-  s.outputs.insert(0, 0) = 1.0;
-  s.outputs.insert(1, 3) = 1.0;
-  s.amplitude_scale = 0.1;
-  return s;
-}
 
 TEST(StudyAmplitude, OneToOnePairCurveHoldsTheOmegaResponsesPoints) {
-  Study s(one_to_one(), {0, 1}, 3);
+  MechanicalSystem one_to_one = fixtures::one_to_one_masses();
+  one_to_one.amplitude_scale = 0.1;
+  Study s(std::move(one_to_one), {0, 1}, 3);
   const double eps = 0.05, ratio = 0.99691;
   ReducedDynamicsOptions ro;
   ro.orders = {3};
