@@ -201,6 +201,13 @@ PeriodicLoad PeriodicLoad::cosine(const Eigen::VectorXd& shape, double eps, int 
   return load;
 }
 
+void PeriodicLoad::add_at(double omega, double t, Eigen::Ref<Eigen::VectorXd> g) const {
+  for (std::size_t h = 0; h < harmonics.size(); ++h) {
+    const int k = harmonics[h];
+    g += eps * (k == 0 ? 1.0 : 2.0) * (coefficients.col(static_cast<Eigen::Index>(h)) * std::polar(1.0, k * omega * t)).real();
+  }
+}
+
 void PeriodicLoad::validate(Eigen::Index n) const {
   Violations v;
   v.require(!harmonics.empty(), "PeriodicLoad.harmonics", "none", "at least one harmonic");

@@ -217,11 +217,7 @@ struct FullModelShooting::Impl {
   /// The load on the first block; the periodic stiffness -eps cos(k Omega t) K_p on every block (the orbit's and,
   /// being linear, each variational direction's).
   void add_load(double omega, double t, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> g) const {
-    for (std::size_t h = 0; h < load.harmonics.size(); ++h) {
-      const int k = load.harmonics[h];
-      const cd e = std::polar(1.0, k * omega * t);
-      g.head(n()) += load.eps * (k == 0 ? 1.0 : 2.0) * (load.coefficients.col(static_cast<Eigen::Index>(h)) * e).real();
-    }
+    load.add_at(omega, t, g.head(n()));
     if (stiffness) {
       const double a = -stiffness->eps * std::cos(stiffness->harmonic * omega * t);
       for (Eigen::Index c = 0; c < x.size() / n(); ++c) g.segment(c * n(), n()) += a * (stiffness->matrix * x.segment(c * n(), n()));

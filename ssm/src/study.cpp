@@ -88,11 +88,7 @@ FullModelRun integrate_full_model(const MechanicalSystem& s, const PeriodicLoad*
     ode.external = [load, omega](double t, const Eigen::Ref<const Eigen::VectorXd>&, const Eigen::Ref<const Eigen::VectorXd>&,
                                  Eigen::Ref<Eigen::VectorXd> g) {
       g.setZero();
-      for (std::size_t h = 0; h < load->harmonics.size(); ++h) {
-        const int k = load->harmonics[h];
-        const cd e = std::polar(1.0, k * omega * t);
-        g += load->eps * (k == 0 ? 1.0 : 2.0) * (load->coefficients.col(static_cast<Eigen::Index>(h)) * e).real();
-      }
+      load->add_at(omega, t, g);
     };
   }
   Eigen::VectorXd times = Eigen::VectorXd::LinSpaced(samples, 0.0, t_end);

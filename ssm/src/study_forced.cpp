@@ -307,10 +307,7 @@ PeriodicRun run_periods(const MechanicalSystem& s, const PeriodicLoad& load, dou
   ode.external = [&load, omega](double t, const Eigen::Ref<const Eigen::VectorXd>&, const Eigen::Ref<const Eigen::VectorXd>&,
                                 Eigen::Ref<Eigen::VectorXd> g) {
     g.setZero();
-    for (std::size_t h = 0; h < load.harmonics.size(); ++h) {
-      const int k = load.harmonics[h];
-      g += load.eps * (k == 0 ? 1.0 : 2.0) * (load.coefficients.col(static_cast<Eigen::Index>(h)) * std::polar(1.0, k * omega * t)).real();
-    }
+    load.add_at(omega, t, g);
   };
   const double T = 2 * std::numbers::pi / omega;
   const Eigen::Index n = s.dof();

@@ -24,6 +24,8 @@ struct PeriodicLoad {
   double eps = 1;                   ///< the amplitude factor eps
   static PeriodicLoad cosine(const Eigen::VectorXd& shape, double eps, int harmonic = 1);
   void validate(Eigen::Index n) const;
+  /// g += eps g(Omega t), the load at time t (g of size N).
+  void add_at(double omega, double t, Eigen::Ref<Eigen::VectorXd> g) const;
 };
 
 /// The leading-order (p^0) eps-part of the SSM for a periodic load at forcing frequency Omega:
