@@ -491,26 +491,6 @@ void FrequencySweepOptions::validate() const {
 
 namespace {
 
-/// Whether the scaled point (u, mu) lies on one of `branches`: within the chord of a segment bracketing mu
-/// (the chord's interpolation error is below its length for the continuation's turn-limited steps).
-bool on_branches(const Eigen::VectorXd& u, double mu, double weight, const std::vector<ContinuationBranch>& branches,
-                 double tolerance) {
-  for (const ContinuationBranch& b : branches) {
-    const std::size_t n = b.points.size();
-    const std::size_t segments = b.closed ? n : (n ? n - 1 : 0);
-    for (std::size_t k = 0; k < segments; ++k) {
-      const ContinuationPoint& a = b.points[k];
-      const ContinuationPoint& c = b.points[(k + 1) % n];
-      if ((a.mu - mu) * (c.mu - mu) > 0) continue;
-      const double sigma = a.mu == c.mu ? 0.5 : (mu - a.mu) / (c.mu - a.mu);
-      const Eigen::VectorXd guess = a.u + sigma * (c.u - a.u);
-      const double chord = std::hypot((c.u - a.u).norm(), weight * (c.mu - a.mu));
-      if ((guess - u).norm() <= std::max(chord, tolerance)) return true;
-    }
-  }
-  return false;
-}
-
 std::string leg_warning(const ContinuationLeg& leg, const char* name, int branch) {
   if (leg.stop == ContinuationStop::step_too_small || leg.stop == ContinuationStop::max_points)
     return fmt::format("branch {} {} leg stopped early ({}): {}; its points so far are kept", branch, name, to_string(leg.stop),
@@ -622,17 +602,14 @@ FrequencySweep frequency_sweep(const ForcedDynamics& model, const FrequencySweep
       const std::size_t s = static_cast<std::size_t>(other.start_index);
       bool known = other.points.size() < 2;
       for (std::size_t k : {s + 3, s >= 3 ? s - 3 : other.points.size()})
-        if (k < other.points.size() && on_branches(other.points[k].u, other.points[k].mu, co.parameter_weight, branches, 1e-6)) known = true;
+        if (k < other.points.size() && detail::on_branches(other.points[k].u, other.points[k].mu, co.parameter_weight, branches)) known = true;
       if (known) continue;
       note_legs(other, static_cast<int>(branches.size()));
       branches.push_back(std::move(other));
     }
 
   // Back to physical units.
-  for (ContinuationBranch& b : branches) {
-    for (ContinuationPoint& p : b.points) p.u *= U;
-    for (Bifurcation& e : b.bifurcations) e.u *= U;
-  }
+  for (ContinuationBranch& b : branches) detail::unscale(b, U);
   out.branches = std::move(branches);
   return out;
 }

@@ -1,13 +1,18 @@
 // The continuation in Omega of a rotating model's fixed points (continuation.hpp), as the forced response
 // (forced_dynamics.cpp), the parametric response (parametric_dynamics.cpp) and the superharmonic response
 // (superharmonic.cpp) run it: on x = U u and F / (Omega_ref U), so that unknowns and residuals are O(1) whatever
-// the model's units, with the range [lo, hi] one unit of arclength, as the linear peak is.
+// the model's units, with the range [lo, hi] one unit of arclength, as the linear peak is; and what those sweeps share
+// (study_amplitude.cpp's curves in eps too): a point's test against the branches found, the way back to physical units.
 #pragma once
 
 #include <ssmkit/ssm/continuation.hpp>
 #include <ssmkit/ssm/rotating_dynamics.hpp>
 
 #include <Eigen/Core>
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
 
 namespace ssmkit::ssm::detail {
 
@@ -41,6 +46,30 @@ inline ContinuationOptions frequency_continuation_options(double lo, double hi, 
   co.residual_tolerance = 1e-10;
   co.step_tolerance = 1e-10;
   return co;
+}
+
+/// Back to physical units: u (points and bifurcations) times U.
+inline void unscale(ContinuationBranch& b, double U) {
+  for (ContinuationPoint& p : b.points) p.u *= U;
+  for (Bifurcation& e : b.bifurcations) e.u *= U;
+}
+
+/// Whether the scaled point (u, mu) lies on one of `branches`: within the chord of a segment bracketing mu, or within
+/// 1e-6 of it (the chord's interpolation error is below its length for the continuation's turn-limited steps).
+inline bool on_branches(const Eigen::VectorXd& u, double mu, double weight, const std::vector<ContinuationBranch>& branches) {
+  for (const ContinuationBranch& b : branches) {
+    const std::size_t n = b.points.size();
+    const std::size_t segments = b.closed ? n : (n ? n - 1 : 0);
+    for (std::size_t k = 0; k < segments; ++k) {
+      const ContinuationPoint& a = b.points[k];
+      const ContinuationPoint& c = b.points[(k + 1) % n];
+      if ((a.mu - mu) * (c.mu - mu) > 0) continue;
+      const double sigma = a.mu == c.mu ? 0.5 : (mu - a.mu) / (c.mu - a.mu);
+      const double chord = std::hypot((c.u - a.u).norm(), weight * (c.mu - a.mu));
+      if ((a.u + sigma * (c.u - a.u) - u).norm() <= std::max(chord, 1e-6)) return true;
+    }
+  }
+  return false;
 }
 
 }  // namespace ssmkit::ssm::detail

@@ -172,10 +172,7 @@ FrequencySweep parametric_sweep(const ForcedDynamics& model, double scale, doubl
     note(other, static_cast<int>(branches.size()));
     branches.push_back(std::move(other));
   }
-  for (ContinuationBranch& b : branches) {
-    for (ContinuationPoint& p : b.points) p.u *= U;
-    for (Bifurcation& e : b.bifurcations) e.u *= U;
-  }
+  for (ContinuationBranch& b : branches) detail::unscale(b, U);
   out.branches = std::move(branches);
   return out;
 }

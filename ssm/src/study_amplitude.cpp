@@ -8,6 +8,7 @@
 // every Omega-response's fixed point at this Omega (the study's eps) that lies on no branch yet, continued both ways
 // (an isola in eps that the first branch misses but the Omega-response crosses).
 #include "study_amplitude.hpp"
+#include "frequency_continuation.hpp"
 
 #include "study_forced.hpp"
 
@@ -71,23 +72,6 @@ std::vector<Eigen::VectorXd> omega_response_at(const ForcedDynamics& model, cons
       out.push_back(*x);
   }
   return out;
-}
-
-/// Whether the scaled point (u, eps) lies on a segment of `branches` bracketing eps (within its chord).
-bool on_branches(const Eigen::VectorXd& u, double eps, double weight, const std::vector<ContinuationBranch>& branches) {
-  for (const ContinuationBranch& b : branches) {
-    const std::size_t n = b.points.size();
-    const std::size_t segments = b.closed ? n : (n ? n - 1 : 0);
-    for (std::size_t k = 0; k < segments; ++k) {
-      const ContinuationPoint& a = b.points[k];
-      const ContinuationPoint& c = b.points[(k + 1) % n];
-      if ((a.mu - eps) * (c.mu - eps) > 0) continue;
-      const double s = a.mu == c.mu ? 0.5 : (eps - a.mu) / (c.mu - a.mu);
-      const double chord = std::hypot((c.u - a.u).norm(), weight * (c.mu - a.mu));
-      if ((a.u + s * (c.u - a.u) - u).norm() <= std::max(chord, 1e-6)) return true;
-    }
-  }
-  return false;
 }
 
 std::string leg_warning(const ContinuationLeg& leg, const char* name, int branch) {
@@ -159,7 +143,7 @@ void amplitude_response(const MechanicalSystem& system, const ReducedDynamicsOpt
       if (f.eps <= eps_max) {
         std::vector<Eigen::VectorXd> guesses;
         for (const Eigen::VectorXd& x : omega_response_at(model, r, order, omega))
-          if (!on_branches(x / U, f.eps, co.parameter_weight, branches)) guesses.push_back(x / U);
+          if (!detail::on_branches(x / U, f.eps, co.parameter_weight, branches)) guesses.push_back(x / U);
         if (!guesses.empty()) {
           SeedOptions so;
           so.parameters = {f.eps};
@@ -177,7 +161,7 @@ void amplitude_response(const MechanicalSystem& system, const ReducedDynamicsOpt
           const std::size_t s = static_cast<std::size_t>(other.start_index);
           bool known = other.points.size() < 2;
           for (std::size_t k : {s + 3, s >= 3 ? s - 3 : other.points.size()})
-            if (k < other.points.size() && on_branches(other.points[k].u, other.points[k].mu, co.parameter_weight, branches)) known = true;
+            if (k < other.points.size() && detail::on_branches(other.points[k].u, other.points[k].mu, co.parameter_weight, branches)) known = true;
           if (!known) keep(std::move(other));
         }
 
