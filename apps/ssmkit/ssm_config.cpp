@@ -73,7 +73,7 @@ SsmJobConfig read(const fem::ConfigTree& config) {
   if (const YAML::Node s = root["ssm"]; r.given(s)) {
     r.require_map(s, "ssm",
                   {"master_modes", "master_frequency_range", "orders", "style", "output", "modes", "memory_budget_mb", "threads",
-                   "forcing", "backbone", "validation"});
+                   "nearby_shift_iterations", "forcing", "backbone", "validation"});
     c.master_frequency_range = r.reals(s["master_frequency_range"], "ssm.master_frequency_range", c.master_frequency_range,
                                        "a list [low, high] of frequencies (rad/s)");
     c.master_modes = r.integers(s["master_modes"], "ssm.master_modes", c.master_modes, "a list of mode numbers, e.g. [1] or [1, 2]");
@@ -100,6 +100,10 @@ SsmJobConfig read(const fem::ConfigTree& config) {
               "a positive number of MB");
     c.threads = r.integer(s["threads"], "ssm.threads", c.threads, "0 (the machine's threads) or a number of threads");
     r.require(c.threads >= 0 && c.threads <= 256, s["threads"], "ssm.threads", "0 (the machine's threads) .. 256");
+    c.nearby_shift_iterations = r.integer(s["nearby_shift_iterations"], "ssm.nearby_shift_iterations", c.nearby_shift_iterations,
+                                          "0 (factorise every shift) or a number of GMRES iterations");
+    r.require(c.nearby_shift_iterations >= 0 && c.nearby_shift_iterations <= 500, s["nearby_shift_iterations"],
+              "ssm.nearby_shift_iterations", "0 (factorise every shift) .. 500");
 
     if (const YAML::Node f = s["forcing"]; r.given(f)) {
       r.require_map(f, "ssm.forcing", {"type", "load", "eps", "harmonic", "harmonics", "loads", "base", "parametric", "superharmonic",

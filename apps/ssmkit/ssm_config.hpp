@@ -9,6 +9,8 @@
 //     modes: 10                    # modes computed first (grown to cover order x the fastest master)
 //     memory_budget_mb: 16384
 //     threads: 0                   # shifts of an order factorised concurrently (0: the machine's threads)
+//     nearby_shift_iterations: 30  # O(eps) part: GMRES iterations against a nearby shift's factor before
+//                                  # factorising (0: factorise every shift; MechanicalSsmOptions)
 //     forcing:                     # omit for backbones only
 //       load: body_force           # an actuator of the model (a user's model: a model.loads name): eps * (its load) * cos(harmonic Omega t)
 //       eps: 5.0e-4
@@ -84,6 +86,7 @@ struct SsmJobConfig {
   int modes = 10;
   double memory_budget_mb = 16384;
   int threads = 0;
+  int nearby_shift_iterations = ssm::MechanicalSsmOptions{}.nearby_shift_iterations;
   /// The `solver.backend` key: auto (ShiftedSolverOptions.backend = automatic: CHOLMOD for SPD
   /// real shifts, otherwise UMFPACK, or from auto_probe_min_size = 50,000 DOF whichever of UMFPACK
   /// and MUMPS factorised the first shift faster; MUMPS on several ranks), cholmod, umfpack, mumps.

@@ -694,6 +694,20 @@ void ShiftedSolver::clear() {
   impl_->stats.cached_mb = 0;
 }
 
+void ShiftedSolver::release(std::complex<double> s) {
+  Impl& d = *impl_;
+  const double radius = d.options.shift_tolerance * std::abs(s);
+  for (auto it = d.cache.begin(); it != d.cache.end(); ++it) {
+    if ((it->s.imag() == 0) != (s.imag() == 0)) continue;
+    if (std::abs(it->s - s) <= radius || (it->s.imag() != 0 && std::abs(it->s - std::conj(s)) <= radius)) {
+      d.stats.cached_mb -= it->mb;
+      d.cache.erase(it);
+      if (d.cache.empty()) d.stats.cached_mb = 0;
+      return;
+    }
+  }
+}
+
 Eigen::Index ShiftedSolver::size() const { return impl_->n; }
 const ShiftedSolverStats& ShiftedSolver::stats() const { return impl_->stats; }
 

@@ -198,6 +198,9 @@ ForcedDynamics ForcedDynamics::make(const MechanicalSsm& ssm, const MechanicalSy
   for (double w : builder ? nodes : std::vector<double>{}) {
     const ForcedExpansion part = expansion ? expansion(*builder, w, K, reference) : builder->forced(ssm, load, w, K, reference);
     stats.factorizations += part.statistics.factorizations;
+    stats.nearby_solves += part.statistics.nearby_solves;
+    stats.nearby_iterations += part.statistics.nearby_iterations;
+    stats.nearby_fallbacks += part.statistics.nearby_fallbacks;
     stats.solves += part.statistics.solves;
     stats.seconds += part.statistics.seconds;
     stats.max_backward_error = std::max(stats.max_backward_error, part.statistics.max_backward_error);
@@ -214,6 +217,7 @@ ForcedDynamics ForcedDynamics::make(const MechanicalSsm& ssm, const MechanicalSy
       }
     }
   }
+  if (builder) builder->release_factors();  // the nodes' anchors served their last Omega
   stats.seconds_per_node = stats.seconds / options.nodes;
   // The kept terms (nonzero at a node: the kept set is decided at Omega_ref, the same at every node), each
   // resonant at the ratios; the p^0 term of the harmonic k = r_j must be among them.

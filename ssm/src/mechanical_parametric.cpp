@@ -319,10 +319,22 @@ ParametricPart MechanicalSsmBuilder::parametric(const MechanicalSsm& e, const st
     setup.tables.push_back({&X.w, &X.R, &X.u, h, h == 0 ? static_cast<int>(b) : -1});
   }
   const ShiftedSolverStats before_all = d.op->stats();
+  const auto nearby_before = d.cohomological->nearby_stats();
   ParametricOrders orders(e, forcings, order, S1, out.responses, power, diff, composer.get(), x_splittings, d.sys.M, *d.op,
                           d.phi, out, nonlinearity_s, d.options.progress);
+  // Its shifts come in near families (within one call and across Omega): nearby solves on, their
+  // anchors' factors kept for the next call (release_factors drops them).
+  struct NearbyScope {
+    detail::SparseCohomologicalSolver& s;
+    ~NearbyScope() { s.set_nearby(false); }
+  } scope{*d.cohomological};
+  d.cohomological->set_nearby(true);
   detail::solve_order_by_order(setup, orders, *d.cohomological);
   const ShiftedSolverStats work = d.op->stats().since(before_all);
+  const auto nearby = d.cohomological->nearby_stats();
+  out.statistics.nearby_solves = nearby.solves - nearby_before.solves;
+  out.statistics.nearby_iterations = nearby.iterations - nearby_before.iterations;
+  out.statistics.nearby_fallbacks = nearby.fallbacks - nearby_before.fallbacks;
   ParametricPartStatistics& st = out.statistics;
   st.responses = static_cast<long>(forcings.size());
   st.factorizations = work.factorizations;

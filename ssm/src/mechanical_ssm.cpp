@@ -181,6 +181,9 @@ void MechanicalSsmOptions::validate() const {
   v.require(refinement_steps >= 0 && refinement_steps <= 10, "MechanicalSsmOptions.refinement_steps", refinement_steps,
             "0..10");
   v.require(threads >= 0 && threads <= 256, "MechanicalSsmOptions.threads", threads, "0 (the hardware's threads) .. 256");
+  v.require(nearby_shift_iterations >= 0 && nearby_shift_iterations <= 500, "MechanicalSsmOptions.nearby_shift_iterations",
+            nearby_shift_iterations, "0 (factorise every shift) .. 500");
+  v.require(nearby_radius > 0 && nearby_radius < 1, "MechanicalSsmOptions.nearby_radius", nearby_radius, "in (0, 1)");
   v.require(std::isfinite(strain.alpha), "MechanicalSsmOptions.strain.alpha", strain.alpha, "a finite Rayleigh coefficient");
   v.require(std::isfinite(strain.beta), "MechanicalSsmOptions.strain.beta", strain.beta, "a finite Rayleigh coefficient");
   v.throw_if_any("MechanicalSsmOptions");
@@ -388,7 +391,7 @@ MechanicalSsmBuilder::MechanicalSsmBuilder(const MechanicalSystem& system, const
     if (std::abs(d.lambda(j)) < std::abs(slowest)) slowest = d.lambda(j);
   d.op.emplace(system.K, d.C, system.M, d.options.strain, slowest, so);  // d.options and d.C outlive d.op
   d.bordered.emplace(system.M, *d.op, d.lambda, d.phi, d.options.solve_tolerance, d.options.refinement_steps);
-  d.cohomological.emplace(*d.op, *d.bordered, d.options);
+  d.cohomological.emplace(*d.op, *d.bordered, d.options, d.lambda, spectrum.eigenvalues, spectrum.covered_frequency);
 }
 
 MechanicalSsmBuilder::~MechanicalSsmBuilder() = default;
@@ -397,6 +400,7 @@ MechanicalSsmBuilder& MechanicalSsmBuilder::operator=(MechanicalSsmBuilder&&) no
 
 ShiftedSolverStats MechanicalSsmBuilder::solver_stats() const { return impl_->op->stats(); }
 std::vector<ShiftAccuracy> MechanicalSsmBuilder::shift_records() const { return impl_->op->records(); }
+void MechanicalSsmBuilder::release_factors() { impl_->cohomological->release_nearby(); }
 double MechanicalSsmBuilder::factorisation_seconds(std::complex<double> s) const { return impl_->op->factorisation_seconds(s); }
 ShiftedSolver& MechanicalSsmBuilder::solver() { return impl_->op->solver(); }
 bool MechanicalSsmBuilder::strain_form() const { return impl_->op->strain_form(); }

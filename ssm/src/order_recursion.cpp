@@ -138,6 +138,7 @@ void solve_order_by_order(RecursionSetup& setup, RecursionProblem& problem, Coho
     out.lanes = solver.lanes(static_cast<int>(out.groups.size()), problem.held_mb());
     std::vector<bool> first(out.groups.size(), false);
     for (std::size_t g = 0; g < out.groups.size(); ++g) first[g] = solver.solve_first(out.equations[out.groups[g].front()].shift);
+    for (std::size_t g = 0; g < out.groups.size(); ++g) solver.plan_group(out.equations[out.groups[g].front()]);
     out.solutions.resize(out.groups.size());
     run_on_lanes(out.lanes, out.groups.size(), first, [&](std::size_t g, int lane) {
       std::vector<const Equation*> group;

@@ -79,6 +79,9 @@ class CohomologicalSolver {
   /// Asked once per group, in order, before a level's solves: true when that group must be
   /// solved alone before the others (so that what it sets up does not depend on the lanes).
   virtual bool solve_first(cd shift) = 0;
+  /// Told of every group, in order, before a level's solves (after solve_first): what a solver
+  /// decides here (which factor serves which shift) does not depend on the lanes.
+  virtual void plan_group(const Equation& /*first*/) {}
   /// Solves one group on `lane` (concurrent calls use distinct lanes); `what` names it in errors.
   virtual CohomologicalSolution solve(std::span<const Equation* const> group, const std::string& what, int lane) = 0;
 };

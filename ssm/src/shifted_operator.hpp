@@ -60,6 +60,10 @@ class ShiftedOperator {
     for (const ShiftedSolver& s : siblings_) all.insert(all.end(), s.accuracies().begin(), s.accuracies().end());
     return all;
   }
+  /// Factorises L(s) on the lane now (no-op when it holds the factor).
+  void factor(std::complex<double> s, int lane_index) { lane(lane_index).factor(solver_shift(s)); }
+  /// Drops lane's cached factor of s (or conj s), if it holds one.
+  void release(std::complex<double> s, int lane_index) { lane(lane_index).release(solver_shift(s)); }
   /// Drops the cached factors of every lane.
   void clear() {
     solver_->clear();

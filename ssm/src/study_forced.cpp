@@ -64,6 +64,9 @@ std::shared_ptr<ForcedDynamics> study_forced_model(const SsmStudy& study, const 
   cost.omega_samples = fo.nodes;
   cost.factorizations = after.factorizations - before.factorizations;
   cost.solves = after.solves - before.solves;
+  cost.nearby_solves = model->statistics().nearby_solves;
+  cost.nearby_iterations = model->statistics().nearby_iterations;
+  cost.nearby_fallbacks = model->statistics().nearby_fallbacks;
   if (calls_before) cost.force_calls = *force->evaluation_count() - *calls_before;
   cost.seconds_per_omega = cost.seconds / fo.nodes;
   cost.autonomous_ssm_seconds = study.seconds;
@@ -140,9 +143,10 @@ void polar_forced_response(const SsmStudy& study, const ReducedDynamicsOptions& 
                            ReducedDynamicsStudy& r) {
   const StudyForcing& f = *options.forcing;
   const std::shared_ptr<ForcedDynamics> top = study_forced_model(study, f, *r.load, lo, hi, r.master_frequency, options.where + ".forcing", r);
-  say(options.progress, fmt::format("O(eps) part to p^{} at {} Omega samples: {} factorisations, {:.3g} s ({:.3g} s per Omega; the "
-                                    "autonomous SSM {:.3g} s)",
+  say(options.progress, fmt::format("O(eps) part to p^{} at {} Omega samples: {} factorisations, {} shifts by GMRES against a nearby "
+                                    "factor ({} iterations, {} missed), {:.3g} s ({:.3g} s per Omega; the autonomous SSM {:.3g} s)",
                                     top->nonautonomous_order(), r.forced_cost->omega_samples, r.forced_cost->factorizations,
+                                    r.forced_cost->nearby_solves, r.forced_cost->nearby_iterations, r.forced_cost->nearby_fallbacks,
                                     r.forced_cost->seconds, r.forced_cost->seconds_per_omega, study.seconds));
   say(options.progress, kept_forcing_terms(*top));
   const MechanicalSystem& system = study.builder->system();

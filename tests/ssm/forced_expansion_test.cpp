@@ -196,5 +196,42 @@ TEST(ForcedExpansion, SolvesTheNonautonomousInvarianceToItsTaylorOrder) {
   for (std::size_t i = 0; i + 1 < force_at_order.size(); ++i) EXPECT_LT(force_at_order[i + 1], force_at_order[i]) << "order " << i + 1;
 }
 
+TEST(ForcedExpansion, NearbyShiftsSolveWhatTheirOwnFactorisationsSolve) {
+  // The Omega nodes of a sweep solve families of nearby shifts Lambda_m + i k Omega; by default most
+  // are solved by GMRES against an earlier shift's factor (MechanicalSsmOptions.nearby_shift_iterations),
+  // to the backward error the direct solve meets (0.01 x solve_tolerance = 1e-12). Against a builder
+  // that factorises every shift: the same coefficients, to that backward error times the bordered
+  // systems' conditioning (a few hundred here: the nearest non-kept eigenvalues are the second mode's,
+  // |lambda_2| / |lambda_1| ~ 6 away), so 1e-9 of each response's largest coefficient; and fewer
+  // factorisations for the same shifts.
+  LoadCase& c = shared_case();
+  MechanicalSsmOptions o;
+  o.order = 5;
+  o.threads = 1;
+  o.nearby_shift_iterations = 0;
+  MechanicalSsmBuilder direct(c.model.system, c.spectrum, {0, 1}, o);
+  const MechanicalSsm ssm = direct.compute();
+  long nearby = 0, factorised = 0, factorised_direct = 0;
+  for (const double ratio : {0.97, 1.0, 1.03}) {
+    const double omega = ratio * c.omega_1;
+    const ForcedExpansion a = c.builder.forced(c.ssm, c.load, omega, 4, c.omega_1);
+    const ForcedExpansion b = direct.forced(ssm, c.load, omega, 4, c.omega_1);
+    ASSERT_EQ(a.responses.size(), b.responses.size());
+    for (std::size_t h = 0; h < a.responses.size(); ++h) {
+      const double w_scale = b.responses[h].w.cwiseAbs().maxCoeff(), r_scale = b.responses[h].R.cwiseAbs().maxCoeff();
+      EXPECT_LT((a.responses[h].w - b.responses[h].w).cwiseAbs().maxCoeff(), 1e-9 * w_scale) << "Omega/omega_1 " << ratio << ", harmonic " << h;
+      EXPECT_LT((a.responses[h].R - b.responses[h].R).cwiseAbs().maxCoeff(), 1e-9 * r_scale) << "Omega/omega_1 " << ratio << ", harmonic " << h;
+    }
+    EXPECT_LT(a.statistics.max_backward_error, 1e-10);
+    EXPECT_EQ(b.statistics.nearby_solves, 0);
+    nearby += a.statistics.nearby_solves;
+    factorised += a.statistics.factorizations;
+    factorised_direct += b.statistics.factorizations;
+  }
+  c.builder.release_factors();
+  EXPECT_GT(nearby, 0);
+  EXPECT_LT(factorised, factorised_direct);
+}
+
 }  // namespace
 }  // namespace ssmkit::ssm

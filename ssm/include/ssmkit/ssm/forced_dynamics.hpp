@@ -73,6 +73,9 @@ struct ForcedOutputMap {
 struct ForcedDynamicsStatistics {
   int nodes = 0, nonautonomous_order = 0;
   long factorizations = 0, solves = 0;  ///< over all nodes
+  /// Shifts solved by GMRES against a nearby shift's factor, its iterations, and the misses then factorised
+  /// (ParametricPartStatistics), over all nodes.
+  long nearby_solves = 0, nearby_iterations = 0, nearby_fallbacks = 0;
   double seconds = 0;                   ///< of the O(eps) solves over all nodes
   double seconds_per_node = 0;
   double max_backward_error = 0;

@@ -78,6 +78,9 @@ struct ParametricPartStatistics {
   long shifts = 0, factorizations = 0, solves = 0, rhs_columns = 0;
   double max_backward_error = 0;
   double seconds = 0, nonlinearity_seconds = 0, factor_seconds = 0, solve_seconds = 0;
+  /// Shifts solved by GMRES against a nearby shift's factor (MechanicalSsmOptions.nearby_shift_iterations),
+  /// its iterations (one solve each), and those that missed the tolerance and were factorised.
+  long nearby_solves = 0, nearby_iterations = 0, nearby_fallbacks = 0;
 };
 
 struct ParametricPart {

@@ -43,6 +43,15 @@ struct MechanicalSsmOptions {
   /// All right-hand sides of a shift (and the border columns) in one block solve. false: one
   /// column at a time (the ablation of bench; same result).
   bool block_solves = true;
+  /// The O(eps) parts (MechanicalSsmBuilder::parametric, forced): a shift near an earlier one of
+  /// the same kept set (|s - s0| <= nearby_radius times the distance from s0 to the eigenvalues
+  /// outside it) is solved by GMRES preconditioned with s0's factor, up to this many iterations
+  /// (one solve with that factor each), instead of a factorisation of its own; one that misses
+  /// the tolerance by then is factorised. The shifts Lambda_m + i k Omega of equal m_1 - m_2 and
+  /// of neighbouring Omega are such families (docs/ARCHITECTURE.md, Shifted solves). 0: every
+  /// shift factorised (the ablation). Same coefficients to the solve tolerance.
+  int nearby_shift_iterations = 30;
+  double nearby_radius = 0.5;  ///< in (0, 1): how near, relative to the nearest eigenvalue outside the kept set
   std::function<void(const std::string&)> progress;            ///< called with one line per stage and order (may be empty)
   void validate() const;
 };

@@ -290,6 +290,9 @@ struct ReducedDynamicsStudy {
     int omega_samples = 0;                  ///< Omega values where the O(eps) part was solved (Chebyshev nodes, + 1 for the
                                             ///< p^0 model's resonant coefficient at the master frequency)
     long factorizations = 0, solves = 0;    ///< of the builder's shifted solver over those solves
+    /// Shifts solved by GMRES against a nearby shift's factor instead of their own factorisation, its
+    /// iterations, and the misses then factorised (MechanicalSsmOptions.nearby_shift_iterations)
+    long nearby_solves = 0, nearby_iterations = 0, nearby_fallbacks = 0;
     long force_calls = -1;                  ///< evaluations of a black-box force by those solves (-1: not counted)
     double seconds = 0;                     ///< wall time of the O(eps) solves
     double seconds_per_omega = 0;           ///< seconds / omega_samples
