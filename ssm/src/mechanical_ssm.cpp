@@ -183,6 +183,7 @@ void MechanicalSsmOptions::validate() const {
   v.require(threads >= 0 && threads <= 256, "MechanicalSsmOptions.threads", threads, "0 (the hardware's threads) .. 256");
   v.require(nearby_shift_iterations >= 0 && nearby_shift_iterations <= 500, "MechanicalSsmOptions.nearby_shift_iterations",
             nearby_shift_iterations, "0 (factorise every shift) .. 500");
+  v.require(nearby_shift_min_size >= 0, "MechanicalSsmOptions.nearby_shift_min_size", nearby_shift_min_size, ">= 0 DOF");
   v.require(nearby_radius > 0 && nearby_radius < 1, "MechanicalSsmOptions.nearby_radius", nearby_radius, "in (0, 1)");
   v.require(std::isfinite(strain.alpha), "MechanicalSsmOptions.strain.alpha", strain.alpha, "a finite Rayleigh coefficient");
   v.require(std::isfinite(strain.beta), "MechanicalSsmOptions.strain.beta", strain.beta, "a finite Rayleigh coefficient");

@@ -62,7 +62,9 @@ class SparseCohomologicalSolver final : public CohomologicalSolver {
   /// Nearby-shift solves on or off (above) for the recursions that follow (not while one runs).
   /// The anchors' factors stay held for the next call with them on, until a solve with them off
   /// clears its lane or release_nearby().
-  void set_nearby(bool on) { nearby_ = on && options_.nearby_shift_iterations > 0; }
+  void set_nearby(bool on) {
+    nearby_ = on && options_.nearby_shift_iterations > 0 && op_.size() >= options_.nearby_shift_min_size;
+  }
   /// Drops every lane's anchor factors and eliminations (the designations stay: the same shifts
   /// keep the same anchors, so a later call gives the same coefficients).
   void release_nearby() {

@@ -27,7 +27,11 @@ small=(--set mesh.elements=4 --set 'ssm.orders=[3,5]' --set ssm.validation.frequ
 "$cli" ssm "$config" "${small[@]}" --out "$work/default" 2> "$work/default.log"
 "$cli" ssm "$config" "${small[@]}" --set ssm.forcing.nonautonomous_order=0 --out "$work/k0" 2> "$work/k0.log"
 "$cli" ssm "$config" "${small[@]}" --set ssm.forcing.nonautonomous_order=1 --out "$work/k1" 2> "$work/k1.log"
-"$cli" ssm "$config" "${small[@]}" --set ssm.nearby_shift_iterations=0 --out "$work/direct" 2> "$work/direct.log"
+# From 10^4 DOF (MechanicalSsmOptions.nearby_shift_min_size) the O(eps) part solves nearby shifts by GMRES; the
+# ablation factorises every shift.
+large=(--set mesh.elements=3334 --set 'ssm.orders=[5]' --set ssm.validation.frequencies=0 --set ssm.validation.free_decay=false --no-plots)
+"$cli" ssm "$config" "${large[@]}" --out "$work/nearby" 2> "$work/nearby.log"
+"$cli" ssm "$config" "${large[@]}" --set ssm.nearby_shift_iterations=0 --out "$work/direct" 2> "$work/direct.log"
 python3 - "$work" <<'PY'
 import json, sys
 work = sys.argv[1]
@@ -35,10 +39,8 @@ d = json.load(open(f"{work}/default/results.json"))
 f = d["forced_part"]
 assert f["nonautonomous_order_by_order"] == {"3": 2, "5": 4} and f["nonautonomous_order"] == 4, f
 assert f["method"] == "continuation in Omega of the rotated model", f
-# One model at the top order: (K + 1)(K + 2)/2 = 15 shifts Lambda_m + i Omega per Omega sample, each factorised or
-# solved by GMRES against a nearby shift's factor (at least once each: two lanes may both make an anchor).
-assert f["omega_samples"] == 7 and f["factorizations"] + f["nearby_solves"] >= 7 * 15, f
-assert f["nearby_iterations"] >= f["nearby_solves"] >= 0 and f["nearby_fallbacks"] >= 0, f
+# One model at the top order: (K + 1)(K + 2)/2 = 15 shifts Lambda_m + i Omega per Omega sample, one factorisation each.
+assert f["omega_samples"] == 7 and f["factorizations"] == 7 * 15, f
 assert f["per_omega_sample_s"] > 0 and f["per_sweep_s"] >= f["seconds"] > 0 and f["time_ratio_to_autonomous_ssm"] > 0, f
 # The hardening peak's folds, per order, inside the range. Stability changes only at a located bifurcation (a fold or
 # branch point: a real eigenvalue through 0; a Hopf point: a pair through the axis), and on the branch from the
@@ -59,15 +61,18 @@ assert k0["forced_part"]["method"] == "level set of the p^0 polar normal form", 
 assert k0["forced_part"]["nonautonomous_order_by_order"] == {"3": 0, "5": 0}, k0["forced_part"]
 assert "bifurcations" not in k0
 k1 = json.load(open(f"{work}/k1/results.json"))
-assert k1["forced_part"]["nonautonomous_order_by_order"] == {"3": 1, "5": 1}, k1["forced_part"]
-assert k1["forced_part"]["factorizations"] + k1["forced_part"]["nearby_solves"] >= 7 * 3, k1["forced_part"]
-# The ablation: every shift factorised, one factorisation each; the same response to the solve tolerance (the
-# folds' frequencies to 1e-9 relative: the coefficients' agreement, ~1e-12, times the fold's sensitivity).
-direct = json.load(open(f"{work}/direct/results.json"))
-g = direct["forced_part"]
+assert k1["forced_part"]["nonautonomous_order_by_order"] == {"3": 1, "5": 1} and k1["forced_part"]["factorizations"] == 7 * 3, k1["forced_part"]
+# Nearby shifts: each shift factorised or solved by GMRES (at least once: two lanes may both make an anchor); the
+# ablation factorises each once. The same response to the solve tolerance: the folds' frequencies to 1e-9 relative
+# (the coefficients agree to ~1e-12, the solves' backward error times their conditioning).
+near, direct = (json.load(open(f"{work}/{k}/results.json")) for k in ("nearby", "direct"))
+n, g = near["forced_part"], direct["forced_part"]
+assert n["factorizations"] + n["nearby_solves"] >= 7 * 15 and n["nearby_iterations"] >= n["nearby_solves"] > 0, n
 assert g["factorizations"] == 7 * 15 and g["nearby_solves"] == 0 == g["nearby_iterations"], g
 folds = lambda r: sorted(b["omega_rad_s"] for b in r.get("bifurcations", []) if b["type"] == "fold")
-assert len(folds(d)) == len(folds(direct)) > 0, (folds(d), folds(direct))
-assert all(abs(a - b) <= 1e-9 * b for a, b in zip(folds(d), folds(direct))), (folds(d), folds(direct))
+assert len(folds(near)) == len(folds(direct)), (folds(near), folds(direct))
+assert all(abs(a - b) <= 1e-9 * b for a, b in zip(folds(near), folds(direct))), (folds(near), folds(direct))
+peak = lambda r: max(p["amplitude"] for p in r["frc"])
+assert abs(peak(near) - peak(direct)) <= 1e-9 * peak(direct), (peak(near), peak(direct))
 print("ssm forcing keys: ok")
 PY

@@ -74,11 +74,8 @@ TEST(ForcedDynamicsNonautonomous, RotatedFieldIsR0PlusR1ToOrderK) {
   }
   EXPECT_EQ(positive, 2);  // 1, |q|^2
   EXPECT_EQ(negative, 1);  // q^2 (q^2 |q|^2 has degree 4 > K)
-  // Cost: (K + 1)(K + 2) / 2 shifts Lambda_m + i Omega per node, each factorised or solved by GMRES against a
-  // nearby shift's factor (one thread, no factor evicted: every shift is one or the other), most by GMRES.
-  const ForcedDynamicsStatistics& st = fd.statistics();
-  EXPECT_EQ(st.factorizations + st.nearby_solves, 5 * (K + 1) * (K + 2) / 2);
-  EXPECT_LT(st.factorizations, st.nearby_solves);
+  // Cost: (K + 1)(K + 2) / 2 shifts Lambda_m + i Omega per node, one factorisation each.
+  EXPECT_EQ(fd.statistics().factorizations, 5 * (K + 1) * (K + 2) / 2);
 
   // At a node the series are the solved values (to rounding), so the field is exactly R0 + eps R1 there.
   const double omega = OmegaSeries::nodes(c.options(K).omega_low, c.options(K).omega_high, 5)[1];
@@ -123,15 +120,14 @@ TEST(ForcedDynamicsNonautonomous, RotatedFieldIsR0PlusR1ToOrderK) {
 }
 
 TEST(ForcedDynamicsNonautonomous, OrderZeroIsThePzeroModel) {
-  // K = 0 keeps exactly the p^0 terms: one forcing term, one output term, one shift per node (the first node's
-  // factorised, the others solved against it).
+  // K = 0 keeps exactly the p^0 terms: one forcing term, one output term, one factorisation per node.
   BeamCase& c = shared_case();
   const ForcedDynamics fd = forced_dynamics(c.ssm, c.builder, c.load, c.options(0));
   ASSERT_EQ(fd.form().forcing.size(), 1u);
   EXPECT_EQ(fd.form().forcing[0].exponents, (std::vector<int>{0, 0}));
   EXPECT_EQ(fd.form().forcing[0].harmonic, 1);
   EXPECT_EQ(fd.output_map().forced.size(), 1u);
-  EXPECT_EQ(fd.statistics().factorizations + fd.statistics().nearby_solves, 5);
+  EXPECT_EQ(fd.statistics().factorizations, 5);
 }
 
 TEST(ForcedDynamicsNonautonomous, TruncatedIsTheModelBuiltAtTheLowerOrders) {

@@ -33,6 +33,7 @@ struct LoadCase {
                                  MechanicalSsmOptions o;
                                  o.order = 5;
                                  o.threads = 1;
+                                 o.nearby_shift_min_size = 0;  // nearby shifts by GMRES at this size too (below)
                                  return o;
                                }()};
   MechanicalSsm ssm = builder.compute();

@@ -3,6 +3,8 @@
 // The instability tongue of the ROM against its closed form, the trivial response's growth and decay
 // against the full model's Floquet multipliers, a non-trivial branch's amplitude against converged
 // full-model periodic orbits (shooting), and the bad input.
+#include "../cantilever.hpp"
+
 #include <ssmkit/core/error.hpp>
 #include <ssmkit/core/symmetry.hpp>
 #include <ssmkit/fem/model.hpp>
@@ -26,16 +28,9 @@ namespace {
 
 using cd = std::complex<double>;
 
+/// The shared cantilever (tests/cantilever.hpp) with an axial point load at its tip instead of the uniform load.
 fem::FemModel axial_cantilever(int elements) {
-  return fem::build_model(fem::parse_model_config(
-      "element: von_karman_beam\n"
-      "geometry: {length: 1.0, width: 1.0, thickness: 1.0e-3}\n"
-      "material: {youngs_modulus: 70.0e9, poisson_ratio: 0.3, density: 2700.0}\n"
-      "boundary: cantilever\n"
-      "damping: {type: rayleigh, alpha: 0.0, beta: 1.4285714285714286e-4}\n"
-      "actuators:\n  - {name: axial, type: point, x: 1.0, direction: u, magnitude: 1.0}\n"
-      "outputs:\n  - {name: tip_w, x: 1.0, direction: w}\n",
-      "test", {"mesh.elements=" + std::to_string(elements)}));
+  return ssmkit::fixtures::cantilever(elements, {"actuators=[{name: axial, type: point, x: 1.0, direction: u, magnitude: 1.0}]"});
 }
 
 struct ParametricCase {

@@ -89,10 +89,8 @@ TEST(StudyForced, NonautonomousOrderMovesTheFoldToTheFullModels) {
   ASSERT_TRUE(full_k.forced_model);
   ASSERT_TRUE(full_k.forced_cost);
   EXPECT_EQ(full_k.forced_cost->nonautonomous_orders, (std::vector<int>{2, 4, 6}));
-  // One model at O(7), K = 6: 28 shifts Lambda_m + i Omega per node, each factorised or solved by GMRES against a
-  // nearby shift's factor (one thread; anchors held, at most 16: some are made again, so at least).
-  EXPECT_GE(full_k.forced_cost->factorizations + full_k.forced_cost->nearby_solves, 9 * 28);
-  EXPECT_GT(full_k.forced_cost->nearby_solves, 0);
+  // One model at O(7), K = 6: 28 shifts Lambda_m + i Omega per node, one factorisation each.
+  EXPECT_EQ(full_k.forced_cost->factorizations, 9 * 28);
   const double w1 = b.spectrum.spectrum.frequencies(0);
 
   // The full model's upper fold. Below it Omega(a) = Omega_f - c (a - a_f)^2 + d (a - a_f)^3 + ... along the upper

@@ -62,9 +62,7 @@ TEST(MultimodeStudy, ForcedResponseOfTheOneToOnePlate) {
   EXPECT_EQ(model.nonautonomous_order(), 2);
   ASSERT_TRUE(rd.forced_cost);
   EXPECT_EQ(rd.forced_cost->nonautonomous_orders, std::vector<int>{2});
-  // Each shift factorised or solved by GMRES against a nearby shift's factor (at least once: lanes may make the
-  // same anchor, and anchors beyond the cap are made again).
-  EXPECT_GE(rd.forced_cost->factorizations + rd.forced_cost->nearby_solves, 7 * 15);
+  EXPECT_EQ(rd.forced_cost->factorizations, 7 * 15);
   int higher = 0;
   for (const ForcingMonomial& f : model.form().forcing) {
     int degree = 0;

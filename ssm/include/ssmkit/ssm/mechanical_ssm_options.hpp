@@ -51,6 +51,10 @@ struct MechanicalSsmOptions {
   /// of neighbouring Omega are such families (docs/ARCHITECTURE.md, Shifted solves). 0: every
   /// shift factorised (the ablation). Same coefficients to the solve tolerance.
   int nearby_shift_iterations = 30;
+  /// Below this many DOF every shift is factorised (a factorisation takes milliseconds there), so that
+  /// small problems, every test among them, stay reproducible run to run: whether the nearby solves pay
+  /// is measured as the run goes (sparse_cohomological_solver.hpp), a timing.
+  Eigen::Index nearby_shift_min_size = 10000;
   double nearby_radius = 0.5;  ///< in (0, 1): how near, relative to the nearest eigenvalue outside the kept set
   std::function<void(const std::string&)> progress;            ///< called with one line per stage and order (may be empty)
   void validate() const;
