@@ -20,12 +20,18 @@ fails "ssm.forcing.nonautonomous_order = two: $range" --set ssm.forcing.nonauton
 fails "ssm.forcing.nonautonomous_order = 3: an integer 0..2 (below the highest of ssm.orders, 3;" \
   --set 'ssm.orders=[3]' --set ssm.forcing.nonautonomous_order=3
 fails "ssm.validation.method = fast: need auto, shooting or periods" --set ssm.validation.method=fast
+fails "ssm.nearby_shift_iterations = -1: 0 (factorise every shift) .. 500" --set ssm.nearby_shift_iterations=-1
 test ! -e "$work/bad/results.json"  # refused before any computation
 
 small=(--set mesh.elements=4 --set 'ssm.orders=[3,5]' --set ssm.validation.frequencies=0 --set ssm.validation.free_decay=false --no-plots)
 "$cli" ssm "$config" "${small[@]}" --out "$work/default" 2> "$work/default.log"
 "$cli" ssm "$config" "${small[@]}" --set ssm.forcing.nonautonomous_order=0 --out "$work/k0" 2> "$work/k0.log"
 "$cli" ssm "$config" "${small[@]}" --set ssm.forcing.nonautonomous_order=1 --out "$work/k1" 2> "$work/k1.log"
+# From 10^4 DOF (MechanicalSsmOptions.nearby_shift_min_size) the O(eps) part solves nearby shifts by GMRES; the
+# ablation factorises every shift.
+large=(--set mesh.elements=3334 --set 'ssm.orders=[5]' --set ssm.validation.frequencies=0 --set ssm.validation.free_decay=false --no-plots)
+"$cli" ssm "$config" "${large[@]}" --out "$work/nearby" 2> "$work/nearby.log"
+"$cli" ssm "$config" "${large[@]}" --set ssm.nearby_shift_iterations=0 --out "$work/direct" 2> "$work/direct.log"
 python3 - "$work" <<'PY'
 import json, sys
 work = sys.argv[1]
@@ -56,5 +62,17 @@ assert k0["forced_part"]["nonautonomous_order_by_order"] == {"3": 0, "5": 0}, k0
 assert "bifurcations" not in k0
 k1 = json.load(open(f"{work}/k1/results.json"))
 assert k1["forced_part"]["nonautonomous_order_by_order"] == {"3": 1, "5": 1} and k1["forced_part"]["factorizations"] == 7 * 3, k1["forced_part"]
+# Nearby shifts: each shift factorised or solved by GMRES (at least once: two lanes may both make an anchor); the
+# ablation factorises each once. The same response to the solve tolerance: the folds' frequencies to 1e-9 relative
+# (the coefficients agree to ~1e-12, the solves' backward error times their conditioning).
+near, direct = (json.load(open(f"{work}/{k}/results.json")) for k in ("nearby", "direct"))
+n, g = near["forced_part"], direct["forced_part"]
+assert n["factorizations"] + n["nearby_solves"] >= 7 * 15 and n["nearby_iterations"] >= n["nearby_solves"] > 0, n
+assert g["factorizations"] == 7 * 15 and g["nearby_solves"] == 0 == g["nearby_iterations"], g
+folds = lambda r: sorted(b["omega_rad_s"] for b in r.get("bifurcations", []) if b["type"] == "fold")
+assert len(folds(near)) == len(folds(direct)), (folds(near), folds(direct))
+assert all(abs(a - b) <= 1e-9 * b for a, b in zip(folds(near), folds(direct))), (folds(near), folds(direct))
+peak = lambda r: max(p["amplitude"] for p in r["frc"])
+assert abs(peak(near) - peak(direct)) <= 1e-9 * peak(direct), (peak(near), peak(direct))
 print("ssm forcing keys: ok")
 PY
