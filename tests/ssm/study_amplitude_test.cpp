@@ -7,6 +7,7 @@
 // located bifurcations and the Omega-response's three points at the study's eps lie on the curve; bad curves name
 // their key.
 #include <ssmkit/ssm/study.hpp>
+#include <ssmkit/ssm/shooting.hpp>
 
 #include "../one_to_one_masses.hpp"
 
@@ -22,6 +23,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <cstdio>
 #include <cmath>
 #include <complex>
 #include <optional>
@@ -38,10 +40,9 @@ using cd = std::complex<double>;
 // K = diag(1, 2.3^2, 4.1^2, 6.2^2), C = 0.02 M): x1 = x2 = x3 = 0 is invariant, so the 2-D SSM of mode 1 is that
 // plane and its reduced dynamics the oscillator's. At eps = 8e-3 the response is multivalued over ~1.03 < Omega < 1.06
 // (backbone 1 + 3 a^2 / 8, linear peak a = eps / 0.02 = 0.4; the O(3) model's folds lie at 1.032 and 1.057).
-MechanicalSystem duffing() {
-  const int n = 4;
-  Eigen::VectorXd w(n);
-  w << 1.0, 2.3, 4.1, 6.2;
+MechanicalSystem duffing(const std::vector<double>& frequencies = {1.0, 2.3, 4.1, 6.2}) {
+  const int n = static_cast<int>(frequencies.size());
+  const Eigen::VectorXd w = Eigen::Map<const Eigen::VectorXd>(frequencies.data(), n);
   MechanicalSystem s;
   s.M = Eigen::MatrixXd::Identity(n, n).sparseView();
   s.K = Eigen::MatrixXd(w.cwiseAbs2().asDiagonal()).sparseView();
@@ -172,6 +173,79 @@ TEST(StudyAmplitude, CurveAtTheStudysEpsPassesThroughEveryOmegaResponsePoint) {
   EXPECT_DOUBLE_EQ(j["amplitude_curves"][0]["omega_ratio"].get<double>(), ratio);
   EXPECT_EQ(j["amplitude_curves"][0]["at_study_eps"].size(), 3u);
   EXPECT_EQ(j["amplitude_curves"][0]["bifurcations"][0]["type"], "fold");
+}
+
+TEST(StudyAmplitude, CurveAgreesWithConvergedFullModelOrbits) {
+  // The curve at 1.045 w1 to 2.5 kEps at O(3, 5, 7) (K = order - 1) against the full model's periodic orbits at two of
+  // its large-amplitude points: the last (eps_max) and the upper of its three crossings of the study's eps (the
+  // resonant branch, stable), each by shooting (dense Newton, periodic to 1e-10) from the O(7) model's state there.
+  // The autonomous truncation error at order P is of relative size ~ (amplitude)^(P - 1) against the leading terms, so
+  // there the errors must fall with the order, and the O(7) model lie within the O(3) model's error estimate
+  // |A3 - A7| of the full model. (On the small response before the folds, |x0| = 0.043 at kEps / 2, the errors stall
+  // at 2.4e-5 from O(5) on: an error the autonomous order does not reduce, the O(eps) truncation or the O(eps) part's
+  // interpolation in Omega, not separated here; so that point checks nothing about the order.)
+  // Six more decoupled masses, so that the spectrum covers the O(7) shifts (|Lambda_m| up to 7 w1).
+  static Study s(duffing({1.0, 2.3, 4.1, 6.2, 7.5, 8.3, 9.1, 10.4, 11.2, 12.5}), {0}, 7);
+  const double ratio = 1.045, eps_max = 2.5 * kEps;
+  ReducedDynamicsOptions ro = duffing_options(-1, ratio);
+  ro.orders = {3, 5, 7};
+  ro.forcing->shape = Eigen::VectorXd::Unit(10, 0);
+  const ReducedDynamicsStudy r = study_reduced_dynamics(s.system, s.spectrum, s.study, ro);
+  ASSERT_TRUE(r.forced_model);
+  ASSERT_EQ(r.amplitude_curves.size(), 3u);
+  const double omega = ratio * r.master_frequency;
+  // The curve of each order; its point on branch 0 nearest eps (the last point for eps_max).
+  const auto curve_of = [&](int order) -> const ReducedDynamicsStudy::AmplitudeResponse& {
+    for (const auto& c : r.amplitude_curves)
+      if (c.order == order) return c;
+    throw Error("no curve at order " + std::to_string(order));
+  };
+  const auto point_near = [](const ReducedDynamicsStudy::AmplitudeResponse& c, double eps) {
+    const ReducedDynamicsStudy::AmplitudePoint* best = nullptr;
+    for (const auto& p : c.points)
+      if (p.branch == 0 && (!best || std::abs(p.eps - eps) < std::abs(best->eps - eps))) best = &p;
+    return *best;
+  };
+  // Each order's fixed point at exactly (Omega, eps): Newton on its model (the study's, truncated from the O(7) one as
+  // the study does) from that order's curve point nearest eps; its output amplitude and the O(7) state.
+  const auto start = [&](int order, double eps) {
+    if (eps != kEps) return point_near(curve_of(order), eps).state;
+    const auto& crossings = curve_of(order).at_study_eps;
+    return std::max_element(crossings.begin(), crossings.end(), [](const auto& a, const auto& b) {
+             return a.state.norm() < b.state.norm();
+           })->state;
+  };
+  const auto rom_at = [&](int order, double eps, Eigen::VectorXd* state) {
+    const ForcedDynamics model = (order == 7 ? *r.forced_model : r.forced_model->truncated(order, order - 1)).with_eps(eps);
+    Eigen::VectorXd x = start(order, eps);
+    for (int it = 0; it < 30; ++it)
+      x -= model.dynamics().jacobian(x, omega, eps).partialPivLu().solve(model.dynamics().vector_field(x, omega, eps));
+    EXPECT_LT(model.dynamics().vector_field(x, omega, eps).norm(), 1e-12 * omega * x.norm()) << "order " << order;
+    if (state) *state = x;
+    return model.amplitudes(x, omega)(0);
+  };
+  ShootingOptions so;
+  so.solver = ShootingSolver::dense;
+  so.defect_tolerance = 1e-10;
+  for (const double eps : {eps_max, kEps}) {
+    Eigen::VectorXd x7;
+    const double a7 = rom_at(7, eps, &x7);
+    const FullModelShooting full(s.system, PeriodicLoad::cosine(s.system.actuators.col(0), eps), so);
+    Eigen::VectorXd x0, v0;
+    r.forced_model->with_eps(eps).full_state(*s.study.builder, x7, omega, x0, v0);
+    const FullModelOrbit orbit = full.orbit(x0, v0, omega, 0);
+    ASSERT_TRUE(orbit.converged) << orbit.message;
+    EXPECT_LT(orbit.defect, 1e-9);
+    EXPECT_TRUE(orbit.stable);
+    const double a3 = rom_at(3, eps, nullptr), a5 = rom_at(5, eps, nullptr);
+    const double e3 = std::abs(a3 - orbit.amplitude) / orbit.amplitude, e5 = std::abs(a5 - orbit.amplitude) / orbit.amplitude,
+                 e7 = std::abs(a7 - orbit.amplitude) / orbit.amplitude;
+    std::printf("Duffing curve at %.4f w1, eps %.4g: full model |x0| %.6f (defect %.1e); relative errors O(3) %.2e, O(5) %.2e, O(7) %.2e\n",
+                ratio, eps, orbit.amplitude, orbit.defect, e3, e5, e7);
+    EXPECT_LT(e5, e3) << "eps " << eps;
+    EXPECT_LT(e7, e5) << "eps " << eps;
+    EXPECT_LT(e7, std::abs(a3 - a7) / orbit.amplitude) << "eps " << eps;
+  }
 }
 
 TEST(StudyAmplitude, DuffingCurveIsTheNormalFormsClosedForm) {
