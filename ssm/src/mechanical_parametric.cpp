@@ -332,18 +332,10 @@ ParametricPart MechanicalSsmBuilder::parametric(const MechanicalSsm& e, const st
   detail::solve_order_by_order(setup, orders, *d.cohomological);
   const ShiftedSolverStats work = d.op->stats().since(before_all);
   const auto nearby = d.cohomological->nearby_stats();
+  out.statistics = detail::part_statistics(work, static_cast<long>(forcings.size()), nonlinearity_s, t_start);
   out.statistics.nearby_solves = nearby.solves - nearby_before.solves;
   out.statistics.nearby_iterations = nearby.iterations - nearby_before.iterations;
   out.statistics.nearby_fallbacks = nearby.fallbacks - nearby_before.fallbacks;
-  ParametricPartStatistics& st = out.statistics;
-  st.responses = static_cast<long>(forcings.size());
-  st.factorizations = work.factorizations;
-  st.solves = work.solves;
-  st.rhs_columns = work.rhs_columns;
-  st.factor_seconds = work.factor_seconds;
-  st.solve_seconds = work.solve_seconds;
-  st.nonlinearity_seconds = nonlinearity_s;
-  st.seconds = seconds_since(t_start);
   detail::keep_worst(out.worst_solves);
   return out;
 }

@@ -224,15 +224,7 @@ PhaseExpansion MechanicalSsmBuilder::phase_expansion(const MechanicalSsm& e, con
   PhaseOrders orders(*set, dim, out, c, composer.get(), d.sys.M, *d.op, d.phi, nonlinearity_s, d.options.progress);
   detail::solve_order_by_order(setup, orders, *d.cohomological);
   const ShiftedSolverStats work = d.op->stats().since(before_all);
-  ParametricPartStatistics& st = out.statistics;
-  st.responses = 1;
-  st.factorizations = work.factorizations;
-  st.solves = work.solves;
-  st.rhs_columns = work.rhs_columns;
-  st.factor_seconds = work.factor_seconds;
-  st.solve_seconds = work.solve_seconds;
-  st.nonlinearity_seconds = nonlinearity_s;
-  st.seconds = seconds_since(t_start);
+  out.statistics = detail::part_statistics(work, 1, nonlinearity_s, t_start);
   detail::keep_worst(out.worst_solves);
   return out;
 }

@@ -42,6 +42,22 @@ inline void second_order_right_hand_sides(Equation& e, cd g_m, const Eigen::Vect
   e.mu_x = std::move(mu_x);
 }
 
+/// What an O(eps) part's recursion cost (parametric, phase_expansion): the shifted solves' work since it began,
+/// its responses, the nonlinearity's seconds and the wall time since `start`.
+inline ParametricPartStatistics part_statistics(const ShiftedSolverStats& work, long responses, double nonlinearity_s,
+                                                Clock::time_point start) {
+  ParametricPartStatistics st;
+  st.responses = responses;
+  st.factorizations = work.factorizations;
+  st.solves = work.solves;
+  st.rhs_columns = work.rhs_columns;
+  st.factor_seconds = work.factor_seconds;
+  st.solve_seconds = work.solve_seconds;
+  st.nonlinearity_seconds = nonlinearity_s;
+  st.seconds = seconds_since(start);
+  return st;
+}
+
 }  // namespace ssmkit::ssm::detail
 
 namespace ssmkit::ssm {
