@@ -513,11 +513,9 @@ struct ShiftedSolver::Impl {
     return e;
   }
 
-  /// The cached entry for s or conj(s) (moved to the front), factorising when neither is cached.
-  /// `conjugate` tells whether the entry holds conj(s).
-  Entry& lookup(std::complex<double> s, bool& conjugate, bool count) {
-    if (!std::isfinite(s.real()) || !std::isfinite(s.imag()))
-      throw Error("ShiftedSolver: shift s", shift_text(s), "a finite number");
+  /// The cached entry that serves s (its own, or a complex factor at conj(s)), or cache.end();
+  /// `conjugate` tells whether it holds conj(s).
+  std::list<Entry>::iterator find(std::complex<double> s, bool& conjugate) {
     conjugate = false;
     const double radius = options.shift_tolerance * std::abs(s);
     for (auto it = cache.begin(); it != cache.end(); ++it) {
@@ -526,10 +524,21 @@ struct ShiftedSolver::Impl {
       // A complex factor also serves the conjugate shift.
       if (same || (options.conjugate_reuse && it->s.imag() != 0 && std::abs(it->s - std::conj(s)) <= radius)) {
         conjugate = !same;
-        if (count) ++(conjugate ? stats.conjugate_hits : stats.cache_hits);
-        cache.splice(cache.begin(), cache, it);
-        return cache.front();
+        return it;
       }
+    }
+    return cache.end();
+  }
+
+  /// The cached entry for s or conj(s) (moved to the front), factorising when neither is cached.
+  /// `conjugate` tells whether the entry holds conj(s).
+  Entry& lookup(std::complex<double> s, bool& conjugate, bool count) {
+    if (!std::isfinite(s.real()) || !std::isfinite(s.imag()))
+      throw Error("ShiftedSolver: shift s", shift_text(s), "a finite number");
+    if (const auto it = find(s, conjugate); it != cache.end()) {
+      if (count) ++(conjugate ? stats.conjugate_hits : stats.cache_hits);
+      cache.splice(cache.begin(), cache, it);
+      return cache.front();
     }
     // Make room first, estimating the new factor by the last one of its arithmetic, so the
     // peak stays near the budget; then trim again with its actual size.
@@ -696,16 +705,12 @@ void ShiftedSolver::clear() {
 
 void ShiftedSolver::release(std::complex<double> s) {
   Impl& d = *impl_;
-  const double radius = d.options.shift_tolerance * std::abs(s);
-  for (auto it = d.cache.begin(); it != d.cache.end(); ++it) {
-    if ((it->s.imag() == 0) != (s.imag() == 0)) continue;
-    if (std::abs(it->s - s) <= radius || (it->s.imag() != 0 && std::abs(it->s - std::conj(s)) <= radius)) {
-      d.stats.cached_mb -= it->mb;
-      d.cache.erase(it);
-      if (d.cache.empty()) d.stats.cached_mb = 0;
-      return;
-    }
-  }
+  bool conjugate = false;
+  const auto it = d.find(s, conjugate);
+  if (it == d.cache.end()) return;
+  d.stats.cached_mb -= it->mb;
+  d.cache.erase(it);
+  if (d.cache.empty()) d.stats.cached_mb = 0;  // no rounding residue
 }
 
 Eigen::Index ShiftedSolver::size() const { return impl_->n; }

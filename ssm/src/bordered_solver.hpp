@@ -43,8 +43,7 @@ class BorderedSolver {
   /// The bordered matrix at one shift inverted by block elimination through one factor of L:
   /// the direct solve's refinement operator and, at a nearby shift, the Krylov solve's preconditioner.
   struct Elimination {
-    std::complex<double> shift;         ///< the bordered matrix it inverts (P and L at this shift)
-    std::complex<double> factor_shift;  ///< the factor of L behind it (shift, or beside a kept eigenvalue)
+    std::complex<double> factor_shift;  ///< the factor of L behind it (the shift, or beside a kept eigenvalue)
     std::vector<int> J;
     Eigen::MatrixXcd P, YP;             ///< the border columns and L^{-1} P
     Eigen::MatrixXcd G;                 ///< phi_i^T M phi_j, i, j in J
@@ -103,11 +102,9 @@ class BorderedSolver {
                            const Eigen::MatrixXcd* b = nullptr, Eigen::MatrixXcd* Yb = nullptr) {
     const Eigen::Index n = Mphi_.rows(), k = static_cast<Eigen::Index>(J.size()), nb = b ? b->cols() : 0;
     Elimination e;
-    e.shift = s;
     e.J = J;
     e.G = border_gram(J);
-    e.P.resize(n, k);
-    for (Eigen::Index a = 0; a < k; ++a) e.P.col(a) = border_column(J[static_cast<std::size_t>(a)], s);
+    e.P = border_columns(J, s);
     // The shift the factor is taken at: s itself unless it is a kept eigenvalue (L(s) singular).
     e.factor_shift = s;
     for (const int j : J)
@@ -147,8 +144,7 @@ class BorderedSolver {
                                    const Eigen::MatrixXcd& c, int lane, int max_iterations, long* iterations) {
     const std::vector<int>& J = near.J;
     const Eigen::Index n = b.rows(), k = static_cast<Eigen::Index>(J.size()), nb = b.cols(), N = n + k;
-    Eigen::MatrixXcd P(n, k);
-    for (Eigen::Index a = 0; a < k; ++a) P.col(a) = border_column(J[static_cast<std::size_t>(a)], s);
+    const Eigen::MatrixXcd P = border_columns(J, s);
     const Eigen::MatrixXcd& G = near.G;
     const auto apply = [&](const Eigen::VectorXcd& x) {
       Eigen::VectorXcd y(N);
@@ -190,8 +186,8 @@ class BorderedSolver {
         // the residual is checked componentwise, and the solution's components span many orders (axial and
         // transverse displacements, the border rows), so the Euclidean norm of the correction alone would
         // leave the small ones inaccurate.
-        const Eigen::VectorXd scale = x.cwiseAbs().cwiseMax(1e-10 * x.cwiseAbs().maxCoeff()).cwiseMax(1e-300);
-        const Eigen::VectorXcd z0 = precondition(r0).cwiseQuotient(scale.cast<cd>());
+        const Eigen::VectorXcd scale = x.cwiseAbs().cwiseMax(1e-10 * x.cwiseAbs().maxCoeff()).cwiseMax(1e-300).cast<cd>();
+        const Eigen::VectorXcd z0 = precondition(r0).cwiseQuotient(scale);
         const double beta = z0.norm();
         if (!(beta > 0)) break;
         // Arnoldi (modified Gram-Schmidt) with Givens rotations on M0^{-1} A, near the identity; it stops
@@ -204,7 +200,7 @@ class BorderedSolver {
         g(0) = beta;
         int j = 0;
         for (; j < m; ++j) {
-          Eigen::VectorXcd v = precondition(apply(V.col(j).cwiseProduct(scale.cast<cd>()))).cwiseQuotient(scale.cast<cd>());
+          Eigen::VectorXcd v = precondition(apply(V.col(j).cwiseProduct(scale))).cwiseQuotient(scale);
           for (int i = 0; i <= j; ++i) {
             H(i, j) = V.col(i).dot(v);
             v -= H(i, j) * V.col(i);
@@ -232,7 +228,7 @@ class BorderedSolver {
         }
         if (j == 0) break;
         const Eigen::VectorXcd y = H.topLeftCorner(j, j).triangularView<Eigen::Upper>().solve(g.head(j));
-        x += (V.leftCols(j) * y).cwiseProduct(scale.cast<cd>());
+        x += (V.leftCols(j) * y).cwiseProduct(scale);
       }
       if (iterations) *iterations += used;
       if (!(err <= target)) return std::nullopt;
@@ -250,6 +246,13 @@ class BorderedSolver {
   }
 
  private:
+  /// P = [border_column(j, s)]_{j in J}.
+  Eigen::MatrixXcd border_columns(const std::vector<int>& J, std::complex<double> s) const {
+    Eigen::MatrixXcd P(Mphi_.rows(), static_cast<Eigen::Index>(J.size()));
+    for (std::size_t a = 0; a < J.size(); ++a) P.col(static_cast<Eigen::Index>(a)) = border_column(J[a], s);
+    return P;
+  }
+
   /// G = [phi_i^T M phi_j]_{i, j in J}.
   Eigen::MatrixXcd border_gram(const std::vector<int>& J) const {
     const auto k = static_cast<Eigen::Index>(J.size());

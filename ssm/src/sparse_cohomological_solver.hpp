@@ -53,10 +53,9 @@ class SparseCohomologicalSolver final : public CohomologicalSolver {
     long solves = 0;       ///< groups solved by GMRES against an anchor's factor
     long iterations = 0;   ///< GMRES iterations (one factor solve each), converged or not
     long fallbacks = 0;    ///< groups whose GMRES missed the tolerance and were factorised
-    long anchors = 0;      ///< anchor factorisations (a lane making a factor another lane had counts again)
   };
   [[nodiscard]] NearbyStats nearby_stats() const {
-    return {nearby_solves_.load(), nearby_iterations_.load(), nearby_fallbacks_.load(), nearby_anchor_factors_.load()};
+    return {nearby_solves_.load(), nearby_iterations_.load(), nearby_fallbacks_.load()};
   }
 
   /// Nearby-shift solves on or off (above) for the recursions that follow (not while one runs).
@@ -193,7 +192,6 @@ class SparseCohomologicalSolver final : public CohomologicalSolver {
         }
         const Anchor& x = anchors_[static_cast<std::size_t>(anchor)];
         held.push_back({anchor, bordered_.eliminate_at(x.shift, x.J, what, lane, options_.block_solves)});
-        ++nearby_anchor_factors_;
         it = std::prev(held.end());
       }
       if (self >= 0) {
@@ -296,7 +294,7 @@ class SparseCohomologicalSolver final : public CohomologicalSolver {
   std::vector<Anchor> anchors_;
   std::vector<Member> members_;
   std::vector<std::vector<Held>> held_;  ///< per lane
-  std::atomic<long> nearby_solves_{0}, nearby_iterations_{0}, nearby_fallbacks_{0}, nearby_anchor_factors_{0};
+  std::atomic<long> nearby_solves_{0}, nearby_iterations_{0}, nearby_fallbacks_{0};
   std::atomic<double> nearby_seconds_{0};
   BlasInfo blas_ = blas_info();
   bool blas_warned_ = false, mumps_lane_said_ = false;

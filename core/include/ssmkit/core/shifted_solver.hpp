@@ -222,7 +222,8 @@ class ShiftedSolver {
   void factor(std::complex<double> s);
   /// Drops every cached factor (the symbolic analyses stay).
   void clear();
-  /// Drops the cached factor of s or conj(s) (within shift_tolerance), if there is one.
+  /// Drops the cached factor that serves s (its own, or conj(s)'s with conjugate_reuse; within
+  /// shift_tolerance), if there is one.
   void release(std::complex<double> s);
   /// A solver of the same K, C, M and options that shares the matrices' values and the UMFPACK
   /// symbolic analyses (analysed once, by whichever of the two needs one first) but has its own
