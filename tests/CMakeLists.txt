@@ -42,6 +42,13 @@ if(SSMKIT_BUILD_APPS)
     add_test(NAME apps.${name} COMMAND bash ${script} $<TARGET_FILE:ssmkit_cli> ${CMAKE_CURRENT_BINARY_DIR}/apps-${name})
     set_tests_properties(apps.${name} PROPERTIES LABELS apps)
   endforeach()
+  if(SSMKIT_SANITIZE AND TEST apps.mumps_ranks)
+    # The one test whose processes mpirun launches: their Open MPI progress thread allocates in
+    # components it dlcloses, and cmake/lsan.supp's entry for it matches only whole allocation
+    # stacks (slow to record: the rest of the suite keeps the frame-pointer unwinder).
+    set_tests_properties(apps.mumps_ranks PROPERTIES
+      ENVIRONMENT_MODIFICATION "ASAN_OPTIONS=string_append::fast_unwind_on_malloc=0")
+  endif()
 endif()
 
 # The examples against the command-line tool: the same study, the same results.json keys and values.

@@ -15,8 +15,36 @@
 #include <exception>
 #include <string>
 
+#if defined(__SANITIZE_ADDRESS__)
+#include <sanitizer/lsan_interface.h>
+#endif
+
 namespace ssmkit::detail {
 namespace {
+
+/// Open MPI 4.1 does not free what MPI_Init_thread and MPI_Finalize allocate (component tables,
+/// argv copies, hwloc bitmaps, its PMIx client's strings). Under the sanitizers (`./ssmkit test
+/// --sanitize`) LeakSanitizer ignores what this thread allocates for as long as one of these
+/// lives, which is what a suppression of those two functions would ignore. A suppression would
+/// need the whole allocation stack (most of it is allocated in components that MPI_Finalize
+/// dlcloses, whose frames are "<unknown module>"), and recording whole stacks
+/// (fast_unwind_on_malloc=0) made every sanitized test 13x slower. What MUMPS and ssmkit
+/// allocate between the two calls is still checked.
+struct OpenMpiOwnAllocations {
+#if defined(__SANITIZE_ADDRESS__)
+  OpenMpiOwnAllocations() { __lsan_disable(); }
+  ~OpenMpiOwnAllocations() { __lsan_enable(); }
+#else
+  OpenMpiOwnAllocations() = default;
+#endif
+  OpenMpiOwnAllocations(const OpenMpiOwnAllocations&) = delete;
+  OpenMpiOwnAllocations& operator=(const OpenMpiOwnAllocations&) = delete;
+};
+
+int finalize_mpi() {
+  [[maybe_unused]] const OpenMpiOwnAllocations unfreed;
+  return MPI_Finalize();
+}
 
 bool initialised_here = false;
 bool served = false;                 // ranks 1..P-1 run the worker loop
@@ -39,7 +67,7 @@ void finalize_at_exit() {
     if (served && rank == 0) tell_workers(WorkerMessage{});  // quit
     if (commands != MPI_COMM_NULL) MPI_Comm_free(&commands);
   }
-  if (initialised_here) MPI_Finalize();
+  if (initialised_here) finalize_mpi();
 }
 
 void register_exit_handler() {
@@ -56,7 +84,12 @@ MpiWorld initialise() {
   if (finalized) throw Error("MUMPS backend: MPI was finalised already; MUMPS cannot run after MPI_Finalize");
   if (!initialized) {
     int provided = MPI_THREAD_SINGLE;
-    if (MPI_Init_thread(nullptr, nullptr, MPI_THREAD_SERIALIZED, &provided) != MPI_SUCCESS)
+    int status = MPI_SUCCESS;
+    {
+      [[maybe_unused]] const OpenMpiOwnAllocations unfreed;
+      status = MPI_Init_thread(nullptr, nullptr, MPI_THREAD_SERIALIZED, &provided);
+    }
+    if (status != MPI_SUCCESS)
       throw Error("MUMPS backend: MPI_Init_thread failed (is the MPI runtime, e.g. Debian's openmpi-bin, installed?)");
     initialised_here = true;
     register_exit_handler();
@@ -196,7 +229,7 @@ int run_worker_loop() {
       case WorkerCommand::quit:
         release_worker_instances();  // without JOB = -2: collective, and the driver has gone
         MPI_Comm_free(&commands);
-        MPI_Finalize();
+        finalize_mpi();
         return 0;
     }
   }
