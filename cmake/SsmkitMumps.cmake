@@ -3,29 +3,23 @@
 # builds the library without it (FactorizationBackend::mumps then throws, naming the option).
 # Defines the imported target ssmkit_dep::mumps (zmumps, dmumps, mumps_common, pord, MPI::MPI_C).
 include_guard(GLOBAL)
+include(SsmkitOptional)
 find_package(MPI QUIET COMPONENTS C)
 find_path(SSMKIT_MUMPS_INCLUDE_DIR NAMES zmumps_c.h dmumps_c.h)
+set(ssmkit_mumps_found ON)
+set(ssmkit_mumps_libraries)
 foreach(component IN ITEMS zmumps dmumps mumps_common pord)
   find_library(SSMKIT_${component}_LIBRARY NAMES ${component})
+  if(NOT SSMKIT_${component}_LIBRARY)
+    set(ssmkit_mumps_found OFF)
+  endif()
+  list(APPEND ssmkit_mumps_libraries "${SSMKIT_${component}_LIBRARY}")
 endforeach()
-set(ssmkit_mumps_found OFF)
-if(MPI_C_FOUND AND SSMKIT_MUMPS_INCLUDE_DIR AND SSMKIT_zmumps_LIBRARY AND SSMKIT_dmumps_LIBRARY
-   AND SSMKIT_mumps_common_LIBRARY AND SSMKIT_pord_LIBRARY)
-  set(ssmkit_mumps_found ON)
+if(NOT MPI_C_FOUND OR NOT SSMKIT_MUMPS_INCLUDE_DIR)
+  set(ssmkit_mumps_found OFF)
 endif()
-option(SSMKIT_WITH_MUMPS "Build the MUMPS backend of SparseFactorization / ShiftedSolver (needs MPI)" ${ssmkit_mumps_found})
-if(SSMKIT_WITH_MUMPS)
-  if(NOT ssmkit_mumps_found)
-    message(FATAL_ERROR "SSMKIT_WITH_MUMPS=ON but MUMPS or MPI was not found (Debian: apt-get install libmumps-dev "
-                        "libopenmpi-dev openmpi-bin), or configure with -DSSMKIT_WITH_MUMPS=OFF")
-  endif()
-  if(NOT TARGET ssmkit_dep::mumps)
-    add_library(ssmkit_dep::mumps INTERFACE IMPORTED)
-    set_target_properties(ssmkit_dep::mumps PROPERTIES
-      INTERFACE_INCLUDE_DIRECTORIES "${SSMKIT_MUMPS_INCLUDE_DIR}"
-      INTERFACE_LINK_LIBRARIES "${SSMKIT_zmumps_LIBRARY};${SSMKIT_dmumps_LIBRARY};${SSMKIT_mumps_common_LIBRARY};${SSMKIT_pord_LIBRARY};MPI::MPI_C")
-  endif()
-  message(STATUS "ssmkit: MUMPS backend ON (${SSMKIT_zmumps_LIBRARY}, MPI ${MPI_C_VERSION})")
-else()
-  message(STATUS "ssmkit: MUMPS backend OFF")
-endif()
+ssmkit_optional_dependency(SSMKIT_WITH_MUMPS ${ssmkit_mumps_found}
+  DOC "Build the MUMPS backend of SparseFactorization / ShiftedSolver (needs MPI)"
+  MISSING "MUMPS or MPI was not found (Debian: apt-get install libmumps-dev libopenmpi-dev openmpi-bin)"
+  TARGET ssmkit_dep::mumps INCLUDE_DIRS "${SSMKIT_MUMPS_INCLUDE_DIR}" LIBRARIES ${ssmkit_mumps_libraries} MPI::MPI_C
+  ON "MUMPS backend ON (${SSMKIT_zmumps_LIBRARY}, MPI ${MPI_C_VERSION})" OFF "MUMPS backend OFF")

@@ -5,12 +5,8 @@
 # tests/fem/beam_springs_test.cpp); `ssmkit ssm` over modes 1 and 2 reports their 1:3 inner
 # resonance in results.json. Bad spring input is an error naming the key.
 #   bash tests/apps/beam_1to3.sh path/to/ssmkit WORKDIR
-set -euo pipefail
-cli=$1
-work=$2
-root=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
+source "$(dirname "${BASH_SOURCE[0]}")/preamble.bash"  # $cli, an empty $work, $root, $python
 config="$root/data/configs/ssmtool-beam-1to3.yaml"
-rm -rf "$work" && mkdir -p "$work"
 "$cli" modes "$config" --count 3 --out "$work/modes" > "$work/modes.txt"
 "$cli" modes "$config" --count 3 --set 'springs=[]' --out "$work/modes-free" > "$work/modes-free.txt"
 # The SSM to order 3 (the lowest order at which 3 lambda_1 ~ lambda_2 enters), no forcing, no

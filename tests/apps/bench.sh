@@ -9,10 +9,7 @@
 # SSM with a message (and still writes results); the control case reports the control job's own
 # full-model figures; an unknown case or a bad flag is a clear error.
 #   bash tests/apps/bench.sh path/to/ssmkit WORKDIR
-set -euo pipefail
-cli=$1
-work=$2
-rm -rf "$work" && mkdir -p "$work"
+source "$(dirname "${BASH_SOURCE[0]}")/preamble.bash"  # $cli, an empty $work, $root, $python
 "$cli" bench --cases beam-1e3-2d-o7,solid-1425-2d-o7,plate-1e3-2d-o7 --threads 2 --no-plots --out "$work/one" \
   > "$work/one.md" 2> "$work/one.log"
 anchors=$(cd "$(dirname "${BASH_SOURCE[0]}")/../../data/anchors" && pwd)

@@ -8,14 +8,8 @@
 # clear error with exit status 2 (a law with more free unknowns than samples: after the SSM, at
 # the fit); `ssmkit run --help` describes the main job.
 #   bash tests/apps/control.sh path/to/ssmkit WORKDIR
-set -euo pipefail
-cli=$1
-work=$2
-root=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
+source "$(dirname "${BASH_SOURCE[0]}")/preamble.bash"  # $cli, an empty $work, $root, $python
 config="$root/data/configs/vonkarman-beam-control.yaml"
-rm -rf "$work" && mkdir -p "$work"
-python=/usr/bin/python3
-[ -x "$python" ] || python=python3
 # 10 % damping by the velocity gain: the transient from rest is e^-6 of the start after 10 periods.
 small=(--set mesh.elements=30 --set control.ssm_order=3 --set control.parametric_order=1 --set control.damping_ratio=0.1
        --set control.check.periods=12 --set control.check.measure_periods=2 --set control.check.relative_tolerance=1e-6

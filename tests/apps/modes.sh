@@ -2,11 +2,7 @@
 # End-to-end: `ssmkit modes` on the shipped SSMTool beam and plate; checks results.json against
 # closed-form values (Euler-Bernoulli cantilever, Navier plate) and the VTU output.
 #   bash tests/apps/modes.sh path/to/ssmkit WORKDIR
-set -euo pipefail
-cli=$1
-work=$2
-root=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
-rm -rf "$work" && mkdir -p "$work"
+source "$(dirname "${BASH_SOURCE[0]}")/preamble.bash"  # $cli, an empty $work, $root, $python
 "$cli" modes "$root/data/configs/ssmtool-vonkarman-beam.yaml" --count 4 --out "$work/beam" > "$work/beam.txt"
 "$cli" modes "$root/data/configs/ssmtool-vonkarman-plate.yaml" --count 3 --out "$work/plate" > "$work/plate.txt"
 python3 - "$work" <<'PY'

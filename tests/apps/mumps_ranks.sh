@@ -9,11 +9,7 @@
 # clear error and never a hang (every mpirun call runs under `timeout`): --ranks -1, --ranks 2
 # with UMFPACK, a missing launcher, and an error on rank 0 after the workers started.
 #   bash tests/apps/mumps_ranks.sh path/to/ssmkit WORKDIR
-set -euo pipefail
-cli=$1
-work=$2
-root=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
-rm -rf "$work" && mkdir -p "$work"
+source "$(dirname "${BASH_SOURCE[0]}")/preamble.bash"  # $cli, an empty $work, $root, $python
 config="$root/data/configs/ssmtool-vonkarman-beam.yaml"
 quick=(--set solver.backend=mumps --set ssm.validation.frequencies=0 --set ssm.validation.free_decay=false --no-plots)
 if ! "$cli" ssm "$config" "${quick[@]}" --out "$work/one" 2> "$work/one.log"; then

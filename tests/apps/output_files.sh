@@ -3,11 +3,7 @@
 # error before any computation, and a run interrupted by SIGINT keeps the files it finished and
 # says which.
 #   bash tests/apps/output_files.sh path/to/ssmkit WORKDIR
-set -euo pipefail
-cli=$1
-work=$2
-root=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
-rm -rf "$work" && mkdir -p "$work"
+source "$(dirname "${BASH_SOURCE[0]}")/preamble.bash"  # $cli, an empty $work, $root, $python
 beam="$root/data/configs/ssmtool-vonkarman-beam.yaml"
 fail() { echo "FAIL: $*"; exit 1; }
 

@@ -3,15 +3,9 @@
 # targets (the paper's RMSE with the O(eps) ROM, within 1.5x of the law family's floor; all
 # measured on the full pendulum in closed loop with CVODE), the CSV files and the bad-input path.
 # Usage: pendulum.sh SSMKIT_BINARY WORK_DIR
-set -euo pipefail
-ssmkit=$1
-work=$2
-rm -rf "$work"
-mkdir -p "$work"
-python=/usr/bin/python3
-[ -x "$python" ] || python=python3
+source "$(dirname "${BASH_SOURCE[0]}")/preamble.bash"  # $cli, an empty $work, $root, $python
 
-"$ssmkit" pendulum --out "$work/out" --no-plots >"$work/stdout.txt"
+"$cli" pendulum --out "$work/out" --no-plots >"$work/stdout.txt"
 cat "$work/stdout.txt"
 
 "$python" - "$work/out" <<'PY'
@@ -91,14 +85,14 @@ PY
 
 # Bad input: an unsupported eps order is a clear error naming the field (exit status 2).
 set +e
-"$ssmkit" pendulum --out "$work/bad" --eps-order 7 --max-eps-order 7 --no-plots >"$work/bad.txt" 2>&1
+"$cli" pendulum --out "$work/bad" --eps-order 7 --max-eps-order 7 --no-plots >"$work/bad.txt" 2>&1
 status=$?
 set -e
 cat "$work/bad.txt"
 [ "$status" -eq 2 ] || { echo "expected exit status 2, got $status"; exit 1; }
 grep -q "eps_order" "$work/bad.txt" || { echo "error does not name eps_order"; exit 1; }
 # The job with its plots, when matplotlib is there (`ssmkit run` is the beam control job now: control.sh).
-"$ssmkit" pendulum --out "$work/run" >"$work/run.txt"
+"$cli" pendulum --out "$work/run" >"$work/run.txt"
 [ -s "$work/run/results.json" ] || { echo "pendulum wrote no results.json"; exit 1; }
 if "$python" -c "import matplotlib" 2>/dev/null; then
   for png in tracking.png start_minus180.png ssm_phase_plane.png; do

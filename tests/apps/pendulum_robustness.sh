@@ -5,15 +5,9 @@
 #    error is O(A^(M+2)) for odd M: log-log slope 3 at eps^1 and 5 at eps^3;
 #  - at a fixed amplitude the error falls as the spectral quotient grows (paper, Fig. robustness).
 # Usage: pendulum_robustness.sh SSMKIT_BINARY WORK_DIR
-set -euo pipefail
-ssmkit=$1
-work=$2
-rm -rf "$work"
-mkdir -p "$work"
-python=/usr/bin/python3
-[ -x "$python" ] || python=python3
+source "$(dirname "${BASH_SOURCE[0]}")/preamble.bash"  # $cli, an empty $work, $root, $python
 
-"$ssmkit" pendulum-robustness --out "$work/out" --dampings 7 15 35 --amplitudes 5 10 20 --eps-orders 1 3 --no-plots
+"$cli" pendulum-robustness --out "$work/out" --dampings 7 15 35 --amplitudes 5 10 20 --eps-orders 1 3 --no-plots
 
 "$python" - "$work/out/robustness.csv" <<'PY'
 import csv, math, sys

@@ -3,9 +3,7 @@
 # are whole PNGs of the figure's size, written atomically (no temporary left behind); a CSV
 # without a needed column fails with exit status 1 and names the column.
 #   bash tests/apps/plot_ssm.sh path/to/ssmkit WORKDIR   (the CLI is not used)
-set -euo pipefail
-work=$2
-root=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
+source "$(dirname "${BASH_SOURCE[0]}")/preamble.bash"  # $cli, an empty $work, $root, $python
 rm -rf "$work" && mkdir -p "$work/full" "$work/bare" "$work/bad"
 # The first python3 that has matplotlib (the script exits 3 when it has none).
 py=""

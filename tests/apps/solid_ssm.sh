@@ -5,11 +5,7 @@
 #   [1, 0, 0, 0]   lambda = -0.0005369754008568333 + 0.5373926703531786 i
 #   [2, 1, 0, 0]   c      =  4.733440432042457e-13 + 2.6305578056035377e-5 i   (p' = lambda p + c p^2 conj(p) + ...)
 #   bash tests/apps/solid_ssm.sh path/to/ssmkit WORKDIR
-set -euo pipefail
-cli=$1
-work=$2
-root=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
-rm -rf "$work" && mkdir -p "$work"
+source "$(dirname "${BASH_SOURCE[0]}")/preamble.bash"  # $cli, an empty $work, $root, $python
 "$cli" modes "$root/data/configs/morfe-beam-h27.yaml" --count 2 --out "$work/modes" > "$work/modes.txt"
 "$cli" ssm "$root/data/configs/morfe-beam-h27.yaml" --set 'ssm.orders=[3]' --out "$work/ssm" > "$work/ssm.txt"
 "$cli" ssm "$root/data/configs/morfe-beam-h27.yaml" --set 'ssm.orders=[3]' --set mesh.force_quadrature=3 --out "$work/ssm-q3" > "$work/ssm-q3.txt"

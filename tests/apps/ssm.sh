@@ -5,11 +5,7 @@
 # model (CVODE, started on the ROM's orbit) reproduces the ROM's forced amplitudes within 1 %
 # where the SSM is trusted; CSV, PNG and VTU are written; bad input is a clear error.
 #   bash tests/apps/ssm.sh path/to/ssmkit WORKDIR
-set -euo pipefail
-cli=$1
-work=$2
-root=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
-rm -rf "$work" && mkdir -p "$work"
+source "$(dirname "${BASH_SOURCE[0]}")/preamble.bash"  # $cli, an empty $work, $root, $python
 "$cli" ssm "$root/data/configs/ssmtool-vonkarman-beam.yaml" --out "$work/beam" 2> "$work/beam.log"
 python3 - "$work" <<'PY'
 import csv, json, math, os, sys

@@ -5,12 +5,8 @@
 # amplitude_curve_0.csv (one row per point), and where it crosses the study's eps its fixed points are the
 # Omega-response's at that Omega (its amplitudes within the FRC's chords there): three between the FRC's folds.
 #   bash tests/apps/ssm_amplitude_curves.sh path/to/ssmkit WORKDIR
-set -euo pipefail
-cli=$1
-work=$2
-root=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
+source "$(dirname "${BASH_SOURCE[0]}")/preamble.bash"  # $cli, an empty $work, $root, $python
 config="$root/data/configs/ssmtool-vonkarman-beam.yaml"
-rm -rf "$work" && mkdir -p "$work"
 source "$root/tests/apps/ssm_fails.bash"  # fails EXPECTED_TEXT [--set ...]: the run of $config fails saying it
 fails "ssm.forcing.amplitude_curves[0].omega = 1.2: a multiple of the first master's frequency inside ssm.forcing.omega_range [0.9, 1.1]" \
   --set 'ssm.forcing.amplitude_curves=[{omega: 1.2, eps_max: 1.0e-3}]'

@@ -5,12 +5,8 @@
 # (K + 1)(K + 2)/2 factorisations per Omega sample (a 2-D SSM, one load harmonic), the forced response is
 # continued with its folds located, and nonautonomous_order 0 is the polar level-set sweep.
 #   bash tests/apps/ssm_forcing.sh path/to/ssmkit WORKDIR
-set -euo pipefail
-cli=$1
-work=$2
-root=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
+source "$(dirname "${BASH_SOURCE[0]}")/preamble.bash"  # $cli, an empty $work, $root, $python
 config="$root/data/configs/ssmtool-vonkarman-beam.yaml"
-rm -rf "$work" && mkdir -p "$work"
 source "$root/tests/apps/ssm_fails.bash"  # fails EXPECTED_TEXT [--set ...]: the run of $config fails saying it
 range="an integer 0..6 (below the highest of ssm.orders, 7; omit it for order - 1 at each order)"
 fails "ssm.forcing.nonautonomous_order = -1: $range" --set ssm.forcing.nonautonomous_order=-1

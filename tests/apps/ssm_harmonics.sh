@@ -5,12 +5,8 @@
 # a two-harmonic load reports its harmonics per output and the kept O(eps) terms; a base excitation is the study of its
 # inertial load, and absolute outputs are the relative ones plus the base's displacement.
 #   bash tests/apps/ssm_harmonics.sh path/to/ssmkit WORKDIR
-set -euo pipefail
-cli=$1
-work=$2
-root=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
+source "$(dirname "${BASH_SOURCE[0]}")/preamble.bash"  # $cli, an empty $work, $root, $python
 config="$root/data/configs/ssmtool-vonkarman-beam.yaml"
-rm -rf "$work" && mkdir -p "$work"
 source "$root/tests/apps/ssm_fails.bash"  # fails EXPECTED_TEXT [--set ...]: the run of $config fails saying it
 fails "ssm.forcing.harmonics[0].k = 0: an integer k >= 1" --set 'ssm.forcing.harmonics=[{k: 0, cos: 1}]' --set ssm.forcing.harmonic=null
 fails "ssm.forcing.harmonics[1].k = 1: a harmonic not given before" \

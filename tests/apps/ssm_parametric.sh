@@ -6,11 +6,7 @@
 # the branches with the tongue's boundaries as the trivial branch's branch points, the trivial orbit's growth
 # inside and decay outside on the full model, and shooting orbits on the non-trivial branches.
 #   bash tests/apps/ssm_parametric.sh path/to/ssmkit WORKDIR
-set -euo pipefail
-cli=$1
-work=$2
-root=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
-rm -rf "$work" && mkdir -p "$work"
+source "$(dirname "${BASH_SOURCE[0]}")/preamble.bash"  # $cli, an empty $work, $root, $python
 small=(--set mesh.elements=4 --no-plots)
 # A config of the same model with another parametric map.
 with_map() {  # with_map NAME 'parametric: {...}'

@@ -6,12 +6,8 @@
 # (superharmonic_validation.csv, results.json validation.superharmonic_steady_states) whose error falls with the
 # expansion's degree in the load (5 against 3) and is below the lower degree's error estimate.
 #   bash tests/apps/ssm_superharmonic.sh path/to/ssmkit WORKDIR
-set -euo pipefail
-cli=$1
-work=$2
-root=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
+source "$(dirname "${BASH_SOURCE[0]}")/preamble.bash"  # $cli, an empty $work, $root, $python
 config="$root/data/configs/ssmtool-vonkarman-beam-superharmonic.yaml"
-rm -rf "$work" && mkdir -p "$work"
 source "$root/tests/apps/ssm_fails.bash"  # fails EXPECTED_TEXT [--set ...]: the run of $config fails saying it
 fails "ssm.forcing.superharmonic.k" --set 'ssm.forcing.superharmonic={k: 1}'
 fails "ssm.forcing.superharmonic.order_in_eps" --set 'ssm.forcing.superharmonic={k: 3, order_in_eps: 2}'

@@ -20,10 +20,7 @@
 #  * the invariance residual r is normalised by the size of the terms that cancel in it, so a
 #    relative coefficient error tol changes r by at most about tol absolutely: |dr| <= tol (1 + r).
 #   bash tests/apps/user_model.sh path/to/ssmkit WORKDIR
-set -euo pipefail
-cli=$1
-work=$2
-root=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
+source "$(dirname "${BASH_SOURCE[0]}")/preamble.bash"  # $cli, an empty $work, $root, $python
 beam="$root/data/configs/ssmtool-vonkarman-beam.yaml"
 # nonautonomous_order 0: the forced response by the polar level-set sweep, on a fixed rho grid, so that the
 # two runs' FRC points pair up one to one (the continuation's steps at K > 0 depend on the values they compare).

@@ -1,16 +1,7 @@
 # Installs the built ssmkit into a scratch prefix, runs the installed command-line tool, then
 # configures, builds and runs a small separate project that uses the four libraries only
 # through find_package(ssmkit) and checks the tool's output.
-file(REMOVE_RECURSE "${WORK_DIR}")
-set(prefix "${WORK_DIR}/prefix")
-function(run)
-  execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
-  if(NOT rc EQUAL 0)
-    message(FATAL_ERROR "command failed (${rc}): ${ARGN}\n${out}\n${err}")
-  endif()
-  message(STATUS "${out}")
-endfunction()
-run(${CMAKE_COMMAND} --install "${SSMKIT_BINARY_DIR}" --prefix "${prefix}")
+include("${CMAKE_CURRENT_LIST_DIR}/../scratch_install.cmake")  # run(), ${prefix}: the installed ssmkit
 # The installed tool (found through its RPATH, not the build tree) on the installed config.
 set(config "${prefix}/share/ssmkit/configs/ssmtool-vonkarman-beam.yaml")
 run("${prefix}/bin/ssmkit" modes "${config}" --count 2 --out "${WORK_DIR}/cli")

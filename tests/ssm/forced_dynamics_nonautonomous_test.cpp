@@ -3,7 +3,7 @@
 // back to the fixed frame is R0(p) + eps R1(p, Omega t) of the builder's ForcedExpansion (its terms
 // |q|^2 e^{i Omega t}, q^2 e^{-i Omega t}, ... included), and the output rows and the full-model
 // state are W0 + eps W1 to p^K; K = 0 is the p^0 model.
-#include "../cantilever.hpp"
+#include "cantilever_ssm.hpp"
 
 #include <ssmkit/core/error.hpp>
 #include <ssmkit/ssm/forced_dynamics.hpp>
@@ -19,20 +19,8 @@ namespace {
 
 using cd = std::complex<double>;
 
-struct BeamCase {
-  fem::FemModel model = ssmkit::fixtures::cantilever(8);
-  MechanicalSpectrum spectrum = [this] {
-    MechanicalSpectrumOptions o;
-    o.count = 8;
-    return mechanical_spectrum(model.system, o);
-  }();
-  MechanicalSsmBuilder builder{model.system, spectrum, {0, 1}, [] {
-                                 MechanicalSsmOptions o;
-                                 o.order = 5;
-                                 o.threads = 1;
-                                 return o;
-                               }()};
-  MechanicalSsm ssm = builder.compute();
+struct BeamCase : test::CantileverSsm {
+  BeamCase() : CantileverSsm(ssmkit::fixtures::cantilever(8)) {}
   double omega_1 = std::abs(spectrum.eigenvalues(0).imag());
   PeriodicLoad load = PeriodicLoad::cosine(model.system.actuators.col(0), 2e-3);
   ForcedDynamicsOptions options(int nonautonomous_order) const {

@@ -2,6 +2,8 @@
 // autonomous SSM, ForcedExpansion): at k = 0 the p^0 forced part, and for k >= 0 a solution of the
 // non-autonomous invariance equation on the full model up to p^k.
 #include "../cantilever.hpp"
+#include "cantilever_ssm.hpp"
+#include "eps_part_residual.hpp"
 
 #include <ssmkit/ssm/mechanical_spectrum.hpp>
 #include <ssmkit/ssm/mechanical_ssm.hpp>
@@ -20,23 +22,11 @@ namespace {
 
 using cd = std::complex<double>;
 
-struct LoadCase {
-  fem::FemModel model = ssmkit::fixtures::cantilever(8);
-  MechanicalSpectrum spectrum = [this] {
-    MechanicalSpectrumOptions o;
-    o.count = 8;
-    return mechanical_spectrum(model.system, o);
-  }();
+struct LoadCase : test::CantileverSsm {
+  // Nearby shifts by GMRES at this size too (NearbyShiftsSolveWhatTheirOwnFactorisationsSolve).
+  LoadCase() : CantileverSsm(ssmkit::fixtures::cantilever(8), [](MechanicalSsmOptions& o) { o.nearby_shift_min_size = 0; }) {}
   int n = static_cast<int>(model.system.dof());
   int tip = ssmkit::fixtures::first_output_dof(model);
-  MechanicalSsmBuilder builder{model.system, spectrum, {0, 1}, [] {
-                                 MechanicalSsmOptions o;
-                                 o.order = 5;
-                                 o.threads = 1;
-                                 o.nearby_shift_min_size = 0;  // nearby shifts by GMRES at this size too (below)
-                                 return o;
-                               }()};
-  MechanicalSsm ssm = builder.compute();
   double omega_1 = std::abs(spectrum.eigenvalues(0).imag());
   double omega = 1.02 * omega_1;
   // A static part, a complex first harmonic (cos and sin of two shapes) and a second harmonic:
@@ -89,14 +79,11 @@ TEST(ForcedExpansion, OrderZeroIsTheLeadingForcedPart) {
 // with the conjugate harmonics): the kinematic residual DW R + Omega W_phi - V and the force
 // residual M (DV R + Omega V_phi) + C V + K W + f(W) - eps g(phi), the latter as the static
 // displacement K^{-1} r it causes.
-struct Residual {
-  Eigen::VectorXd kinematic, force;
-};
+using test::Residual;
 
 Residual load_residual(const LoadCase& c, const ForcedExpansion& part, const Eigen::VectorXcd& p, double phi, double eps,
                        Eigen::SparseLU<Eigen::SparseMatrix<double>>& K) {
   const MechanicalSsm& e = c.ssm;
-  const MultiIndexSet& set = e.index_set();
   const int d = e.dimension();
   const std::vector<int>& conj = e.conjugate_coordinate();
   const Eigen::VectorXcd mono = e.monomials(p);
@@ -108,11 +95,7 @@ Residual load_residual(const LoadCase& c, const ForcedExpansion& part, const Eig
     const Eigen::VectorXcd S = part.responses[h].R * mono.head(S1) * std::polar(1.0, k * phi);
     for (int j = 0; j < d; ++j) R(j) += eps * (k == 0 ? S(j) : S(j) + std::conj(S(conj[static_cast<std::size_t>(j)])));
   }
-  Eigen::VectorXcd rate = Eigen::VectorXcd::Zero(set.size());  // d/dt p^m
-  for (Eigen::Index i = 1; i < set.size(); ++i)
-    for (int j = 0; j < d; ++j)
-      if (set.exponents(i)[static_cast<std::size_t>(j)] > 0)
-        rate(i) += static_cast<double>(set.exponents(i)[static_cast<std::size_t>(j)]) * mono(set.lowered(i, j)) * R(j);
+  const Eigen::VectorXcd rate = test::monomial_rate(e, mono, R);
   Eigen::VectorXd x = (e.displacement() * mono).real(), v = (e.velocity() * mono).real();
   Eigen::VectorXd xdot = (e.displacement() * rate).real(), vdot = (e.velocity() * rate).real();
   Eigen::VectorXd g = Eigen::VectorXd::Zero(c.n);
@@ -143,46 +126,20 @@ TEST(ForcedExpansion, SolvesTheNonautonomousInvarianceToItsTaylorOrder) {
   // exact derivative at eps = 0, up to rounding.
   LoadCase& c = shared_case();
   Eigen::SparseLU<Eigen::SparseMatrix<double>> K(c.model.system.K);
-  const double phi_tip = std::abs(c.ssm.master_vectors()(c.tip, 0));
-  const auto point = [&](double tip_amplitude) {
-    const double r = tip_amplitude / (2 * phi_tip);
-    Eigen::VectorXcd p(2);
-    p << std::polar(r, 0.7), std::polar(r, -0.7);
-    return p;
-  };
   const std::vector<double> amplitudes = {5e-4, 2.5e-4};  // tip displacement (m); the SSM's radius is ~1e-2
   std::vector<double> force_at_order;
   for (int order = 0; order <= 4; ++order) {
     const ForcedExpansion part = c.builder.forced(c.ssm, c.load, c.omega, order, c.omega_1);
     EXPECT_LT(part.statistics.max_backward_error, 1e-10);
     const auto derivative = [&](const Eigen::VectorXcd& p, double phi) {
-      const auto at = [&](double s) { return load_residual(c, part, p, phi, s, K); };
-      const Residual a = at(1), b = at(-1), a2 = at(2), b2 = at(-2);
-      return Residual{(8 * (a.kinematic - b.kinematic) - (a2.kinematic - b2.kinematic)) / 12,
-                      (8 * (a.force - b.force) - (a2.force - b2.force)) / 12};
+      return test::derivative_at_zero([&](double s) { return load_residual(c, part, p, phi, s, K); });
     };
-    // Scale: the eps-part's displacement and velocity at p.
-    const auto scale = [&](const Eigen::VectorXcd& p) {
-      const Eigen::VectorXcd mono = c.ssm.monomials(p).head(part.columns);
-      double sx = 0, sv = 0;
-      for (const auto& X : part.responses) sx = std::max(sx, (X.w * mono).norm()), sv = std::max(sv, (X.u * mono).norm());
-      return std::pair{sx, sv};
-    };
-    {  // p = 0: the p^0 part solves its equation to the solves' backward error.
-      const Eigen::VectorXcd p = Eigen::VectorXcd::Zero(2);
-      const Residual r = derivative(p, 0.4);
-      const auto [sx, sv] = scale(p);
-      EXPECT_LT(r.force.norm() / sx, 1e-11);
-      EXPECT_LT(r.kinematic.norm() / sv, 1e-11);
-    }
-    std::vector<double> force, kinematic;
-    for (const double a : amplitudes) {
-      const Eigen::VectorXcd p = point(a);
-      const Residual r = derivative(p, 0.4);
-      const auto [sx, sv] = scale(p);
-      force.push_back(r.force.norm() / sx);
-      kinematic.push_back(r.kinematic.norm() / sv);
-    }
+    const test::RelativeResiduals r = test::relative_residuals(c.ssm, c.tip, part, derivative, amplitudes);
+    // p = 0: the p^0 part solves its equation to the solves' backward error.
+    EXPECT_LT(r.force_at_origin, 1e-11);
+    EXPECT_LT(r.kinematic_at_origin, 1e-11);
+    const std::vector<double>& force = r.force;
+    const std::vector<double>& kinematic = r.kinematic;
     // Halving the amplitude divides the residual by 2^(k + 1): a slope of k + 1 in log-log, with
     // half an order of slack for the next term's share at these amplitudes.
     const double force_slope = std::log2(force[0] / force[1]), kinematic_slope = std::log2(kinematic[0] / kinematic[1]);

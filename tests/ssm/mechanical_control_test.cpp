@@ -2,6 +2,8 @@
 // and the real controlled ROM built from it (controlled_model), checked against the full model's
 // equations and closed-form eigenvalue sensitivities.
 #include "../cantilever.hpp"
+#include "cantilever_ssm.hpp"
+#include "eps_part_residual.hpp"
 
 #include <ssmkit/ssm/mechanical_control.hpp>
 #include <ssmkit/ssm/mechanical_spectrum.hpp>
@@ -41,23 +43,10 @@ PeriodicFeedbackLaw test_law(double omega) {
   return law;
 }
 
-struct ControlCase {
-  fem::FemModel model = beam(8);
-  MechanicalSpectrum spectrum = [this] {
-    MechanicalSpectrumOptions o;
-    o.count = 8;
-    return mechanical_spectrum(model.system, o);
-  }();
+struct ControlCase : test::CantileverSsm {
+  ControlCase() : CantileverSsm(beam(8)) {}
   int n = static_cast<int>(model.system.dof());
   int tip = tip_dof(model);
-  MechanicalSsmOptions options = [] {
-    MechanicalSsmOptions o;
-    o.order = 5;
-    o.threads = 1;
-    return o;
-  }();
-  MechanicalSsmBuilder builder{model.system, spectrum, {0, 1}, options};
-  MechanicalSsm ssm = builder.compute();
   double omega = 1.02 * std::abs(spectrum.eigenvalues(0).imag());
   PeriodicFeedbackLaw law = test_law(omega);
   MechanicalControlPorts ports = MechanicalControlPorts::collocated(n, tip);
@@ -80,24 +69,13 @@ const std::array<std::pair<int, bool>, 6> kParameterForcing = {{{0, false}, {1, 
 // part in complex form (not through the real ROM): the kinematic residual DW R + Omega W_phi - V
 // and the force residual M (DV R + Omega V_phi) + C V + K W + f(W) - b kappa(H(W, V), phi; D),
 // the latter as the static displacement K^{-1} r it causes.
-struct Residual {
-  Eigen::VectorXd kinematic, force;
-};
+using test::Residual;
 
 Residual closed_loop_residual(const ControlCase& c, const ParametricPart& part, const Eigen::VectorXcd& p, double phi,
                               const Eigen::VectorXd& D, Eigen::SparseLU<Eigen::SparseMatrix<double>>& K) {
   const MechanicalSsm& e = c.ssm;
-  const MultiIndexSet& set = e.index_set();
   const int d = e.dimension();
   const Eigen::VectorXcd mono = e.monomials(p);
-  const auto rate_of = [&](const Eigen::VectorXcd& R) {  // d/dt p^m for p' = R
-    Eigen::VectorXcd rate = Eigen::VectorXcd::Zero(set.size());
-    for (Eigen::Index i = 1; i < set.size(); ++i)
-      for (int j = 0; j < d; ++j)
-        if (set.exponents(i)[static_cast<std::size_t>(j)] > 0)
-          rate(i) += static_cast<double>(set.exponents(i)[static_cast<std::size_t>(j)]) * mono(set.lowered(i, j)) * R(j);
-    return rate;
-  };
   const std::vector<int>& conj = e.conjugate_coordinate();
   // p' = R0 + sum_q D_q S_q: cos -> (S_j + conj S_j')/2, sin -> (S_j - conj S_j')/(2i), k = 0 -> S_j.
   Eigen::VectorXcd R = e.reduced() * mono;
@@ -111,7 +89,7 @@ Residual closed_loop_residual(const ControlCase& c, const ParametricPart& part, 
       R(j) += D(q) * (k == 0 ? S(j) : sine ? (S(j) - sc) / cd(0, 2) : (S(j) + sc) / 2.0);
     }
   }
-  const Eigen::VectorXcd rate = rate_of(R);
+  const Eigen::VectorXcd rate = test::monomial_rate(e, mono, R);
   Eigen::VectorXd x = (e.displacement() * mono).real(), v = (e.velocity() * mono).real();
   Eigen::VectorXd xdot = (e.displacement() * rate).real(), vdot = (e.velocity() * rate).real();
   for (int q = 0; q < 6; ++q) {
@@ -144,13 +122,6 @@ TEST(MechanicalControl, EpsPartSolvesTheClosedLoopToItsTaylorOrder) {
   Eigen::SparseLU<Eigen::SparseMatrix<double>> K(c.model.system.K);
   Eigen::VectorXd D(6);
   D << 2e-3, 1e-3, -5e-4, 0.1, 0.3, 4.0;  // N, N, N, N s/m, N/m, N s^2/m^2
-  const double phi_tip = std::abs(c.ssm.master_vectors()(c.tip, 0));
-  const auto point = [&](double tip_amplitude) {
-    const double r = tip_amplitude / (2 * phi_tip);
-    Eigen::VectorXcd p(2);
-    p << std::polar(r, 0.7), std::polar(r, -0.7);
-    return p;
-  };
   const std::vector<double> amplitudes = {5e-4, 2.5e-4, 1.25e-4};  // tip displacement (m); the SSM's radius is ~1e-2
   std::vector<double> force_at_order;
   for (int order = 1; order <= 3; ++order) {
@@ -158,33 +129,14 @@ TEST(MechanicalControl, EpsPartSolvesTheClosedLoopToItsTaylorOrder) {
     ASSERT_EQ(part.responses.size(), 5u);
     EXPECT_LT(part.statistics.max_backward_error, 1e-10);
     const auto derivative = [&](const Eigen::VectorXcd& p, double phi) {
-      const auto at = [&](double s) { return closed_loop_residual(c, part, p, phi, s * D, K); };
-      const Residual a = at(1), b = at(-1), a2 = at(2), b2 = at(-2);
-      return Residual{(8 * (a.kinematic - b.kinematic) - (a2.kinematic - b2.kinematic)) / 12,
-                      (8 * (a.force - b.force) - (a2.force - b2.force)) / 12};
+      return test::derivative_at_zero([&](double s) { return closed_loop_residual(c, part, p, phi, s * D, K); });
     };
-    // Scale: the O(eps) displacement and velocity the law's terms cause at p.
-    const auto scale = [&](const Eigen::VectorXcd& p) {
-      const Eigen::VectorXcd mono = c.ssm.monomials(p).head(part.columns);
-      double sx = 0, sv = 0;
-      for (const auto& X : part.responses) sx = std::max(sx, (X.w * mono).norm()), sv = std::max(sv, (X.u * mono).norm());
-      return std::pair{sx, sv};
-    };
-    {  // p = 0: the forced response itself is exact, to rounding.
-      const Eigen::VectorXcd p = Eigen::VectorXcd::Zero(2);
-      const Residual r = derivative(p, 0.4);
-      const auto [sx, sv] = scale(p);
-      EXPECT_LT(r.force.norm() / sx, 1e-12);
-      EXPECT_LT(r.kinematic.norm() / sv, 1e-12);
-    }
-    std::vector<double> force, kinematic;
-    for (const double a : amplitudes) {
-      const Eigen::VectorXcd p = point(a);
-      const Residual r = derivative(p, 0.4);
-      const auto [sx, sv] = scale(p);
-      force.push_back(r.force.norm() / sx);
-      kinematic.push_back(r.kinematic.norm() / sv);
-    }
+    const test::RelativeResiduals r = test::relative_residuals(c.ssm, c.tip, part, derivative, amplitudes);
+    // p = 0: the forced response itself is exact, to rounding.
+    EXPECT_LT(r.force_at_origin, 1e-12);
+    EXPECT_LT(r.kinematic_at_origin, 1e-12);
+    const std::vector<double>& force = r.force;
+    const std::vector<double>& kinematic = r.kinematic;
     // Halving the amplitude divides the residual by 2^(order + 1) at least (measured: the force
     // residual often one order better, the beam's bending/axial parity), with half an order of
     // slack for the next term's share at these amplitudes.
@@ -278,8 +230,7 @@ TEST(MechanicalControl, ConjugateSymmetryOfRealForcingsChangesNothing) {
   // solving both (conjugate_symmetry = false) must give the same coefficients to rounding
   // (measured <= 3e-13 relative: the two autonomous SSMs differ by rounding too; 1e-11 bounds it).
   ControlCase& c = shared_case();
-  MechanicalSsmOptions both = c.options;
-  both.conjugate_symmetry = false;
+  const MechanicalSsmOptions both = test::first_mode_options([](MechanicalSsmOptions& o) { o.conjugate_symmetry = false; });
   MechanicalSsmBuilder builder(c.model.system, c.spectrum, {0, 1}, both);
   const MechanicalSsm ssm = builder.compute();
   const ParametricPart a = c.builder.parametric(c.ssm, forcings_of(c), c.ports.Hx, c.ports.Hv, c.omega, 3);

@@ -3,7 +3,7 @@
 // The instability tongue of the ROM against its closed form, the trivial response's growth and decay
 // against the full model's Floquet multipliers, a non-trivial branch's amplitude against converged
 // full-model periodic orbits (shooting), and the bad input.
-#include "../cantilever.hpp"
+#include "cantilever_ssm.hpp"
 
 #include <ssmkit/core/error.hpp>
 #include <ssmkit/core/symmetry.hpp>
@@ -33,20 +33,8 @@ fem::FemModel axial_cantilever(int elements) {
   return ssmkit::fixtures::cantilever(elements, {"actuators=[{name: axial, type: point, x: 1.0, direction: u, magnitude: 1.0}]"});
 }
 
-struct ParametricCase {
-  fem::FemModel model = axial_cantilever(4);  // 12 DOF: the full-model runs (dense monodromies) take seconds
-  MechanicalSpectrum spectrum = [this] {
-    MechanicalSpectrumOptions o;
-    o.count = 8;
-    return mechanical_spectrum(model.system, o);
-  }();
-  MechanicalSsmBuilder builder{model.system, spectrum, {0, 1}, [] {
-                                 MechanicalSsmOptions o;
-                                 o.order = 5;
-                                 o.threads = 1;
-                                 return o;
-                               }()};
-  MechanicalSsm ssm = builder.compute();
+struct ParametricCase : test::CantileverSsm {
+  ParametricCase() : CantileverSsm(axial_cantilever(4)) {}  // 12 DOF: the full-model runs (dense monodromies) take seconds
   cd lambda = spectrum.eigenvalues(0).imag() > 0 ? spectrum.eigenvalues(0) : std::conj(spectrum.eigenvalues(0));
   double omega = std::abs(lambda);
   Eigen::SparseMatrix<double> KG = geometric_stiffness(model.system, model.system.actuators.col(0), "test");

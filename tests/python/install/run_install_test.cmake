@@ -1,16 +1,7 @@
 # `cmake --install` into a scratch prefix gives an importable Python package: the installed
 # check (installed_check.py) runs with PYTHONPATH on the prefix's package folder only, and
 # asserts that the package and the ssmkit libraries it loads are the installed ones.
-file(REMOVE_RECURSE "${WORK_DIR}")
-set(prefix "${WORK_DIR}/prefix")
-function(run)
-  execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
-  if(NOT rc EQUAL 0)
-    message(FATAL_ERROR "command failed (${rc}): ${ARGN}\n${out}\n${err}")
-  endif()
-  message(STATUS "${out}")
-endfunction()
-run(${CMAKE_COMMAND} --install "${SSMKIT_BINARY_DIR}" --prefix "${prefix}")
+include("${CMAKE_CURRENT_LIST_DIR}/../../scratch_install.cmake")  # run(), ${prefix}: the installed ssmkit
 if(IS_ABSOLUTE "${PYTHON_INSTALL_DIR}")
   message(FATAL_ERROR "SSMKIT_PYTHON_INSTALL_DIR = ${PYTHON_INSTALL_DIR} is absolute: the package would not go under the scratch prefix")
 endif()
