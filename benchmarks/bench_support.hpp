@@ -1,16 +1,53 @@
-// Helpers shared by the benchmarks (benchmarks/*.cpp): test matrices (timers and memory:
-// ssmkit/core/timing.hpp, ssmkit/core/process_usage.hpp).
+// Helpers shared by the benchmarks (benchmarks/*.cpp): command-line options and test matrices
+// (timers and memory: ssmkit/core/timing.hpp, ssmkit/core/process_usage.hpp).
 #pragma once
 
 #include <Eigen/SparseCore>
 
 #include <ssmkit/core/process_usage.hpp>
 
+#include <cstdlib>
+#include <iostream>
+#include <map>
+#include <string>
 #include <vector>
 
 namespace ssmkit::bench {
 
 using ssmkit::peak_rss_mb;
+
+/// A benchmark's `--key value` options, each of `keys`; a key without a value or one not in
+/// `keys` ends the program with exit status 2, saying so and listing the keys it takes.
+class Options {
+ public:
+  Options(const std::string& program, int argc, char** argv, const std::vector<std::string>& keys) {
+    std::string list;
+    for (const std::string& k : keys) list += (list.empty() ? "" : ", ") + k;
+    for (int i = 1; i < argc; i += 2) {
+      const std::string key = argv[i];
+      bool known = false;
+      for (const std::string& k : keys) known = known || k == key;
+      if (!known) fail(program + ": unknown option " + key + " (" + list + ")");
+      if (i + 1 >= argc) fail(program + ": " + key + " needs a value");
+      values_[key] = argv[i + 1];
+    }
+  }
+  [[nodiscard]] std::string text(const std::string& key, const std::string& fallback) const {
+    const auto it = values_.find(key);
+    return it == values_.end() ? fallback : it->second;
+  }
+  [[nodiscard]] long integer(const std::string& key, long fallback) const {
+    const auto it = values_.find(key);
+    return it == values_.end() ? fallback : std::stol(it->second);
+  }
+
+ private:
+  [[noreturn]] static void fail(const std::string& message) {
+    std::cerr << message << '\n';
+    std::exit(2);
+  }
+  std::map<std::string, std::string> values_;
+};
 
 /// The n x n tridiagonal matrix with constant diagonal and off-diagonal.
 inline Eigen::SparseMatrix<double> tridiagonal(int n, double diagonal, double off) {

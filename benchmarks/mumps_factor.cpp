@@ -234,29 +234,13 @@ int main(int argc, char** argv) {
     std::cerr << "bench_mumps_factor: " << e.what() << '\n';
     return 1;
   }
-  int cells = 40, rhs = 8, repeats = 1, auto_only = 0;
-  std::string model_name = "plate", solid_cells = "80,4,4", ordering_name = "metis";
-  long auto_min_size = ssmkit::ShiftedSolverOptions{}.auto_probe_min_size;
-  for (int i = 1; i < argc; i += 2) {
-    const std::string key = argv[i];
-    if (i + 1 >= argc) {
-      std::cerr << "bench_mumps_factor: " << key << " needs a value\n";
-      return 2;
-    }
-    if (key == "--cells") cells = std::stoi(argv[i + 1]);
-    else if (key == "--rhs") rhs = std::stoi(argv[i + 1]);
-    else if (key == "--repeats") repeats = std::stoi(argv[i + 1]);
-    else if (key == "--auto-only") auto_only = std::stoi(argv[i + 1]);
-    else if (key == "--auto-min-size") auto_min_size = std::stol(argv[i + 1]);
-    else if (key == "--model") model_name = argv[i + 1];
-    else if (key == "--solid-cells") solid_cells = argv[i + 1];
-    else if (key == "--ordering") ordering_name = argv[i + 1];
-    else {
-      std::cerr << "bench_mumps_factor: unknown option " << key
-                << " (--cells, --rhs, --repeats, --auto-only, --auto-min-size, --model, --solid-cells, --ordering)\n";
-      return 2;
-    }
-  }
+  const bench::Options options("bench_mumps_factor", argc, argv,
+                               {"--cells", "--rhs", "--repeats", "--auto-only", "--auto-min-size", "--model", "--solid-cells", "--ordering"});
+  const int cells = static_cast<int>(options.integer("--cells", 40)), rhs = static_cast<int>(options.integer("--rhs", 8));
+  const int repeats = static_cast<int>(options.integer("--repeats", 1)), auto_only = static_cast<int>(options.integer("--auto-only", 0));
+  const long auto_min_size = options.integer("--auto-min-size", ssmkit::ShiftedSolverOptions{}.auto_probe_min_size);
+  const std::string model_name = options.text("--model", "plate"), solid_cells = options.text("--solid-cells", "80,4,4");
+  const std::string ordering_name = options.text("--ordering", "metis");
   try {
     if (!mumps_available()) throw Error("bench_mumps_factor: this build has no MUMPS (SSMKIT_WITH_MUMPS=OFF)");
     const std::string load_before = loadavg();

@@ -72,21 +72,9 @@ nlohmann::json to_json(const Timing& t) {
 int main(int argc, char** argv) {
   ssmkit::tune_allocator();  // as the ssmkit tool does (core/allocator.hpp)
   using namespace ssmkit;
-  int cells = 100, rhs = 8, repeats = 1;
-  for (int i = 1; i < argc; i += 2) {
-    const std::string key = argv[i];
-    if (i + 1 >= argc) {
-      std::cerr << "bench_shifted_factor: " << key << " needs a value\n";
-      return 2;
-    }
-    if (key == "--cells") cells = std::stoi(argv[i + 1]);
-    else if (key == "--rhs") rhs = std::stoi(argv[i + 1]);
-    else if (key == "--repeats") repeats = std::stoi(argv[i + 1]);
-    else {
-      std::cerr << "bench_shifted_factor: unknown option " << key << " (--cells, --rhs, --repeats)\n";
-      return 2;
-    }
-  }
+  const bench::Options options("bench_shifted_factor", argc, argv, {"--cells", "--rhs", "--repeats"});
+  const int cells = static_cast<int>(options.integer("--cells", 100)), rhs = static_cast<int>(options.integer("--rhs", 8));
+  const int repeats = static_cast<int>(options.integer("--repeats", 1));
   try {
     const std::string config = std::string(SSMKIT_SOURCE_DIR) + "/data/configs/ssmtool-vonkarman-plate.yaml";
     const fem::ModelConfig cfg =

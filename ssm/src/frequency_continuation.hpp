@@ -12,24 +12,36 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 #include <vector>
 
 namespace ssmkit::ssm::detail {
 
-/// F(u, Omega) = f(U u, Omega, eps) / (reference U) and its Jacobian [F_u | F_Omega].
-inline ContinuationProblem scaled_frequency_problem(const RotatingDynamics& f, double U, double eps, double reference) {
+/// F(u, mu) = f(U u, Omega, eps) / (reference U) and its Jacobian [F_u | F_mu], continued in
+/// mu = Omega at a fixed eps (`fixed`) or in mu = eps at a fixed Omega.
+enum class ContinuedIn { omega, eps };
+
+inline ContinuationProblem scaled_problem(const RotatingDynamics& f, double U, double reference, ContinuedIn in, double fixed) {
+  const auto omega_eps = [in, fixed](double mu) { return in == ContinuedIn::omega ? std::pair{mu, fixed} : std::pair{fixed, mu}; };
   ContinuationProblem problem;
-  problem.residual = [f, U, eps, reference](const Eigen::VectorXd& u, double omega) {
+  problem.residual = [f, U, reference, omega_eps](const Eigen::VectorXd& u, double mu) {
+    const auto [omega, eps] = omega_eps(mu);
     return Eigen::VectorXd(f.vector_field(U * u, omega, eps) / (reference * U));
   };
-  problem.jacobian = [f, U, eps, reference](const Eigen::VectorXd& u, double omega) {
+  problem.jacobian = [f, U, reference, omega_eps, in](const Eigen::VectorXd& u, double mu) {
+    const auto [omega, eps] = omega_eps(mu);
     Eigen::MatrixXd j(u.size(), u.size() + 1);
     const Eigen::VectorXd x = U * u;
     j.leftCols(u.size()) = f.jacobian(x, omega, eps) / reference;
-    j.col(u.size()) = f.d_omega(x, omega, eps) / (reference * U);
+    j.col(u.size()) = (in == ContinuedIn::omega ? f.d_omega(x, omega, eps) : f.d_epsilon(x, omega)) / (reference * U);
     return j;
   };
   return problem;
+}
+
+/// The forced response's problem: continued in Omega at amplitude eps.
+inline ContinuationProblem scaled_frequency_problem(const RotatingDynamics& f, double U, double eps, double reference) {
+  return scaled_problem(f, U, reference, ContinuedIn::omega, eps);
 }
 
 /// Omega in [lo, hi] with weight 1 / (hi - lo); steps of at most max_step (the first a quarter of it, the shortest

@@ -101,17 +101,7 @@ void amplitude_response(const MechanicalSystem& system, const ReducedDynamicsOpt
       const double omega = out.omega, eps_max = curve.eps_max;
       const double linear = model.with_eps(eps_max).linear_scale();
       const double U = linear > 0 ? linear : 1.0;
-      ContinuationProblem problem;
-      problem.residual = [field, U, omega, reference](const Eigen::VectorXd& u, double eps) {
-        return Eigen::VectorXd(field.vector_field(U * u, omega, eps) / (reference * U));
-      };
-      problem.jacobian = [field, U, omega, reference](const Eigen::VectorXd& u, double eps) {
-        Eigen::MatrixXd j(u.size(), u.size() + 1);
-        const Eigen::VectorXd x = U * u;
-        j.leftCols(u.size()) = field.jacobian(x, omega, eps) / reference;
-        j.col(u.size()) = field.d_epsilon(x, omega) / (reference * U);
-        return j;
-      };
+      const ContinuationProblem problem = detail::scaled_problem(field, U, reference, detail::ContinuedIn::eps, omega);
       ContinuationOptions co;
       co.mu_min = 0;
       co.mu_max = eps_max;
