@@ -1,15 +1,21 @@
-// Helpers shared by the benchmarks (benchmarks/*.cpp): command-line options and test matrices
-// (timers and memory: ssmkit/core/timing.hpp, ssmkit/core/process_usage.hpp).
+// Helpers shared by the benchmarks (benchmarks/*.cpp): command-line options, the shipped models
+// and test matrices (timers and memory: ssmkit/core/timing.hpp, ssmkit/core/process_usage.hpp).
 #pragma once
 
 #include <Eigen/SparseCore>
 
 #include <ssmkit/core/process_usage.hpp>
+#include <ssmkit/fem/model.hpp>
+#include <ssmkit/fem/model_config.hpp>
+#include <ssmkit/ssm/mechanical_spectrum.hpp>
+
+#include <complex>
 
 #include <cstdlib>
 #include <iostream>
 #include <map>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace ssmkit::bench {
@@ -48,6 +54,28 @@ class Options {
   }
   std::map<std::string, std::string> values_;
 };
+
+/// A shipped config's model (data/configs/<file>, with --set style overrides), built without the
+/// positive-definiteness check (the benchmarks' sizes make it slow), and its slowest eigenvalue
+/// (shift-invert Lanczos with the config's Rayleigh damping).
+struct ShippedModel {
+  fem::ModelConfig config;
+  fem::FemModel model;
+  std::complex<double> lambda_1;
+};
+
+inline ShippedModel shipped_model(const std::string& file, const std::vector<std::string>& overrides) {
+  fem::ModelConfig config = fem::load_model_config(std::string(SSMKIT_SOURCE_DIR) + "/data/configs/" + file, overrides);
+  fem::BuildOptions build;
+  build.check_positive_definite = false;
+  fem::FemModel model = fem::build_model(config, build);
+  ssm::MechanicalSpectrumOptions so;
+  so.count = 2;
+  so.bound_fastest_decay = false;
+  so.rayleigh = ssm::RayleighDamping{config.damping.alpha, config.damping.beta};
+  const std::complex<double> lambda_1 = ssm::mechanical_spectrum(model.system, so).eigenvalues(0);
+  return {std::move(config), std::move(model), lambda_1};
+}
 
 /// The n x n tridiagonal matrix with constant diagonal and off-diagonal.
 inline Eigen::SparseMatrix<double> tridiagonal(int n, double diagonal, double off) {

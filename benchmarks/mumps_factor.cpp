@@ -248,21 +248,12 @@ int main(int argc, char** argv) {
     if (ordering_name != "metis" && ordering_name != "amd") throw Error("bench_mumps_factor: --ordering", ordering_name, "metis or amd");
     const FactorizationOrdering ordering = ordering_name == "amd" ? FactorizationOrdering::amd : FactorizationOrdering::metis;
     const bool solid = model_name == "solid";
-    const std::string config =
-        std::string(SSMKIT_SOURCE_DIR) + (solid ? "/data/configs/morfe-beam-h27.yaml" : "/data/configs/ssmtool-vonkarman-plate.yaml");
-    const fem::ModelConfig cfg = fem::load_model_config(
-        config, solid ? std::vector<std::string>{"mesh.cells=[" + solid_cells + "]"}
-                      : std::vector<std::string>{"mesh.nx=" + std::to_string(cells), "mesh.ny=" + std::to_string(cells)});
-    fem::BuildOptions build;
-    build.check_positive_definite = false;
-    const fem::FemModel model = fem::build_model(cfg, build);
-    const MechanicalSystem& sys = model.system;
-    ssm::MechanicalSpectrumOptions so;
-    so.count = 2;
-    so.bound_fastest_decay = false;
-    so.rayleigh = ssm::RayleighDamping{cfg.damping.alpha, cfg.damping.beta};
-    const ssm::MechanicalSpectrum spectrum = ssm::mechanical_spectrum(sys, so);
-    const cd s = 2.0 * spectrum.eigenvalues(0);
+    const bench::ShippedModel shipped = bench::shipped_model(
+        solid ? "morfe-beam-h27.yaml" : "ssmtool-vonkarman-plate.yaml",
+        solid ? std::vector<std::string>{"mesh.cells=[" + solid_cells + "]"}
+              : std::vector<std::string>{"mesh.nx=" + std::to_string(cells), "mesh.ny=" + std::to_string(cells)});
+    const MechanicalSystem& sys = shipped.model.system;
+    const cd s = 2.0 * shipped.lambda_1;
 
     // The matrix ShiftedSolver factorises: stored zeros dropped, the symmetric part (K, C, M are
     // symmetric to rounding: relative_asymmetry below).

@@ -76,19 +76,10 @@ int main(int argc, char** argv) {
   const int cells = static_cast<int>(options.integer("--cells", 100)), rhs = static_cast<int>(options.integer("--rhs", 8));
   const int repeats = static_cast<int>(options.integer("--repeats", 1));
   try {
-    const std::string config = std::string(SSMKIT_SOURCE_DIR) + "/data/configs/ssmtool-vonkarman-plate.yaml";
-    const fem::ModelConfig cfg =
-        fem::load_model_config(config, {"mesh.nx=" + std::to_string(cells), "mesh.ny=" + std::to_string(cells)});
-    fem::BuildOptions build;
-    build.check_positive_definite = false;
-    const fem::FemModel model = fem::build_model(cfg, build);
-    const MechanicalSystem& sys = model.system;
-    ssm::MechanicalSpectrumOptions so;
-    so.count = 2;
-    so.bound_fastest_decay = false;
-    so.rayleigh = ssm::RayleighDamping{cfg.damping.alpha, cfg.damping.beta};
-    const ssm::MechanicalSpectrum spectrum = ssm::mechanical_spectrum(sys, so);
-    const cd lambda1 = spectrum.eigenvalues(0);
+    const bench::ShippedModel shipped =
+        bench::shipped_model("ssmtool-vonkarman-plate.yaml", {"mesh.nx=" + std::to_string(cells), "mesh.ny=" + std::to_string(cells)});
+    const MechanicalSystem& sys = shipped.model.system;
+    const cd lambda1 = shipped.lambda_1;
     const cd s1 = 2.0 * lambda1, s2 = 3.0 * lambda1;
     std::cerr << "bench_shifted_factor: " << sys.dof() << " DOF, stored entries of K " << sys.K.nonZeros() << " (nonzero "
               << Eigen::SparseMatrix<double>(sys.K.pruned(0.0, 0.0)).nonZeros() << ")" << ", lambda_1 = " << lambda1
