@@ -46,8 +46,10 @@ if(SSMKIT_BUILD_APPS)
     # The one test whose processes mpirun launches: their Open MPI progress thread allocates in
     # components it dlcloses, and cmake/lsan.supp's entry for it matches only whole allocation
     # stacks (slow to record: the rest of the suite keeps the frame-pointer unwinder).
-    set_tests_properties(apps.mumps_ranks PROPERTIES
-      ENVIRONMENT_MODIFICATION "ASAN_OPTIONS=string_append::fast_unwind_on_malloc=0")
+    # Those stacks and the sanitizers make its runs ~30x slower (about 300 s each instead of 10 s): its guard
+    # against a hung mpirun (tests/apps/mumps_ranks.sh, 300 s a run) and CTest's limit grow with them.
+    set_tests_properties(apps.mumps_ranks PROPERTIES TIMEOUT 3600
+      ENVIRONMENT_MODIFICATION "ASAN_OPTIONS=string_append::fast_unwind_on_malloc=0;SSMKIT_TEST_HANG_SECONDS=set:1200")
   endif()
 endif()
 

@@ -10,6 +10,7 @@
 # with UMFPACK, a missing launcher, and an error on rank 0 after the workers started.
 #   bash tests/apps/mumps_ranks.sh path/to/ssmkit WORKDIR
 source "$(dirname "${BASH_SOURCE[0]}")/preamble.bash"  # $cli, an empty $work, $root, $python
+hang=${SSMKIT_TEST_HANG_SECONDS:-300}  # seconds a run may take before it counts as hung (sanitized: tests/CMakeLists.txt)
 config="$root/data/configs/ssmtool-vonkarman-beam.yaml"
 quick=(--set solver.backend=mumps --set ssm.validation.frequencies=0 --set ssm.validation.free_decay=false --no-plots)
 if ! "$cli" ssm "$config" "${quick[@]}" --out "$work/one" 2> "$work/one.log"; then
@@ -20,11 +21,11 @@ if ! "$cli" ssm "$config" "${quick[@]}" --out "$work/one" 2> "$work/one.log"; th
   echo "mumps ranks end-to-end: this build has no MUMPS: skipped (--ranks 2 refused as it should be)"
   exit 0
 fi
-timeout 300 "$cli" ssm "$config" "${quick[@]}" --ranks 2 --out "$work/two" 2> "$work/two.log" || { cat "$work/two.log" >&2; exit 1; }
+timeout "$hang" "$cli" ssm "$config" "${quick[@]}" --ranks 2 --out "$work/two" 2> "$work/two.log" || { cat "$work/two.log" >&2; exit 1; }
 # Launched by hand (as across machines, with a hostfile): --ranks defaults to mpirun's count.
 flags=(--oversubscribe --bind-to none)
 if [ "$(id -u)" = 0 ]; then flags+=(--allow-run-as-root); fi
-timeout 300 mpirun -np 2 "${flags[@]}" "$cli" ssm "$config" "${quick[@]}" --out "$work/hand" 2> "$work/hand.log" ||
+timeout "$hang" mpirun -np 2 "${flags[@]}" "$cli" ssm "$config" "${quick[@]}" --out "$work/hand" 2> "$work/hand.log" ||
   { cat "$work/hand.log" >&2; exit 1; }
 python3 - "$work" <<'PY'
 import json, math, sys
