@@ -233,13 +233,17 @@ SsmJobConfig read(const fem::ConfigTree& config) {
                 "an output amplitude >= 0");
     }
     if (const YAML::Node v = s["validation"]; r.given(v)) {
-      r.require_map(v, "ssm.validation", {"frequencies", "periods", "free_decay", "method"});
+      r.require_map(v, "ssm.validation", {"frequencies", "periods", "free_decay", "method", "modulation_cycles"});
       c.validation.frequencies = r.integer(v["frequencies"], "ssm.validation.frequencies", c.validation.frequencies, "an integer >= 0");
       r.require(c.validation.frequencies >= 0 && c.validation.frequencies <= 50, v["frequencies"], "ssm.validation.frequencies",
                 "0..50 forced steady states");
       c.validation.periods = r.integer(v["periods"], "ssm.validation.periods", c.validation.periods, "an integer >= 1");
       r.require(c.validation.periods >= 1 && c.validation.periods <= 10000, v["periods"], "ssm.validation.periods", "1..10000 forcing periods");
       c.validation.free_decay = r.boolean(v["free_decay"], "ssm.validation.free_decay", c.validation.free_decay);
+      c.validation.modulation_cycles =
+          r.real(v["modulation_cycles"], "ssm.validation.modulation_cycles", c.validation.modulation_cycles, "0..100 cycles");
+      r.require(std::isfinite(c.validation.modulation_cycles) && c.validation.modulation_cycles >= 0 && c.validation.modulation_cycles <= 100,
+                v["modulation_cycles"], "ssm.validation.modulation_cycles", "0..100 cycles");
       c.validation.method = r.choice(v["method"], "ssm.validation.method", c.validation.method,
                                      {ssm::SteadyStateMethod::automatic, ssm::SteadyStateMethod::shooting, ssm::SteadyStateMethod::periods});
     }

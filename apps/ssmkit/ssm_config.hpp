@@ -52,6 +52,9 @@
 //                                  # `periods` up to 10 x periods forcing periods until the periodicity defect is below
 //                                  # 1e-7 (with extrapolation); auto: shooting up to 100 DOF, else periods. The defect
 //                                  # is printed beside each point.
+//       modulation_cycles: 5       # 2m-D SSMs past a Hopf point: the full model started on the ROM's modulated response
+//                                  # (its rotating field's limit cycle) for this many of its cycles (0: 10 x periods from
+//                                  # the unstable periodic orbit); results.json validation.past_hopf
 //   solver:
 //     backend: auto                # auto | cholmod | umfpack | mumps: the shifted factorisations of the SSM
 //                                  # (ShiftedSolverOptions.backend; auto = ShiftedSolver's automatic choice)
@@ -138,6 +141,7 @@ struct SsmJobConfig {
     int periods = 10;
     bool free_decay = true;
     ssm::SteadyStateMethod method = ssm::SteadyStateMethod::automatic;
+    double modulation_cycles = 5;
   } validation;
 
   [[nodiscard]] int max_order() const;

@@ -148,6 +148,7 @@ json run_ssm_job(const SsmJobArguments& args, std::ostream& log) {
   vo.frequencies = cfg.validation.frequencies;
   vo.periods = cfg.validation.periods;
   vo.free_decay = cfg.validation.free_decay;
+  vo.modulation_cycles = cfg.validation.modulation_cycles;
   vo.method = cfg.validation.method;
   vo.progress = say;
   vo.checkpoint = [&record](const std::string& next) { record.checkpoint(next); };

@@ -613,7 +613,7 @@ FrequencySweep frequency_sweep(const ForcedDynamics& model, const FrequencySweep
     }
 
   // Back to physical units.
-  for (ContinuationBranch& b : branches) detail::unscale(b, U);
+  for (ContinuationBranch& b : branches) detail::unscale(b, U, reference);
   out.branches = std::move(branches);
   return out;
 }

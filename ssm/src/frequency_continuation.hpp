@@ -60,10 +60,15 @@ inline ContinuationOptions frequency_continuation_options(double lo, double hi, 
   return co;
 }
 
-/// Back to physical units: u (points and bifurcations) times U.
-inline void unscale(ContinuationBranch& b, double U) {
+/// Back to physical units: u (points and bifurcations) times U, and a Hopf point's frequency (Im of the critical
+/// eigenvalue of F = f / (reference U), time in units of 1 / reference) times reference, in rad/s. The points'
+/// eigenvalues stay F's (their users scale them: decay rates are reference times their real parts).
+inline void unscale(ContinuationBranch& b, double U, double reference) {
   for (ContinuationPoint& p : b.points) p.u *= U;
-  for (Bifurcation& e : b.bifurcations) e.u *= U;
+  for (Bifurcation& e : b.bifurcations) {
+    e.u *= U;
+    e.frequency *= reference;
+  }
 }
 
 /// Whether the scaled point (u, mu) lies on one of `branches`: within the chord of a segment bracketing mu, or within

@@ -172,7 +172,7 @@ FrequencySweep parametric_sweep(const ForcedDynamics& model, double scale, doubl
     note(other, static_cast<int>(branches.size()));
     branches.push_back(std::move(other));
   }
-  for (ContinuationBranch& b : branches) detail::unscale(b, U);
+  for (ContinuationBranch& b : branches) detail::unscale(b, U, reference);
   out.branches = std::move(branches);
   return out;
 }

@@ -182,7 +182,7 @@ void amplitude_response(const MechanicalSystem& system, const ReducedDynamicsOpt
           const AmplitudePoint p = point_at(U * e.u, e.mu, static_cast<int>(b), {});
           out.bifurcations.push_back({e.type, static_cast<int>(b), e.segment, e.mu, p.outputs.size() > options.output_row
                                                                                         ? p.outputs(options.output_row) : 0.0,
-                                      e.frequency, e.located, U * e.u});
+                                      e.frequency * reference, e.located, U * e.u});  // F's time is 1 / reference
         }
         // Crossings of the study's eps: Newton at (Omega, eps) from the crossing segment's chord.
         if (f.eps > eps_max) continue;

@@ -347,12 +347,18 @@ std::string FullModelCheck::to_json() const {
     validation["superharmonic_steady_states"] = sh;
   }
   if (!output_names.empty()) validation["outputs"] = output_names;
-  if (modulated)
+  if (modulated) {
     validation["past_hopf"] = {{"omega_rad_s", modulated->omega}, {"hopf_omega_rad_s", modulated->hopf_omega},
                                {"modulation_frequency_rad_s", modulated->modulation_frequency},
                                {"amplitude_min", modulated->amplitude_min}, {"amplitude_max", modulated->amplitude_max},
                                {"rom_fixed_point_amplitude", modulated->rom_fixed_point_amplitude}, {"periods", modulated->periods},
-                               {"seconds", modulated->seconds}, {"integrator_success", modulated->integrator_success}};
+                               {"seconds", modulated->seconds}, {"integrator_success", modulated->integrator_success},
+                               {"rom_cycle", modulated->rom_cycle}, {"rom_amplitude_min", modulated->rom_amplitude_min},
+                               {"rom_amplitude_max", modulated->rom_amplitude_max},
+                               {"rom_modulation_period_s", modulated->rom_modulation_period},
+                               {"modulation_period_s", modulated->modulation_period}};
+    if (!modulated->rom_message.empty()) validation["past_hopf"]["rom_message"] = modulated->rom_message;
+  }
   if (free_decay)
     validation["free_decay"] = {{"rho0", free_decay->rho0}, {"periods", free_decay->periods},
                                 {"relative_rms_error", free_decay->relative_rms_error}, {"seconds", free_decay->seconds},

@@ -14,6 +14,7 @@
 #include <fmt/format.h>
 
 #include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 
 #include <algorithm>
@@ -35,6 +36,100 @@ namespace {
 
 void say(const StudyProgress& progress, const std::string& line) {
   if (progress) progress(line);
+}
+
+/// The ROM's modulated response at Omega past a Hopf point: its rotating field integrated (classical RK4, at
+/// least 64 steps a forcing period and 20 per unit of the Jacobian's spectral radius, its fastest rate) from the
+/// unstable fixed point x* pushed 1e-3 of its size along its fastest-growing direction (growth rate sigma), for
+/// 30 / sigma to leave it, then until the distance r = |x - x*| repeats: the last two of its maxima (refined by a
+/// parabola through the steps around each) each within 1e-5 of the one q = 1..4 maxima before, and the time since
+/// alike to 1e-4 (a limit cycle of the rotating field with q maxima of r, a torus of the physical frame). The cycle is the states at the
+/// forcing periods between the last two maxima (the load's phase 0, where ForcedDynamics::full_state starts the full
+/// model), starting at its largest output amplitude (ForcedDynamics::amplitudes, the costly part, evaluated there
+/// alone). None (with what happened in `message`) when the trajectory settles on a fixed point, leaves (10 x |x*|),
+/// or has not repeated within max_periods.
+struct RomModulation {
+  std::vector<Eigen::VectorXd> states;  ///< one modulation cycle, a state a forcing period, from its largest amplitude
+  std::vector<double> amplitudes;       ///< the output row's amplitude at those states
+  double period = 0;                    ///< s
+};
+
+std::optional<RomModulation> rom_modulation(const ForcedDynamics& model, const Eigen::VectorXd& fixed, double omega,
+                                            Eigen::Index row, int max_periods, std::string& message) {
+  const RotatingDynamics& f = model.dynamics();
+  const double eps = model.eps();
+  const Eigen::EigenSolver<Eigen::MatrixXd> es(f.jacobian(fixed, omega, eps));
+  Eigen::Index fastest = 0;
+  const double sigma = es.eigenvalues().real().maxCoeff(&fastest);
+  if (!(sigma > 0)) {
+    message = "the fixed point has no growing direction";
+    return std::nullopt;
+  }
+  Eigen::VectorXd direction = es.eigenvectors().col(fastest).real();
+  if (direction.norm() < 1e-8) direction = es.eigenvectors().col(fastest).imag();
+  const double size = std::max(fixed.norm(), 1e-300);
+  Eigen::VectorXd x = fixed + 1e-3 * size * direction.normalized();
+  const double period = 2 * std::numbers::pi / omega;
+  const double radius = es.eigenvalues().cwiseAbs().maxCoeff();
+  const int steps = std::max(64, static_cast<int>(std::ceil(20 * radius * period)));
+  const double h = period / steps;
+  const auto field = [&](const Eigen::VectorXd& y) { return f.vector_field(y, omega, eps); };
+  const long settle = std::min<long>(max_periods / 2, static_cast<long>(std::ceil(30 / sigma / period)));
+  std::vector<Eigen::VectorXd> states;  // at each forcing period from `settle` on
+  std::vector<double> peak_time, peak_r;
+  double r2 = -1, r1 = -1;              // r two steps and one step back
+  for (long k = 0, step = 0; k <= max_periods; ++k) {
+    if (!x.allFinite() || x.norm() > 10 * size) {
+      message = fmt::format("the ROM's trajectory left (|x| > 10 x the fixed point's) after {} periods", k);
+      return std::nullopt;
+    }
+    if (k >= settle) states.push_back(x);
+    for (int s = 0; s < steps; ++s, ++step) {
+      const Eigen::VectorXd k1 = field(x), k2 = field(x + 0.5 * h * k1), k3 = field(x + 0.5 * h * k2), k4 = field(x + h * k3);
+      x += h / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
+      if (k < settle) continue;
+      const double r = (x - fixed).norm();
+      if (r2 >= 0 && r1 > r2 && r1 >= r) {
+        const double curvature = r2 - 2 * r1 + r;
+        const double offset = curvature < 0 ? 0.5 * (r2 - r) / curvature : 0.0;
+        peak_time.push_back((static_cast<double>(step) + offset) * h);  // r1 is r at t = step h
+        peak_r.push_back(r1 - 0.125 * (r2 - r) * (r2 - r) / std::min(curvature, -1e-300));
+        // The cycle holds q = 1..4 maxima of r: the last maximum repeats the one q before, as the one before it
+        // repeats its own q before, both in value and in the time since.
+        const std::size_t j = peak_time.size();
+        for (std::size_t q = 1; q <= 4 && j >= 2 * q + 1; ++q) {
+          const double d1 = peak_time[j - 1] - peak_time[j - 1 - q], d2 = peak_time[j - 2] - peak_time[j - 2 - q];
+          if (std::abs(peak_r[j - 1] - peak_r[j - 1 - q]) > 1e-5 * peak_r[j - 1] ||
+              std::abs(peak_r[j - 2] - peak_r[j - 2 - q]) > 1e-5 * peak_r[j - 1] || std::abs(d1 - d2) > 1e-4 * d1)
+            continue;
+          if (peak_r[j - 1] <= 1e-6 * size) {
+            message = fmt::format("the ROM's trajectory settled on a fixed point after {} periods", k);
+            return std::nullopt;
+          }
+          RomModulation out;
+          const auto first = static_cast<long>(std::ceil(peak_time[j - 1 - q] / period));
+          const auto last = static_cast<long>(std::ceil(peak_time[j - 1] / period));
+          for (long i = first; i < last; ++i) {
+            out.states.push_back(states[static_cast<std::size_t>(i - settle)]);
+            out.amplitudes.push_back(model.amplitudes(out.states.back(), omega)(row));
+          }
+          if (out.states.size() < 2) {
+            message = fmt::format("the ROM's limit cycle is shorter than two forcing periods ({:.3g} s)", d1);
+            return std::nullopt;
+          }
+          const auto top = std::max_element(out.amplitudes.begin(), out.amplitudes.end()) - out.amplitudes.begin();
+          std::rotate(out.states.begin(), out.states.begin() + top, out.states.end());
+          std::rotate(out.amplitudes.begin(), out.amplitudes.begin() + top, out.amplitudes.end());
+          out.period = d1;
+          return out;
+        }
+      }
+      r2 = r1;
+      r1 = r;
+    }
+  }
+  message = fmt::format("the ROM's trajectory did not repeat within {} periods", max_periods);
+  return std::nullopt;
 }
 
 /// The backbones' amplitude range: `given` when > 0, else where the fastest-shifting pair's frequency moves by
@@ -311,40 +406,91 @@ void multimode_full_model_check(const MechanicalSystem& system, const SsmStudy& 
                              errors));
     check.multi_forced.push_back(std::move(st));
   }
-  // Past a Hopf point: the unstable side's first point a little beyond it, run long enough to see the modulation grow.
+  // Past a Hopf point: midway to the branch's next Hopf point (else a little beyond it), on the ROM's limit cycle there.
+  const auto hopf_of = [&](const ReducedDynamicsStudy::FrcBifurcation& b) { return b.order == top_order && b.type == BifurcationType::hopf; };
   for (const auto& b : reduced.bifurcations) {
-    if (b.order != top_order || b.type != BifurcationType::hopf) continue;
+    if (!hopf_of(b)) continue;
+    const ReducedDynamicsStudy::FrcBifurcation* next = nullptr;
+    for (const auto& c : reduced.bifurcations)
+      if (hopf_of(c) && c.branch == b.branch && c.omega > b.omega && (!next || c.omega < next->omega)) next = &c;
+    const double target = next ? 0.5 * (b.omega + next->omega) : std::numeric_limits<double>::quiet_NaN();
     const ReducedDynamicsStudy::MultiFrcPoint* beyond = nullptr;
     double distance = std::numeric_limits<double>::infinity();
     const double offset = 0.01 * (top.omega_high() - top.omega_low());
     for (const auto& q : reduced.multi_frc)
       if (q.order == top_order && q.branch == b.branch && !q.stable) {
-        const double d = std::abs(std::abs(q.omega - b.omega) - offset) + (q.state - b.state).norm() / std::max(b.state.norm(), 1e-300);
+        const double d = next ? std::abs(q.omega - target) + (q.omega < b.omega || q.omega > next->omega ? 1e300 : 0.0)
+                              : std::abs(std::abs(q.omega - b.omega) - offset) + (q.state - b.state).norm() / std::max(b.state.norm(), 1e-300);
         if (d < distance) distance = d, beyond = &q;
       }
-    if (!beyond) continue;
+    if (!beyond || !std::isfinite(distance)) continue;
     if (options.checkpoint) options.checkpoint(fmt::format("the full-model run past the Hopf point at Omega = {:.6g} rad/s", b.omega));
     FullModelCheck::ModulatedResponse mr;
     mr.omega = beyond->omega;
     mr.hopf_omega = b.omega;
     mr.modulation_frequency = b.frequency;
     mr.rom_fixed_point_amplitude = beyond->outputs(row);
+    const double period = 2 * std::numbers::pi / mr.omega;
+    std::optional<RomModulation> cycle;
+    if (options.modulation_cycles > 0) {
+      // 200 modulation periods of the Hopf frequency (its cycles lengthen away from the Hopf point), 20,000 forcing
+      // periods at least: the ROM's few unknowns cost ~1 ms a forcing period.
+      const int rom_periods = static_cast<int>(std::clamp(200 * mr.omega / std::max(b.frequency, 1e-12), 2e4, 2e6));
+      cycle = rom_modulation(top, beyond->state, mr.omega, row, rom_periods, mr.rom_message);
+    }
     Eigen::VectorXd x0, v0;
-    top.full_state(*study.builder, beyond->state, beyond->omega, x0, v0);
-    const int periods = max_periods;
-    say(options, fmt::format("full model: past the Hopf point at {:.6g} rad/s, at Omega = {:.6g} rad/s on the unstable orbit, {} periods",
-                             b.omega, mr.omega, periods));
+    int periods = max_periods;
+    if (cycle) {
+      mr.rom_cycle = true;
+      mr.rom_modulation_period = cycle->period;
+      const auto [lo, hi] = std::minmax_element(cycle->amplitudes.begin(), cycle->amplitudes.end());
+      mr.rom_amplitude_min = *lo;
+      mr.rom_amplitude_max = *hi;
+      top.full_state(*study.builder, cycle->states.front(), mr.omega, x0, v0);
+      periods = static_cast<int>(std::ceil(options.modulation_cycles * static_cast<double>(cycle->states.size())));
+      say(options, fmt::format("full model: past the Hopf point at {:.6g} rad/s, at Omega = {:.6g} rad/s on the ROM's limit cycle "
+                               "(amplitude {:.6g} .. {:.6g}, modulation period {:.4g} s), {} periods",
+                               b.omega, mr.omega, mr.rom_amplitude_min, mr.rom_amplitude_max, mr.rom_modulation_period, periods));
+    } else {
+      top.full_state(*study.builder, beyond->state, mr.omega, x0, v0);
+      say(options, fmt::format("full model: past the Hopf point at {:.6g} rad/s, at Omega = {:.6g} rad/s on the unstable orbit{}, {} periods",
+                               b.omega, mr.omega, mr.rom_message.empty() ? "" : " (" + mr.rom_message + ")", periods));
+    }
     const PeriodicRun run = run_periods(system, *reduced.load, mr.omega, x0, v0, periods, periods, 0, false);
     mr.periods = run.periods;
     mr.seconds = run.seconds;
     mr.integrator_success = run.success;
+    // The envelope over the last half (from the unstable orbit), or over the last two of the ROM's cycles (the start's
+    // transient, the ROM's error, decays before), and the full model's modulation period: the refined maxima of
+    // the envelope nearest each whole cycle j L on (the run starts at the cycle's largest amplitude), their mean spacing.
+    const std::size_t P = run.period_maxima.size(), L = cycle ? cycle->states.size() : 0;
+    const auto y = [&](std::size_t k) { return run.period_maxima[k](row); };
     mr.amplitude_min = std::numeric_limits<double>::infinity();
-    for (std::size_t p = run.period_maxima.size() / 2; p < run.period_maxima.size(); ++p) {
-      mr.amplitude_min = std::min(mr.amplitude_min, run.period_maxima[p](row));
-      mr.amplitude_max = std::max(mr.amplitude_max, run.period_maxima[p](row));
+    for (std::size_t k = cycle ? (P > 2 * L ? P - 2 * L : 0) : P / 2; k < P; ++k) {
+      mr.amplitude_min = std::min(mr.amplitude_min, y(k));
+      mr.amplitude_max = std::max(mr.amplitude_max, y(k));
     }
-    say(options, fmt::format("  per-period maxima over the last half: {:.6g} .. {:.6g} (the unstable fixed point: {:.6g}; {:.1f} s)",
-                             mr.amplitude_min, mr.amplitude_max, mr.rom_fixed_point_amplitude, mr.seconds));
+    if (cycle && L >= 4) {
+      std::vector<double> peaks;
+      for (std::size_t j = 1; j * L + L / 2 <= P; ++j) {
+        std::size_t best = j * L - L / 2;
+        for (std::size_t k = best; k < std::min(P, j * L + L / 2); ++k)
+          if (y(k) > y(best)) best = k;
+        if (best == 0 || best + 1 >= P) continue;
+        const double a = y(best - 1), c = y(best), d = y(best + 1), curvature = a - 2 * c + d;
+        peaks.push_back(static_cast<double>(best) + (curvature < 0 ? 0.5 * (a - d) / curvature : 0.0));
+      }
+      if (peaks.size() >= 2) mr.modulation_period = (peaks.back() - peaks.front()) / static_cast<double>(peaks.size() - 1) * period;
+    }
+    if (cycle)
+      say(options, fmt::format("  per-period maxima over the last two cycles: {:.6g} .. {:.6g} (the ROM's cycle {:.6g} .. {:.6g}), "
+                               "modulation period {:.4g} s "
+                               "(the ROM's {:.4g} s; {:.1f} s)",
+                               mr.amplitude_min, mr.amplitude_max, mr.rom_amplitude_min, mr.rom_amplitude_max, mr.modulation_period,
+                               mr.rom_modulation_period, mr.seconds));
+    else
+      say(options, fmt::format("  per-period maxima over the last half: {:.6g} .. {:.6g} (the unstable fixed point: {:.6g}; {:.1f} s)",
+                               mr.amplitude_min, mr.amplitude_max, mr.rom_fixed_point_amplitude, mr.seconds));
     check.modulated = mr;
     break;
   }

@@ -279,7 +279,7 @@ ContinuationBranch superharmonic_sweep(const SuperharmonicDynamics& model, doubl
   ContinuationOptions co = detail::frequency_continuation_options(lo, hi, max_step, max_points);
   co.direction = ContinuationDirection::forward;
   ContinuationBranch b = continue_branch(problem, model.linear_state(lo) / U, lo, co);
-  detail::unscale(b, U);
+  detail::unscale(b, U, reference);
   return b;
 }
 

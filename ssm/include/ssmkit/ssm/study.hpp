@@ -423,6 +423,9 @@ struct FullModelCheckOptions {
   /// e^{-zeta omega t} (zeta ~ 4e-4: 0.2 % a period); reduced rank extrapolation every 7 periods removes it.
   double periodicity_tolerance = 1e-7;
   bool free_decay = true;           ///< a free decay from the SSM at half the backbone's amplitude, 5 periods
+  /// 2m-D: the run past a Hopf point covers this many cycles of the modulation the ROM predicts there (its
+  /// rotating field's limit cycle), started on that cycle; 0: 10 x periods from the unstable orbit instead.
+  double modulation_cycles = 5;
   StudyProgress progress;
   /// Called before each full-model run with what comes next (the CLI stops there on Ctrl-C).
   std::function<void(const std::string&)> checkpoint;
@@ -471,12 +474,24 @@ struct FullModelCheck {
     bool integrator_success = false;
     std::string integrator_message;
   };
-  /// A run past a Hopf point (multimode): the full model's response is modulated where the ROM's fixed point is unstable.
+  /// A run past a Hopf point (multimode): the full model's response is modulated where the ROM's fixed point is
+  /// unstable. Omega is midway between two Hopf points of the branch (else a little beyond the one), where the
+  /// ROM's rotating field has a limit cycle (a torus of the physical frame): the full model starts on it and runs
+  /// modulation_cycles of its period; without one, from the unstable orbit for 10 x periods.
   struct ModulatedResponse {
     double omega = 0;                     ///< rad/s, beyond the Hopf point on its unstable side
     double hopf_omega = 0, modulation_frequency = 0;   ///< the Hopf point and its critical frequency (rad/s)
-    double amplitude_min = 0, amplitude_max = 0;       ///< of the per-period maxima of the output over the last half of the run
+    /// Of the per-period maxima of the output: over the last two cycles of the run from the ROM's cycle, else over
+    /// the last half of the run.
+    double amplitude_min = 0, amplitude_max = 0;
     double rom_fixed_point_amplitude = 0;              ///< the unstable fixed point's amplitude
+    bool rom_cycle = false;                            ///< the ROM's limit cycle found (the run started on it)
+    std::string rom_message;                           ///< what the ROM's trajectory did when it found none
+    /// The ROM's modulation over its cycle: the output's amplitude at each forcing period (min, max) and the period (s).
+    double rom_amplitude_min = 0, rom_amplitude_max = 0, rom_modulation_period = 0;
+    /// The full model's modulation period (s): the mean spacing of its per-period maxima's largest values near each
+    /// whole ROM cycle after the start, refined by a parabola (0: fewer than two, modulation_cycles < 2.5).
+    double modulation_period = 0;
     int periods = 0;
     double seconds = 0;
     bool integrator_success = false;
