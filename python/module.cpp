@@ -146,6 +146,7 @@ py::dict ssm_arguments(const fem::ConfigTree& tree) {
   v["periods"] = c.validation.periods;
   v["free_decay"] = c.validation.free_decay;
   v["method"] = ssm::to_string(c.validation.method);
+  v["modulation_cycles"] = c.validation.modulation_cycles;
   d["validation"] = v;
   return d;
 }
@@ -571,7 +572,8 @@ PYBIND11_MODULE(_ssmkit, m) {
       .def_readwrite("check_frequencies", &python::StudyArguments::check_frequencies)
       .def_readwrite("check_periods", &python::StudyArguments::check_periods)
       .def_readwrite("check_method", &python::StudyArguments::check_method)
-      .def_readwrite("free_decay", &python::StudyArguments::free_decay);
+      .def_readwrite("free_decay", &python::StudyArguments::free_decay)
+      .def_readwrite("modulation_cycles", &python::StudyArguments::modulation_cycles);
   m.def("_study_model", [](const Model& model, const python::StudyArguments& arguments) {
     // The study keeps its own copy of the system: the model may go first.
     return python::run_study(std::make_shared<MechanicalSystem>(model.system()), arguments);

@@ -264,6 +264,7 @@ std::shared_ptr<StudyRun> run_study(std::shared_ptr<const MechanicalSystem> syst
     vo.periods = a.check_periods;
     vo.method = method;
     vo.free_decay = a.free_decay;
+    vo.modulation_cycles = a.modulation_cycles;
     vo.checkpoint = stage_checkpoint;
     run->check = ssm::check_on_full_model(sys, run->ssm, *run->reduced, vo);
     run->json.push_back(run->check->to_json());

@@ -42,6 +42,7 @@ struct StudyArguments {
   int check_periods = 10;
   std::string check_method = "auto";  ///< auto | shooting | periods (FullModelCheckOptions::method)
   bool free_decay = true;
+  double modulation_cycles = 5;       ///< FullModelCheckOptions::modulation_cycles
 };
 
 /// A stage boundary of a library call (it holds no GIL): Python's pending signals are handled there,

@@ -373,7 +373,8 @@ def ssm_study(model, master_modes=(1,), orders=(3, 5, 7), modes: int = 10, style
     forcing: {"load": index or name, "eps": ..., "harmonic": 1, "omega_range": (0.9, 1.1), "points": 2000,
     "nonautonomous_order": None (order - 1 at each order; 0: the p^0 forcing only)} (None: backbones only);
     validation: {"frequencies": 3, "periods": 10, "free_decay": True, "method": "auto" (shooting up to 100 DOF,
-    periods beyond), "shooting" or "periods"} (full-model checks; 0 / False: none);
+    periods beyond), "shooting" or "periods", "modulation_cycles": 5 (2m-D past a Hopf point: the full model on the
+    ROM's modulated response for that many of its cycles; 0: from the unstable orbit)} (full-model checks; 0 / False: none);
     backbone: {"points": 60, "max_amplitude": 0 (the trusted domain's edge)};
     master_frequency_range: (low, high) rad/s, every computed mode in it as masters instead of master_modes.
     """
@@ -394,9 +395,10 @@ def ssm_study(model, master_modes=(1,), orders=(3, 5, 7), modes: int = 10, style
         a.forcing = forcing
     b = _options("ssm_study: backbone", backbone, {"points": 60, "max_amplitude": 0.0})
     a.backbone_points, a.backbone_max_amplitude = int(b["points"]), float(b["max_amplitude"])
-    v = _options("ssm_study: validation", validation, {"frequencies": 3, "periods": 10, "free_decay": True, "method": "auto"})
+    v = _options("ssm_study: validation", validation,
+                 {"frequencies": 3, "periods": 10, "free_decay": True, "method": "auto", "modulation_cycles": 5.0})
     a.check_frequencies, a.check_periods, a.free_decay = int(v["frequencies"]), int(v["periods"]), bool(v["free_decay"])
-    a.check_method = str(v["method"])
+    a.check_method, a.modulation_cycles = str(v["method"]), float(v["modulation_cycles"])
     if isinstance(model, Model):
         study = Study(_ssmkit._study_model(model._model, a))
     else:
