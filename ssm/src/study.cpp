@@ -453,6 +453,8 @@ FullModelCheck check_on_full_model(const MechanicalSystem& system, const SsmStud
                                    const FullModelCheckOptions& options) {
   require(options.frequencies >= 0, "FullModelCheckOptions.frequencies", options.frequencies, ">= 0");
   require(options.periods >= 2, "FullModelCheckOptions.periods", options.periods, ">= 2");
+  require(std::isfinite(options.modulation_cycles) && options.modulation_cycles >= 0 && options.modulation_cycles <= 100,
+          "FullModelCheckOptions.modulation_cycles", options.modulation_cycles, "0..100 cycles");
   require(options.shooting_max_dof >= 1, "FullModelCheckOptions.shooting_max_dof", options.shooting_max_dof, ">= 1");
   require(options.periodicity_tolerance > 0 && options.periodicity_tolerance < 1, "FullModelCheckOptions.periodicity_tolerance",
           options.periodicity_tolerance, "in (0, 1)");

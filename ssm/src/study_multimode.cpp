@@ -419,11 +419,12 @@ void multimode_full_model_check(const MechanicalSystem& system, const SsmStudy& 
     const double offset = 0.01 * (top.omega_high() - top.omega_low());
     for (const auto& q : reduced.multi_frc)
       if (q.order == top_order && q.branch == b.branch && !q.stable) {
-        const double d = next ? std::abs(q.omega - target) + (q.omega < b.omega || q.omega > next->omega ? 1e300 : 0.0)
+        if (next && (q.omega < b.omega || q.omega > next->omega)) continue;  // between the two Hopf points only
+        const double d = next ? std::abs(q.omega - target)
                               : std::abs(std::abs(q.omega - b.omega) - offset) + (q.state - b.state).norm() / std::max(b.state.norm(), 1e-300);
         if (d < distance) distance = d, beyond = &q;
       }
-    if (!beyond || !std::isfinite(distance)) continue;
+    if (!beyond) continue;
     if (options.checkpoint) options.checkpoint(fmt::format("the full-model run past the Hopf point at Omega = {:.6g} rad/s", b.omega));
     FullModelCheck::ModulatedResponse mr;
     mr.omega = beyond->omega;

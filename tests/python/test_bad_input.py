@@ -39,6 +39,8 @@ def test_config_errors_carry_the_tools_message(beam):
         ssmkit.ssm_study(beam, forcing={"amplitude": 1.0})
     with pytest.raises(ssmkit.Error, match=r"validation\['method'\] = newton: one of auto, shooting, periods"):
         ssmkit.ssm_study(beam, orders=[3], forcing={"eps": 5e-4}, validation={"method": "newton"})
+    with pytest.raises(ssmkit.Error, match="FullModelCheckOptions.modulation_cycles = -1: 0..100 cycles"):
+        ssmkit.ssm_study(beam, orders=[3], forcing={"eps": 5e-4}, validation={"modulation_cycles": -1})
     with pytest.raises(ssmkit.Error, match="forcing.nonautonomous_order = 5"):
         ssmkit.ssm_study(beam, orders=[3, 5], forcing={"eps": 5e-4, "nonautonomous_order": 5})
     with pytest.raises(ssmkit.Error, match="ssm_study: orders"):
