@@ -132,6 +132,7 @@ py::dict ssm_arguments(const fem::ConfigTree& tree) {
     f["harmonic"] = c.forcing.harmonic;
     f["omega_range"] = py::make_tuple(c.forcing.omega_low, c.forcing.omega_high);
     f["points"] = c.forcing.points;
+    f["nodes"] = c.forcing.nodes;
     f["nonautonomous_order"] = c.forcing.nonautonomous_order >= 0 ? py::object(py::int_(c.forcing.nonautonomous_order)) : py::none();
     d["forcing"] = f;
   } else {

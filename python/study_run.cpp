@@ -23,8 +23,9 @@ ssm::StudyForcing forcing_of(const MechanicalSystem& sys, const py::dict& d) {
   ssm::StudyForcing f;
   for (const auto& item : d) {
     const std::string key = item.first.cast<std::string>();
-    require(key == "load" || key == "eps" || key == "harmonic" || key == "omega_range" || key == "points" || key == "nonautonomous_order",
-            "ssm_study: forcing key", key, "one of load, eps, harmonic, omega_range, points, nonautonomous_order");
+    require(key == "load" || key == "eps" || key == "harmonic" || key == "omega_range" || key == "points" || key == "nodes" ||
+                key == "nonautonomous_order",
+            "ssm_study: forcing key", key, "one of load, eps, harmonic, omega_range, points, nodes, nonautonomous_order");
   }
   const int load = d.contains("load") ? d["load"].cast<int>() : 0;
   require(load >= 0 && load < sys.actuators.cols(), "ssm_study: forcing['load']", load,
@@ -40,6 +41,7 @@ ssm::StudyForcing forcing_of(const MechanicalSystem& sys, const py::dict& d) {
     f.omega_high = r[1];
   }
   if (d.contains("points")) f.points = d["points"].cast<int>();
+  if (d.contains("nodes")) f.interpolation_nodes = d["nodes"].cast<int>();  // the study checks 2..64
   // None or absent: order - 1 at each reported order (the study checks the range).
   if (d.contains("nonautonomous_order") && !d["nonautonomous_order"].is_none()) f.nonautonomous_order = d["nonautonomous_order"].cast<int>();
   return f;

@@ -117,10 +117,14 @@ const std::vector<BenchCase>& suite() {
       // SSMTool's vonKarmanPlate_parallel case (data/configs/ssmtool-plate-1to1.yaml at 100 x 100):
       // the 4-D SSM of the 1:1 pair (modes 2 and 3) to O(5) and its forced response, the same work
       // as the anchor's manifold and forced-response times; all four of its outputs are nodes here.
+      // The O(eps) part at p^0, as SSMTool's 2m-D forced response (FRC_cont_ep, SSM_isol2ep): its
+      // reduced dynamics carries the leading-order forcing R_1's p^0 coefficient (rNonauto, solved
+      // once at Omega = omega), its output map the p^0 W_1; ssmkit interpolates both in Omega.
       {"plate-6e4-4d-o5", "plate", 100, {1, 2}, 5, false, false, false, "vonkarman_plate_60006_1to1", false, 0,
        "ssmtool-plate-1to1.yaml",
        {"outputs=[{name: w_0.2_0.3, x: 0.2, y: 0.3, direction: w}, {name: w_0.7_0.3, x: 0.7, y: 0.3, direction: w}, "
-        "{name: w_0.25_0.25, x: 0.25, y: 0.25, direction: w}, {name: w_0.75_0.25, x: 0.75, y: 0.25, direction: w}]"}},
+        "{name: w_0.25_0.25, x: 0.25, y: 0.25, direction: w}, {name: w_0.75_0.25, x: 0.75, y: 0.25, direction: w}]",
+        "ssm.forcing.nonautonomous_order=0"}},
       {"plate-1e5-2d-o7", "plate", 130, {0}, 7, false, false, false, ""},
       // MORFE's benchmark beam itself (data/configs/morfe-beam-h27.yaml: 27-node hexahedra on the
       // nodes of MORFE's meshes beam_h27_NXx2x2 and 160x4x4, the same material and clamps), the 2-D
@@ -218,15 +222,19 @@ std::string case_config_file(const BenchCase& c) {
   return std::string(SSMKIT_SOURCE_DIR) + "/data/configs/" + file;
 }
 
-ssmkit::fem::ModelConfig case_config(const BenchCase& c) {
-  const std::string file = case_config_file(c);
+/// The size's overrides, then the case's own, as --set would apply them.
+std::vector<std::string> case_overrides(const BenchCase& c) {
   std::vector<std::string> overrides;
   if (c.model == "plate") overrides = {"mesh.nx=" + std::to_string(c.size), "mesh.ny=" + std::to_string(c.size)};
   else if (c.model == "solid")
     overrides = {fmt::format("mesh.cells=[{},{},{}]", c.size, c.cross_cells, c.cross_cells)};
   else overrides = {"mesh.elements=" + std::to_string(c.size)};
   overrides.insert(overrides.end(), c.overrides.begin(), c.overrides.end());
-  return ssmkit::fem::load_model_config(file, overrides);
+  return overrides;
+}
+
+ssmkit::fem::ModelConfig case_config(const BenchCase& c) {
+  return ssmkit::fem::load_model_config(case_config_file(c), case_overrides(c));
 }
 
 struct SsmRun {
@@ -496,7 +504,7 @@ json run_case(const BenchCase& c, int threads, double budget_mb, const std::stri
   // The study's keys (those of ssmkit ssm's results.json) go to NAME-ssm.json next to the case.
   // After the SSM's figures above: its forced parts' shifts are not the SSM's.
   {
-    const cli::SsmJobConfig sc = cli::parse_ssm_config(fem::load_config(case_config_file(c)));
+    const cli::SsmJobConfig sc = cli::parse_ssm_config(fem::load_config(case_config_file(c), case_overrides(c)));
     ssm::ReducedDynamicsOptions ro;
     ro.orders = {c.order};
     ro.backbone_max_amplitude = h;

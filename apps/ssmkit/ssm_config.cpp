@@ -73,7 +73,7 @@ SsmJobConfig read(const fem::ConfigTree& config) {
   if (const YAML::Node s = root["ssm"]; r.given(s)) {
     r.require_map(s, "ssm",
                   {"master_modes", "master_frequency_range", "orders", "style", "output", "modes", "memory_budget_mb", "threads",
-                   "nearby_shift_iterations", "forcing", "backbone", "validation"});
+                   "nearby_shift_iterations", "nearby_held_factors", "forcing", "backbone", "validation"});
     c.master_frequency_range = r.reals(s["master_frequency_range"], "ssm.master_frequency_range", c.master_frequency_range,
                                        "a list [low, high] of frequencies (rad/s)");
     c.master_modes = r.integers(s["master_modes"], "ssm.master_modes", c.master_modes, "a list of mode numbers, e.g. [1] or [1, 2]");
@@ -104,10 +104,13 @@ SsmJobConfig read(const fem::ConfigTree& config) {
                                           "0 (factorise every shift) or a number of GMRES iterations");
     r.require(c.nearby_shift_iterations >= 0 && c.nearby_shift_iterations <= 500, s["nearby_shift_iterations"],
               "ssm.nearby_shift_iterations", "0 (factorise every shift) .. 500");
+    c.nearby_held_factors = r.integer(s["nearby_held_factors"], "ssm.nearby_held_factors", c.nearby_held_factors, "an integer 1..64");
+    r.require(c.nearby_held_factors >= 1 && c.nearby_held_factors <= 64, s["nearby_held_factors"], "ssm.nearby_held_factors",
+              "1..64 anchor factors a lane");
 
     if (const YAML::Node f = s["forcing"]; r.given(f)) {
       r.require_map(f, "ssm.forcing", {"type", "load", "eps", "harmonic", "harmonics", "loads", "base", "parametric", "superharmonic",
-                                       "output_harmonics", "omega_range", "points", "nonautonomous_order", "amplitude_curves"});
+                                       "output_harmonics", "omega_range", "points", "nodes", "nonautonomous_order", "amplitude_curves"});
       c.forcing.enabled = true;
       c.forcing.type = r.text(f["type"], "ssm.forcing.type", c.forcing.type, "load, base or parametric");
       r.require(c.forcing.type == "load" || c.forcing.type == "base" || c.forcing.type == "parametric", f["type"], "ssm.forcing.type",
@@ -176,6 +179,8 @@ SsmJobConfig read(const fem::ConfigTree& config) {
       c.forcing.omega_high = range[1];
       c.forcing.points = r.integer(f["points"], "ssm.forcing.points", c.forcing.points, "an integer >= 20");
       r.require(c.forcing.points >= 20 && c.forcing.points <= 1000000, f["points"], "ssm.forcing.points", "20..1e6 samples");
+      c.forcing.nodes = r.integer(f["nodes"], "ssm.forcing.nodes", c.forcing.nodes, "an integer 2..64");
+      r.require(c.forcing.nodes >= 2 && c.forcing.nodes <= 64, f["nodes"], "ssm.forcing.nodes", "2..64 Chebyshev nodes of omega_range");
       // The orders are read above: K is bounded by the highest one.
       const int top = *std::max_element(c.orders.begin(), c.orders.end());
       const std::string expected_k = "an integer 0.." + std::to_string(top - 1) + " (below the highest of ssm.orders, " + std::to_string(top) +
@@ -285,6 +290,7 @@ std::optional<ssm::StudyForcing> study_forcing(const SsmJobConfig& config, const
   sf.omega_low = f.omega_low;
   sf.omega_high = f.omega_high;
   sf.points = f.points;
+  sf.interpolation_nodes = f.nodes;
   sf.nonautonomous_order = f.nonautonomous_order;
   sf.output_harmonics = f.output_harmonics;
   sf.amplitude_curves = f.amplitude_curves;

@@ -9,8 +9,9 @@
 //     modes: 10                    # modes computed first (grown to cover order x the fastest master)
 //     memory_budget_mb: 16384
 //     threads: 0                   # shifts of an order factorised concurrently (0: the machine's threads)
-//     nearby_shift_iterations: 30  # O(eps) part: GMRES iterations against a nearby shift's factor before
-//                                  # factorising (0: factorise every shift; MechanicalSsmOptions)
+//     nearby_shift_iterations: 0   # O(eps) part: GMRES iterations against a nearby shift's factor before
+//                                  # factorising (0, the default: factorise every shift; MechanicalSsmOptions)
+//     nearby_held_factors: 1       # O(eps) part: anchor factors a lane keeps (MechanicalSsmOptions)
 //     forcing:                     # omit for backbones only
 //       load: body_force           # an actuator of the model (a user's model: a model.loads name): eps * (its load) * cos(harmonic Omega t)
 //       eps: 5.0e-4
@@ -23,6 +24,8 @@
 //       omega_range: [0.9, 1.1]    # times the first master's frequency (a 2m-D SSM: continuation in Omega,
 //                                  # every output and master pair reported, folds, Hopf and branch points)
 //       points: 2000               # rho grid on which the level-set FRC brackets its turning points (nonautonomous_order 0)
+//       nodes: 7                   # Chebyshev nodes of omega_range where the O(eps) part is solved and interpolated between
+//                                  # (2..64; results.json forced_part.interpolation_*_tail estimate the interpolation error)
 //       nonautonomous_order: 6     # Taylor order K in p of the O(eps) part, 0..P-1 (P = the highest of orders); at each
 //                                  # reported order min(K, order - 1). Default: order - 1 at each order. 0: the load's p^0
 //                                  # part alone (a 2-D SSM: the polar level-set sweep of earlier versions, for comparison);
@@ -90,6 +93,7 @@ struct SsmJobConfig {
   double memory_budget_mb = 16384;
   int threads = 0;
   int nearby_shift_iterations = ssm::MechanicalSsmOptions{}.nearby_shift_iterations;
+  int nearby_held_factors = ssm::MechanicalSsmOptions{}.nearby_held_factors;
   /// The `solver.backend` key: auto (ShiftedSolverOptions.backend = automatic: CHOLMOD for SPD
   /// real shifts, otherwise UMFPACK, or from auto_probe_min_size = 50,000 DOF whichever of UMFPACK
   /// and MUMPS factorised the first shift faster; MUMPS on several ranks), cholmod, umfpack, mumps.
@@ -105,6 +109,7 @@ struct SsmJobConfig {
     int harmonic = 1;
     double omega_low = 0.9, omega_high = 1.1;
     int points = 2000;
+    int nodes = ssm::StudyForcing{}.interpolation_nodes;  ///< Chebyshev nodes of omega_range where the O(eps) part is solved
     int nonautonomous_order = -1;  ///< -1: not given (order - 1 at each reported order)
     std::string type = "load";     ///< load | base | parametric
     std::vector<ssm::LoadHarmonic> harmonics;  ///< ssm.forcing.harmonics (empty: cos(harmonic Omega t))

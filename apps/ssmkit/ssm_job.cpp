@@ -103,6 +103,7 @@ json run_ssm_job(const SsmJobArguments& args, std::ostream& log) {
   mo.memory_budget_mb = cfg.memory_budget_mb;
   mo.threads = cfg.threads;
   mo.nearby_shift_iterations = cfg.nearby_shift_iterations;
+  mo.nearby_held_factors = cfg.nearby_held_factors;
   mo.solver.backend = backend;
   mo.solver.factorization_memory_mb = cfg.factorization_memory_mb;
   mo.progress = say;

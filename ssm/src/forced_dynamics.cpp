@@ -195,15 +195,31 @@ ForcedDynamics ForcedDynamics::make(const MechanicalSsm& ssm, const MechanicalSy
   ForcedDynamicsStatistics stats;
   stats.nodes = options.nodes;
   stats.nonautonomous_order = K;
-  for (double w : builder ? nodes : std::vector<double>{}) {
-    const ForcedExpansion part = expansion ? expansion(*builder, w, K, reference) : builder->forced(ssm, load, w, K, reference);
-    stats.factorizations += part.statistics.factorizations;
-    stats.nearby_solves += part.statistics.nearby_solves;
-    stats.nearby_iterations += part.statistics.nearby_iterations;
-    stats.nearby_fallbacks += part.statistics.nearby_fallbacks;
-    stats.solves += part.statistics.solves;
-    stats.seconds += part.statistics.seconds;
-    stats.max_backward_error = std::max(stats.max_backward_error, part.statistics.max_backward_error);
+  // With nearby shifts the load's part at every node in one recursion (a nearby shift's factor serves the other
+  // nodes' shifts while held); otherwise, and for a given expansion (parametric_dynamics'), node by node, each
+  // node's coefficients dropped once read.
+  std::vector<ForcedExpansion> parts;
+  const auto count = [&](const ParametricPartStatistics& st) {
+    stats.factorizations += st.factorizations;
+    stats.nearby_solves += st.nearby_solves;
+    stats.nearby_iterations += st.nearby_iterations;
+    stats.nearby_fallbacks += st.nearby_fallbacks;
+    stats.solves += st.solves;
+    stats.seconds += st.seconds;
+    stats.max_backward_error = std::max(stats.max_backward_error, st.max_backward_error);
+  };
+  const bool together = builder && !expansion && builder->nearby_shifts();
+  if (together) {
+    ForcedExpansions all = builder->forced(ssm, load, nodes, K, reference);
+    parts = std::move(all.at);
+    count(all.statistics);
+  }
+  for (std::size_t node = 0; builder && node < nodes.size(); ++node) {
+    if (!together) {
+      parts.assign(1, expansion ? expansion(*builder, nodes[node], K, reference) : builder->forced(ssm, load, nodes[node], K, reference));
+      count(parts.front().statistics);
+    }
+    ForcedExpansion& part = together ? parts[node] : parts.front();
     for (Eigen::Index h = 0; h < nh; ++h) {
       const ParametricResponse& X = part.responses[static_cast<std::size_t>(h)];
       const Eigen::MatrixXcd y = output_rows(X.w);
@@ -216,6 +232,7 @@ ForcedDynamics ForcedDynamics::make(const MechanicalSsm& ssm, const MechanicalSy
         }
       }
     }
+    part = {};  // its N x columns coefficients are no longer needed
   }
   if (builder) builder->release_factors();  // the nodes' anchors served their last Omega
   stats.seconds_per_node = stats.seconds / options.nodes;

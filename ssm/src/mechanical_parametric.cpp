@@ -240,7 +240,8 @@ ParametricPart MechanicalSsmBuilder::parametric(const MechanicalSsm& e, const st
     }
     for (const int a : f.powers) v.require(a >= 0, name + " power", a, "an exponent >= 0");
     v.require(f.harmonic >= 0, name + " harmonic", f.harmonic, "k >= 0");
-    periodic = periodic || f.harmonic > 0;
+    v.require(std::isfinite(f.omega) && f.omega >= 0, name + " Omega", f.omega, "a frequency >= 0 rad/s (0: the call's)");
+    periodic = periodic || (f.harmonic > 0 && !(f.omega > 0));
   }
   v.require(!periodic || (std::isfinite(omega) && omega > 0), "parametric Omega", omega, "a positive frequency (rad/s) for harmonics k > 0");
   v.throw_if_any("MechanicalSsmBuilder::parametric");
@@ -316,7 +317,7 @@ ParametricPart MechanicalSsmBuilder::parametric(const MechanicalSsm& e, const st
   for (std::size_t b = 0; b < forcings.size(); ++b) {
     const int h = forcings[b].harmonic;
     ParametricResponse& X = out.responses[b];
-    setup.tables.push_back({&X.w, &X.R, &X.u, h, h == 0 ? static_cast<int>(b) : -1});
+    setup.tables.push_back({&X.w, &X.R, &X.u, h, h == 0 ? static_cast<int>(b) : -1, forcings[b].omega});
   }
   const ShiftedSolverStats before_all = d.op->stats();
   const auto nearby_before = d.cohomological->nearby_stats();
@@ -342,44 +343,92 @@ ParametricPart MechanicalSsmBuilder::parametric(const MechanicalSsm& e, const st
 
 ForcedExpansion MechanicalSsmBuilder::forced(const MechanicalSsm& e, const PeriodicLoad& load, double omega, int order,
                                              double omega_reference) {
+  require(std::isfinite(omega) && omega > 0, "forcing frequency Omega", omega, "a positive frequency (rad/s)");
+  ForcedExpansions all = forced(e, load, std::span<const double>(&omega, 1), order, omega_reference > 0 ? omega_reference : omega);
+  ForcedExpansion out = std::move(all.at.front());
+  out.statistics = all.statistics;
+  out.worst_solves = std::move(all.worst_solves);
+  return out;
+}
+
+ForcedExpansions MechanicalSsmBuilder::forced(const MechanicalSsm& e, const PeriodicLoad& load, std::span<const double> omegas,
+                                              int order, double omega_reference) {
   const Eigen::Index n = impl_->sys.dof();
   load.validate(n);
-  require(std::isfinite(omega) && omega > 0, "forcing frequency Omega", omega, "a positive frequency (rad/s)");
+  require(!omegas.empty(), "forcing frequencies", 0, "at least one Omega");
+  for (const double omega : omegas)
+    require(std::isfinite(omega) && omega > 0, "forcing frequency Omega", omega, "a positive frequency (rad/s)");
+  require(std::isfinite(omega_reference) && omega_reference > 0, "forcing reference frequency Omega_ref", omega_reference,
+          "a positive frequency (rad/s): where the kept sets are decided, the same at every Omega");
+  // One recursion for all frequencies only where it pays: with nearby solves, whose anchors then serve the
+  // other frequencies' shifts. Without them it would only hold every frequency's coefficients at once.
+  if (omegas.size() > 1 && !nearby_shifts()) {
+    ForcedExpansions all;
+    for (const double& omega : omegas) {
+      ForcedExpansions one = forced(e, load, std::span<const double>(&omega, 1), order, omega_reference);
+      ParametricPartStatistics& t = all.statistics;
+      const ParametricPartStatistics& s1 = one.statistics;
+      t.responses += s1.responses;
+      t.shifts += s1.shifts;
+      t.factorizations += s1.factorizations;
+      t.solves += s1.solves;
+      t.rhs_columns += s1.rhs_columns;
+      t.max_backward_error = std::max(t.max_backward_error, s1.max_backward_error);
+      t.seconds += s1.seconds;
+      t.nonlinearity_seconds += s1.nonlinearity_seconds;
+      t.factor_seconds += s1.factor_seconds;
+      t.solve_seconds += s1.solve_seconds;
+      t.nearby_solves += s1.nearby_solves;
+      t.nearby_iterations += s1.nearby_iterations;
+      t.nearby_fallbacks += s1.nearby_fallbacks;
+      all.worst_solves.insert(all.worst_solves.end(), one.worst_solves.begin(), one.worst_solves.end());
+      all.at.push_back(std::move(one.at.front()));
+    }
+    detail::keep_worst(all.worst_solves);
+    return all;
+  }
   // c_k = a_k + i b_k: the response to c_k e^{ik phi} is X(a_k) + i X(b_k), both real forcings of
   // parametric(); an imaginary part that is zero (a cosine load) is not solved for.
+  // Per Omega, per harmonic: the forcings of a_k and b_k (-1: none).
   std::vector<ParametricForcing> forcings;
-  std::vector<std::array<int, 2>> parts;  // per harmonic: the forcings of a_k and b_k (-1: none)
-  for (std::size_t h = 0; h < load.harmonics.size(); ++h) {
-    const Eigen::VectorXcd c = load.coefficients.col(static_cast<Eigen::Index>(h));
-    std::array<int, 2> at{-1, -1};
-    at[0] = static_cast<int>(forcings.size());
-    forcings.push_back({c.real(), {}, load.harmonics[h]});
-    if (c.imag().cwiseAbs().maxCoeff() > 0) {
-      at[1] = static_cast<int>(forcings.size());
-      forcings.push_back({c.imag(), {}, load.harmonics[h]});
+  std::vector<std::vector<std::array<int, 2>>> parts(omegas.size());
+  for (std::size_t w = 0; w < omegas.size(); ++w)
+    for (std::size_t h = 0; h < load.harmonics.size(); ++h) {
+      const Eigen::VectorXcd c = load.coefficients.col(static_cast<Eigen::Index>(h));
+      std::array<int, 2> at{-1, -1};
+      at[0] = static_cast<int>(forcings.size());
+      forcings.push_back({c.real(), {}, load.harmonics[h], {}, omegas[w]});
+      if (c.imag().cwiseAbs().maxCoeff() > 0) {
+        at[1] = static_cast<int>(forcings.size());
+        forcings.push_back({c.imag(), {}, load.harmonics[h], {}, omegas[w]});
+      }
+      parts[w].push_back(at);
     }
-    parts.push_back(at);
-  }
-  ParametricPart part = parametric(e, forcings, {}, {}, omega, order, omega_reference);
-  ForcedExpansion out;
-  out.omega = omega;
-  out.eps = load.eps;
-  out.order = order;
-  out.columns = part.columns;
-  out.harmonics = load.harmonics;
-  for (const auto& [re, im] : parts) {
-    ParametricResponse r = std::move(part.responses[static_cast<std::size_t>(re)]);
-    if (im >= 0) {
-      const ParametricResponse& b = part.responses[static_cast<std::size_t>(im)];
-      r.w += cd(0, 1) * b.w;
-      r.u += cd(0, 1) * b.u;
-      r.R += cd(0, 1) * b.R;
+  ParametricPart part = parametric(e, forcings, {}, {}, omegas.front(), order, omega_reference);
+  ForcedExpansions all;
+  for (std::size_t w = 0; w < omegas.size(); ++w) {
+    ForcedExpansion out;
+    out.omega = omegas[w];
+    out.eps = load.eps;
+    out.order = order;
+    out.columns = part.columns;
+    out.harmonics = load.harmonics;
+    for (const auto& [re, im] : parts[w]) {
+      ParametricResponse r = std::move(part.responses[static_cast<std::size_t>(re)]);
+      if (im >= 0) {
+        ParametricResponse& b = part.responses[static_cast<std::size_t>(im)];
+        r.w += cd(0, 1) * b.w;
+        r.u += cd(0, 1) * b.u;
+        r.R += cd(0, 1) * b.R;
+        b = {};  // its memory back before the next Omega's
+      }
+      out.responses.push_back(std::move(r));
     }
-    out.responses.push_back(std::move(r));
+    all.at.push_back(std::move(out));
   }
-  out.statistics = part.statistics;
-  out.worst_solves = std::move(part.worst_solves);
-  return out;
+  all.statistics = part.statistics;
+  all.worst_solves = std::move(part.worst_solves);
+  return all;
 }
 
 }  // namespace ssmkit::ssm

@@ -185,6 +185,8 @@ void MechanicalSsmOptions::validate() const {
             nearby_shift_iterations, "0 (factorise every shift) .. 500");
   v.require(nearby_shift_min_size >= 0, "MechanicalSsmOptions.nearby_shift_min_size", nearby_shift_min_size, ">= 0 DOF");
   v.require(nearby_radius > 0 && nearby_radius < 1, "MechanicalSsmOptions.nearby_radius", nearby_radius, "in (0, 1)");
+  v.require(nearby_held_factors >= 1 && nearby_held_factors <= 64, "MechanicalSsmOptions.nearby_held_factors", nearby_held_factors,
+            "1..64 factors a lane");
   v.require(std::isfinite(strain.alpha), "MechanicalSsmOptions.strain.alpha", strain.alpha, "a finite Rayleigh coefficient");
   v.require(std::isfinite(strain.beta), "MechanicalSsmOptions.strain.beta", strain.beta, "a finite Rayleigh coefficient");
   v.throw_if_any("MechanicalSsmOptions");
@@ -406,6 +408,9 @@ double MechanicalSsmBuilder::factorisation_seconds(std::complex<double> s) const
 ShiftedSolver& MechanicalSsmBuilder::solver() { return impl_->op->solver(); }
 bool MechanicalSsmBuilder::strain_form() const { return impl_->op->strain_form(); }
 const MechanicalSystem& MechanicalSsmBuilder::system() const { return impl_->sys; }
+bool MechanicalSsmBuilder::nearby_shifts() const {
+  return impl_->options.nearby_shift_iterations > 0 && impl_->sys.dof() >= impl_->options.nearby_shift_min_size;
+}
 
 const MechanicalOperator& MechanicalSsmBuilder::mechanical_operator() const { return impl_->op->mechanical(); }
 

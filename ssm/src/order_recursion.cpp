@@ -106,7 +106,7 @@ std::vector<Equation> equations_of(const RecursionSetup& setup, RecursionProblem
       e.harmonic = table.harmonic;
       for (std::size_t v = 0; v < setup.phase_harmonics.size(); ++v)
         e.harmonic += setup.phase_harmonics[v] * m[static_cast<std::size_t>(setup.lambda.size()) + v];
-      e.shift = lambda_m + cd(0, e.harmonic * setup.omega);
+      e.shift = lambda_m + cd(0, e.harmonic * (table.omega > 0 ? table.omega : setup.omega));
       if (i != 0 || e.harmonic != 0)
         e.J = kept_directions(lambda_m + cd(0, e.harmonic * setup.omega_reference), setup.lambda, setup.style,
                               setup.normal_form_tolerance);
@@ -139,11 +139,32 @@ void solve_order_by_order(RecursionSetup& setup, RecursionProblem& problem, Coho
     std::vector<bool> first(out.groups.size(), false);
     for (std::size_t g = 0; g < out.groups.size(); ++g) first[g] = solver.solve_first(out.equations[out.groups[g].front()].shift);
     for (std::size_t g = 0; g < out.groups.size(); ++g) solver.plan_group(out.equations[out.groups[g].front()]);
+    // The lanes' tasks: a chain of groups (solver.chain) or one group, in the order of their first groups.
+    std::vector<std::vector<std::size_t>> tasks;
+    std::vector<bool> task_first;
+    {
+      std::vector<std::pair<int, std::size_t>> open;  // chain key -> its task
+      for (std::size_t g = 0; g < out.groups.size(); ++g) {
+        const int key = solver.chain(out.equations[out.groups[g].front()]);
+        auto it = std::find_if(open.begin(), open.end(), [&](const auto& o) { return key >= 0 && o.first == key; });
+        if (it == open.end()) {
+          if (key >= 0) open.emplace_back(key, tasks.size());
+          tasks.push_back({g});
+          task_first.push_back(first[g]);
+        } else {
+          tasks[it->second].push_back(g);
+          if (first[g]) task_first[it->second] = true;
+        }
+      }
+    }
+    out.lanes = std::min<int>(out.lanes, static_cast<int>(std::max<std::size_t>(tasks.size(), 1)));
     out.solutions.resize(out.groups.size());
-    run_on_lanes(out.lanes, out.groups.size(), first, [&](std::size_t g, int lane) {
-      std::vector<const Equation*> group;
-      for (const std::size_t e : out.groups[g]) group.push_back(&out.equations[e]);
-      out.solutions[g] = solver.solve(group, problem.describe(*group.front()), lane);
+    run_on_lanes(out.lanes, tasks.size(), task_first, [&](std::size_t t, int lane) {
+      for (const std::size_t g : tasks[t]) {
+        std::vector<const Equation*> group;
+        for (const std::size_t e : out.groups[g]) group.push_back(&out.equations[e]);
+        out.solutions[g] = solver.solve(group, problem.describe(*group.front()), lane);
+      }
     });
     for (std::size_t g = 0; g < out.groups.size(); ++g) {
       const CohomologicalSolution& solution = out.solutions[g];

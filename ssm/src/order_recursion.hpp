@@ -40,6 +40,8 @@ struct CoefficientTable {
   Eigen::MatrixXcd* u = nullptr;  ///< N x columns: the velocity of second-order systems (nullptr: none)
   int harmonic = 0;               ///< h of the channel's shifts
   int conjugate = -1;             ///< the table of (conj m, -h) (itself for h = 0; -1: not stored)
+  double omega = 0;               ///< Omega of this table's shifts (0: RecursionSetup::omega), so that one
+                                  ///< recursion can solve the O(eps) part at several frequencies
 };
 
 /// One cohomological equation of a level.
@@ -82,6 +84,9 @@ class CohomologicalSolver {
   /// Told of every group, in order, before a level's solves (after solve_first): what a solver
   /// decides here (which factor serves which shift) does not depend on the lanes.
   virtual void plan_group(const Equation& /*first*/) {}
+  /// After plan_group, per group: groups of a level with the same key >= 0 are solved in order on
+  /// one lane (e.g. those sharing one factor, which the lane then makes once); -1: a group alone.
+  [[nodiscard]] virtual int chain(const Equation& /*first*/) const { return -1; }
   /// Solves one group on `lane` (concurrent calls use distinct lanes); `what` names it in errors.
   virtual CohomologicalSolution solve(std::span<const Equation* const> group, const std::string& what, int lane) = 0;
 };

@@ -122,7 +122,7 @@ class SparseCohomologicalSolver final : public CohomologicalSolver {
     // The anchors a lane may hold: what the budget leaves beside every lane's one factor.
     const double left = options_.memory_budget_mb - held_mb - plan.lanes * factor_mb;
     const double per_lane = factor_mb > 0 ? left / (plan.lanes * factor_mb) : 16.0;
-    anchors_per_lane_ = static_cast<int>(std::clamp(std::floor(per_lane), 1.0, 16.0));
+    anchors_per_lane_ = static_cast<int>(std::clamp(std::floor(per_lane), 1.0, static_cast<double>(std::max(1, options_.nearby_held_factors))));
     return plan.lanes;
   }
 
@@ -162,6 +162,14 @@ class SparseCohomologicalSolver final : public CohomologicalSolver {
       return;
     }
     anchors_.push_back({first.shift, first.J, spectral_distance(first.shift, first.J)});
+  }
+
+  /// The shifts one anchor serves (itself and its members) are solved in order on one lane, which makes
+  /// the anchor's factor once for them all.
+  [[nodiscard]] int chain(const Equation& first) const override {
+    if (!nearby_) return -1;
+    const int self = find_anchor(first.shift, first.J);
+    return self >= 0 ? self : anchor_of(first.shift, first.J);
   }
 
   CohomologicalSolution solve(std::span<const Equation* const> group, const std::string& what, int lane) override {

@@ -276,7 +276,7 @@ ReducedDynamicsStudy study_reduced_dynamics(const MechanicalSystem& system, cons
             "nonautonomous_order for the continuation, which reports absolute ones)");
     require(f.omega_low > 0 && f.omega_high > f.omega_low, where + ".forcing.omega_range", f.omega_low,
             "0 < low < high (multiples of the first master's frequency)");
-    require(f.interpolation_nodes >= 2, where + ".forcing.interpolation_nodes", f.interpolation_nodes, ">= 2");
+    require(f.interpolation_nodes >= 2 && f.interpolation_nodes <= 64, where + ".forcing.interpolation_nodes", f.interpolation_nodes, "2..64");
     detail::validate_amplitude_curves(f, where + ".forcing");
     const int top = *std::max_element(r.orders.begin(), r.orders.end());
     require(f.nonautonomous_order >= -1 && f.nonautonomous_order <= top - 1, where + ".forcing.nonautonomous_order", f.nonautonomous_order,

@@ -17,17 +17,19 @@ fails "ssm.forcing.nonautonomous_order = 3: an integer 0..2 (below the highest o
   --set 'ssm.orders=[3]' --set ssm.forcing.nonautonomous_order=3
 fails "ssm.validation.method = fast: need auto, shooting or periods" --set ssm.validation.method=fast
 fails "ssm.nearby_shift_iterations = -1: 0 (factorise every shift) .. 500" --set ssm.nearby_shift_iterations=-1
+fails "ssm.nearby_held_factors = 0: 1..64 anchor factors a lane" --set ssm.nearby_held_factors=0
+fails "ssm.forcing.nodes = 1: 2..64 Chebyshev nodes of omega_range" --set ssm.forcing.nodes=1
 test ! -e "$work/bad/results.json"  # refused before any computation
 
 small=(--set mesh.elements=4 --set 'ssm.orders=[3,5]' --set ssm.validation.frequencies=0 --set ssm.validation.free_decay=false --no-plots)
 "$cli" ssm "$config" "${small[@]}" --out "$work/default" 2> "$work/default.log"
 "$cli" ssm "$config" "${small[@]}" --set ssm.forcing.nonautonomous_order=0 --out "$work/k0" 2> "$work/k0.log"
 "$cli" ssm "$config" "${small[@]}" --set ssm.forcing.nonautonomous_order=1 --out "$work/k1" 2> "$work/k1.log"
-# From 10^4 DOF (MechanicalSsmOptions.nearby_shift_min_size) the O(eps) part solves nearby shifts by GMRES; the
-# ablation factorises every shift.
+# With ssm.nearby_shift_iterations > 0, from 10^4 DOF (MechanicalSsmOptions.nearby_shift_min_size), the O(eps)
+# part solves nearby shifts by GMRES, all Omega nodes in one recursion; the default factorises every shift.
 large=(--set mesh.elements=3334 --set 'ssm.orders=[5]' --set ssm.validation.frequencies=0 --set ssm.validation.free_decay=false --no-plots)
-"$cli" ssm "$config" "${large[@]}" --out "$work/nearby" 2> "$work/nearby.log"
-"$cli" ssm "$config" "${large[@]}" --set ssm.nearby_shift_iterations=0 --out "$work/direct" 2> "$work/direct.log"
+"$cli" ssm "$config" "${large[@]}" --set ssm.nearby_shift_iterations=30 --out "$work/nearby" 2> "$work/nearby.log"
+"$cli" ssm "$config" "${large[@]}" --out "$work/direct" 2> "$work/direct.log"
 python3 - "$work" <<'PY'
 import json, sys
 work = sys.argv[1]

@@ -24,7 +24,11 @@ using cd = std::complex<double>;
 
 struct LoadCase : test::CantileverSsm {
   // Nearby shifts by GMRES at this size too (NearbyShiftsSolveWhatTheirOwnFactorisationsSolve).
-  LoadCase() : CantileverSsm(ssmkit::fixtures::cantilever(8), [](MechanicalSsmOptions& o) { o.nearby_shift_min_size = 0; }) {}
+  LoadCase()
+      : CantileverSsm(ssmkit::fixtures::cantilever(8), [](MechanicalSsmOptions& o) {
+          o.nearby_shift_min_size = 0;
+          o.nearby_shift_iterations = 30;
+        }) {}
   int n = static_cast<int>(model.system.dof());
   int tip = ssmkit::fixtures::first_output_dof(model);
   double omega_1 = std::abs(spectrum.eigenvalues(0).imag());
@@ -155,8 +159,8 @@ TEST(ForcedExpansion, SolvesTheNonautonomousInvarianceToItsTaylorOrder) {
 }
 
 TEST(ForcedExpansion, NearbyShiftsSolveWhatTheirOwnFactorisationsSolve) {
-  // The Omega nodes of a sweep solve families of nearby shifts Lambda_m + i k Omega; by default most
-  // are solved by GMRES against an earlier shift's factor (MechanicalSsmOptions.nearby_shift_iterations),
+  // The Omega nodes of a sweep solve families of nearby shifts Lambda_m + i k Omega; with nearby shifts on
+  // most are solved by GMRES against an earlier shift's factor (MechanicalSsmOptions.nearby_shift_iterations),
   // to the backward error the direct solve meets (0.01 x solve_tolerance = 1e-12). Against a builder
   // that factorises every shift: the same coefficients, to that backward error times the bordered
   // systems' conditioning (a few hundred here: the nearest non-kept eigenvalues are the second mode's,
@@ -189,6 +193,47 @@ TEST(ForcedExpansion, NearbyShiftsSolveWhatTheirOwnFactorisationsSolve) {
   c.builder.release_factors();
   EXPECT_GT(nearby, 0);
   EXPECT_LT(factorised, factorised_direct);
+}
+
+TEST(ForcedExpansion, SeveralFrequenciesInOneRecursionSolveWhatOneCallEachSolves) {
+  // forced() over Omega nodes solves every node's shifts of an order together: an anchor's factor serves
+  // its members at the other nodes while one lane holds it (one factor a lane). Against a builder that
+  // factorises every shift, one call per Omega: the same coefficients to the bound of the test above
+  // (the backward error 1e-12 times the systems' conditioning, a few hundred), in the nodes' order, with
+  // shifts solved by GMRES and fewer factorisations than the direct builder's.
+  LoadCase& c = shared_case();
+  MechanicalSsmOptions o;
+  o.order = 5;
+  o.threads = 1;
+  o.nearby_shift_iterations = 0;
+  MechanicalSsmBuilder direct(c.model.system, c.spectrum, {0, 1}, o);
+  const MechanicalSsm ssm = direct.compute();
+  const std::vector<double> omegas = {0.97 * c.omega_1, 1.0 * c.omega_1, 1.03 * c.omega_1};
+  c.builder.release_factors();
+  const ForcedExpansions all = c.builder.forced(c.ssm, c.load, omegas, 4, c.omega_1);
+  ASSERT_EQ(all.at.size(), omegas.size());
+  long factorised_direct = 0;
+  for (std::size_t w = 0; w < omegas.size(); ++w) {
+    const ForcedExpansion& a = all.at[w];
+    const ForcedExpansion b = direct.forced(ssm, c.load, omegas[w], 4, c.omega_1);
+    EXPECT_EQ(a.omega, omegas[w]);
+    ASSERT_EQ(a.responses.size(), b.responses.size());
+    for (std::size_t h = 0; h < a.responses.size(); ++h) {
+      const double w_scale = b.responses[h].w.cwiseAbs().maxCoeff(), r_scale = b.responses[h].R.cwiseAbs().maxCoeff();
+      EXPECT_LT((a.responses[h].w - b.responses[h].w).cwiseAbs().maxCoeff(), 1e-9 * w_scale) << "node " << w << ", harmonic " << h;
+      EXPECT_LT((a.responses[h].u - b.responses[h].u).cwiseAbs().maxCoeff(), 1e-9 * b.responses[h].u.cwiseAbs().maxCoeff())
+          << "node " << w << ", harmonic " << h;
+      EXPECT_LT((a.responses[h].R - b.responses[h].R).cwiseAbs().maxCoeff(), 1e-9 * r_scale) << "node " << w << ", harmonic " << h;
+    }
+    factorised_direct += b.statistics.factorizations;
+  }
+  c.builder.release_factors();
+  EXPECT_LT(all.statistics.max_backward_error, 1e-10);
+  EXPECT_GT(all.statistics.nearby_solves, 0);
+  EXPECT_LT(all.statistics.factorizations, factorised_direct);
+  EXPECT_THROW((void)c.builder.forced(c.ssm, c.load, std::vector<double>{}, 4, c.omega_1), ssmkit::Error);
+  EXPECT_THROW((void)c.builder.forced(c.ssm, c.load, std::vector<double>{c.omega_1, -1.0}, 4, c.omega_1), ssmkit::Error);
+  EXPECT_THROW((void)c.builder.forced(c.ssm, c.load, omegas, 4, 0.0), ssmkit::Error);
 }
 
 }  // namespace

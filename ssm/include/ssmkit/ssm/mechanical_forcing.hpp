@@ -50,6 +50,9 @@ struct ParametricForcing {
   std::vector<int> powers;  ///< alpha: one exponent >= 0 per output (empty: y^0 = 1; empty with a stiffness)
   int harmonic = 0;         ///< k >= 0
   Eigen::SparseMatrix<double> stiffness = {};  ///< N x N: the forcing is -stiffness W0(p) e^{i k phi} (0 x 0: shape y^alpha)
+  /// rad/s, >= 0: the Omega of this forcing's shifts Lambda_m + i k Omega (0: the call's), so that one call solves
+  /// the part at several frequencies (MechanicalSsmBuilder::forced over Omega nodes)
+  double omega = 0;
 };
 
 /// A time-periodic stiffness: the full model M x'' + C x' + K x + f(x) + eps cos(harmonic Omega t) K_p x = 0
@@ -109,6 +112,15 @@ struct ForcedExpansion {
   std::vector<int> harmonics;                 ///< the load's, in its order
   std::vector<ParametricResponse> responses;  ///< one per harmonic: X_k (w, u) and S_k (R)
   ParametricPartStatistics statistics;        ///< shifts, factorisations and seconds of this Omega
+  std::vector<ShiftReport> worst_solves;
+};
+
+/// The O(eps) part of one load at several frequencies, solved in one recursion (MechanicalSsmBuilder::forced
+/// over Omega nodes): at[i] is the ForcedExpansion at omegas[i] (its statistics empty), `statistics` those of
+/// the whole call.
+struct ForcedExpansions {
+  std::vector<ForcedExpansion> at;
+  ParametricPartStatistics statistics;
   std::vector<ShiftReport> worst_solves;
 };
 

@@ -34,6 +34,7 @@
 
 #include <complex>
 #include <memory>
+#include <span>
 #include <vector>
 
 namespace ssmkit::ssm {
@@ -71,6 +72,13 @@ class MechanicalSsmBuilder {
   /// 2-D SSM at each Omega (the real part's k = 0 ones up to conjugation).
   ForcedExpansion forced(const MechanicalSsm& autonomous, const PeriodicLoad& load, double omega, int order,
                          double omega_reference = 0);
+  /// The same at every Omega of `omegas` (> 0 each, at least one), with the kept sets of omega_reference
+  /// (> 0). With nearby_shifts(), in one recursion: at each order the shifts of all frequencies are solved
+  /// together, so a nearby shift's factor serves its neighbours at the other frequencies while it is held (one
+  /// factor a lane, MechanicalSsmOptions.nearby_held_factors), and every frequency's coefficients are held at
+  /// once; otherwise one recursion per Omega. The same coefficients as one call per Omega, to the solve tolerance.
+  ForcedExpansions forced(const MechanicalSsm& autonomous, const PeriodicLoad& load, std::span<const double> omegas, int order,
+                          double omega_reference);
   /// The O(eps) part of `autonomous` (this builder's compute()) to Taylor order `order` in p
   /// (0..autonomous.order() - 1) for each forcing at Omega: at multi-index m and harmonic k the
   /// shift is Lambda_m + i k Omega, the right-hand side the forcing's p^m coefficient minus
@@ -107,6 +115,10 @@ class MechanicalSsmBuilder {
   /// solves by the augmented system); with solver() it gives M a + C v + K x and K^{-1} b.
   [[nodiscard]] const MechanicalOperator& mechanical_operator() const;
   [[nodiscard]] const MechanicalSystem& system() const;
+  /// Whether the O(eps) parts solve nearby shifts by GMRES (MechanicalSsmOptions.nearby_shift_iterations > 0
+  /// and at least nearby_shift_min_size DOF); only then does forced() over several frequencies solve them in one
+  /// recursion.
+  [[nodiscard]] bool nearby_shifts() const;
 
  private:
   struct Impl;

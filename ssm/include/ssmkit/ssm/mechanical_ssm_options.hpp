@@ -48,14 +48,22 @@ struct MechanicalSsmOptions {
   /// outside it) is solved by GMRES preconditioned with s0's factor, up to this many iterations
   /// (one solve with that factor each), instead of a factorisation of its own; one that misses
   /// the tolerance by then is factorised. The shifts Lambda_m + i k Omega of equal m_1 - m_2 and
-  /// of neighbouring Omega are such families (docs/ARCHITECTURE.md, Shifted solves). 0: every
-  /// shift factorised (the ablation). Same coefficients to the solve tolerance.
-  int nearby_shift_iterations = 30;
+  /// of neighbouring Omega are such families (docs/ARCHITECTURE.md, Shifted solves). 0 (the
+  /// default): every shift factorised. Same coefficients to the solve tolerance. Off by default
+  /// because on a quiet machine it did not pay on the cases measured (docs/BENCHMARKS.md, "Nearby
+  /// shifts on a quiet machine": 0.91-1.04x the O(eps) part's time) and holds every Omega node's
+  /// coefficients at once; 30 is a sensible value where a factorisation costs many solves.
+  int nearby_shift_iterations = 0;
   /// Below this many DOF every shift is factorised (a factorisation takes milliseconds there), so that
   /// small problems, every test among them, stay reproducible run to run: whether the nearby solves pay
   /// is measured as the run goes (sparse_cohomological_solver.hpp), a timing.
   Eigen::Index nearby_shift_min_size = 10000;
   double nearby_radius = 0.5;  ///< in (0, 1): how near, relative to the nearest eigenvalue outside the kept set
+  /// Anchor factors a lane holds at most (1..64, and no more than the memory budget leaves). The shifts one
+  /// anchor serves are solved together on one lane (the O(eps) part at every Omega node in one recursion), so
+  /// one held factor a lane is what the reuse needs; more keep anchors for later orders at one factor's memory
+  /// each (a 60,006-DOF plate's factor: 214 MB).
+  int nearby_held_factors = 1;
   std::function<void(const std::string&)> progress;            ///< called with one line per stage and order (may be empty)
   void validate() const;
 };
