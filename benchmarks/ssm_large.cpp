@@ -3,7 +3,9 @@
 //   build/benchmarks/bench_ssm_large --case plate4d   # 4-D SSM (first two pairs) to O(5), plate >= 60,000 DOF
 //   build/benchmarks/bench_ssm_large --case plate2d   # 2-D SSM to O(7), plate ~10^5 DOF
 //   build/benchmarks/bench_ssm_large --case beam2d    # 2-D SSM to O(7), beam ~10^5 DOF
-// Options: --cells N (plate cells per side; default 100 for plate4d, 130 for plate2d),
+//   build/benchmarks/bench_ssm_large --case mems3d    # 2-D SSM to O(5), tet10 nanostring meshed by Gmsh, ~10^6 DOF
+// Options: --cells N (plate cells per side; default 100 for plate4d, 130 for plate2d; mems3d: cells along
+//          the string, default 4800: 1,007,895 DOF, data/configs/mems-string-tet10.yaml),
 //          --elements N (beam, default 35000), --order K, --modes a,b (1-based master modes),
 //          --threads T (shifts factorised concurrently; 0, the default: the machine's threads).
 //          --control K (also the O(eps) part of a 9-coefficient tip feedback law to Taylor order K),
@@ -93,14 +95,20 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
-  const bool plate = which != "beam2d";
-  if (cells == 0) cells = which == "plate4d" ? 100 : 130;
-  if (order == 0) order = which == "plate4d" ? 5 : 7;
+  if (which != "plate4d" && which != "plate2d" && which != "beam2d" && which != "mems3d") {
+    std::cerr << "--case " << which << ": expected plate4d, plate2d, beam2d or mems3d\n";
+    return 2;
+  }
+  const bool mems = which == "mems3d";
+  const bool plate = which == "plate4d" || which == "plate2d";
+  if (cells == 0) cells = which == "plate4d" ? 100 : mems ? 4800 : 130;
+  if (order == 0) order = which == "plate4d" || mems ? 5 : 7;
   if (modes.empty()) modes = which == "plate4d" ? std::vector<int>{0, 1} : std::vector<int>{0};
   const std::string config = std::string(SSMKIT_SOURCE_DIR) + "/data/configs/" +
-                             (plate ? "ssmtool-vonkarman-plate.yaml" : "ssmtool-vonkarman-beam.yaml");
+                             (mems ? "mems-string-tet10.yaml" : plate ? "ssmtool-vonkarman-plate.yaml" : "ssmtool-vonkarman-beam.yaml");
   std::vector<std::string> overrides;
-  if (plate) overrides = {"mesh.nx=" + std::to_string(cells), "mesh.ny=" + std::to_string(cells)};
+  if (mems) overrides = {"mesh.parameters={nx: " + std::to_string(cells) + "}"};
+  else if (plate) overrides = {"mesh.nx=" + std::to_string(cells), "mesh.ny=" + std::to_string(cells)};
   else overrides = {"mesh.elements=" + std::to_string(elements)};
   try {
     const auto t0 = Clock::now();

@@ -13,7 +13,9 @@
 #include <gmsh.h>
 
 #include <algorithm>
+#include <cmath>
 #include <fstream>
+#include <iterator>
 #include <mutex>
 #include <unordered_map>
 #endif
@@ -24,11 +26,11 @@ namespace ssmkit::fem {
 
 bool gmsh_available() { return false; }
 
-SolidMesh read_gmsh_mesh(const std::string& path, const std::string& key, int) {
+SolidMesh read_gmsh_mesh(const std::string& path, const std::string& key, int, const GeometryParameters&) {
   throw Error(key, path, "ssmkit was built without the Gmsh SDK (Debian: apt-get install libgmsh-dev, then reconfigure)");
 }
 
-void write_gmsh_mesh(const std::string& geometry, const std::string&, int) {
+void write_gmsh_mesh(const std::string& geometry, const std::string&, int, const GeometryParameters&) {
   throw Error("geometry", geometry, "ssmkit was built without the Gmsh SDK (Debian: apt-get install libgmsh-dev, then reconfigure)");
 }
 
@@ -108,10 +110,23 @@ bool has_3d_elements() {
 }
 
 // Opens `path` into Gmsh's current model; meshes it when it holds volumes but no 3-D elements.
-void open_and_mesh(const std::string& path, const std::string& key, int order) {
+void open_and_mesh(const std::string& path, const std::string& key, int order, const GeometryParameters& parameters) {
   require(order == 1 || order == 2, key + " order", order, "need 1 or 2");
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) throw Error(key, path, "no such mesh file");
+  if (!parameters.empty()) {
+    if (std::filesystem::path(path).extension() != ".geo")
+      throw Error(key + " parameters", path, "a .geo script (parameters are its DefineConstant[] numbers)");
+    std::ifstream in(path, std::ios::binary);
+    const std::string script((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    for (const auto& [name, value] : parameters) {
+      if (script.find("\"Parameters/" + name + "\"") == std::string::npos)
+        throw Error(key + " parameter " + name, path,
+                    "a DefineConstant[] of the script named \"Parameters/" + name + "\" (it defines no such parameter)");
+      if (!std::isfinite(value)) throw Error(key + " parameter " + name, std::to_string(value), "a finite number");
+      gmsh::onelab::setNumber("Parameters/" + name, {value});
+    }
+  }
   // Gmsh reads an unrecognised file as a .geo script, and its script parser does not recover from
   // a syntax error within the process: check a .msh file's header before Gmsh sees it.
   if (std::filesystem::path(path).extension() == ".msh") {
@@ -144,17 +159,17 @@ SolidMesh extract(const std::string& path, const std::string& key);
 
 bool gmsh_available() { return true; }
 
-SolidMesh read_gmsh_mesh(const std::string& path, const std::string& key, int order) {
+SolidMesh read_gmsh_mesh(const std::string& path, const std::string& key, int order, const GeometryParameters& parameters) {
   const std::lock_guard<std::mutex> lock(gmsh_mutex);
   GmshSession session;
-  open_and_mesh(path, key, order);
+  open_and_mesh(path, key, order, parameters);
   return extract(path, key);
 }
 
-void write_gmsh_mesh(const std::string& geometry, const std::string& msh, int order) {
+void write_gmsh_mesh(const std::string& geometry, const std::string& msh, int order, const GeometryParameters& parameters) {
   const std::lock_guard<std::mutex> lock(gmsh_mutex);
   GmshSession session;
-  open_and_mesh(geometry, "geometry", order);
+  open_and_mesh(geometry, "geometry", order, parameters);
   if (!has_3d_elements()) throw Error("geometry", geometry, "a geometry with volumes to mesh");
   try {
     gmsh::option::setNumber("Mesh.MshFileVersion", 4.1);

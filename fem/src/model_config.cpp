@@ -53,17 +53,26 @@ void read_solid(const YAML::Node& root, const ConfigReader& r, ModelConfig& c) {
   if (!r.given(root["mesh"]))
     r.fail(root, "mesh", "(missing)", "need mesh: {box: [Lx, Ly, Lz], cells: [nx, ny, nz], element: hex27} or mesh: {file: part.msh}");
   const YAML::Node m = root["mesh"];
-  r.require_map(m, "mesh", {"box", "cells", "element", "file", "order", "force_quadrature"});
+  r.require_map(m, "mesh", {"box", "cells", "element", "file", "order", "parameters", "force_quadrature"});
   c.mesh.order = r.integer(m["order"], "mesh.order", c.mesh.order);
   if (r.given(m["file"])) {
     for (const char* k : {"box", "cells", "element"})  // the file decides them
       if (r.given(m[k])) r.fail(m[k], std::string("mesh.") + k, ConfigReader::show(m[k]), "only for the built-in box (the file gives the mesh and its element)");
     c.mesh.file = r.text(m["file"], "mesh.file", c.mesh.file);
     if (c.mesh.file.empty()) r.fail(m["file"], "mesh.file", "(empty)", "need a mesh file name");
+    if (const YAML::Node p = m["parameters"]; r.given(p)) {
+      r.require(p.IsMap(), p, "mesh.parameters", "need a map {name: number} of the .geo script's DefineConstant[] parameters");
+      for (auto it = p.begin(); it != p.end(); ++it) {
+        const std::string name = it->first.as<std::string>();
+        c.mesh.parameters.emplace_back(name, r.real(it->second, "mesh.parameters." + name, 0.0, "need a number"));
+      }
+    }
   } else if (!r.given(m["box"])) {
     r.fail(m, "mesh.box", "(missing)", "need the box's sides [Lx, Ly, Lz] (or mesh.file)");
   } else if (r.given(m["order"])) {
     r.fail(m["order"], "mesh.order", ConfigReader::show(m["order"]), "only for a geometry file (the box takes mesh.element)");
+  } else if (r.given(m["parameters"])) {
+    r.fail(m["parameters"], "mesh.parameters", ConfigReader::show(m["parameters"]), "only for a .geo geometry file (mesh.file)");
   }
   read_triple(r, m["box"], "mesh.box", c.mesh.box);
   read_triple(r, m["cells"], "mesh.cells", c.mesh.cells);

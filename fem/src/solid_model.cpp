@@ -36,7 +36,7 @@ SolidMesh solid_mesh(const ModelConfig& c) {
   if (!c.mesh.file.empty()) {
     const std::filesystem::path file(c.mesh.file);
     const std::string path = file.is_absolute() ? file.string() : (std::filesystem::path(c.source).parent_path() / file).string();
-    return read_gmsh_mesh(path, at(c, "mesh.file"), c.mesh.order);
+    return read_gmsh_mesh(path, at(c, "mesh.file"), c.mesh.order, c.mesh.parameters);
   }
   BoxMeshOptions box;
   box.size = c.mesh.box;

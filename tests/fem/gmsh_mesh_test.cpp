@@ -189,5 +189,37 @@ TEST(GmshMesh, BadFilesAndGroupsAreNamed) {
   EXPECT_THAT(error("{file: beam_h27.geo, element: h27}"), HasSubstr("mesh.element"));
 }
 
+// The shipped 10^6-DOF stretch case's geometry (data/configs/mems-string-tet10.geo and .yaml) at a test's
+// size through mesh.parameters, the script's DefineConstant[] cell counts: nx x 3 x 2 structured cells of six
+// tetrahedra raised to tet10, so (2 nx + 1) x 7 x 5 nodes, 35 of them in each clamped end face. The first
+// bending frequency (in z, the thin side) against Euler-Bernoulli's clamped-clamped 22.3733 / L^2 sqrt(E t^2 /
+// (12 rho)): the conforming mesh is stiffer (an upper bound of its own model) and the 3-D solid adds little at
+// t / L = 4e-4, so within 1 % above (measured +0.41 % at nx = 40: the elongated cells, 25 x 0.2 x 0.2 um).
+TEST(GmshMesh, ParametersOfAGeometryScriptSetItsMesh) {
+  ASSERT_TRUE(gmsh_available());
+  const std::string config = std::string(SSMKIT_SOURCE_DIR) + "/data/configs/mems-string-tet10.yaml";
+  for (const int nx : {20, 40}) {
+    const FemModel model = build_model(load_model_config(config, {"mesh.parameters={nx: " + std::to_string(nx) + "}"}));
+    EXPECT_EQ(model.system.dof(), 3 * ((2 * nx + 1) * 35 - 2 * 35)) << "nx = " << nx;
+    if (nx != 40) continue;
+    const double L = 1e-3, t = 0.4e-6, E = 160e9, rho = 2330;
+    const double euler_bernoulli = 22.3733 / (L * L) * std::sqrt(E * t * t / (12 * rho));
+    const double w = frequencies(model, 1)(0);
+    EXPECT_GT(w, euler_bernoulli);
+    EXPECT_LT(w, 1.01 * euler_bernoulli) << w << " rad/s against " << euler_bernoulli;
+  }
+  // A name the script does not define, parameters of a file that is no .geo script, and of the box.
+  const auto error = [](const std::string& mesh) {
+    const std::string cfg = write("params.yaml", solid_config(mesh));
+    return error_of([&] { (void)build_model(load_model_config(cfg)); });
+  };
+  write("params.geo", "DefineConstant[ n = {2, Name \"Parameters/n\"} ];\n" + beam_geo(false));
+  EXPECT_THAT(error("{file: params.geo, order: 2, parameters: {m: 3}}"),
+              AllOf(HasSubstr("mesh.file parameter m"), HasSubstr("Parameters/m")));
+  write("params.msh", "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n");
+  EXPECT_THAT(error("{file: params.msh, parameters: {n: 3}}"), HasSubstr("a .geo script"));
+  EXPECT_THAT(error("{box: [1.0, 1.0, 1.0], cells: [1, 1, 1], element: h27, parameters: {n: 3}}"), HasSubstr("mesh.parameters"));
+}
+
 }  // namespace
 }  // namespace ssmkit::fem

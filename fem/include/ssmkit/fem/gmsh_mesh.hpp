@@ -5,6 +5,8 @@
 #include <ssmkit/fem/solid_mesh.hpp>
 
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace ssmkit::fem {
 
@@ -24,10 +26,15 @@ bool gmsh_available();
 /// first: Gmsh would parse anything else as a script, and its script parser does not recover from
 /// a syntax error within the process, so a .geo file with one spoils later .geo reads).
 /// `order` (1 or 2) applies only to a file without 3-D elements that Gmsh meshes.
-SolidMesh read_gmsh_mesh(const std::string& path, const std::string& key = "mesh.file", int order = 1);
+/// `parameters` (name, value): numbers of a .geo script's DefineConstant[] entries named "Parameters/name", set
+/// before Gmsh reads it (its ONELAB values), e.g. a mesh density; a name the script does not define, or
+/// parameters for a file that is not a .geo script, throw ssmkit::Error naming `key`.
+using GeometryParameters = std::vector<std::pair<std::string, double>>;
+SolidMesh read_gmsh_mesh(const std::string& path, const std::string& key = "mesh.file", int order = 1,
+                         const GeometryParameters& parameters = {});
 
 /// Meshes the geometry file `geometry` as read_gmsh_mesh does and writes the mesh to `msh` (Gmsh
 /// format 4.1). Throws ssmkit::Error as read_gmsh_mesh, or naming `msh` when it cannot be written.
-void write_gmsh_mesh(const std::string& geometry, const std::string& msh, int order = 1);
+void write_gmsh_mesh(const std::string& geometry, const std::string& msh, int order = 1, const GeometryParameters& parameters = {});
 
 }  // namespace ssmkit::fem

@@ -14,6 +14,7 @@
 
 #include <array>
 #include <map>
+#include <utility>
 #include <string>
 #include <vector>
 
@@ -45,6 +46,9 @@ struct MeshConfig {
   /// relative paths from the config's folder; its physical groups (by name or tag) are the groups
   std::string file;
   int order = 1;  ///< solid file that is a geometry (.geo, .step): the order Gmsh meshes it with, 1 or 2
+  /// solid .geo script: its DefineConstant[] numbers "Parameters/name" (mesh: {file: part.geo, parameters: {name:
+  /// value}}), e.g. its cell counts (gmsh_mesh.hpp)
+  std::vector<std::pair<std::string, double>> parameters;
   /// solid: Gauss points a direction of the force rule, 0 = exact for affine elements (solid_assembly.hpp)
   int force_quadrature = 0;
 };
