@@ -47,6 +47,7 @@ class GmshSession {
     gmsh::initialize(0, nullptr, false);
     gmsh::option::setNumber("General.Terminal", 0);
     gmsh::option::setNumber("General.Verbosity", 0);
+    gmsh::onelab::clear();  // no parameter of an earlier read (finalize keeps them in some Gmsh versions)
   }
   ~GmshSession() { gmsh::finalize(); }
   GmshSession(const GmshSession&) = delete;
@@ -139,6 +140,15 @@ void open_and_mesh(const std::string& path, const std::string& key, int order, c
     gmsh::open(path);
   } catch (...) {
     throw Error(key, path, "need a mesh or geometry file Gmsh can read: " + last_gmsh_error());
+  }
+  // Each parameter as the script read it: a ReadOnly DefineConstant (or a name only in a comment) keeps its own.
+  for (const auto& [name, value] : parameters) {
+    std::vector<double> read;
+    gmsh::onelab::getNumber("Parameters/" + name, read);
+    if (read.size() != 1 || read.front() != value)
+      throw Error(key + " parameter " + name, path,
+                  "a parameter the script takes (it kept " + (read.empty() ? std::string("none") : std::to_string(read.front())) +
+                      " instead of " + std::to_string(value) + ": ReadOnly, or not a DefineConstant[] number)");
   }
   if (has_3d_elements()) return;
   gmsh::vectorpair volumes;

@@ -199,25 +199,17 @@ ForcedDynamics ForcedDynamics::make(const MechanicalSsm& ssm, const MechanicalSy
   // nodes' shifts while held); otherwise, and for a given expansion (parametric_dynamics'), node by node, each
   // node's coefficients dropped once read.
   std::vector<ForcedExpansion> parts;
-  const auto count = [&](const ParametricPartStatistics& st) {
-    stats.factorizations += st.factorizations;
-    stats.nearby_solves += st.nearby_solves;
-    stats.nearby_iterations += st.nearby_iterations;
-    stats.nearby_fallbacks += st.nearby_fallbacks;
-    stats.solves += st.solves;
-    stats.seconds += st.seconds;
-    stats.max_backward_error = std::max(stats.max_backward_error, st.max_backward_error);
-  };
+  ParametricPartStatistics solved;  // over every node
   const bool together = builder && !expansion && builder->nearby_shifts();
   if (together) {
     ForcedExpansions all = builder->forced(ssm, load, nodes, K, reference);
     parts = std::move(all.at);
-    count(all.statistics);
+    solved.add(all.statistics);
   }
   for (std::size_t node = 0; builder && node < nodes.size(); ++node) {
     if (!together) {
       parts.assign(1, expansion ? expansion(*builder, nodes[node], K, reference) : builder->forced(ssm, load, nodes[node], K, reference));
-      count(parts.front().statistics);
+      solved.add(parts.front().statistics);
     }
     ForcedExpansion& part = together ? parts[node] : parts.front();
     for (Eigen::Index h = 0; h < nh; ++h) {
@@ -235,6 +227,13 @@ ForcedDynamics ForcedDynamics::make(const MechanicalSsm& ssm, const MechanicalSy
     part = {};  // its N x columns coefficients are no longer needed
   }
   if (builder) builder->release_factors();  // the nodes' anchors served their last Omega
+  stats.factorizations = solved.factorizations;
+  stats.solves = solved.solves;
+  stats.nearby_solves = solved.nearby_solves;
+  stats.nearby_iterations = solved.nearby_iterations;
+  stats.nearby_fallbacks = solved.nearby_fallbacks;
+  stats.seconds = solved.seconds;
+  stats.max_backward_error = solved.max_backward_error;
   stats.seconds_per_node = stats.seconds / options.nodes;
   // The kept terms (nonzero at a node: the kept set is decided at Omega_ref, the same at every node), each
   // resonant at the ratios; the p^0 term of the harmonic k = r_j must be among them.

@@ -341,6 +341,23 @@ ParametricPart MechanicalSsmBuilder::parametric(const MechanicalSsm& e, const st
   return out;
 }
 
+ParametricPartStatistics& ParametricPartStatistics::add(const ParametricPartStatistics& o) {
+  responses += o.responses;
+  shifts += o.shifts;
+  factorizations += o.factorizations;
+  solves += o.solves;
+  rhs_columns += o.rhs_columns;
+  max_backward_error = std::max(max_backward_error, o.max_backward_error);
+  seconds += o.seconds;
+  nonlinearity_seconds += o.nonlinearity_seconds;
+  factor_seconds += o.factor_seconds;
+  solve_seconds += o.solve_seconds;
+  nearby_solves += o.nearby_solves;
+  nearby_iterations += o.nearby_iterations;
+  nearby_fallbacks += o.nearby_fallbacks;
+  return *this;
+}
+
 ForcedExpansion MechanicalSsmBuilder::forced(const MechanicalSsm& e, const PeriodicLoad& load, double omega, int order,
                                              double omega_reference) {
   require(std::isfinite(omega) && omega > 0, "forcing frequency Omega", omega, "a positive frequency (rad/s)");
@@ -366,21 +383,7 @@ ForcedExpansions MechanicalSsmBuilder::forced(const MechanicalSsm& e, const Peri
     ForcedExpansions all;
     for (const double& omega : omegas) {
       ForcedExpansions one = forced(e, load, std::span<const double>(&omega, 1), order, omega_reference);
-      ParametricPartStatistics& t = all.statistics;
-      const ParametricPartStatistics& s1 = one.statistics;
-      t.responses += s1.responses;
-      t.shifts += s1.shifts;
-      t.factorizations += s1.factorizations;
-      t.solves += s1.solves;
-      t.rhs_columns += s1.rhs_columns;
-      t.max_backward_error = std::max(t.max_backward_error, s1.max_backward_error);
-      t.seconds += s1.seconds;
-      t.nonlinearity_seconds += s1.nonlinearity_seconds;
-      t.factor_seconds += s1.factor_seconds;
-      t.solve_seconds += s1.solve_seconds;
-      t.nearby_solves += s1.nearby_solves;
-      t.nearby_iterations += s1.nearby_iterations;
-      t.nearby_fallbacks += s1.nearby_fallbacks;
+      all.statistics.add(one.statistics);
       all.worst_solves.insert(all.worst_solves.end(), one.worst_solves.begin(), one.worst_solves.end());
       all.at.push_back(std::move(one.at.front()));
     }

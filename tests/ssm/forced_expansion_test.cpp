@@ -16,6 +16,8 @@
 
 #include <cmath>
 #include <complex>
+#include <string>
+#include <vector>
 
 namespace ssmkit::ssm {
 namespace {
@@ -158,6 +160,32 @@ TEST(ForcedExpansion, SolvesTheNonautonomousInvarianceToItsTaylorOrder) {
   for (std::size_t i = 0; i + 1 < force_at_order.size(); ++i) EXPECT_LT(force_at_order[i + 1], force_at_order[i]) << "order " << i + 1;
 }
 
+/// A builder of the shared case's system that factorises every shift (no nearby solves), with its SSM.
+struct DirectBuilder {
+  explicit DirectBuilder(const LoadCase& c)
+      : builder(c.model.system, c.spectrum, {0, 1}, [] {
+          MechanicalSsmOptions o;
+          o.order = 5;
+          o.threads = 1;
+          o.nearby_shift_iterations = 0;
+          return o;
+        }()),
+        ssm(builder.compute()) {}
+  MechanicalSsmBuilder builder;
+  MechanicalSsm ssm;
+};
+
+/// a's responses against b's (every shift factorised): w, u and R to 1e-9 of b's largest coefficient of each.
+void expect_same_responses(const ForcedExpansion& a, const ForcedExpansion& b, const std::string& where) {
+  ASSERT_EQ(a.responses.size(), b.responses.size()) << where;
+  for (std::size_t h = 0; h < a.responses.size(); ++h) {
+    const ParametricResponse &x = a.responses[h], &y = b.responses[h];
+    EXPECT_LT((x.w - y.w).cwiseAbs().maxCoeff(), 1e-9 * y.w.cwiseAbs().maxCoeff()) << where << ", harmonic " << h;
+    EXPECT_LT((x.u - y.u).cwiseAbs().maxCoeff(), 1e-9 * y.u.cwiseAbs().maxCoeff()) << where << ", harmonic " << h;
+    EXPECT_LT((x.R - y.R).cwiseAbs().maxCoeff(), 1e-9 * y.R.cwiseAbs().maxCoeff()) << where << ", harmonic " << h;
+  }
+}
+
 TEST(ForcedExpansion, NearbyShiftsSolveWhatTheirOwnFactorisationsSolve) {
   // The Omega nodes of a sweep solve families of nearby shifts Lambda_m + i k Omega; with nearby shifts on
   // most are solved by GMRES against an earlier shift's factor (MechanicalSsmOptions.nearby_shift_iterations),
@@ -167,23 +195,13 @@ TEST(ForcedExpansion, NearbyShiftsSolveWhatTheirOwnFactorisationsSolve) {
   // |lambda_2| / |lambda_1| ~ 6 away), so 1e-9 of each response's largest coefficient; and fewer
   // factorisations for the same shifts.
   LoadCase& c = shared_case();
-  MechanicalSsmOptions o;
-  o.order = 5;
-  o.threads = 1;
-  o.nearby_shift_iterations = 0;
-  MechanicalSsmBuilder direct(c.model.system, c.spectrum, {0, 1}, o);
-  const MechanicalSsm ssm = direct.compute();
+  DirectBuilder direct(c);
   long nearby = 0, factorised = 0, factorised_direct = 0;
   for (const double ratio : {0.97, 1.0, 1.03}) {
     const double omega = ratio * c.omega_1;
     const ForcedExpansion a = c.builder.forced(c.ssm, c.load, omega, 4, c.omega_1);
-    const ForcedExpansion b = direct.forced(ssm, c.load, omega, 4, c.omega_1);
-    ASSERT_EQ(a.responses.size(), b.responses.size());
-    for (std::size_t h = 0; h < a.responses.size(); ++h) {
-      const double w_scale = b.responses[h].w.cwiseAbs().maxCoeff(), r_scale = b.responses[h].R.cwiseAbs().maxCoeff();
-      EXPECT_LT((a.responses[h].w - b.responses[h].w).cwiseAbs().maxCoeff(), 1e-9 * w_scale) << "Omega/omega_1 " << ratio << ", harmonic " << h;
-      EXPECT_LT((a.responses[h].R - b.responses[h].R).cwiseAbs().maxCoeff(), 1e-9 * r_scale) << "Omega/omega_1 " << ratio << ", harmonic " << h;
-    }
+    const ForcedExpansion b = direct.builder.forced(direct.ssm, c.load, omega, 4, c.omega_1);
+    expect_same_responses(a, b, "Omega/omega_1 " + std::to_string(ratio));
     EXPECT_LT(a.statistics.max_backward_error, 1e-10);
     EXPECT_EQ(b.statistics.nearby_solves, 0);
     nearby += a.statistics.nearby_solves;
@@ -202,12 +220,7 @@ TEST(ForcedExpansion, SeveralFrequenciesInOneRecursionSolveWhatOneCallEachSolves
   // (the backward error 1e-12 times the systems' conditioning, a few hundred), in the nodes' order, with
   // shifts solved by GMRES and fewer factorisations than the direct builder's.
   LoadCase& c = shared_case();
-  MechanicalSsmOptions o;
-  o.order = 5;
-  o.threads = 1;
-  o.nearby_shift_iterations = 0;
-  MechanicalSsmBuilder direct(c.model.system, c.spectrum, {0, 1}, o);
-  const MechanicalSsm ssm = direct.compute();
+  DirectBuilder direct(c);
   const std::vector<double> omegas = {0.97 * c.omega_1, 1.0 * c.omega_1, 1.03 * c.omega_1};
   c.builder.release_factors();
   const ForcedExpansions all = c.builder.forced(c.ssm, c.load, omegas, 4, c.omega_1);
@@ -215,16 +228,9 @@ TEST(ForcedExpansion, SeveralFrequenciesInOneRecursionSolveWhatOneCallEachSolves
   long factorised_direct = 0;
   for (std::size_t w = 0; w < omegas.size(); ++w) {
     const ForcedExpansion& a = all.at[w];
-    const ForcedExpansion b = direct.forced(ssm, c.load, omegas[w], 4, c.omega_1);
+    const ForcedExpansion b = direct.builder.forced(direct.ssm, c.load, omegas[w], 4, c.omega_1);
     EXPECT_EQ(a.omega, omegas[w]);
-    ASSERT_EQ(a.responses.size(), b.responses.size());
-    for (std::size_t h = 0; h < a.responses.size(); ++h) {
-      const double w_scale = b.responses[h].w.cwiseAbs().maxCoeff(), r_scale = b.responses[h].R.cwiseAbs().maxCoeff();
-      EXPECT_LT((a.responses[h].w - b.responses[h].w).cwiseAbs().maxCoeff(), 1e-9 * w_scale) << "node " << w << ", harmonic " << h;
-      EXPECT_LT((a.responses[h].u - b.responses[h].u).cwiseAbs().maxCoeff(), 1e-9 * b.responses[h].u.cwiseAbs().maxCoeff())
-          << "node " << w << ", harmonic " << h;
-      EXPECT_LT((a.responses[h].R - b.responses[h].R).cwiseAbs().maxCoeff(), 1e-9 * r_scale) << "node " << w << ", harmonic " << h;
-    }
+    expect_same_responses(a, b, "node " + std::to_string(w));
     factorised_direct += b.statistics.factorizations;
   }
   c.builder.release_factors();

@@ -84,6 +84,8 @@ struct ParametricPartStatistics {
   /// Shifts solved by GMRES against a nearby shift's factor (MechanicalSsmOptions.nearby_shift_iterations),
   /// its iterations (one solve each), and those that missed the tolerance and were factorised.
   long nearby_solves = 0, nearby_iterations = 0, nearby_fallbacks = 0;
+  /// Adds another part's counts and seconds (the backward error: the worse of the two).
+  ParametricPartStatistics& add(const ParametricPartStatistics& other);
 };
 
 struct ParametricPart {

@@ -103,8 +103,8 @@ class MechanicalSsmBuilder {
   /// solver's t = (alpha s + s^2) / ((1 + beta s) g), not s.
   [[nodiscard]] std::vector<ShiftAccuracy> shift_records() const;
   /// Drops the factors the O(eps) parts keep for their nearby shifts
-  /// (MechanicalSsmOptions.nearby_shift_iterations): up to what the memory budget leaves, per
-  /// thread, held between calls so that the next Omega reuses them. A later call makes them again.
+  /// (MechanicalSsmOptions.nearby_shift_iterations > 0): nearby_held_factors per thread (1 by default;
+  /// no more than the memory budget leaves), held between calls. A later call makes them again.
   void release_factors();
   /// The shared solver of K + s C + s^2 M (for invariance residuals: its s = 0 is K). In strain
   /// form it is the solver of the augmented matrix (size rows(B) + N): solve through

@@ -51,7 +51,7 @@ struct MechanicalSsmOptions {
   /// of neighbouring Omega are such families (docs/ARCHITECTURE.md, Shifted solves). 0 (the
   /// default): every shift factorised. Same coefficients to the solve tolerance. Off by default
   /// because on a quiet machine it did not pay on the cases measured (docs/BENCHMARKS.md, "Nearby
-  /// shifts on a quiet machine": 0.91-1.04x the O(eps) part's time) and holds every Omega node's
+  /// shifts on a quiet machine": 0.92-1.04x the O(eps) part's time) and holds every Omega node's
   /// coefficients at once; 30 is a sensible value where a factorisation costs many solves.
   int nearby_shift_iterations = 0;
   /// Below this many DOF every shift is factorised (a factorisation takes milliseconds there), so that
