@@ -371,7 +371,7 @@ def ssm_study(model, master_modes=(1,), orders=(3, 5, 7), modes: int = 10, style
     The arguments are the keys of a config's `ssm:` section (``ssm_study(model, **model.ssm_arguments)``
     runs what `ssmkit ssm` runs on the model's config). output: an output's index or name;
     forcing: {"load": index or name, "eps": ..., "harmonic": 1, "omega_range": (0.9, 1.1), "points": 2000,
-    "nonautonomous_order": None (order - 1 at each order; 0: the p^0 forcing only)} (None: backbones only);
+    "nodes": 7 (Chebyshev nodes of the range where the O(eps) part is solved, 2..64), "nonautonomous_order": None (order - 1 at each order; 0: the p^0 forcing only)} (None: backbones only);
     validation: {"frequencies": 3, "periods": 10, "free_decay": True, "method": "auto" (shooting up to 100 DOF,
     periods beyond), "shooting" or "periods", "modulation_cycles": 5 (2m-D past a Hopf point: the full model on the
     ROM's modulated response for that many of its cycles; 0: from the unstable orbit)} (full-model checks; 0 / False: none);

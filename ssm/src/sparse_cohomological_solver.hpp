@@ -122,7 +122,7 @@ class SparseCohomologicalSolver final : public CohomologicalSolver {
     // The anchors a lane may hold: what the budget leaves beside every lane's one factor.
     const double left = options_.memory_budget_mb - held_mb - plan.lanes * factor_mb;
     const double per_lane = factor_mb > 0 ? left / (plan.lanes * factor_mb) : 16.0;
-    anchors_per_lane_ = static_cast<int>(std::clamp(std::floor(per_lane), 1.0, static_cast<double>(std::max(1, options_.nearby_held_factors))));
+    anchors_per_lane_ = static_cast<int>(std::clamp(std::floor(per_lane), 1.0, static_cast<double>(options_.nearby_held_factors)));
     return plan.lanes;
   }
 

@@ -38,6 +38,17 @@ void say(const StudyProgress& progress, const std::string& line) {
   if (progress) progress(line);
 }
 
+/// The vertex of the parabola through (-1, a), (0, b), (1, c) where b is the largest of the three: its abscissa
+/// (in [-1/2, 1/2]) and its value; (0, b) when the three are level.
+struct ParabolaVertex {
+  double offset, value;
+};
+ParabolaVertex parabola_vertex(double a, double b, double c) {
+  const double curvature = a - 2 * b + c;
+  if (!(curvature < 0)) return {0.0, b};
+  return {0.5 * (a - c) / curvature, b - 0.125 * (a - c) * (a - c) / curvature};
+}
+
 /// The ROM's modulated response at Omega past a Hopf point: its rotating field integrated (classical RK4, at
 /// least 64 steps a forcing period and 20 per unit of the Jacobian's spectral radius, its fastest rate) from the
 /// unstable fixed point x* pushed 1e-3 of its size along its fastest-growing direction (growth rate sigma), for
@@ -90,10 +101,9 @@ std::optional<RomModulation> rom_modulation(const ForcedDynamics& model, const E
       if (k < settle) continue;
       const double r = (x - fixed).norm();
       if (r2 >= 0 && r1 > r2 && r1 >= r) {
-        const double curvature = r2 - 2 * r1 + r;
-        const double offset = curvature < 0 ? 0.5 * (r2 - r) / curvature : 0.0;
-        peak_time.push_back((static_cast<double>(step) + offset) * h);  // r1 is r at t = step h
-        peak_r.push_back(r1 - 0.125 * (r2 - r) * (r2 - r) / std::min(curvature, -1e-300));
+        const ParabolaVertex peak = parabola_vertex(r2, r1, r);
+        peak_time.push_back((static_cast<double>(step) + peak.offset) * h);  // r1 is r at t = step h
+        peak_r.push_back(peak.value);
         // The cycle holds q = 1..4 maxima of r: the last maximum repeats the one q before, as the one before it
         // repeats its own q before, both in value and in the time since.
         const std::size_t j = peak_time.size();
@@ -478,8 +488,7 @@ void multimode_full_model_check(const MechanicalSystem& system, const SsmStudy& 
         for (std::size_t k = best; k < std::min(P, j * L + L / 2); ++k)
           if (y(k) > y(best)) best = k;
         if (best == 0 || best + 1 >= P) continue;
-        const double a = y(best - 1), c = y(best), d = y(best + 1), curvature = a - 2 * c + d;
-        peaks.push_back(static_cast<double>(best) + (curvature < 0 ? 0.5 * (a - d) / curvature : 0.0));
+        peaks.push_back(static_cast<double>(best) + parabola_vertex(y(best - 1), y(best), y(best + 1)).offset);
       }
       if (peaks.size() >= 2) mr.modulation_period = (peaks.back() - peaks.front()) / static_cast<double>(peaks.size() - 1) * period;
     }
