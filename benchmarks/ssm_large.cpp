@@ -13,7 +13,7 @@
 //          quadratic-pencil spectrum and the assembled K, C), --quadratic 1 (the quadratic-pencil
 //          spectrum even for Rayleigh damping, to compare it with the proportional path).
 //          --backend auto|umfpack|mumps (ShiftedSolverOptions.backend of the SSM's shifted solves),
-//          --min-rcond r (ShiftedSolverOptions.min_rcond; default 1e-14).
+//          --min-rcond r (ShiftedSolverOptions.min_rcond of the SSM's shifts and the eigen solver's; default 1e-14).
 // On P ranks: mpirun -np P --oversubscribe --bind-to none build/benchmarks/bench_ssm_large
 // --backend mumps ... (rank 0 runs the benchmark, ranks 1..P-1 serve MUMPS: mpi_ranks.hpp); the
 // JSON then has every rank's resident peak (peak_rss_mb_per_rank, rank 0 first) and their sum.
@@ -132,6 +132,7 @@ int main(int argc, char** argv) {
     if (rayleigh) so.rayleigh = ssm::RayleighDamping{cfg.damping.alpha, cfg.damping.beta};
     if (quadratic) so.damping = ssm::DampingModel::non_proportional;
     if (backend == FactorizationBackend::mumps) so.backend = backend;  // the eigen solver's operator too, as ssmkit ssm does
+    so.min_rcond = min_rcond;                                           // and its rcond floor
     const auto t1 = Clock::now();
     ssm::MechanicalSpectrum spectrum = ssm::mechanical_spectrum(system, so, model.system.strain.B);
     double fastest = 0;

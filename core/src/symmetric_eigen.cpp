@@ -1,5 +1,7 @@
 // symmetric_eigenpairs: shift-invert Lanczos (Spectra::SymGEigsShiftSolver, GEigsMode::ShiftInvert)
-// on K phi = lambda M phi. Spectra iterates on nu = 1/(lambda - sigma) with the operator
+// on K phi = lambda M phi, as the exactly scaled pencil (K, s M) (lanczos_scale: the units of a
+// model must not decide whether Spectra's convergence test is relative). Spectra iterates on
+// nu = 1/(lambda - sigma) with the operator
 // (K - sigma M)^{-1} M, which our ShiftInvertOperator applies through a ShiftedSolver
 // (CHOLMOD when K - sigma M is positive definite, real UMFPACK otherwise). Spectra's own
 // SymShiftInvert would factorise with Eigen's SparseLU, much slower at 10^5 DOF.
@@ -17,6 +19,7 @@
 #include <Spectra/SymGEigsShiftSolver.h>
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <numeric>
 #include <optional>
@@ -37,14 +40,16 @@ class ShiftInvertOperator {
  public:
   using Scalar = double;
   ShiftInvertOperator(const Eigen::SparseMatrix<double>& K, const Eigen::SparseMatrix<double>& M,
-                      FactorizationBackend backend)
-      : solver_(K, -M, Eigen::SparseMatrix<double>(), ShiftedSolverOptions{backend, 1e12}) {}
+                      FactorizationBackend backend, double min_rcond)
+      : solver_(K, -M, Eigen::SparseMatrix<double>(), options(backend, min_rcond)) {}
   Eigen::Index rows() const { return solver_.size(); }
   Eigen::Index cols() const { return solver_.size(); }
-  void set_shift(double sigma) {
-    sigma_ = sigma;
-    solver_.factor(sigma);  // K + sigma (-M)
+  /// Spectra's shift is in the scaled pencil's units (lanczos_scale): sigma = scale * that.
+  void set_shift(double scaled_sigma) {
+    sigma_ = scaled_sigma * scale_;
+    solver_.factor(sigma_);  // K + sigma (-M)
   }
+  void set_scale(double scale) { scale_ = scale; }
   void perform_op(const double* x_in, double* y_out) {
     const Eigen::Map<const Eigen::VectorXd> x(x_in, rows());
     Eigen::Map<Eigen::VectorXd>(y_out, rows()) = solver_.solve(sigma_, x);
@@ -52,24 +57,48 @@ class ShiftInvertOperator {
   const ShiftedSolverStats& stats() const { return solver_.stats(); }
 
  private:
+  static ShiftedSolverOptions options(FactorizationBackend backend, double min_rcond) {
+    ShiftedSolverOptions o{backend, 1e12};
+    o.min_rcond = min_rcond;
+    return o;
+  }
   ShiftedSolver solver_;
-  double sigma_ = 0;
+  double sigma_ = 0, scale_ = 1;
 };
 
-/// y = M x.
+/// y = s M x: the mass of the scaled pencil (K, s M) Spectra iterates on (lanczos_scale).
 class MassOperator {
  public:
   using Scalar = double;
-  explicit MassOperator(const Eigen::SparseMatrix<double>& M) : m_(M) {}
+  MassOperator(const Eigen::SparseMatrix<double>& M, double scale) : m_(M), scale_(scale) {}
   Eigen::Index rows() const { return m_.rows(); }
   Eigen::Index cols() const { return m_.cols(); }
   void perform_op(const double* x_in, double* y_out) const {
-    Eigen::Map<Eigen::VectorXd>(y_out, rows()).noalias() = m_ * Eigen::Map<const Eigen::VectorXd>(x_in, cols());
+    Eigen::Map<Eigen::VectorXd> y(y_out, rows());
+    y.noalias() = m_ * Eigen::Map<const Eigen::VectorXd>(x_in, cols());
+    y *= scale_;
   }
 
  private:
   const Eigen::SparseMatrix<double>& m_;
+  double scale_;
 };
+
+/// The power of two s nearest max_i K_ii / M_ii (a Rayleigh quotient of K, M: between the pencil's
+/// smallest and largest eigenvalue). Spectra iterates on nu = 1 / (lambda~ - sigma~) of the
+/// pencil (K, s M), lambda~ = lambda / s, and its convergence test is relative only where
+/// |nu| > eps^(2/3) (absolute below: a threshold of tolerance * eps^(2/3) stops it early and
+/// misses eigenvalues). The units of a model set lambda's scale (a MEMS part in SI: lambda ~ 1e13,
+/// nu ~ 1e-13); with s the wanted nu are >= 1 whatever the units, and as a power of two the
+/// scaling is exact (the same pencil to the last bit; lambda = s lambda~ exactly).
+double lanczos_scale(const Eigen::VectorXd& k_diagonal, const Eigen::SparseMatrix<double>& M) {
+  double ratio = 0;
+  const Eigen::VectorXd m_diagonal = M.diagonal();
+  for (Eigen::Index i = 0; i < k_diagonal.size(); ++i)
+    if (m_diagonal(i) > 0) ratio = std::max(ratio, k_diagonal(i) / m_diagonal(i));
+  if (!(ratio > 0) || !std::isfinite(ratio)) return 1.0;
+  return std::ldexp(1.0, std::ilogb(ratio));
+}
 
 void require_symmetric(const Eigen::SparseMatrix<double>& a, const char* name) {
   if (!is_symmetric(a))
@@ -108,6 +137,7 @@ void SymmetricEigenOptions::validate(Eigen::Index n) const {
   v.require(max_iterations >= 1, "max_iterations", max_iterations, ">= 1");
   v.require(krylov_dimension == 0 || (krylov_dimension > count && krylov_dimension <= n), "krylov_dimension",
             krylov_dimension, "0 (automatic) or count < krylov_dimension <= n = " + std::to_string(n));
+  v.require(min_rcond >= 0 && min_rcond <= 1e-6, "min_rcond", min_rcond, "in [0, 1e-6]");
   v.throw_if_any("SymmetricEigenOptions");
 }
 
@@ -136,7 +166,7 @@ double backward_error(const Eigen::VectorXd& kphi, const Eigen::VectorXd& abs_k_
 /// summary, `backward(phi, lambda)` the backward error converged is tested on. Fills result and
 /// summary except message and total_seconds.
 template <class Op, class Refine, class Residual, class Backward>
-LanczosOutcome shift_invert_lanczos(Op& op, const Eigen::SparseMatrix<double>& M, const SymmetricEigenOptions& options,
+LanczosOutcome shift_invert_lanczos(Op& op, const Eigen::SparseMatrix<double>& M, double scale, const SymmetricEigenOptions& options,
                                     SymmetricEigenResult& result, std::string& failure, Refine refine, Residual residual,
                                     Backward backward) {
   EigenSummary& summary = result.summary;
@@ -144,11 +174,11 @@ LanczosOutcome shift_invert_lanczos(Op& op, const Eigen::SparseMatrix<double>& M
   const Eigen::Index n = M.rows();
   const auto t_factor = Clock::now();
   if (options.check_mass_positive_definite) require_positive_definite(M);
-  MassOperator bop(M);
+  MassOperator bop(M, scale);
   const auto [nev, ncv] = detail::krylov_sizes(options.count, options.krylov_dimension, n);
   std::optional<Spectra::SymGEigsShiftSolver<Op, MassOperator, Spectra::GEigsMode::ShiftInvert>> eigs;
   try {
-    eigs.emplace(op, bop, nev, ncv, options.shift);  // factorises K - sigma M
+    eigs.emplace(op, bop, nev, ncv, options.shift / scale);  // factorises K - sigma M
   } catch (const Error& e) {
     throw Error(std::string("symmetric_eigenpairs: shift = ") + to_display(options.shift) +
                 " is unusable (an eigenvalue, or K - shift M singular; for free structures use a small negative shift): " +
@@ -173,7 +203,7 @@ LanczosOutcome shift_invert_lanczos(Op& op, const Eigen::SparseMatrix<double>& M
   summary.converged = failure.empty() && eigs->info() == Spectra::CompInfo::Successful;
 
   if (outcome.nconv > 0 && failure.empty()) {
-    const Eigen::VectorXd values = eigs->eigenvalues();
+    const Eigen::VectorXd values = scale * eigs->eigenvalues();  // of (K, M)
     const Eigen::MatrixXd vectors = eigs->eigenvectors();
     // The `count` converged pairs nearest the shift (dropping the guard pairs), ascending.
     std::vector<Eigen::Index> order(values.size());
@@ -263,7 +293,9 @@ SymmetricEigenResult symmetric_eigenpairs(const Eigen::SparseMatrix<double>& K, 
   require_symmetric(M, "M");
 
   SymmetricEigenResult result;
-  ShiftInvertOperator op(K, M, options.backend);
+  ShiftInvertOperator op(K, M, options.backend, options.min_rcond);
+  const double scale = lanczos_scale(K.diagonal(), M);
+  op.set_scale(scale);
   std::string failure;
   const auto keep = [](const Eigen::VectorXd&, double lambda) { return lambda; };
   const auto residual = [&](const Eigen::VectorXd& phi, double lambda) {
@@ -274,7 +306,7 @@ SymmetricEigenResult symmetric_eigenpairs(const Eigen::SparseMatrix<double>& K, 
   const auto backward = [&](const Eigen::VectorXd& phi, double lambda) {
     return backward_error(K * phi, abs_k * phi.cwiseAbs(), M, phi, lambda);
   };
-  const LanczosOutcome outcome = shift_invert_lanczos(op, M, options, result, failure, keep, residual, backward);
+  const LanczosOutcome outcome = shift_invert_lanczos(op, M, scale, options, result, failure, keep, residual, backward);
   result.summary.solves = op.stats().solves;
   const std::string backend = op.stats().cholmod_factors > 0                  ? "CHOLMOD"
                               : options.backend == FactorizationBackend::mumps ? "MUMPS"
@@ -330,7 +362,8 @@ SymmetricEigenResult symmetric_eigenpairs_strain_form(const Eigen::SparseMatrix<
   const auto backward = [&](const Eigen::VectorXd& phi, double lambda) {
     return backward_error(B.transpose() * (B * phi), abs_b.transpose() * (abs_b * phi.cwiseAbs()), M, phi, lambda);
   };
-  const LanczosOutcome outcome = shift_invert_lanczos(op, M, options, result, failure, rayleigh, residual, backward);
+  const LanczosOutcome outcome = shift_invert_lanczos(op, M, lanczos_scale(B.cwiseAbs2().transpose() * Eigen::VectorXd::Ones(B.rows()), M),
+                                                     options, result, failure, rayleigh, residual, backward);
   result.summary.factor_seconds += qr_seconds;
   result.summary.solves = op.solves();
   result.summary.message = lanczos_message(result.summary, outcome, options.count, options.tolerance,

@@ -300,6 +300,7 @@ void MechanicalSpectrumOptions::validate(Eigen::Index n) const {
   v.require(max_iterations >= 1, "MechanicalSpectrumOptions.max_iterations", max_iterations, ">= 1");
   v.require(backend != FactorizationBackend::mumps || mumps_available(), "MechanicalSpectrumOptions.backend", "mumps",
             "a backend of this build (configured without MUMPS: SSMKIT_WITH_MUMPS=OFF)");
+  v.require(min_rcond >= 0 && min_rcond <= 1e-6, "MechanicalSpectrumOptions.min_rcond", min_rcond, "in [0, 1e-6]");
   v.throw_if_any("MechanicalSpectrumOptions");
 }
 
@@ -335,6 +336,7 @@ MechanicalSpectrum mechanical_spectrum(const MechanicalSystem& system, const Mec
   eo.tolerance = options.tolerance;
   eo.count = options.count;
   eo.backend = options.backend;
+  eo.min_rcond = options.min_rcond;
   SymmetricEigenResult eig;
   if (options.rayleigh) s.proportional_defect = 0;  // by construction
   while (!quadratic) {
@@ -378,6 +380,7 @@ MechanicalSpectrum mechanical_spectrum(const MechanicalSystem& system, const Mec
     const Quadratic qp{system.K, C, system.M, norm1(system.K), norm1(C), norm1(system.M)};
     ShiftedSolverOptions solver_options;
     solver_options.backend = options.backend;
+    solver_options.min_rcond = options.min_rcond;
     ShiftedSolver solver(system.K, C, system.M, solver_options);
     const cd shift = options.shift;
     int count = options.count;

@@ -106,6 +106,37 @@ TEST(SymmetricEigenpairs, SquareLaplacianResolvesDoubleEigenvalues) {
   expect_m_orthonormal(r.vectors, M);  // the two vectors of each double eigenvalue are independent
 }
 
+// The units of a model set the eigenvalues' scale (a MEMS part in SI has lambda = w^2 ~ 1e13, a
+// slow structure in kg, mm, ms ~ 1e-6): the same pencil scaled by 1e-20 .. 1e20 gives the same
+// eigenvalues, scaled, to the Lanczos tolerance, and none is missed (double eigenvalues included).
+TEST(SymmetricEigenpairs, TheEigenvaluesScaleDoesNotMatter) {
+  const int n = 30;
+  const auto K = ssmkit::test::laplacian_2d(n);
+  Eigen::SparseMatrix<double> M(n * n, n * n);
+  M.setIdentity();
+  std::vector<double> exact;
+  for (int p = 1; p <= 4; ++p)
+    for (int q = 1; q <= 4; ++q) exact.push_back(ssmkit::test::laplacian_2d_eigenvalue(n, p, q));
+  std::sort(exact.begin(), exact.end());
+  for (const double scale : {1e-20, 1e-8, 1.0, 1e8, 1e13, 1e20}) {
+    SymmetricEigenOptions options;
+    options.count = 6;
+    options.shift = 0.0;
+    const Eigen::SparseMatrix<double> Ks = scale * K;
+    const auto r = symmetric_eigenpairs(Ks, M, options);
+    ASSERT_TRUE(r.summary.converged) << "scale " << scale << ": " << r.summary.message;
+    for (int k = 0; k < 6; ++k)
+      EXPECT_NEAR(r.eigenvalues(k), scale * exact[k], kEigenvalueTolerance * scale * exact[k]) << "scale " << scale << ", " << k;
+    expect_m_orthonormal(r.vectors, M);
+    // An interior shift scales with them.
+    options.count = 3;
+    options.shift = scale * (0.6 * exact[3] + 0.4 * exact[4]);  // nearest: exact[3], then the double exact[4] = exact[5]
+    const auto interior = symmetric_eigenpairs(Ks, M, options);
+    ASSERT_TRUE(interior.summary.converged) << "scale " << scale << ": " << interior.summary.message;
+    EXPECT_NEAR(interior.eigenvalues(0), scale * exact[3], kEigenvalueTolerance * scale * exact[3]) << "scale " << scale;
+  }
+}
+
 TEST(SymmetricEigenpairs, InteriorShiftAgreesWithDenseGeneralizedSolver) {
   // A 2-D Kronecker pair with consistent mass; the shift sits inside the spectrum, so K - sigma M
   // is indefinite and the operator falls back from CHOLMOD to UMFPACK.
@@ -157,6 +188,34 @@ TEST(SymmetricEigenpairs, NonConvergenceIsReportedNotThrown) {
   EXPECT_LT(r.summary.converged_count, 8);
   EXPECT_EQ(r.eigenvalues.size(), r.summary.converged_count);
   EXPECT_THAT(r.summary.message, HasSubstr("not converged"));
+}
+
+// A pencil whose fastest eigenvalues are 1e16 times its slowest (the stiff modes of a slender solid
+// give its K such a spread): K's factor has rcond ~1e-16, below the default min_rcond (1e-14), so
+// shift 0 is refused; min_rcond = 0 lets the same factor serve, and the slow eigenvalues are then
+// exact to the Lanczos tolerance (K, M diagonal: closed form; the stiff ones only shrink the
+// shift-inverted operator's spectrum towards 0, far from the wanted 1/lambda).
+TEST(SymmetricEigenpairs, MinRcondDecidesWhetherAnIllConditionedShiftServes) {
+  const int n = 40;
+  Eigen::SparseMatrix<double> K(n, n), M(n, n);
+  for (int i = 0; i < n; ++i) {
+    K.insert(i, i) = i < n - 5 ? 1.0 + i : 1e16;
+    M.insert(i, i) = 1.0;
+  }
+  SymmetricEigenOptions options;
+  options.count = 3;
+  try {
+    symmetric_eigenpairs(K, M, options);
+    FAIL() << "expected the default min_rcond to refuse shift 0";
+  } catch (const ssmkit::Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("min_rcond"));
+  }
+  options.min_rcond = 0;
+  const auto r = symmetric_eigenpairs(K, M, options);
+  ASSERT_TRUE(r.summary.converged) << r.summary.message;
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(r.eigenvalues(k), 1.0 + k, kEigenvalueTolerance * (1.0 + k)) << k;
+  options.min_rcond = 2e-6;  // outside [0, 1e-6]
+  EXPECT_THROW(symmetric_eigenpairs(K, M, options), ssmkit::Error);
 }
 
 TEST(SymmetricEigenpairs, BadInputIsAnError) {

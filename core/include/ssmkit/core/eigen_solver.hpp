@@ -49,6 +49,11 @@ struct SymmetricEigenOptions {
   int max_iterations = 1000;   ///< Lanczos restarts, >= 1
   int krylov_dimension = 0;    ///< ncv; 0: automatic (max(2 count + 1, count + 20), at most n); else count < ncv <= n
   FactorizationBackend backend = FactorizationBackend::automatic;  ///< for K - sigma M
+  /// In [0, 1e-6]: ShiftedSolverOptions.min_rcond of the K - sigma M factorisation (below it the
+  /// shift is refused as numerically singular; 0 disables the test). MUMPS's rcond is a condition
+  /// estimate, far below UMFPACK's or CHOLMOD's pivot ratio of the same matrix: a slender solid
+  /// can need a smaller value there.
+  double min_rcond = 1e-14;
   bool check_mass_positive_definite = true;  ///< factorise M with CHOLMOD to prove it SPD (diagonal M: checked directly)
   void validate(Eigen::Index n) const;
 };

@@ -66,6 +66,9 @@ struct MechanicalSpectrumOptions {
   /// solver.backend (mumps: on every MPI rank of a served mpirun). The strain form's path
   /// factorises B^T B by its own QR and ignores it.
   FactorizationBackend backend = FactorizationBackend::automatic;
+  /// In [0, 1e-6]: the min_rcond of those factorisations (SymmetricEigenOptions.min_rcond,
+  /// ShiftedSolverOptions.min_rcond), as the SSM's solver.min_rcond is of its shifts.
+  double min_rcond = 1e-14;
   void validate(Eigen::Index n) const;
 };
 
