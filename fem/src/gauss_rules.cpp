@@ -6,6 +6,9 @@
 //   off_k  = sqrt(4 k (k + a)(k + b)(k + a + b) / ((2k + a + b)^2 (2k + a + b + 1)(2k + a + b - 1))).
 #include "gauss_rules.hpp"
 
+#include <array>
+#include <utility>
+
 #include <ssmkit/core/error.hpp>
 
 #include <Eigen/Eigenvalues>
@@ -64,6 +67,31 @@ QuadratureRule tetrahedron_rule(int n) {
         rule.points.emplace_back(u, v * (1 - u), s * (1 - u) * (1 - v));
         rule.weights.push_back(wu[i] / 8 * wv[j] / 4 * ww[k] / 2);
       }
+  return rule;
+}
+
+QuadratureRule tetrahedron_rule_degree5() {
+  // Barycentric orbits (L0, L1, L2, L3) with the reference point (L1, L2, L3); weights sum to 1/6.
+  constexpr double a1 = 0.09273525031089122640, w1 = 0.01224884051939365826;
+  constexpr double a2 = 0.31088591926330060980, w2 = 0.01878132095300264180;
+  constexpr double b = 0.04550370412564964949, w3 = 0.007091003462846911073;
+  QuadratureRule rule;
+  const auto add = [&](const std::array<double, 4>& L, double w) {
+    rule.points.emplace_back(L[1], L[2], L[3]);
+    rule.weights.push_back(w);
+  };
+  for (const auto& [a, w] : {std::pair{a1, w1}, std::pair{a2, w2}})
+    for (int k = 0; k < 4; ++k) {
+      std::array<double, 4> L{a, a, a, a};
+      L[static_cast<std::size_t>(k)] = 1 - 3 * a;
+      add(L, w);
+    }
+  for (int i = 0; i < 4; ++i)
+    for (int j = i + 1; j < 4; ++j) {
+      std::array<double, 4> L{b, b, b, b};
+      L[static_cast<std::size_t>(i)] = L[static_cast<std::size_t>(j)] = 0.5 - b;
+      add(L, w3);
+    }
   return rule;
 }
 

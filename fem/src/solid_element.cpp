@@ -209,7 +209,11 @@ SolidRule solid_rule(SolidKind kind, bool force, int points_per_direction) {
       case SolidKind::tet10: n = 3; break;
     }
   }
-  const detail::QuadratureRule q = tet ? detail::tetrahedron_rule(n) : detail::hexahedron_rule(n);
+  // tet10 by default: the symmetric 14-point rule, exact for the same degree 5 as the 27-point
+  // conical one (mass degree 4, cubic force degree 4 on affine elements) at half the points.
+  const detail::QuadratureRule q = kind == SolidKind::tet10 && points_per_direction == 0 ? detail::tetrahedron_rule_degree5()
+                                   : tet                                                 ? detail::tetrahedron_rule(n)
+                                                                                         : detail::hexahedron_rule(n);
   SolidRule rule;
   rule.points = static_cast<int>(q.points.size());
   rule.weights = q.weights;

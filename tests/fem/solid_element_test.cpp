@@ -55,6 +55,43 @@ TEST(SolidQuadrature, RulesAreExactForTheirDegree) {
   }
 }
 
+// The 14-point rule of tet10: every monomial of total degree <= 5 exactly (weights > 0, points
+// inside), as tetrahedron_rule(3) does with 27.
+TEST(SolidQuadrature, FourteenPointTetrahedronRuleIsExactForDegreeFive) {
+  const auto rule = detail::tetrahedron_rule_degree5();
+  ASSERT_EQ(rule.points.size(), 14u);
+  for (std::size_t p = 0; p < rule.points.size(); ++p) {
+    EXPECT_GT(rule.weights[p], 0);
+    EXPECT_GT(rule.points[p].minCoeff(), 0);
+    EXPECT_LT(rule.points[p].sum(), 1);
+  }
+  for (int a = 0; a <= 5; ++a)
+    for (int b = 0; a + b <= 5; ++b)
+      for (int c = 0; a + b + c <= 5; ++c) {
+        double sum = 0;
+        for (std::size_t p = 0; p < rule.points.size(); ++p)
+          sum += rule.weights[p] * std::pow(rule.points[p](0), a) * std::pow(rule.points[p](1), b) * std::pow(rule.points[p](2), c);
+        EXPECT_NEAR(sum, factorial(a) * factorial(b) * factorial(c) / factorial(a + b + c + 3), 1e-16) << a << b << c;
+      }
+}
+
+// On an affine tet10 (straight edges, midside nodes at the midpoints) every integrand of M and K is
+// a polynomial of degree <= 4: the 14-point rule and the 27-point conical rule give the same
+// matrices to rounding.
+TEST(SolidQuadrature, FourteenAndTwentySevenPointRulesGiveTheSameTet10Matrices) {
+  Eigen::MatrixXd x = solid_reference_nodes(SolidKind::tet10);
+  Eigen::Matrix3d A;
+  A << 2.0, 0.3, -0.2, 0.1, 1.5, 0.4, -0.3, 0.2, 0.8;
+  x = (x * A.transpose()).rowwise() + Eigen::RowVector3d(0.5, -1.0, 2.0);
+  const Material m;
+  const SolidRule r14 = solid_rule(SolidKind::tet10, false), r27 = solid_rule(SolidKind::tet10, false, 3);
+  ASSERT_EQ(r14.points, 14);
+  ASSERT_EQ(r27.points, 27);
+  const SolidElement e14(SolidKind::tet10, x, m, r14, r14), e27(SolidKind::tet10, x, m, r27, r27);
+  EXPECT_LT((e14.mass() - e27.mass()).norm(), 1e-13 * e27.mass().norm());
+  EXPECT_LT((e14.stiffness() - e27.stiffness()).norm(), 1e-13 * e27.stiffness().norm());
+}
+
 class SolidShape : public ::testing::TestWithParam<SolidKind> {};
 
 // N_a(x_b) = delta_ab; sum N = 1 and sum N x_a = x (linear completeness); dN against central

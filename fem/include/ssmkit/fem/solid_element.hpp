@@ -14,9 +14,10 @@
 // Quadrature (gauss_rules.hpp): for an element whose geometry is affine (straight edges,
 // parallelepipeds / flat tetrahedra) the rules are exact. The linear rule (M and K: integrands
 // N N and grad N grad N) has 2 points a direction on hex8, 3 on hex20/hex27, and a conical
-// rule of degree 3 (tet4) or 5 (tet10). The force rule integrates the cubic internal force
+// rule of degree 3 (tet4), or the symmetric 14-point rule of degree 5 (tet10; the conical rule of
+// that degree has 27 points). The force rule integrates the cubic internal force
 // (grad u)^3 grad N exactly: 3 points a direction on hex8, 5 on hex20/hex27 (integrand of degree
-// 8 in each variable), 1 point on tet4 (constant), degree 5 on tet10 (integrand of degree 4).
+// 8 in each variable), 1 point on tet4 (constant), the 14-point rule on tet10 (integrand of degree 4).
 // Non-affine elements (curved, or not parallelepipeds) take the force rule for M and K as well,
 // so that K is the linear part of the internal force at the same points; their integrands are
 // rational and every rule approximates them.
@@ -61,7 +62,7 @@ struct SolidRule {
 
 /// `points_per_direction` 0: the rule the file header names (linear: force = false; force rule:
 /// force = true); else that many Gauss points a direction (hexahedra, 1..10) or a conical rule
-/// of degree 2 n - 1 (tetrahedra).
+/// of degree 2 n - 1 (tetrahedra; n^3 points).
 SolidRule solid_rule(SolidKind kind, bool force, int points_per_direction = 0);
 
 class SolidElement {
