@@ -253,19 +253,26 @@ py::array_t<double> numpy_copy(const Eigen::Ref<const Eigen::VectorXd>& x) {
   return a;
 }
 
+/// A Python callable's result as a C-contiguous array of n floats (numpy converts what it can);
+/// anything else is an ssmkit::Error at `where`.
+py::array_t<double, py::array::c_style | py::array::forcecast> vector_result(const py::object& r, Eigen::Index n,
+                                                                              const std::string& where) {
+  auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(r);
+  if (!a || a.ndim() != 1 || a.shape(0) != n) {
+    PyErr_Clear();  // ensure() leaves the failed conversion's error set
+    throw Error(where, a ? "an array of shape " + py::str(a.attr("shape")).cast<std::string>() : "a value that is not an array",
+                "an array of N = " + std::to_string(n) + " floats");
+  }
+  return a;
+}
+
 /// The Python force f(x) as a ForceFunction: called under the GIL, its value checked for shape
 /// (BlackBoxForce checks the values: finite, the call numbered, the DOF named).
 ForceFunction python_force(const py::object& force, Eigen::Index n) {
   const std::shared_ptr<py::function> fn = held_callable(force);
   return [fn, n](const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> out) {
     const py::gil_scoped_acquire acquire;
-    const py::object r = call_python(*fn, numpy_copy(x));
-    const auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(r);
-    if (!a || a.ndim() != 1 || a.shape(0) != n) {
-      PyErr_Clear();  // ensure() leaves the failed conversion's error set
-      throw Error("System.force(x)", a ? "an array of shape " + py::str(a.attr("shape")).cast<std::string>() : "a value that is not an array",
-                  "an array of N = " + std::to_string(n) + " floats");
-    }
+    const auto a = vector_result(call_python(*fn, numpy_copy(x)), n, "System.force(x)");
     std::copy(a.data(), a.data() + n, out.data());
   };
 }
@@ -423,12 +430,7 @@ py::dict integrate_full_model(const MechanicalSystem& system, const Eigen::Vecto
       } catch (const py::error_already_set& e) {
         throw Error(where + " failed: " + e.what());
       }
-      const auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(r);
-      if (!a || a.ndim() != 1 || a.shape(0) != n) {
-        PyErr_Clear();
-        throw Error(where, a ? "an array of shape " + py::str(a.attr("shape")).cast<std::string>() : "a value that is not an array",
-                    "an array of N = " + std::to_string(n) + " floats");
-      }
+      const auto a = vector_result(r, n, where);
       for (Eigen::Index k = 0; k < n; ++k)
         if (!std::isfinite(a.data()[k])) throw Error(where, "g at DOF " + std::to_string(k) + " = " + to_display(a.data()[k]), "finite values");
       std::copy(a.data(), a.data() + n, out.data());
@@ -458,6 +460,15 @@ py::dict integrate_full_model(const MechanicalSystem& system, const Eigen::Vecto
   d["steps"] = held->summary.steps;
   d["reached_time"] = held->summary.reached_time;
   return d;
+}
+
+/// The nonlinear force of `system` for a call at x: `where` names the call ("Model.force"), `kind`
+/// the object ("model") in the errors for a linear one and for x of the wrong size.
+const NonlinearForce& force_at(const MechanicalSystem& system, const Eigen::VectorXd& x, const std::string& where,
+                               const std::string& kind) {
+  require(system.force != nullptr, where, "a linear " + kind, "a " + kind + " with a nonlinear force");
+  require(x.size() == system.dof(), where + ": x", x.size(), "N = " + std::to_string(system.dof()));
+  return *system.force;
 }
 
 /// A sparse matrix as (data, indices, indptr, shape): scipy.sparse.csc_matrix's constructor.
@@ -540,14 +551,10 @@ PYBIND11_MODULE(_ssmkit, m) {
         return box ? box->calls() : 0L;
       }, "Evaluations of the Python force so far (0 for a built force).")
       .def("force", [](const MechanicalSystem& s, const Eigen::VectorXd& x) {
-        require(s.force != nullptr, "System.force", "a linear system", "a system with a nonlinear force");
-        require(x.size() == s.dof(), "System.force: x", x.size(), "N = " + std::to_string(s.dof()));
-        return (*s.force)(x);
+        return force_at(s, x, "System.force", "system")(x);
       }, py::arg("x"))
       .def("tangent", [](const MechanicalSystem& s, const Eigen::VectorXd& x) {
-        require(s.force != nullptr, "System.tangent", "a linear system", "a system with a nonlinear force");
-        require(x.size() == s.dof(), "System.tangent: x", x.size(), "N = " + std::to_string(s.dof()));
-        return s.force->tangent(x);
+        return force_at(s, x, "System.tangent", "system").tangent(x);
       }, py::arg("x"), "df/dx at x (scipy.sparse): the given tangent, else central differences over K's pattern.");
 
   m.def("_integrate_system", [](const std::shared_ptr<MechanicalSystem>& s, const Eigen::VectorXd& x0, const Eigen::VectorXd& v0,
@@ -610,14 +617,10 @@ PYBIND11_MODULE(_ssmkit, m) {
       .def_property_readonly("load_names", [](const Model& self) { return self.system().actuator_names; })
       .def_property_readonly("output_names", [](const Model& self) { return self.system().output_names; })
       .def("force", [](const Model& self, const Eigen::VectorXd& x) {
-        require(self.system().force != nullptr, "Model.force", "a linear model", "a model with a nonlinear force");
-        require(x.size() == self.system().dof(), "Model.force: x", x.size(), "N = " + std::to_string(self.system().dof()));
-        return (*self.system().force)(x);
+        return force_at(self.system(), x, "Model.force", "model")(x);
       }, py::arg("x"), "The nonlinear internal force f(x) (numpy array of N).")
       .def("tangent", [](const Model& self, const Eigen::VectorXd& x) {
-        require(self.system().force != nullptr, "Model.tangent", "a linear model", "a model with a nonlinear force");
-        require(x.size() == self.system().dof(), "Model.tangent: x", x.size(), "N = " + std::to_string(self.system().dof()));
-        return self.system().force->tangent(x);
+        return force_at(self.system(), x, "Model.tangent", "model").tangent(x);
       }, py::arg("x"), "df/dx at x of the nonlinear force (scipy.sparse.csc_matrix N x N).")
       .def("modes", [](const Model& self, int count) { return modes_of(self.system(), count, "Model.modes"); }, py::arg("count") = 10,
            "The slowest modes: frequencies, damping ratios, eigenvalues, shapes (views of the spectrum).");

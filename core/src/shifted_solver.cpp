@@ -12,6 +12,7 @@
 #include <time.h>
 
 #include <algorithm>
+#include <array>
 #include <condition_variable>
 #include <fstream>
 #include <list>
@@ -39,6 +40,22 @@ bool fits(double estimate_mb, double limit_mb) { return !(estimate_mb > limit_mb
 std::string shift_text(std::complex<double> s) {
   if (s.imag() == 0) return to_display(s.real());
   return to_display(s.real()) + (s.imag() < 0 ? " - " : " + ") + to_display(std::abs(s.imag())) + "i";
+}
+
+/// The work fields of the records: the counts and seconds that add up over siblings and subtract
+/// between snapshots (cached_mb and the extremes are not work).
+constexpr std::array kWorkCounts = {
+    &ShiftedSolverStats::factorizations, &ShiftedSolverStats::cache_hits, &ShiftedSolverStats::conjugate_hits,
+    &ShiftedSolverStats::evictions, &ShiftedSolverStats::solves, &ShiftedSolverStats::rhs_columns,
+    &ShiftedSolverStats::cholmod_factors, &ShiftedSolverStats::cholmod_fallbacks, &ShiftedSolverStats::refined_columns,
+    &ShiftedSolverStats::refinement_steps, &ShiftedSolverStats::auto_probes};
+constexpr std::array kWorkSeconds = {&ShiftedSolverStats::factor_seconds, &ShiftedSolverStats::solve_seconds};
+
+/// Applies op(a.field, b.field) to every work field.
+template <class Op>
+void for_each_work_field(ShiftedSolverStats& a, const ShiftedSolverStats& b, Op op) {
+  for (const auto field : kWorkCounts) op(a.*field, b.*field);
+  for (const auto field : kWorkSeconds) op(a.*field, b.*field);
 }
 
 }  // namespace
@@ -717,42 +734,18 @@ Eigen::Index ShiftedSolver::size() const { return impl_->n; }
 const ShiftedSolverStats& ShiftedSolver::stats() const { return impl_->stats; }
 
 ShiftedSolverStats& ShiftedSolverStats::operator+=(const ShiftedSolverStats& o) {
-  factorizations += o.factorizations;
-  cache_hits += o.cache_hits;
-  conjugate_hits += o.conjugate_hits;
-  evictions += o.evictions;
-  solves += o.solves;
-  rhs_columns += o.rhs_columns;
-  factor_seconds += o.factor_seconds;
-  solve_seconds += o.solve_seconds;
+  for_each_work_field(*this, o, [](auto& mine, const auto& theirs) { mine += theirs; });
   cached_mb += o.cached_mb;
-  cholmod_factors += o.cholmod_factors;
-  cholmod_fallbacks += o.cholmod_fallbacks;
   worst_backward_error = std::max(worst_backward_error, o.worst_backward_error);
   smallest_rcond = std::min(smallest_rcond, o.smallest_rcond);
-  refined_columns += o.refined_columns;
-  refinement_steps += o.refinement_steps;
   largest_factor_mb = std::max(largest_factor_mb, o.largest_factor_mb);
   largest_factorization_peak_mb = std::max(largest_factorization_peak_mb, o.largest_factorization_peak_mb);
-  auto_probes += o.auto_probes;
   return *this;
 }
 
 ShiftedSolverStats ShiftedSolverStats::since(const ShiftedSolverStats& before) const {
   ShiftedSolverStats d = *this;
-  d.factorizations -= before.factorizations;
-  d.cache_hits -= before.cache_hits;
-  d.conjugate_hits -= before.conjugate_hits;
-  d.evictions -= before.evictions;
-  d.solves -= before.solves;
-  d.rhs_columns -= before.rhs_columns;
-  d.factor_seconds -= before.factor_seconds;
-  d.solve_seconds -= before.solve_seconds;
-  d.cholmod_factors -= before.cholmod_factors;
-  d.cholmod_fallbacks -= before.cholmod_fallbacks;
-  d.refined_columns -= before.refined_columns;
-  d.refinement_steps -= before.refinement_steps;
-  d.auto_probes -= before.auto_probes;
+  for_each_work_field(d, before, [](auto& now, const auto& then) { now -= then; });
   return d;
 }
 
