@@ -3,6 +3,7 @@
 #pragma once
 
 #include <Eigen/SparseCore>
+#include <unsupported/Eigen/KroneckerProduct>
 
 #include <ssmkit/core/process_usage.hpp>
 #include <ssmkit/fem/model.hpp>
@@ -90,6 +91,24 @@ inline Eigen::SparseMatrix<double> tridiagonal(int n, double diagonal, double of
   Eigen::SparseMatrix<double> a(n, n);
   a.setFromTriplets(t.begin(), t.end());
   return a;
+}
+
+/// Stiffness and consistent mass of the Laplacian on the unit square, bilinear (Q1) elements on
+/// an n x n grid of interior nodes (Dirichlet boundary): K = K1 (x) M1 + M1 (x) K1, M = M1 (x) M1
+/// from the 1-D linear-element matrices, both compressed.
+struct Q1Laplacian {
+  Eigen::SparseMatrix<double> K, M;
+};
+
+inline Q1Laplacian q1_laplacian(int n) {
+  const double h = 1.0 / (n + 1);
+  const Eigen::SparseMatrix<double> k1 = tridiagonal(n, 2 / h, -1 / h), m1 = tridiagonal(n, 4 * h / 6, h / 6);
+  Q1Laplacian q;
+  q.K = Eigen::kroneckerProduct(k1, m1).eval() + Eigen::kroneckerProduct(m1, k1).eval();
+  q.M = Eigen::kroneckerProduct(m1, m1).eval();
+  q.K.makeCompressed();
+  q.M.makeCompressed();
+  return q;
 }
 
 }  // namespace ssmkit::bench

@@ -11,7 +11,6 @@
 #include <ssmkit/core/timing.hpp>
 
 #include <nlohmann/json.hpp>
-#include <unsupported/Eigen/KroneckerProduct>
 
 #include <sys/resource.h>
 
@@ -29,8 +28,6 @@ namespace {
 
 using ssmkit::Clock;
 using ssmkit::seconds_since;
-
-using ssmkit::bench::tridiagonal;
 
 /// Process CPU time (user + system, all threads): wall times on the shared machine include waiting.
 const auto cpu_seconds = ssmkit::process_cpu_seconds;
@@ -54,11 +51,7 @@ int main(int argc, char** argv) {
     }
   }
   const double h = 1.0 / (n + 1);
-  const Eigen::SparseMatrix<double> K1 = tridiagonal(n, 2 / h, -1 / h), M1 = tridiagonal(n, 4 * h / 6, h / 6);
-  Eigen::SparseMatrix<double> K = Eigen::kroneckerProduct(K1, M1).eval() + Eigen::kroneckerProduct(M1, K1).eval();
-  Eigen::SparseMatrix<double> M = Eigen::kroneckerProduct(M1, M1).eval();
-  K.makeCompressed();
-  M.makeCompressed();
+  const auto [K, M] = ssmkit::bench::q1_laplacian(n);
   nlohmann::json out;
   out["problem"] = {{"grid", n}, {"dof", K.rows()}, {"nnz_K", K.nonZeros()}, {"element", "Q1 stiffness + consistent mass"}};
 

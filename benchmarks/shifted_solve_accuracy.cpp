@@ -13,7 +13,6 @@
 #include <ssmkit/core/timing.hpp>
 
 #include <nlohmann/json.hpp>
-#include <unsupported/Eigen/KroneckerProduct>
 
 #include <algorithm>
 #include <complex>
@@ -30,8 +29,6 @@ namespace {
 using ssmkit::Clock;
 using cd = std::complex<double>;
 using ssmkit::seconds_since;
-
-using ssmkit::bench::tridiagonal;
 
 template <class Scalar>
 nlohmann::json measure(const std::string& name, const Eigen::SparseMatrix<Scalar>& a, ssmkit::FactorizationBackend backend,
@@ -92,12 +89,7 @@ int main(int argc, char** argv) {
     if (!std::strcmp(argv[i], "--n")) n = std::stoi(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--repeats")) repeats = std::stoi(argv[i + 1]);
   }
-  const double h = 1.0 / (n + 1);
-  const Eigen::SparseMatrix<double> k1 = tridiagonal(n, 2 / h, -1 / h), m1 = tridiagonal(n, 4 * h / 6, h / 6);
-  Eigen::SparseMatrix<double> K = Eigen::kroneckerProduct(k1, m1).eval() + Eigen::kroneckerProduct(m1, k1).eval();
-  Eigen::SparseMatrix<double> M = Eigen::kroneckerProduct(m1, m1).eval();
-  K.makeCompressed();
-  M.makeCompressed();
+  const auto [K, M] = ssmkit::bench::q1_laplacian(n);
   const Eigen::SparseMatrix<double> C = 1e-3 * K;
   const double lambda1 = 2 * 9.8696;  // ~ 2 pi^2, the lowest eigenvalue
   nlohmann::json report = {{"benchmark", "shifted_solve_accuracy"}, {"grid", n}};

@@ -181,13 +181,9 @@ int main(int argc, char** argv) {
       ssm::TaylorFourierFamily family;
       family.outputs = 2;
       const auto law = ssm::PeriodicFeedbackLaw::taylor_fourier(std::abs(ssm.master_eigenvalues()(0).imag()), family);
-      ssm::MechanicalControlPorts ports;
-      ports.inputs = Eigen::MatrixXd::Zero(n, 1);
-      ports.inputs(dof, 0) = 1.0;
-      ports.Hx.resize(2, n);
-      ports.Hx.insert(0, dof) = 1.0;
-      ports.Hv.resize(2, n);
-      ports.Hv.insert(1, dof) = 1.0;
+      // The collocated ports without the observed output: the benchmark times the law's part only.
+      ssm::MechanicalControlPorts ports = ssm::MechanicalControlPorts::collocated(n, dof);
+      ports.Ox = Eigen::SparseMatrix<double>();
       ssm::ParametricPartOptions po;
       po.order = control_order;
       po.progress = mo.progress;
