@@ -74,6 +74,15 @@ def read_csv(path, columns):
     return out
 
 
+def finish_amplitude_axes(ax, xlabel, title, fontsize=7):
+    """An amplitude plot's labels, title, light grid and legend."""
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel("amplitude")
+    ax.set_title(title)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=fontsize, loc="best")
+
+
 def save_atomically(fig, path):
     folder = os.path.dirname(os.path.abspath(path))
     fd, tmp = tempfile.mkstemp(dir=folder, prefix="." + os.path.basename(path) + ".", suffix=".tmp")
@@ -141,11 +150,7 @@ def frc_figure(frc, bb, val, path):
     if val is not None:
         ok = [(w, a) for w, a in zip(val["omega_rad_s"], val["amplitude_full"]) if math.isfinite(a)]
         ax.plot([p[0] for p in ok], [p[1] for p in ok], "ko", ms=5, mfc="none", mew=1.3, label="full model")
-    ax.set_xlabel(r"forcing frequency $\Omega$ [rad/s]")
-    ax.set_ylabel("amplitude")
-    ax.set_title("Forced response")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8, loc="best")
+    finish_amplitude_axes(ax, r"forcing frequency $\Omega$ [rad/s]", "Forced response", fontsize=8)
     fig.tight_layout()
     save_atomically(fig, path)
 
@@ -191,6 +196,19 @@ def by_branch(data, xs, ys, extra=None):
     return branches
 
 
+def plot_branches_by_stability(ax, data, xs, ys):
+    """Each branch of (data[xs], data[ys]) in its own colour, solid where stable and dashed where not;
+    "stable" and "unstable" labelled once each."""
+    labelled = set()
+    branches = by_branch(data, xs, ys, "stable")
+    for b in sorted(branches):
+        x, y, stable = branches[b]
+        for st, u, v in runs_by_stability(x, y, stable):
+            label = ("stable" if st else "unstable") if st not in labelled else None
+            labelled.add(st)
+            ax.plot(u, v, "-" if st else "--", color="C%d" % (b % 10), lw=1.6 if st else 1.2, label=label)
+
+
 def multimode_backbone_figure(bb, outputs, names, path):
     n = len(outputs)
     fig, axes = plt.subplots(1, n, figsize=(4.2 * n, 4), squeeze=False)
@@ -198,11 +216,7 @@ def multimode_backbone_figure(bb, outputs, names, path):
         for k, b in enumerate(sorted(by_branch(bb, "frequency_rad_s", col))):
             w, a, _ = by_branch(bb, "frequency_rad_s", col)[b]
             ax.plot(w, a, color="C%d" % (k % 10), lw=1.6, label=names.get(b) or "branch %d" % b)
-        ax.set_xlabel(r"frequency $\Omega$ [rad/s]")
-        ax.set_ylabel("amplitude")
-        ax.set_title("Backbones: " + col)
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=7, loc="best")
+        finish_amplitude_axes(ax, r"frequency $\Omega$ [rad/s]", "Backbones: " + col)
     fig.tight_layout()
     save_atomically(fig, path)
 
@@ -212,14 +226,7 @@ def multimode_frc_figure(frc, outputs, bif, val, path):
     fig, axes = plt.subplots(1, n, figsize=(4.6 * n, 4.4), squeeze=False)
     marker = {0: ("s", "fold"), 1: ("*", "Hopf"), 2: ("D", "branch point")}
     for p, (ax, col) in enumerate(zip(axes[0], outputs)):
-        labelled = set()
-        branches = by_branch(frc, "omega_rad_s", col, "stable")
-        for b in sorted(branches):
-            omega, amp, stable = branches[b]
-            for st, w, a in runs_by_stability(omega, amp, stable):
-                label = ("stable" if st else "unstable") if st not in labelled else None
-                labelled.add(st)
-                ax.plot(w, a, "-" if st else "--", color="C%d" % (b % 10), lw=1.6 if st else 1.2, label=label)
+        plot_branches_by_stability(ax, frc, "omega_rad_s", col)
         if p == 0 and bif is not None and bif["order"]:
             top = max(bif["order"])
             shown = set()
@@ -232,11 +239,7 @@ def multimode_frc_figure(frc, outputs, bif, val, path):
         if p == 0 and val is not None:
             ok = [(w, a) for w, a in zip(val["omega_rad_s"], val["amplitude_full"]) if math.isfinite(a)]
             ax.plot([q[0] for q in ok], [q[1] for q in ok], "ko", ms=5, label="full model")
-        ax.set_xlabel(r"forcing frequency $\Omega$ [rad/s]")
-        ax.set_ylabel("amplitude")
-        ax.set_title("Forced response: " + col)
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=7, loc="best")
+        finish_amplitude_axes(ax, r"forcing frequency $\Omega$ [rad/s]", "Forced response: " + col)
     fig.tight_layout()
     save_atomically(fig, path)
 
@@ -277,19 +280,9 @@ def amplitude_curve_figures(out):
         keep = [i for i, o in enumerate(data["order"]) if o == top]
         data = {k: [v[i] for i in keep] for k, v in data.items()}
         fig, ax = plt.subplots(figsize=(5.2, 4.2))
-        labelled = set()
-        branches = by_branch(data, "eps", "amplitude", "stable")
-        for b in sorted(branches):
-            eps, amp, stable = branches[b]
-            for st, e, a in runs_by_stability(eps, amp, stable):
-                label = ("stable" if st else "unstable") if st not in labelled else None
-                labelled.add(st)
-                ax.plot(e, a, "-" if st else "--", color="C%d" % (b % 10), lw=1.6 if st else 1.2, label=label)
-        ax.set_xlabel(r"forcing amplitude $\varepsilon$")
-        ax.set_ylabel("amplitude")
-        ax.set_title(r"Response at $\Omega$ = %.6g rad/s (order %d)" % (data["omega_rad_s"][0], int(top)))
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=7, loc="best")
+        plot_branches_by_stability(ax, data, "eps", "amplitude")
+        title = r"Response at $\Omega$ = %.6g rad/s (order %d)" % (data["omega_rad_s"][0], int(top))
+        finish_amplitude_axes(ax, r"forcing amplitude $\varepsilon$", title)
         fig.tight_layout()
         png = os.path.join(out, name[:-4] + ".png")
         save_atomically(fig, png)
