@@ -125,6 +125,15 @@ Trajectory run_with(StandInNewton& newton) {
   return ssmkit::detail::run_cvode(problem, VectorXd::Ones(1), linspace(0, 1, 3), OdeOptions{});
 }
 
+/// A run with a faulty stand-in that must end unsuccessfully, its message containing `message`;
+/// returned for the fault's own checks.
+Trajectory failed_run(StandInNewton& newton, const std::string& message) {
+  Trajectory tr = run_with(newton);
+  EXPECT_FALSE(tr.summary.success);
+  EXPECT_THAT(tr.summary.message, HasSubstr(message));
+  return tr;
+}
+
 TEST(OdeFailure, TheStandInNewtonSolverIntegratesCorrectlyWhenNothingFails) {
   // The control case: the same driver and stand-in without a fault reach exp(-1).
   StandInNewton newton(StandInNewton::Fault::none);
@@ -136,9 +145,7 @@ TEST(OdeFailure, TheStandInNewtonSolverIntegratesCorrectlyWhenNothingFails) {
 
 TEST(OdeFailure, SingularNewtonMatrixAtEveryStepSize) {
   StandInNewton newton(StandInNewton::Fault::singular);
-  const Trajectory tr = run_with(newton);
-  EXPECT_FALSE(tr.summary.success);
-  EXPECT_THAT(tr.summary.message, HasSubstr("Newton matrix factorisation failed"));
+  const Trajectory tr = failed_run(newton, "Newton matrix factorisation failed");
   EXPECT_THAT(tr.summary.message, HasSubstr("singular"));
   EXPECT_GT(newton.factorizations(), 1);  // recoverable: CVODE retried with smaller steps
   EXPECT_EQ(tr.times.size(), 1);
@@ -146,24 +153,18 @@ TEST(OdeFailure, SingularNewtonMatrixAtEveryStepSize) {
 
 TEST(OdeFailure, LinearSolverReturningNonFiniteValues) {
   StandInNewton newton(StandInNewton::Fault::nan_solution);
-  const Trajectory tr = run_with(newton);
-  EXPECT_FALSE(tr.summary.success);
-  EXPECT_THAT(tr.summary.message, HasSubstr("Newton iteration failed to converge"));
+  (void)failed_run(newton, "Newton iteration failed to converge");
 }
 
 TEST(OdeFailure, NewtonIterationThatNeverConverges) {
   StandInNewton newton(StandInNewton::Fault::wrong_solution);
-  const Trajectory tr = run_with(newton);
-  EXPECT_FALSE(tr.summary.success);
-  EXPECT_THAT(tr.summary.message, HasSubstr("Newton iteration failed to converge"));
+  const Trajectory tr = failed_run(newton, "Newton iteration failed to converge");
   EXPECT_GT(tr.summary.nonlinear_failures, 1);
 }
 
 TEST(OdeFailure, LocalErrorTestFailsAtEveryStepSize) {
   StandInNewton newton(StandInNewton::Fault::offset_solution);
-  const Trajectory tr = run_with(newton);
-  EXPECT_FALSE(tr.summary.success);
-  EXPECT_THAT(tr.summary.message, HasSubstr("the local error test failed repeatedly"));
+  const Trajectory tr = failed_run(newton, "the local error test failed repeatedly");
   EXPECT_GT(tr.summary.error_test_failures, 1);
 }
 

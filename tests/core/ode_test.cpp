@@ -47,6 +47,16 @@ struct Oscillator {
     j << 0, 1, -k / m, -c() / m;
     return j;
   }
+  /// The same oscillator as M x'' + C x' + K x = 0, 1 x 1 matrices.
+  MechanicalOde mechanical() const {
+    MechanicalOde ode;
+    ode.M = Sparse(MatrixXd::Constant(1, 1, m).sparseView());
+    ode.C = Sparse(MatrixXd::Constant(1, 1, c()).sparseView());
+    ode.K = Sparse(MatrixXd::Constant(1, 1, k).sparseView());
+    return ode;
+  }
+  /// 41 output times over five undamped periods.
+  VectorXd five_periods() const { return VectorXd::LinSpaced(41, 0, 5 * 2 * std::numbers::pi / omega()); }
 };
 
 VectorXd linspace(double a, double b, int n) { return VectorXd::LinSpaced(n, a, b); }
@@ -74,7 +84,7 @@ OdeOptions tight() {
 
 TEST(Ode, FirstOrderPathsMatchTheDampedOscillator) {
   const Oscillator osc;
-  const VectorXd times = linspace(0, 5 * 2 * std::numbers::pi / osc.omega(), 41);
+  const VectorXd times = osc.five_periods();
   const VectorXd z0 = Eigen::Vector2d(osc.x0, osc.v0);
 
   FirstOrderOde difference_quotients = osc.first_order();
@@ -114,11 +124,8 @@ TEST(Ode, FirstOrderPathsMatchTheDampedOscillator) {
 
 TEST(Ode, MechanicalPathMatchesTheDampedOscillator) {
   const Oscillator osc;
-  MechanicalOde ode;
-  ode.M = Sparse(MatrixXd::Constant(1, 1, osc.m).sparseView());
-  ode.C = Sparse(MatrixXd::Constant(1, 1, osc.c()).sparseView());
-  ode.K = Sparse(MatrixXd::Constant(1, 1, osc.k).sparseView());
-  const VectorXd times = linspace(0, 5 * 2 * std::numbers::pi / osc.omega(), 41);
+  MechanicalOde ode = osc.mechanical();
+  const VectorXd times = osc.five_periods();
   const Trajectory tr = ssmkit::integrate(ode, VectorXd::Constant(1, osc.x0), VectorXd::Constant(1, osc.v0), times, tight());
   ASSERT_TRUE(tr.summary.success) << tr.summary.message;
   EXPECT_EQ(tr.states.rows(), 2);
@@ -131,11 +138,8 @@ TEST(Ode, MechanicalOutputObserverStoresOnlyTheRequestedRows) {
   // output = [x; v] -> (x - 2 v, v): the same run as the full-state one, rows combined per time
   // (one integrator, same steps: equal to rounding), and o rows instead of 2N.
   const Oscillator osc;
-  MechanicalOde ode;
-  ode.M = Sparse(MatrixXd::Constant(1, 1, osc.m).sparseView());
-  ode.C = Sparse(MatrixXd::Constant(1, 1, osc.c()).sparseView());
-  ode.K = Sparse(MatrixXd::Constant(1, 1, osc.k).sparseView());
-  const VectorXd times = linspace(0, 5 * 2 * std::numbers::pi / osc.omega(), 41);
+  MechanicalOde ode = osc.mechanical();
+  const VectorXd times = osc.five_periods();
   const VectorXd x0 = VectorXd::Constant(1, osc.x0), v0 = VectorXd::Constant(1, osc.v0);
   const Trajectory full = ssmkit::integrate(ode, x0, v0, times, tight());
   MatrixXd out(2, 2);

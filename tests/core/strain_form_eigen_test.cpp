@@ -3,6 +3,7 @@
 #include <ssmkit/core/eigen_solver.hpp>
 #include <ssmkit/core/error.hpp>
 
+#include "eigen_checks.hpp"
 #include "test_matrices.hpp"
 
 #include <gmock/gmock.h>
@@ -41,16 +42,10 @@ TEST(SymmetricEigenpairsStrainForm, LaplacianMatchesClosedFormAndTheOperatorIsNe
   SymmetricEigenOptions options;
   options.count = 6;
   const auto r = symmetric_eigenpairs_strain_form(B, M, options);
-  ASSERT_TRUE(r.summary.converged) << r.summary.message;
-  ASSERT_EQ(r.eigenvalues.size(), 6);
-  for (int k = 0; k < 6; ++k) {
-    const double exact = ssmkit::test::laplacian_1d_lumped_eigenvalue(n, k + 1);
-    EXPECT_NEAR(r.eigenvalues(k), exact, kEigenvalueTolerance * exact) << "k = " << k + 1;
-  }
+  ASSERT_NO_FATAL_FAILURE(ssmkit::test::expect_lumped_laplacian_eigenvalues(r, n, 6, kEigenvalueTolerance));
   EXPECT_LT(r.summary.max_relative_residual, 1e-8);
   EXPECT_THAT(r.summary.message, HasSubstr("SuiteSparseQR"));
-  const Eigen::MatrixXd gram = r.vectors.transpose() * (M * r.vectors);
-  EXPECT_LT((gram - Eigen::MatrixXd::Identity(6, 6)).norm(), 1e-9);
+  ssmkit::test::expect_m_orthonormal(r.vectors, M);
 }
 
 TEST(SymmetricEigenpairsStrainForm, AgreesWithTheCholeskyPathOnARectangularWeightedOperator) {

@@ -1,5 +1,6 @@
 #include <ssmkit/core/eigen_solver.hpp>
 
+#include "eigen_checks.hpp"
 #include "test_matrices.hpp"
 
 #include <gmock/gmock.h>
@@ -23,10 +24,7 @@ using testing::HasSubstr;
 constexpr double kEigenvalueTolerance = 1e-9;
 constexpr double kResidualTolerance = 1e-8;
 
-void expect_m_orthonormal(const Eigen::MatrixXd& phi, const Eigen::SparseMatrix<double>& M) {
-  const Eigen::MatrixXd gram = phi.transpose() * (M * phi);
-  EXPECT_LT((gram - Eigen::MatrixXd::Identity(gram.rows(), gram.cols())).norm(), 1e-9);
-}
+using ssmkit::test::expect_m_orthonormal;
 
 TEST(SymmetricEigenpairs, OneDimensionalLaplacianWithLumpedMassMatchesClosedForm) {
   const int n = 300;
@@ -34,12 +32,7 @@ TEST(SymmetricEigenpairs, OneDimensionalLaplacianWithLumpedMassMatchesClosedForm
   SymmetricEigenOptions options;
   options.count = 6;
   const auto r = symmetric_eigenpairs(K, M, options);
-  ASSERT_TRUE(r.summary.converged) << r.summary.message;
-  ASSERT_EQ(r.eigenvalues.size(), 6);
-  for (int k = 0; k < 6; ++k) {
-    const double exact = ssmkit::test::laplacian_1d_lumped_eigenvalue(n, k + 1);
-    EXPECT_NEAR(r.eigenvalues(k), exact, kEigenvalueTolerance * exact) << "k = " << k + 1;
-  }
+  ASSERT_NO_FATAL_FAILURE(ssmkit::test::expect_lumped_laplacian_eigenvalues(r, n, 6, kEigenvalueTolerance));
   EXPECT_LT(r.summary.max_relative_residual, kResidualTolerance);
   EXPECT_GT(r.summary.solves, 6);
   EXPECT_THAT(r.summary.message, HasSubstr("CHOLMOD"));  // K - 0 M is SPD

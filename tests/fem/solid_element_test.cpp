@@ -4,10 +4,10 @@
 // invariance under rigid rotations, and the quadrature-point composer against the multilinear forms.
 #include <ssmkit/core/error.hpp>
 #include <ssmkit/core/multi_index_set.hpp>
-#include <ssmkit/core/splittings.hpp>
 #include <ssmkit/fem/solid_assembly.hpp>
 
 #include "../../fem/src/gauss_rules.hpp"
+#include "composer_check.hpp"
 
 #include <gtest/gtest.h>
 
@@ -267,29 +267,16 @@ TEST_P(SolidForceChecks, ComposerAgreesWithTheMultilinearForms) {
   const ForceCase c = force_case(GetParam(), true);
   const SolidForce& force = *c.assembly.force;
   const Eigen::Index n = force.dof();
-  const MultiIndexSet set(2, 5);
-  const auto generic = force.NonlinearForce::make_composer();
-  const auto quadrature = force.make_composer();
-  Splittings s;
-  Eigen::VectorXcd expected(n), got(n);
   unsigned seed = 100;
-  for (int k = 1; k <= set.max_order(); ++k)
-    for (const Eigen::Index m : set.of_order(k)) {
-      if (k >= 2) {
-        splittings(set, m, s);
-        generic->compose(m, s.pairs, s.triples, expected);
-        quadrature->compose(m, s.pairs, {}, got);
-        EXPECT_LT((got - expected).norm(), 1e-12 * expected.norm()) << "order " << k << ", index " << m;
-      }
-      const Eigen::VectorXcd x = random_vector(n, seed, 1.0).cast<Complex>() + Complex(0, 1) * random_vector(n, seed + 1, 1.0).cast<Complex>();
-      seed += 2;
-      generic->add(m, x);
-      quadrature->add(m, x);
-    }
-  EXPECT_EQ(quadrature->bytes(), static_cast<std::size_t>(set.size() - 1) * quadrature->bytes_per_index());
+  fem::testing::expect_composer_agrees_with_the_generic_one(force, MultiIndexSet(2, 5), [&] {
+    const Eigen::VectorXcd x = random_vector(n, seed, 1.0).cast<Complex>() + Complex(0, 1) * random_vector(n, seed + 1, 1.0).cast<Complex>();
+    seed += 2;
+    return x;
+  });
   // conjugates: index 2 = conj(index 1) data; its pair with itself composes like the generic one
   const auto a = force.make_composer();
   const auto b = force.NonlinearForce::make_composer();
+  Eigen::VectorXcd expected(n), got(n);
   const Eigen::VectorXcd x1 = random_vector(n, 1, 1.0).cast<Complex>() + Complex(0, 1) * random_vector(n, 2, 1.0).cast<Complex>();
   a->add(0, x1), b->add(0, x1);
   a->add_conjugate(1, 0, x1.conjugate(), {}, {});

@@ -2,6 +2,7 @@
 // and cubic() per unordered pair and triple) on the same force, and against evaluate() for a
 // real one-variable field, on the beam and the plate.
 #include "beam_fixture.hpp"
+#include "composer_check.hpp"
 
 #include <ssmkit/core/error.hpp>
 #include <ssmkit/core/splittings.hpp>
@@ -49,27 +50,9 @@ TEST_P(VonKarmanComposer, AgreesWithTheGenericComposerToOrderFive) {
   const FemModel model = small_model(kind);
   const VonKarmanForce& force = *model.force;
   const Eigen::Index n = force.dof();
-  const MultiIndexSet set(d, 5);
   std::mt19937 rng(90 + d);
-  const auto generic = force.NonlinearForce::make_composer();
-  const auto quadrature = force.make_composer();
-  Splittings s;
-  Eigen::VectorXcd expected(n), got(n);
-  for (int k = 1; k <= set.max_order(); ++k) {
-    for (const Eigen::Index m : set.of_order(k)) {
-      if (k >= 2) {
-        splittings(set, m, s);
-        generic->compose(m, s.pairs, s.triples, expected);
-        quadrature->compose(m, s.pairs, {}, got);
-        EXPECT_LT((got - expected).norm(), 1e-12 * expected.norm()) << "order " << k << ", index " << m;
-      }
-      // the SSM's x_m is a solve against [f∘x]_m; any coefficient tests the bookkeeping
-      const Eigen::VectorXcd x = random_complex(n, rng);
-      generic->add(m, x);
-      quadrature->add(m, x);
-    }
-  }
-  EXPECT_EQ(quadrature->bytes(), static_cast<std::size_t>(set.size() - 1) * quadrature->bytes_per_index());
+  // the SSM's x_m is a solve against [f∘x]_m; any coefficient tests the bookkeeping
+  fem::testing::expect_composer_agrees_with_the_generic_one(force, MultiIndexSet(d, 5), [&] { return random_complex(n, rng); });
 }
 
 INSTANTIATE_TEST_SUITE_P(BeamAndPlate, VonKarmanComposer,

@@ -2,6 +2,8 @@
 // references: the dense first-order path on the same small FE model (same gauge, so the
 // coefficients agree after rescaling the master vectors), order-of-accuracy of the invariance
 // residual on the full model's own force, and the exact linear frequency response.
+#include "truncation_order.hpp"
+
 #include <ssmkit/ssm/mechanical_ssm.hpp>
 #include <ssmkit/ssm/mechanical_spectrum.hpp>
 #include <ssmkit/ssm/spectrum.hpp>
@@ -255,22 +257,13 @@ TEST(MechanicalSsm, InvarianceResidualHasTheOrderOfTheTruncation) {
   o.order = 7;
   MechanicalSsmBuilder builder(model.system, spectrum, {0, 1}, o);
   const MechanicalSsm ssm = builder.compute();
-  const double phi_max = ssm.master_vectors().col(0).cwiseAbs().maxCoeff();
-  auto at = [&](double amplitude, int k) {
-    const double r = amplitude / (2 * phi_max);  // largest linear displacement |2 q phi| = amplitude
-    Eigen::VectorXcd p(2);
-    p << std::polar(r, 0.3), std::polar(r, -0.3);
-    return ssm.invariance_residual(model.system, builder.solver(), p, k);
+  const auto at = [&](double amplitude, int k) {
+    return fixtures::residual_at_amplitude(ssm, model.system, builder.solver(), amplitude, k);
   };
   // The residual, as the static displacement it causes relative to the displacement, is
   // O(|p|^k) at least; the beam's parity (transverse terms odd, membrane terms even in p) makes the
   // order-(k + 1) part of an odd truncation's residual balance statically, so k + 1 is seen for odd k.
-  for (int k : {1, 3, 5}) {
-    const double slope = std::log2(at(2e-4, k) / at(1e-4, k));
-    EXPECT_GE(slope, k - 0.25) << "order " << k;
-    EXPECT_LE(slope, k + 1.25) << "order " << k;
-  }
-  EXPECT_LT(at(1e-4, 5), at(1e-4, 3) / 100);
+  fixtures::expect_odd_truncation_orders(at);
   EXPECT_LT(at(1e-4, 7), at(1e-4, 5) / 100);
 }
 

@@ -3,6 +3,7 @@
 // Rayleigh damping, the normalisation and residual of every pair recomputed here, and the order of
 // the invariance residual of an SSM built on the non-proportional spectrum.
 #include "../cantilever.hpp"
+#include "truncation_order.hpp"
 
 #include <ssmkit/ssm/mechanical_spectrum.hpp>
 #include <ssmkit/ssm/mechanical_ssm.hpp>
@@ -57,6 +58,13 @@ MechanicalSystem chain(int n, bool free = false) {
   s.M.setFromTriplets(m.begin(), m.end());
   s.K.setFromTriplets(k.begin(), k.end());
   s.C = 0.01 * s.M + 1e-4 * s.K;
+  return s;
+}
+
+/// chain(n, free) with a dashpot c from the first mass to ground.
+MechanicalSystem dashpot_chain(int n, double c, bool free = false) {
+  MechanicalSystem s = chain(n, free);
+  add_dashpot(s, 0, c);
   return s;
 }
 
@@ -193,8 +201,7 @@ void expect_matches_dense(const MechanicalSystem& sys, const MechanicalSpectrum&
 }
 
 TEST(NonProportionalSpectrum, ChainWithADashpotMatchesTheDenseLinearisation) {
-  MechanicalSystem sys = chain(30);
-  add_dashpot(sys, 0, 2.0);
+  MechanicalSystem sys = dashpot_chain(30, 2.0);
   MechanicalSpectrumOptions o;
   o.count = 8;
   const MechanicalSpectrum sp = mechanical_spectrum(sys, o);
@@ -214,8 +221,7 @@ TEST(NonProportionalSpectrum, ChainWithADashpotMatchesTheDenseLinearisation) {
 // both go to MUMPS, and the result meets the same independent checks.
 TEST(NonProportionalSpectrum, ChainWithADashpotOnMumpsMatchesTheDenseLinearisation) {
   if (!mumps_available()) GTEST_SKIP() << "built without MUMPS (SSMKIT_WITH_MUMPS=OFF)";
-  MechanicalSystem sys = chain(30);
-  add_dashpot(sys, 0, 2.0);
+  MechanicalSystem sys = dashpot_chain(30, 2.0);
   MechanicalSpectrumOptions o;
   o.count = 8;
   o.backend = FactorizationBackend::mumps;
@@ -246,8 +252,7 @@ TEST(NonProportionalSpectrum, BeamWithATipDashpotMatchesTheDenseLinearisation) {
 
 // cover_frequency grows the quadratic path's count (doubling) until |lambda| up to it is covered.
 TEST(NonProportionalSpectrum, CoverFrequencyGrowsTheModesUntilCovered) {
-  MechanicalSystem sys = chain(30);
-  add_dashpot(sys, 0, 2.0);
+  MechanicalSystem sys = dashpot_chain(30, 2.0);
   MechanicalSpectrumOptions o;
   o.count = 2;
   o.cover_frequency = 7.0;  // rad/s: the chain's 9th pair (w_k ~ 0.77 k rad/s)
@@ -264,8 +269,7 @@ TEST(NonProportionalSpectrum, CoverFrequencyGrowsTheModesUntilCovered) {
 // relaxation, lambda ~ -k/c): a mode of one eigenvalue, damping ratio 1, real vector up to the
 // normalisation's scale.
 TEST(NonProportionalSpectrum, AnOverdampedDashpotGivesARealEigenvalueOfItsOwn) {
-  MechanicalSystem sys = chain(20);
-  add_dashpot(sys, 0, 2000.0);
+  MechanicalSystem sys = dashpot_chain(20, 2000.0);
   MechanicalSpectrumOptions o;
   o.count = 6;
   const MechanicalSpectrum sp = mechanical_spectrum(sys, o);
@@ -322,8 +326,7 @@ TEST(NonProportionalSpectrum, DoubleEigenvaluesGiveTwoBiorthogonalModes) {
 // mode; every eigenvalue matches the dense eigenvalues of the 2N pencil (A, B) (B^{-1} A: B is
 // regular, the chain is well conditioned).
 TEST(NonProportionalSpectrum, AShiftHandlesADampedRigidBodyMode) {
-  MechanicalSystem sys = chain(12, true);
-  add_dashpot(sys, 0, 2.0);
+  MechanicalSystem sys = dashpot_chain(12, 2.0, true);
   MechanicalSpectrumOptions o;
   o.count = 4;
   o.damping = DampingModel::non_proportional;
@@ -350,8 +353,7 @@ TEST(NonProportionalSpectrum, AShiftHandlesADampedRigidBodyMode) {
 
 // A complex shift near the third pair finds the pairs nearest it; the conjugate partners are added.
 TEST(NonProportionalSpectrum, ComplexShiftFindsThePairsNearIt) {
-  MechanicalSystem sys = chain(30);
-  add_dashpot(sys, 0, 2.0);
+  MechanicalSystem sys = dashpot_chain(30, 2.0);
   MechanicalSpectrumOptions o;
   o.count = 8;
   const MechanicalSpectrum slow = mechanical_spectrum(sys, o);
@@ -431,19 +433,8 @@ TEST(NonProportionalSpectrum, SsmOfTheBeamWithATipDashpotHasTheOrderOfItsTruncat
   const MechanicalSsm ssm = builder.compute();
   for (const auto& s : ssm.statistics()) EXPECT_LE(s.max_backward_error, o.solve_tolerance);
   EXPECT_GT(ssm.spectral_quotient(), 1);
-  const double phi_max = ssm.master_vectors().col(0).cwiseAbs().maxCoeff();
-  auto at = [&](double amplitude, int k) {
-    const double r = amplitude / (2 * phi_max);
-    Eigen::VectorXcd p(2);
-    p << std::polar(r, 0.3), std::polar(r, -0.3);
-    return ssm.invariance_residual(sys, builder.solver(), p, k);
-  };
-  for (int k : {1, 3, 5}) {
-    const double slope = std::log2(at(2e-4, k) / at(1e-4, k));
-    EXPECT_GE(slope, k - 0.25) << "order " << k;
-    EXPECT_LE(slope, k + 1.25) << "order " << k;
-  }
-  EXPECT_LT(at(1e-4, 5), at(1e-4, 3) / 100);
+  const auto at = [&](double amplitude, int k) { return fixtures::residual_at_amplitude(ssm, sys, builder.solver(), amplitude, k); };
+  fixtures::expect_odd_truncation_orders(at);
   // The assembled K (this path has no strain form) floors the residual at ~1e-12 (rounding of K W
   // seen through K^{-1}; measured 4e-13..1e-12 at 0.1 mm for orders 6, 7 with Rayleigh damping through
   // either path too): order 7 is compared where its truncation error is above that floor.
@@ -451,8 +442,7 @@ TEST(NonProportionalSpectrum, SsmOfTheBeamWithATipDashpotHasTheOrderOfItsTruncat
 }
 
 TEST(NonProportionalSpectrum, BadInputIsAClearError) {
-  MechanicalSystem sys = chain(12);
-  add_dashpot(sys, 0, 2.0);
+  MechanicalSystem sys = dashpot_chain(12, 2.0);
   MechanicalSpectrumOptions o;
   o.count = 3;
   o.damping = DampingModel::proportional;

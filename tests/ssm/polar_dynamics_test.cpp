@@ -46,6 +46,14 @@ struct Duffing {
     f.forcing = s() / 2.0;
     return f;
   }
+  /// Weak forcing, eps = 1e-3, over +-10 % of w (rho_max left to the test).
+  [[nodiscard]] ssmkit::ssm::ForcedResponseOptions weakly_forced() const {
+    ssmkit::ssm::ForcedResponseOptions o;
+    o.epsilon = 1e-3;
+    o.omega_min = 0.9 * w;
+    o.omega_max = 1.1 * w;
+    return o;
+  }
 };
 
 // Real roots > 0 of sum_k c[k] x^k (c.back() != 0) via the companion matrix.
@@ -207,10 +215,7 @@ TEST(PolarBackbone, DampingIsDecayRateOverFrequency) {
 TEST(PolarForcedResponse, LinearOscillatorIsTheResonantPartOfTheFrequencyResponse) {
   const Duffing d;
   const PolarNormalForm form = d.form(false);
-  ssmkit::ssm::ForcedResponseOptions o;
-  o.epsilon = 1e-3;
-  o.omega_min = 0.9 * d.w;
-  o.omega_max = 1.1 * d.w;
+  ssmkit::ssm::ForcedResponseOptions o = d.weakly_forced();
   o.rho_max = 1.0;
   const auto frc = ssmkit::ssm::forced_response(form, o);
   EXPECT_TRUE(frc.summary.message.empty()) << frc.summary.message;
@@ -450,10 +455,7 @@ TEST(PolarForcedResponse, IsolasAroundLimitCyclesAreFoundClosedAndApart) {
 TEST(PolarForcedResponse, RangeEndsAndRhoMaxSplitTheCurveAndAreReported) {
   const Duffing d;
   const PolarNormalForm form = d.form(false);
-  ssmkit::ssm::ForcedResponseOptions o;
-  o.epsilon = 1e-3;
-  o.omega_min = 0.9 * d.w;
-  o.omega_max = 1.1 * d.w;
+  ssmkit::ssm::ForcedResponseOptions o = d.weakly_forced();
   const double peak = o.epsilon * std::abs(form.forcing) / (d.zeta * d.w);
   o.rho_max = 0.5 * peak;
   const auto cut = ssmkit::ssm::forced_response(form, o);

@@ -206,6 +206,32 @@ PeakCheck check_peak(const MechanicalSystem& system, MechanicalSsmBuilder& build
   return out;
 }
 
+struct PeakPair {
+  PeakCheck p3, p5;
+};
+
+// The peaks of the (3, eps^3) and (5, eps^5) models of duffing(quadratic, 1) under eps cos(Omega t) (options
+// o but for the order in eps), the full model's at the frequencies of the (5, 5) one, printed under `name`.
+// The (5, 5) model converges: its errors are below the (3, 3) model's, and within that model's error estimate
+// (the difference of the two models).
+PeakPair duffing_peaks(const char* name, double quadratic, double eps, SuperharmonicOptions o, double h) {
+  Case low(duffing(quadratic, 1.0), 3, eps);
+  o.eps_order = 3;
+  const PeakCheck p3 = check_peak(low.system, *low.builder, low.ssm, low.load, o, h, false);
+  Case high(duffing(quadratic, 1.0), 5, eps);
+  o.eps_order = 5;
+  const PeakCheck p5 = check_peak(high.system, *high.builder, high.ssm, high.load, o, h);
+  std::printf("%s Duffing peak: full model Omega %.6f height %.6e (defect <= %.1e); O(3, eps^3) Omega %.6f height %.6e; "
+              "O(5, eps^5) Omega %.6f height %.6e\n",
+              name, p5.full_omega, p5.full_height, p5.worst_defect, p3.rom_omega, p3.rom_height, p5.rom_omega, p5.rom_height);
+  EXPECT_LT(p5.worst_defect, 1e-8);
+  EXPECT_LT(p5.height_error(), std::abs(p3.rom_height - p5.full_height) / p5.full_height);
+  EXPECT_LT(p5.omega_error(), std::abs(p3.rom_omega - p5.full_omega));
+  EXPECT_LT(std::abs(p5.rom_height - p5.full_height), std::abs(p3.rom_height - p5.rom_height));
+  EXPECT_LT(p5.omega_error(), std::abs(p3.rom_omega - p5.rom_omega));
+  return {p3, p5};
+}
+
 TEST(Superharmonic, DuffingOneToThreePeakAgreesWithTheFullModel) {
   // x'' + 0.04 x' + x + x^3 = 0.18 cos(Omega t): the linear response at omega / 3 has amplitude 0.2, its cube
   // drives the master at 3 Omega; the peak of harmonic 3 (~0.05) sits ~3 % above omega / 3 (the hardening by the
@@ -220,22 +246,8 @@ TEST(Superharmonic, DuffingOneToThreePeakAgreesWithTheFullModel) {
   o.omega_reference = 1.0 / 3;
   o.ratio = 3;
   const double h = 0.0015;  // a fifth of the peak's half-width zeta omega / 3
-  Case low(duffing(0, 1.0), 3, 0.18);
-  o.eps_order = 3;
-  const PeakCheck p3 = check_peak(low.system, *low.builder, low.ssm, low.load, o, h, false);
-  Case high(duffing(0, 1.0), 5, 0.18);
-  o.eps_order = 5;
-  const PeakCheck p5 = check_peak(high.system, *high.builder, high.ssm, high.load, o, h);
-  std::printf("1:3 Duffing peak: full model Omega %.6f height %.6e (defect <= %.1e); O(3, eps^3) Omega %.6f height %.6e; "
-              "O(5, eps^5) Omega %.6f height %.6e\n",
-              p5.full_omega, p5.full_height, p5.worst_defect, p3.rom_omega, p3.rom_height, p5.rom_omega, p5.rom_height);
-  EXPECT_LT(p5.worst_defect, 1e-8);
-  EXPECT_GT(p5.full_omega, 1.0 / 3 + 0.005);  // clearly shifted by the nonlinearity
-  EXPECT_LT(p5.height_error(), std::abs(p3.rom_height - p5.full_height) / p5.full_height);
-  EXPECT_LT(p5.omega_error(), std::abs(p3.rom_omega - p5.full_omega));
-  // The higher model's error within the lower one's error estimate (the difference of the two models).
-  EXPECT_LT(std::abs(p5.rom_height - p5.full_height), std::abs(p3.rom_height - p5.rom_height));
-  EXPECT_LT(p5.omega_error(), std::abs(p3.rom_omega - p5.rom_omega));
+  const PeakPair peaks = duffing_peaks("1:3", 0, 0.18, o, h);
+  EXPECT_GT(peaks.p5.full_omega, 1.0 / 3 + 0.005);  // clearly shifted by the nonlinearity
 }
 
 TEST(Superharmonic, BadInputNamesTheKey) {
@@ -269,20 +281,7 @@ TEST(Superharmonic, DuffingOneToTwoPeakAgreesWithTheFullModel) {
   o.omega_reference = 0.5;
   o.ratio = 2;
   const double h = 0.002;  // a fifth of the half-width zeta omega / 2
-  Case low(duffing(0.3, 1.0), 3, 0.12);
-  o.eps_order = 3;
-  const PeakCheck p3 = check_peak(low.system, *low.builder, low.ssm, low.load, o, h, false);
-  Case high(duffing(0.3, 1.0), 5, 0.12);
-  o.eps_order = 5;
-  const PeakCheck p5 = check_peak(high.system, *high.builder, high.ssm, high.load, o, h);
-  std::printf("1:2 Duffing peak: full model Omega %.6f height %.6e (defect <= %.1e); O(3, eps^3) Omega %.6f height %.6e; "
-              "O(5, eps^5) Omega %.6f height %.6e\n",
-              p5.full_omega, p5.full_height, p5.worst_defect, p3.rom_omega, p3.rom_height, p5.rom_omega, p5.rom_height);
-  EXPECT_LT(p5.worst_defect, 1e-8);
-  EXPECT_LT(p5.height_error(), std::abs(p3.rom_height - p5.full_height) / p5.full_height);
-  EXPECT_LT(p5.omega_error(), std::abs(p3.rom_omega - p5.full_omega));
-  EXPECT_LT(std::abs(p5.rom_height - p5.full_height), std::abs(p3.rom_height - p5.rom_height));
-  EXPECT_LT(p5.omega_error(), std::abs(p3.rom_omega - p5.rom_omega));
+  (void)duffing_peaks("1:2", 0.3, 0.12, o, h);
 }
 
 // The SSMTool beam (10 elements, 30 DOF; omega_1 = 5.16806 rad/s, zeta_1 = 3.7e-4) under eps = 0.025 x the uniform
