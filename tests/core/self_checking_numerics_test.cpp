@@ -321,32 +321,34 @@ TEST(SelfCheckingNumerics, SymmetricEigenResidualIsRecomputedAndTested) {
   EXPECT_THAT(r.summary.message, HasSubstr("max_backward_error"));
 }
 
+/// symmetric_eigenpairs of the 1-D Laplacian with consistent mass on n nodes, expected not to
+/// converge under `options` and to say so; returned for the case's own checks.
+ssmkit::SymmetricEigenResult unconverged_laplacian_pairs(int n, const ssmkit::SymmetricEigenOptions& options) {
+  const Sparse k = ssmkit::test::laplacian_1d(n), m = ssmkit::test::consistent_mass_1d(n);
+  auto r = ssmkit::symmetric_eigenpairs(k, m, options);
+  EXPECT_FALSE(r.summary.converged);
+  EXPECT_THAT(r.summary.message, HasSubstr("not converged"));
+  return r;
+}
+
 // Guard: one restart with a small Krylov space cannot converge 6 pairs: converged = false, a
 // message that says so, and the residual of what came back is still reported.
 TEST(SelfCheckingNumerics, SymmetricEigenTooFewIterationsIsNotConverged) {
-  const int n = 400;
-  const Sparse k = ssmkit::test::laplacian_1d(n), m = ssmkit::test::consistent_mass_1d(n);
   ssmkit::SymmetricEigenOptions options;
   options.count = 6;
   options.max_iterations = 1;
   options.krylov_dimension = 8;
-  const auto r = ssmkit::symmetric_eigenpairs(k, m, options);
-  EXPECT_FALSE(r.summary.converged);
-  EXPECT_THAT(r.summary.message, HasSubstr("not converged"));
+  (void)unconverged_laplacian_pairs(400, options);
 }
 
 // Fault: converged trusted the Ritz estimates, which here (tolerance 1e-17, below eps) claim
 // convergence that no residual in double precision can have (measured: Spectra reports success,
 // the recomputed residual is ~1e-16). Guard: converged = false, and the message says why.
 TEST(SelfCheckingNumerics, SymmetricEigenTooTightToleranceIsNotConverged) {
-  const int n = 100;
-  const Sparse k = ssmkit::test::laplacian_1d(n), m = ssmkit::test::consistent_mass_1d(n);
   ssmkit::SymmetricEigenOptions options;
   options.count = 2;
   options.tolerance = 1e-17;
-  const auto r = ssmkit::symmetric_eigenpairs(k, m, options);
-  EXPECT_FALSE(r.summary.converged);
-  EXPECT_THAT(r.summary.message, HasSubstr("not converged"));
+  const auto r = unconverged_laplacian_pairs(100, options);
   EXPECT_THAT(r.summary.message, HasSubstr("max_backward_error"));
   EXPECT_GT(r.summary.max_backward_error, options.tolerance);
 }

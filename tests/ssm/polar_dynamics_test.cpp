@@ -111,6 +111,16 @@ PolarNormalForm generic_form() {
   return f;
 }
 
+// generic_form's response over its resonance (omega = 2): eps = 0.02, rho up to 2.
+ssmkit::ssm::ForcedResponseOptions generic_options() {
+  ssmkit::ssm::ForcedResponseOptions o;
+  o.epsilon = 0.02;
+  o.omega_min = 1.9;
+  o.omega_max = 2.4;
+  o.rho_max = 2.0;
+  return o;
+}
+
 }  // namespace
 
 TEST(PolarNormalForm, RatesAndDerivativesMatchTheirDefinitions) {
@@ -248,11 +258,7 @@ TEST(PolarForcedResponse, LinearOscillatorIsTheResonantPartOfTheFrequencyRespons
 
 TEST(PolarForcedResponse, FixedPointsSolveTheCartesianEquationAndShareItsJacobian) {
   const PolarNormalForm form = generic_form();
-  ssmkit::ssm::ForcedResponseOptions o;
-  o.epsilon = 0.02;
-  o.omega_min = 1.9;
-  o.omega_max = 2.4;
-  o.rho_max = 2.0;
+  ssmkit::ssm::ForcedResponseOptions o = generic_options();
   const auto frc = ssmkit::ssm::forced_response(form, o);
   ASSERT_FALSE(frc.branches.empty());
   int checked = 0, unstable = 0;
@@ -496,11 +502,7 @@ TEST(PolarForcedResponse, HarmonicScalesTheFrequencyAxis) {
   PolarNormalForm primary = generic_form();
   PolarNormalForm third = primary;
   third.harmonic = 3;
-  ssmkit::ssm::ForcedResponseOptions o;
-  o.epsilon = 0.02;
-  o.omega_min = 1.9;
-  o.omega_max = 2.4;
-  o.rho_max = 2.0;
+  ssmkit::ssm::ForcedResponseOptions o = generic_options();
   const auto p1 = ssmkit::ssm::forced_response(primary, o);
   o.omega_min /= 3;
   o.omega_max /= 3;
