@@ -462,8 +462,8 @@ py::dict integrate_full_model(const MechanicalSystem& system, const Eigen::Vecto
   return d;
 }
 
-/// The nonlinear force of `system` for a call at x: `where` names the call ("Model.force"), `kind`
-/// the object ("model") in the errors for a linear one and for x of the wrong size.
+/// The nonlinear force of `system` for a call at x, else an ssmkit::Error naming the call `where`
+/// ("Model.force"): for a linear `kind` ("model") and for an x of the wrong size.
 const NonlinearForce& force_at(const MechanicalSystem& system, const Eigen::VectorXd& x, const std::string& where,
                                const std::string& kind) {
   require(system.force != nullptr, where, "a linear " + kind, "a " + kind + " with a nonlinear force");
