@@ -46,6 +46,14 @@ struct Duffing {
     f.forcing = s() / 2.0;
     return f;
   }
+  /// Weak forcing, eps = 1e-3, over +-10 % of w (rho_max left to the test).
+  [[nodiscard]] ssmkit::ssm::ForcedResponseOptions weakly_forced() const {
+    ssmkit::ssm::ForcedResponseOptions o;
+    o.epsilon = 1e-3;
+    o.omega_min = 0.9 * w;
+    o.omega_max = 1.1 * w;
+    return o;
+  }
 };
 
 // Real roots > 0 of sum_k c[k] x^k (c.back() != 0) via the companion matrix.
@@ -101,6 +109,16 @@ PolarNormalForm generic_form() {
   f.gamma = {{-0.01, 0.3}, {0.002, -0.05}};
   f.forcing = {0.3, -0.4};
   return f;
+}
+
+// generic_form's response over its resonance (omega = 2): eps = 0.02, rho up to 2.
+ssmkit::ssm::ForcedResponseOptions generic_options() {
+  ssmkit::ssm::ForcedResponseOptions o;
+  o.epsilon = 0.02;
+  o.omega_min = 1.9;
+  o.omega_max = 2.4;
+  o.rho_max = 2.0;
+  return o;
 }
 
 }  // namespace
@@ -207,10 +225,7 @@ TEST(PolarBackbone, DampingIsDecayRateOverFrequency) {
 TEST(PolarForcedResponse, LinearOscillatorIsTheResonantPartOfTheFrequencyResponse) {
   const Duffing d;
   const PolarNormalForm form = d.form(false);
-  ssmkit::ssm::ForcedResponseOptions o;
-  o.epsilon = 1e-3;
-  o.omega_min = 0.9 * d.w;
-  o.omega_max = 1.1 * d.w;
+  ssmkit::ssm::ForcedResponseOptions o = d.weakly_forced();
   o.rho_max = 1.0;
   const auto frc = ssmkit::ssm::forced_response(form, o);
   EXPECT_TRUE(frc.summary.message.empty()) << frc.summary.message;
@@ -243,11 +258,7 @@ TEST(PolarForcedResponse, LinearOscillatorIsTheResonantPartOfTheFrequencyRespons
 
 TEST(PolarForcedResponse, FixedPointsSolveTheCartesianEquationAndShareItsJacobian) {
   const PolarNormalForm form = generic_form();
-  ssmkit::ssm::ForcedResponseOptions o;
-  o.epsilon = 0.02;
-  o.omega_min = 1.9;
-  o.omega_max = 2.4;
-  o.rho_max = 2.0;
+  ssmkit::ssm::ForcedResponseOptions o = generic_options();
   const auto frc = ssmkit::ssm::forced_response(form, o);
   ASSERT_FALSE(frc.branches.empty());
   int checked = 0, unstable = 0;
@@ -450,10 +461,7 @@ TEST(PolarForcedResponse, IsolasAroundLimitCyclesAreFoundClosedAndApart) {
 TEST(PolarForcedResponse, RangeEndsAndRhoMaxSplitTheCurveAndAreReported) {
   const Duffing d;
   const PolarNormalForm form = d.form(false);
-  ssmkit::ssm::ForcedResponseOptions o;
-  o.epsilon = 1e-3;
-  o.omega_min = 0.9 * d.w;
-  o.omega_max = 1.1 * d.w;
+  ssmkit::ssm::ForcedResponseOptions o = d.weakly_forced();
   const double peak = o.epsilon * std::abs(form.forcing) / (d.zeta * d.w);
   o.rho_max = 0.5 * peak;
   const auto cut = ssmkit::ssm::forced_response(form, o);
@@ -494,11 +502,7 @@ TEST(PolarForcedResponse, HarmonicScalesTheFrequencyAxis) {
   PolarNormalForm primary = generic_form();
   PolarNormalForm third = primary;
   third.harmonic = 3;
-  ssmkit::ssm::ForcedResponseOptions o;
-  o.epsilon = 0.02;
-  o.omega_min = 1.9;
-  o.omega_max = 2.4;
-  o.rho_max = 2.0;
+  ssmkit::ssm::ForcedResponseOptions o = generic_options();
   const auto p1 = ssmkit::ssm::forced_response(primary, o);
   o.omega_min /= 3;
   o.omega_max /= 3;
