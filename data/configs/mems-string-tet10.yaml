@@ -8,10 +8,13 @@
 # The 2-D SSM of the first bending mode (in z, the thinner side) to O(5).
 #
 # Run (MUMPS on 2 ranks): mpirun -np 2 --oversubscribe --bind-to none build/benchmarks/bench_ssm_large --case mems3d --order 5 --backend mumps
-# Small (the test's size): --set 'mesh.parameters={nx: 40}'   (8,295 DOF; first frequency 21,496 rad/s, 0.41 % above
-#   Euler-Bernoulli's clamped-clamped 21,409 rad/s). At nx = 480 (100,695 DOF) bench_ssm_large --cells 480 takes 35 s.
-# Not yet run at its full size: at 1,007,895 DOF MUMPS estimates rcond(K) = 1.0e-15 (below the default
-# min_rcond, 1e-14; slender: L/t = 2500) and the spectrum stage peaks at 14.9 GB (docs/BENCHMARKS.md).
+# Small (the test's size): --set 'mesh.parameters={nx: 40}'   (8,295 DOF; first frequency 21,503 rad/s, 0.44 % above
+#   Euler-Bernoulli's clamped-clamped 21,409 rad/s). At nx = 480 (100,695 DOF) bench_ssm_large --cells 480 takes 32 s.
+# The string is slender (L/t = 2500): cond(K) ~ 1e14, so its slow frequencies carry ~1e-4 of rounding (a change of
+# quadrature rule that leaves every element matrix the same to 1e-14 moves w_1 by 2e-4), and MUMPS's rcond
+# estimate of K is ~1e-15 from 200,000 DOF on (below the default min_rcond; bench_ssm_large --min-rcond 0).
+# Not yet run at its full size: the SSM's quadrature-point storage and rank 0's share make ~27 GB at
+# 1,007,895 DOF, more than this 24 GB machine (docs/BENCHMARKS.md).
 element: solid
 mesh: {file: mems-string-tet10.geo, order: 2, parameters: {nx: 4800}}
 geometry: {thickness: 0.4e-6}

@@ -194,7 +194,7 @@ TEST(GmshMesh, BadFilesAndGroupsAreNamed) {
 // tetrahedra raised to tet10, so (2 nx + 1) x 7 x 5 nodes, 35 of them in each clamped end face. The first
 // bending frequency (in z, the thin side) against Euler-Bernoulli's clamped-clamped 22.3733 / L^2 sqrt(E t^2 /
 // (12 rho)): the conforming mesh is stiffer (an upper bound of its own model) and the 3-D solid adds little at
-// t / L = 4e-4, so within 1 % above (measured +0.41 % at nx = 40: the elongated cells, 25 x 0.2 x 0.2 um).
+// t / L = 4e-4, so within 1 % above (measured +0.44 % at nx = 40: the elongated cells, 25 x 0.2 x 0.2 um).
 TEST(GmshMesh, ParametersOfAGeometryScriptSetItsMesh) {
   ASSERT_TRUE(gmsh_available());
   const std::string config = std::string(SSMKIT_SOURCE_DIR) + "/data/configs/mems-string-tet10.yaml";
