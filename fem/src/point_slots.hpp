@@ -19,11 +19,15 @@
 namespace ssmkit::fem::detail {
 
 /// One unordered pair {a, b} of a splitting: both ordered pairs' contribution, weight 1 (a != b)
-/// or 1/2 (a = b, counted once as (a, a)).
+/// or 1/2 (a = b, counted once as (a, a)). conj_a, conj_b: the side is an index stored as the
+/// conjugate of another (PointSlots::alias_conjugate): its values are those at a (b) with every
+/// imaginary part negated; only a composer that aliases has to read them.
 struct PairTerm {
   const double* a;
   const double* b;
   double weight;
+  bool conj_a = false;
+  bool conj_b = false;
 };
 
 class PointSlots {
@@ -55,6 +59,20 @@ class PointSlots {
     return to;
   }
 
+  /// For add_conjugate(m, source) of a composer whose slots are real and imaginary parts (the
+  /// conjugate's values are the source's with the imaginary parts negated): m is added as an alias
+  /// of source's values, holding none of its own (what compose() kept in m's slot is released).
+  /// The pair terms then carry the conjugation (PairTerm::conj_a, conj_b).
+  void alias_conjugate(Index m, Index source, Index length) {
+    (void)view(source);  // checked as added
+    (void)for_add(m, length, "add_conjugate");
+    const Alias of = slots_[static_cast<std::size_t>(source)].alias;  // an alias's conjugate is its source
+    Slot& slot = slots_[static_cast<std::size_t>(m)];
+    std::vector<double>().swap(slot.data);
+    slot.alias = of.source >= 0 ? Alias{of.source, !of.conjugate} : Alias{source, true};
+    slot.state = State::added;
+  }
+
   /// For compose(m, pairs): the unordered pair terms into `terms` (every index checked as added,
   /// every ordered pair (a, b) with its (b, a)) and m's slot, zeroed on first use and marked
   /// composed, for the pair sum kept until add(m).
@@ -66,9 +84,12 @@ class PointSlots {
     for (const auto& [a, b] : pairs) {
       if (a < b) ++forward;
       if (a > b) ++backward;
-      if (a <= b) terms.push_back({stored(a), stored(b), a == b ? 0.5 : 1.0});
-      else
-        (void)stored(a), (void)stored(b);  // checked, counted with (b, a)
+      if (a <= b) {
+        const View va = view(a), vb = view(b);
+        terms.push_back({va.data, vb.data, a == b ? 0.5 : 1.0, va.conjugate, vb.conjugate});
+      } else {
+        (void)view(a), (void)view(b);  // checked, counted with (b, a)
+      }
     }
     require(forward == backward, "ForceComposer::compose pairs",
             std::to_string(forward) + " with a < b vs " + std::to_string(backward) + " with a > b",
@@ -80,11 +101,25 @@ class PointSlots {
     return slot.data.data();
   }
 
-  /// The values of an added index k (an ssmkit::Error for any other).
-  [[nodiscard]] const double* stored(Index k) const {
+  /// The values of an added index k (an ssmkit::Error for any other): its own, or for an alias
+  /// (alias_conjugate) its source's, to be read conjugated.
+  struct View {
+    const double* data;
+    bool conjugate;
+  };
+  [[nodiscard]] View view(Index k) const {
     require(k >= 0 && k < static_cast<Index>(slots_.size()) && slots_[static_cast<std::size_t>(k)].state == State::added,
             "ForceComposer index", k, "an index added before it is used in a splitting");
-    return slots_[static_cast<std::size_t>(k)].data.data();
+    const Slot& slot = slots_[static_cast<std::size_t>(k)];
+    if (slot.alias.source < 0) return {slot.data.data(), false};
+    return {slots_[static_cast<std::size_t>(slot.alias.source)].data.data(), slot.alias.conjugate};
+  }
+  /// The values of an added index that are its own (copy_for_conjugate's source: never an alias).
+  [[nodiscard]] const double* stored(Index k) const {
+    const View v = view(k);
+    require(slots_[static_cast<std::size_t>(k)].alias.source < 0, "ForceComposer::add_conjugate source", k,
+            "an index with values of its own (not an alias)");
+    return v.data;
   }
 
   [[nodiscard]] std::size_t bytes_per_index() const { return size_ * sizeof(double); }
@@ -96,9 +131,14 @@ class PointSlots {
 
  private:
   enum class State { empty, composed, added };
+  struct Alias {
+    Index source = -1;       ///< >= 0: an alias, reading the values of this index
+    bool conjugate = false;  ///< conjugated (an alias of an alias's source is not)
+  };
   struct Slot {
     State state = State::empty;
     std::vector<double> data;
+    Alias alias;
   };
   Slot& slot_for(Index m) {
     if (m >= static_cast<Index>(slots_.size())) slots_.resize(static_cast<std::size_t>(m) + 1);

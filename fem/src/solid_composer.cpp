@@ -3,7 +3,8 @@
 // E_m = sym H_m + Q_m, Q_m = 1/2 sum_{(a,b)} H_a^T H_b, and P = S + H S gives
 //     [P - P_lin]_m = S(Q_m) + sum_{(a,b)} H_a S_b        (ordered pairs, |a|, |b| >= 1),
 // S_b = S(sym H_b + Q_b) of an added index. Per index the composer keeps H_m (9 components) and
-// S_m (6; Q_m in its place until add() turns it into S_m), split into real and imaginary parts,
+// S_m (6; Q_m in its place until add() turns it into S_m), split into real and imaginary parts
+// (a conjugate index keeps none: it reads its source's, imaginary parts negated),
 // component-major, so the pair loop runs over contiguous point ranges in blocks whose
 // accumulators stay in L1. Each unordered pair {a, b} is visited once: both orders summed,
 //     Q += w (H_a^T H_b + H_b^T H_a) / 2,  T += w (H_a S_b + H_b S_a),  w = 1 (a != b), 1/2 (a = b).
@@ -47,7 +48,10 @@ struct Accumulators {
 };
 
 // A stored index: [H_re (9 P) | H_im (9 P) | S_re (6 P) | S_im (6 P)], component c of point p at c P + p.
-void pair_kernel(const PairTerm& pair, Index points, Index p0, Index n, Accumulators& acc) {
+// SA, SB = -1: that side is a conjugate index read from its source's values (imaginary parts negated).
+template <int SA, int SB>
+void signed_pair_kernel(const PairTerm& pair, Index points, Index p0, Index n, Accumulators& acc) {
+  constexpr double sa = SA, sb = SB;
   const auto h_re = [&](const double* s, int c) { return s + c * points + p0; };
   const auto h_im = [&](const double* s, int c) { return s + (kH + c) * points + p0; };
   const auto s_re = [&](const double* s, int c) { return s + (2 * kH + c) * points + p0; };
@@ -69,8 +73,9 @@ void pair_kernel(const PairTerm& pair, Index points, Index p0, Index n, Accumula
       const double* __restrict bLi = h_im(pair.b, 3 * i + L);
       SSMKIT_IVDEP
       for (Index q = 0; q < n; ++q) {
-        qr[q] += half * (aJr[q] * bLr[q] - aJi[q] * bLi[q] + bJr[q] * aLr[q] - bJi[q] * aLi[q]);
-        qi[q] += half * (aJr[q] * bLi[q] + aJi[q] * bLr[q] + bJr[q] * aLi[q] + bJi[q] * aLr[q]);
+        const double aJi_q = sa * aJi[q], aLi_q = sa * aLi[q], bJi_q = sb * bJi[q], bLi_q = sb * bLi[q];
+        qr[q] += half * (aJr[q] * bLr[q] - aJi_q * bLi_q + bJr[q] * aLr[q] - bJi_q * aLi_q);
+        qi[q] += half * (aJr[q] * bLi_q + aJi_q * bLr[q] + bJr[q] * aLi_q + bJi_q * aLr[q]);
       }
     }
   }
@@ -91,11 +96,19 @@ void pair_kernel(const PairTerm& pair, Index points, Index p0, Index n, Accumula
         const double* __restrict sbi = s_im(pair.b, c);
         SSMKIT_IVDEP
         for (Index q = 0; q < n; ++q) {
-          tr[q] += w * (ar[q] * sbr[q] - ai[q] * sbi[q] + br[q] * sar[q] - bi[q] * sai[q]);
-          ti[q] += w * (ar[q] * sbi[q] + ai[q] * sbr[q] + br[q] * sai[q] + bi[q] * sar[q]);
+          const double ai_q = sa * ai[q], sai_q = sa * sai[q], bi_q = sb * bi[q], sbi_q = sb * sbi[q];
+          tr[q] += w * (ar[q] * sbr[q] - ai_q * sbi_q + br[q] * sar[q] - bi_q * sai_q);
+          ti[q] += w * (ar[q] * sbi_q + ai_q * sbr[q] + br[q] * sai_q + bi_q * sar[q]);
         }
       }
     }
+}
+
+void pair_kernel(const PairTerm& pair, Index points, Index p0, Index n, Accumulators& acc) {
+  if (pair.conj_a)
+    pair.conj_b ? signed_pair_kernel<-1, -1>(pair, points, p0, n, acc) : signed_pair_kernel<-1, 1>(pair, points, p0, n, acc);
+  else
+    pair.conj_b ? signed_pair_kernel<1, -1>(pair, points, p0, n, acc) : signed_pair_kernel<1, 1>(pair, points, p0, n, acc);
 }
 
 class SolidComposer final : public ForceComposer {
@@ -135,11 +148,9 @@ class SolidComposer final : public ForceComposer {
 
   void add_conjugate(Index m, Index source, const Eigen::Ref<const Eigen::VectorXcd>& x,
                      std::span<const std::array<Index, 2>>, std::span<const std::array<Index, 3>>) override {
-    double* d = slots_.copy_for_conjugate(m, source, x.size());
-    // H and S are real-linear in x (Q of the conjugate splittings is conj Q): negate the imaginary parts
-    for (Index k = kH * points_; k < 2 * kH * points_; ++k) d[k] *= -1;
-    for (Index k = (2 * kH + kS) * points_; k < 2 * (kH + kS) * points_; ++k) d[k] *= -1;
-    slots_.added(m);
+    // H and S are real-linear in x (Q of the conjugate splittings is conj Q): m's values are
+    // source's with the imaginary parts negated, read so by the pair kernel, not stored again.
+    slots_.alias_conjugate(m, source, x.size());
   }
 
   void compose(Index m, std::span<const std::array<Index, 2>> pairs, std::span<const std::array<Index, 3>>,

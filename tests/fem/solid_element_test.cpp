@@ -322,6 +322,17 @@ TEST_P(SolidForceChecks, ComposerAgreesWithTheMultilinearForms) {
   a->compose(2, pairs, {}, got);
   b->compose(2, pairs, {}, expected);
   EXPECT_LT((got - expected).norm(), 1e-12 * expected.norm());
+  // A conjugate stores nothing of its own (it reads index 0's values); the conjugate of a
+  // conjugate (index 3 = x1 again) reads them unconjugated; both sides conjugated in one pair.
+  const std::size_t one_index = a->bytes_per_index();
+  EXPECT_EQ(a->bytes(), 2 * one_index);  // index 0 and the composed index 2
+  a->add_conjugate(3, 1, x1, {}, {});
+  b->add(3, x1);
+  EXPECT_EQ(a->bytes(), 2 * one_index);
+  const std::array<Eigen::Index, 2> both[] = {{1, 1}, {1, 3}, {3, 1}};
+  a->compose(4, both, {}, got);
+  b->compose(4, both, {}, expected);
+  EXPECT_LT((got - expected).norm(), 1e-12 * expected.norm());
 }
 
 INSTANTIATE_TEST_SUITE_P(Kinds, SolidForceChecks, ::testing::ValuesIn(kKinds), kind_name);
