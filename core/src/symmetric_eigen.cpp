@@ -84,18 +84,18 @@ class MassOperator {
   double scale_;
 };
 
-/// The power of two s nearest max_i K_ii / M_ii (a Rayleigh quotient of K, M: between the pencil's
-/// smallest and largest eigenvalue). Spectra iterates on nu = 1 / (lambda~ - sigma~) of the
+/// The power of two s at or below max(max_i K_ii / M_ii, |sigma|) (K_ii / M_ii is a Rayleigh
+/// quotient of K, M: between the pencil's smallest and largest eigenvalue). Spectra iterates on nu = 1 / (lambda~ - sigma~) of the
 /// pencil (K, s M), lambda~ = lambda / s, and its convergence test is relative only where
 /// |nu| > eps^(2/3) (absolute below: a threshold of tolerance * eps^(2/3) stops it early and
 /// misses eigenvalues). The units of a model set lambda's scale (a MEMS part in SI: lambda ~ 1e13,
 /// nu ~ 1e-13); with s the wanted nu are >= 1 whatever the units, and as a power of two the
 /// scaling is exact (the same pencil to the last bit; lambda = s lambda~ exactly).
-double lanczos_scale(const Eigen::VectorXd& k_diagonal, const Eigen::SparseMatrix<double>& M) {
-  double ratio = 0;
+double lanczos_scale(const Eigen::VectorXd& k_diagonal, const Eigen::SparseMatrix<double>& M, double shift) {
+  double ratio = std::isfinite(shift) ? std::abs(shift) : 0.0;
   const Eigen::VectorXd m_diagonal = M.diagonal();
   for (Eigen::Index i = 0; i < k_diagonal.size(); ++i)
-    if (m_diagonal(i) > 0) ratio = std::max(ratio, k_diagonal(i) / m_diagonal(i));
+    if (m_diagonal(i) > 0 && std::isfinite(k_diagonal(i) / m_diagonal(i))) ratio = std::max(ratio, k_diagonal(i) / m_diagonal(i));
   if (!(ratio > 0) || !std::isfinite(ratio)) return 1.0;
   return std::ldexp(1.0, std::ilogb(ratio));
 }
@@ -215,7 +215,7 @@ LanczosOutcome shift_invert_lanczos(Op& op, const Eigen::SparseMatrix<double>& M
     std::vector<std::pair<double, Eigen::VectorXd>> pairs;
     for (const Eigen::Index k : order) {
       Eigen::VectorXd phi = vectors.col(k);
-      phi /= std::sqrt(phi.dot(M * phi));  // M-normalise (Spectra's are already, to rounding)
+      phi /= std::sqrt(phi.dot(M * phi));  // M-normalise (Spectra's are s M-normalised)
       pairs.emplace_back(refine(phi, values(k)), std::move(phi));
     }
     std::sort(pairs.begin(), pairs.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
@@ -294,7 +294,7 @@ SymmetricEigenResult symmetric_eigenpairs(const Eigen::SparseMatrix<double>& K, 
 
   SymmetricEigenResult result;
   ShiftInvertOperator op(K, M, options.backend, options.min_rcond);
-  const double scale = lanczos_scale(K.diagonal(), M);
+  const double scale = lanczos_scale(K.diagonal(), M, options.shift);
   op.set_scale(scale);
   std::string failure;
   const auto keep = [](const Eigen::VectorXd&, double lambda) { return lambda; };
@@ -362,7 +362,7 @@ SymmetricEigenResult symmetric_eigenpairs_strain_form(const Eigen::SparseMatrix<
   const auto backward = [&](const Eigen::VectorXd& phi, double lambda) {
     return backward_error(B.transpose() * (B * phi), abs_b.transpose() * (abs_b * phi.cwiseAbs()), M, phi, lambda);
   };
-  const LanczosOutcome outcome = shift_invert_lanczos(op, M, lanczos_scale(B.cwiseAbs2().transpose() * Eigen::VectorXd::Ones(B.rows()), M),
+  const LanczosOutcome outcome = shift_invert_lanczos(op, M, lanczos_scale(B.cwiseAbs2().transpose() * Eigen::VectorXd::Ones(B.rows()), M, 0.0),
                                                      options, result, failure, rayleigh, residual, backward);
   result.summary.factor_seconds += qr_seconds;
   result.summary.solves = op.solves();

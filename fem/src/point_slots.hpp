@@ -40,24 +40,11 @@ class PointSlots {
   /// The slot of a new index m for add(): zero when it was not composed (a linear index), else
   /// what compose() left in it. Call added(m) when its values are written.
   double* for_add(Index m, Index length, const char* call) {
-    require(length == dof_, std::string("ForceComposer::") + call + " coefficient length", length,
-            "need the force's N = " + std::to_string(dof_));
-    require(m >= 0, std::string("ForceComposer::") + call + " index", m, "need a non-negative index");
-    Slot& slot = slot_for(m);
-    require(slot.state != State::added, std::string("ForceComposer::") + call + " index", m,
-            "an index not added before (each index once)");
+    Slot& slot = checked_new(m, length, call);
     if (slot.state == State::empty) slot.data.assign(size_, 0.0);
     return slot.data.data();
   }
   void added(Index m) { slots_[static_cast<std::size_t>(m)].state = State::added; }
-
-  /// For add_conjugate(m, source): m's slot (checked as for add) filled with source's values.
-  double* copy_for_conjugate(Index m, Index source, Index length) {
-    const double* from = stored(source);
-    double* to = for_add(m, length, "add_conjugate");  // the pointer stays valid while slots_ grows (vectors move)
-    std::copy(from, from + size_, to);
-    return to;
-  }
 
   /// For add_conjugate(m, source) of a composer whose slots are real and imaginary parts (the
   /// conjugate's values are the source's with the imaginary parts negated): m is added as an alias
@@ -65,9 +52,8 @@ class PointSlots {
   /// The pair terms then carry the conjugation (PairTerm::conj_a, conj_b).
   void alias_conjugate(Index m, Index source, Index length) {
     (void)view(source);  // checked as added
-    (void)for_add(m, length, "add_conjugate");
+    Slot& slot = checked_new(m, length, "add_conjugate");
     const Alias of = slots_[static_cast<std::size_t>(source)].alias;  // an alias's conjugate is its source
-    Slot& slot = slots_[static_cast<std::size_t>(m)];
     std::vector<double>().swap(slot.data);
     slot.alias = of.source >= 0 ? Alias{of.source, !of.conjugate} : Alias{source, true};
     slot.state = State::added;
@@ -94,7 +80,7 @@ class PointSlots {
     require(forward == backward, "ForceComposer::compose pairs",
             std::to_string(forward) + " with a < b vs " + std::to_string(backward) + " with a > b",
             "every ordered pair (a, b) together with (b, a)");
-    Slot& slot = slot_for(m);  // after stored(): slot_for may grow slots_, the stored pointers stay valid
+    Slot& slot = slot_for(m);  // after view(): slot_for may grow slots_, the viewed pointers stay valid
     require(slot.state != State::added, "ForceComposer::compose index", m, "an index not added yet (compose before add)");
     if (slot.state == State::empty) slot.data.assign(size_, 0.0);
     slot.state = State::composed;
@@ -114,13 +100,7 @@ class PointSlots {
     if (slot.alias.source < 0) return {slot.data.data(), false};
     return {slots_[static_cast<std::size_t>(slot.alias.source)].data.data(), slot.alias.conjugate};
   }
-  /// The values of an added index that are its own (copy_for_conjugate's source: never an alias).
-  [[nodiscard]] const double* stored(Index k) const {
-    const View v = view(k);
-    require(slots_[static_cast<std::size_t>(k)].alias.source < 0, "ForceComposer::add_conjugate source", k,
-            "an index with values of its own (not an alias)");
-    return v.data;
-  }
+
 
   [[nodiscard]] std::size_t bytes_per_index() const { return size_ * sizeof(double); }
   [[nodiscard]] std::size_t bytes() const {
@@ -140,6 +120,16 @@ class PointSlots {
     std::vector<double> data;
     Alias alias;
   };
+  /// m's slot, checked for an add of an index of length `length` (not added before).
+  Slot& checked_new(Index m, Index length, const char* call) {
+    require(length == dof_, std::string("ForceComposer::") + call + " coefficient length", length,
+            "need the force's N = " + std::to_string(dof_));
+    require(m >= 0, std::string("ForceComposer::") + call + " index", m, "need a non-negative index");
+    Slot& slot = slot_for(m);
+    require(slot.state != State::added, std::string("ForceComposer::") + call + " index", m,
+            "an index not added before (each index once)");
+    return slot;
+  }
   Slot& slot_for(Index m) {
     if (m >= static_cast<Index>(slots_.size())) slots_.resize(static_cast<std::size_t>(m) + 1);
     return slots_[static_cast<std::size_t>(m)];

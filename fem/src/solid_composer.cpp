@@ -187,6 +187,7 @@ class SolidComposer final : public ForceComposer {
   }
 
   std::size_t bytes_per_index() const override { return slots_.bytes_per_index(); }
+  std::size_t bytes_per_conjugate_index() const override { return 0; }  // an alias
   std::size_t bytes() const override { return slots_.bytes(); }
 
  private:

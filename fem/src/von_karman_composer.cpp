@@ -8,7 +8,8 @@
 // and imaginary parts and stored component-major, so the pair loop runs over contiguous point
 // ranges; the points are processed in blocks whose accumulators stay in L1. Each unordered pair
 // {a, b} is visited once: S(t_a, t_b) is symmetric and J(t_a)^T N_b + J(t_b)^T N_a is the
-// contribution of both orders.
+// contribution of both orders. A conjugate index holds nothing: it reads its source's values,
+// the kernels negating the imaginary parts.
 #include "von_karman_composer.hpp"
 
 #include "point_slots.hpp"
@@ -54,7 +55,10 @@ struct Accumulators {
 
 // Kernels: add the pair's S and g to the accumulators for points [p0, p0 + n). A stored index
 // is [t_re (S P) | t_im (S P) | N_re (R P) | N_im (R P)], component c of point p at c P + p.
+// SA, SB = -1: that side is a conjugate index read from its source's values (imaginary parts negated).
+template <int SA, int SB>
 void beam_pair(const PairTerm& pair, Index points, Index p0, Index n, Accumulators<1, 1>& acc) {
+  constexpr double sa = SA, sb = SB;
   const double* __restrict ar = pair.a + p0;
   const double* __restrict ai = pair.a + points + p0;
   const double* __restrict nar = pair.a + 2 * points + p0;
@@ -70,15 +74,18 @@ void beam_pair(const PairTerm& pair, Index points, Index p0, Index n, Accumulato
   const double w = pair.weight, w2 = 2 * pair.weight;
   SSMKIT_IVDEP
   for (Index q = 0; q < n; ++q) {
+    const double ai_q = sa * ai[q], nai_q = sa * nai[q], bi_q = sb * bi[q], nbi_q = sb * nbi[q];
     // S = t_a t_b; J(t)^T n = t n
-    sr[q] += w2 * (ar[q] * br[q] - ai[q] * bi[q]);
-    si[q] += w2 * (ar[q] * bi[q] + ai[q] * br[q]);
-    gr[q] += w * (ar[q] * nbr[q] - ai[q] * nbi[q] + br[q] * nar[q] - bi[q] * nai[q]);
-    gi[q] += w * (ar[q] * nbi[q] + ai[q] * nbr[q] + br[q] * nai[q] + bi[q] * nar[q]);
+    sr[q] += w2 * (ar[q] * br[q] - ai_q * bi_q);
+    si[q] += w2 * (ar[q] * bi_q + ai_q * br[q]);
+    gr[q] += w * (ar[q] * nbr[q] - ai_q * nbi_q + br[q] * nar[q] - bi_q * nai_q);
+    gi[q] += w * (ar[q] * nbi_q + ai_q * nbr[q] + br[q] * nai_q + bi_q * nar[q]);
   }
 }
 
+template <int SA, int SB>
 void plate_pair(const PairTerm& pair, Index points, Index p0, Index n, Accumulators<3, 2>& acc) {
+  constexpr double sa = SA, sb = SB;
   // t = (t0, t1) = (w_x, w_y); S(t, u) = (t0 u0, t1 u1, t0 u1 + t1 u0);
   // J(t)^T n = (t0 n0 + t1 n2, t1 n1 + t0 n2)
   const double* __restrict a0r = pair.a + p0;
@@ -114,30 +121,40 @@ void plate_pair(const PairTerm& pair, Index points, Index p0, Index n, Accumulat
   const double w = pair.weight, w2 = 2 * pair.weight;
   SSMKIT_IVDEP
   for (Index q = 0; q < n; ++q) {
-    s0r[q] += w2 * (a0r[q] * b0r[q] - a0i[q] * b0i[q]);
-    s0i[q] += w2 * (a0r[q] * b0i[q] + a0i[q] * b0r[q]);
-    s1r[q] += w2 * (a1r[q] * b1r[q] - a1i[q] * b1i[q]);
-    s1i[q] += w2 * (a1r[q] * b1i[q] + a1i[q] * b1r[q]);
-    s2r[q] += w2 * (a0r[q] * b1r[q] - a0i[q] * b1i[q] + a1r[q] * b0r[q] - a1i[q] * b0i[q]);
-    s2i[q] += w2 * (a0r[q] * b1i[q] + a0i[q] * b1r[q] + a1r[q] * b0i[q] + a1i[q] * b0r[q]);
+    const double a0i_q = sa * a0i[q], a1i_q = sa * a1i[q], na0i_q = sa * na0i[q], na1i_q = sa * na1i[q], na2i_q = sa * na2i[q];
+    const double b0i_q = sb * b0i[q], b1i_q = sb * b1i[q], nb0i_q = sb * nb0i[q], nb1i_q = sb * nb1i[q], nb2i_q = sb * nb2i[q];
+    s0r[q] += w2 * (a0r[q] * b0r[q] - a0i_q * b0i_q);
+    s0i[q] += w2 * (a0r[q] * b0i_q + a0i_q * b0r[q]);
+    s1r[q] += w2 * (a1r[q] * b1r[q] - a1i_q * b1i_q);
+    s1i[q] += w2 * (a1r[q] * b1i_q + a1i_q * b1r[q]);
+    s2r[q] += w2 * (a0r[q] * b1r[q] - a0i_q * b1i_q + a1r[q] * b0r[q] - a1i_q * b0i_q);
+    s2i[q] += w2 * (a0r[q] * b1i_q + a0i_q * b1r[q] + a1r[q] * b0i_q + a1i_q * b0r[q]);
     // J(t_a)^T N_b + J(t_b)^T N_a
-    g0r[q] += w * (a0r[q] * nb0r[q] - a0i[q] * nb0i[q] + a1r[q] * nb2r[q] - a1i[q] * nb2i[q] +
-                   b0r[q] * na0r[q] - b0i[q] * na0i[q] + b1r[q] * na2r[q] - b1i[q] * na2i[q]);
-    g0i[q] += w * (a0r[q] * nb0i[q] + a0i[q] * nb0r[q] + a1r[q] * nb2i[q] + a1i[q] * nb2r[q] +
-                   b0r[q] * na0i[q] + b0i[q] * na0r[q] + b1r[q] * na2i[q] + b1i[q] * na2r[q]);
-    g1r[q] += w * (a1r[q] * nb1r[q] - a1i[q] * nb1i[q] + a0r[q] * nb2r[q] - a0i[q] * nb2i[q] +
-                   b1r[q] * na1r[q] - b1i[q] * na1i[q] + b0r[q] * na2r[q] - b0i[q] * na2i[q]);
-    g1i[q] += w * (a1r[q] * nb1i[q] + a1i[q] * nb1r[q] + a0r[q] * nb2i[q] + a0i[q] * nb2r[q] +
-                   b1r[q] * na1i[q] + b1i[q] * na1r[q] + b0r[q] * na2i[q] + b0i[q] * na2r[q]);
+    g0r[q] += w * (a0r[q] * nb0r[q] - a0i_q * nb0i_q + a1r[q] * nb2r[q] - a1i_q * nb2i_q +
+                   b0r[q] * na0r[q] - b0i_q * na0i_q + b1r[q] * na2r[q] - b1i_q * na2i_q);
+    g0i[q] += w * (a0r[q] * nb0i_q + a0i_q * nb0r[q] + a1r[q] * nb2i_q + a1i_q * nb2r[q] +
+                   b0r[q] * na0i_q + b0i_q * na0r[q] + b1r[q] * na2i_q + b1i_q * na2r[q]);
+    g1r[q] += w * (a1r[q] * nb1r[q] - a1i_q * nb1i_q + a0r[q] * nb2r[q] - a0i_q * nb2i_q +
+                   b1r[q] * na1r[q] - b1i_q * na1i_q + b0r[q] * na2r[q] - b0i_q * na2i_q);
+    g1i[q] += w * (a1r[q] * nb1i_q + a1i_q * nb1r[q] + a0r[q] * nb2i_q + a0i_q * nb2r[q] +
+                   b1r[q] * na1i_q + b1i_q * na1r[q] + b0r[q] * na2i_q + b0i_q * na2r[q]);
   }
+}
+
+template <int SA, int SB, int R, int S>
+void signed_pair_kernel(const PairTerm& pair, Index points, Index p0, Index n, Accumulators<R, S>& acc) {
+  if constexpr (R == 1)
+    beam_pair<SA, SB>(pair, points, p0, n, acc);
+  else
+    plate_pair<SA, SB>(pair, points, p0, n, acc);
 }
 
 template <int R, int S>
 void pair_kernel(const PairTerm& pair, Index points, Index p0, Index n, Accumulators<R, S>& acc) {
-  if constexpr (R == 1)
-    beam_pair(pair, points, p0, n, acc);
+  if (pair.conj_a)
+    pair.conj_b ? signed_pair_kernel<-1, -1>(pair, points, p0, n, acc) : signed_pair_kernel<-1, 1>(pair, points, p0, n, acc);
   else
-    plate_pair(pair, points, p0, n, acc);
+    pair.conj_b ? signed_pair_kernel<1, -1>(pair, points, p0, n, acc) : signed_pair_kernel<1, 1>(pair, points, p0, n, acc);
 }
 
 // Row `row` of a compressed row-major matrix times x (complex).
@@ -195,6 +212,14 @@ class VonKarmanComposer final : public ForceComposer {
     slots_.added(m);
   }
 
+  // t = G x and N = W (a + S / 2) are real-linear in x (the conjugate's splittings give conj S):
+  // the conjugate index reads the source's values with the imaginary parts negated, nothing
+  // composed or stored for it.
+  void add_conjugate(Index m, Index source, const Eigen::Ref<const Eigen::VectorXcd>& x, std::span<const std::array<Index, 2>>,
+                     std::span<const std::array<Index, 3>>) override {
+    slots_.alias_conjugate(m, source, x.size());
+  }
+
   void compose(Index m, std::span<const std::array<Index, 2>> pairs, std::span<const std::array<Index, 3>>,
                Eigen::Ref<Eigen::VectorXcd> out) override {
     double* pending = slots_.for_compose(m, pairs, out.size(), terms_) + 2 * S * points_;  // S_m until add(m)
@@ -228,6 +253,7 @@ class VonKarmanComposer final : public ForceComposer {
   }
 
   std::size_t bytes_per_index() const override { return slots_.bytes_per_index(); }
+  std::size_t bytes_per_conjugate_index() const override { return 0; }  // an alias
   std::size_t bytes() const override { return slots_.bytes(); }
 
  private:

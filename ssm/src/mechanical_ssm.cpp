@@ -420,7 +420,7 @@ MechanicalResonanceReport MechanicalSsmBuilder::resonance_report() const {
 
 double MechanicalSsmBuilder::estimated_memory_mb() const {
   const Impl& d = *impl_;
-  return static_cast<double>(MultiIndexSet::count(static_cast<int>(d.master.size()), d.options.order)) * d.bytes_per_index() / kMb;
+  return d.bytes_of(MultiIndexSet(static_cast<int>(d.master.size()), d.options.order)) / kMb;
 }
 
 SsmMemoryEstimate MechanicalSsmBuilder::memory_estimate(std::complex<double> shift) const {
@@ -468,7 +468,7 @@ MechanicalSsm MechanicalSsmBuilder::compute() {
   if (estimate > opt.memory_budget_mb)
     throw Error("MechanicalSsmOptions.order", std::to_string(P),
                 fmt::format("an order whose coefficients fit the memory budget: order {} needs about {:.0f} MB "
-                            "(N = {} x {} multi-indices x {:.0f} B), budget {:.0f} MB; lower the order or raise memory_budget_mb",
+                            "(N = {}, {} multi-indices, at most {:.0f} B each), budget {:.0f} MB; lower the order or raise memory_budget_mb",
                             P, estimate, n, MultiIndexSet::count(dim, P), d.bytes_per_index(), opt.memory_budget_mb));
 
   MechanicalSsm e;

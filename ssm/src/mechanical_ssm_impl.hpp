@@ -123,6 +123,20 @@ struct MechanicalSsmBuilder::Impl {
     const double composer = sys.force ? static_cast<double>(sys.force->make_composer()->bytes_per_index()) : 0.0;
     return 2.0 * static_cast<double>(sys.dof()) * sizeof(cd) + composer;
   }
+  /// Bytes of the coefficients and composer data of `set`: every index's w_m, v_m; the composer's
+  /// per-index data for the solved ones, its (possibly smaller) per-conjugate data for the mirrored.
+  double bytes_of(const MultiIndexSet& set) const {
+    const auto conj = conjugate_map(set);
+    const auto composer = sys.force ? sys.force->make_composer() : nullptr;
+    double total = 0;
+    for (Eigen::Index i = 0; i < set.size(); ++i) {
+      total += 2.0 * static_cast<double>(sys.dof()) * sizeof(cd);
+      if (!composer) continue;
+      const bool mirrored = options.conjugate_symmetry && conj[static_cast<std::size_t>(i)] < i;  // as the recursion decides
+      total += static_cast<double>(mirrored ? composer->bytes_per_conjugate_index() : composer->bytes_per_index());
+    }
+    return total;
+  }
 };
 
 }  // namespace ssmkit::ssm

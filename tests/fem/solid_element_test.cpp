@@ -310,6 +310,12 @@ TEST_P(SolidForceChecks, ComposerAgreesWithTheMultilinearForms) {
     seed += 2;
     return x;
   });
+  seed = 300;
+  fem::testing::expect_conjugates_agree_with_the_generic_one(force, 5, [&] {
+    const Eigen::VectorXcd x = random_vector(n, seed, 1.0).cast<Complex>() + Complex(0, 1) * random_vector(n, seed + 1, 1.0).cast<Complex>();
+    seed += 2;
+    return x;
+  });
   // conjugates: index 2 = conj(index 1) data; its pair with itself composes like the generic one
   const auto a = force.make_composer();
   const auto b = force.NonlinearForce::make_composer();

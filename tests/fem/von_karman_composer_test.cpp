@@ -55,6 +55,17 @@ TEST_P(VonKarmanComposer, AgreesWithTheGenericComposerToOrderFive) {
   fem::testing::expect_composer_agrees_with_the_generic_one(force, MultiIndexSet(d, 5), [&] { return random_complex(n, rng); });
 }
 
+// Conjugate indices by add_conjugate (aliases of their sources' point values) against the
+// generic composer given the conjugated coefficients: the same compositions, half the storage.
+TEST(VonKarmanComposerChecks, ConjugateIndicesReadTheirSources) {
+  for (const VonKarmanKind kind : {VonKarmanKind::beam, VonKarmanKind::plate}) {
+    const FemModel model = small_model(kind);
+    const VonKarmanForce& force = *model.force;
+    std::mt19937 rng(190);
+    fem::testing::expect_conjugates_agree_with_the_generic_one(force, 5, [&] { return random_complex(force.dof(), rng); });
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(BeamAndPlate, VonKarmanComposer,
                          ::testing::Values(Case{VonKarmanKind::beam, 2}, Case{VonKarmanKind::beam, 4},
                                            Case{VonKarmanKind::plate, 2}, Case{VonKarmanKind::plate, 4}),

@@ -51,6 +51,8 @@ class ForceComposer {
   }
   /// Bytes the composer keeps per added index (for the memory estimate of an order).
   virtual std::size_t bytes_per_index() const = 0;
+  /// Bytes it keeps per index added by add_conjugate (0 for a composer that reads the source's).
+  virtual std::size_t bytes_per_conjugate_index() const { return bytes_per_index(); }
   /// Bytes held now.
   virtual std::size_t bytes() const = 0;
 };
