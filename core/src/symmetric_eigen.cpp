@@ -163,8 +163,8 @@ double backward_error(const Eigen::VectorXd& kphi, const Eigen::VectorXd& abs_k_
 /// factorises in set_shift), keeping the `count` converged pairs nearest the shift (the guard
 /// pairs dropped), ascending, M-normalised. `refine(phi, lambda)` may replace lambda by a more
 /// accurate Rayleigh quotient; `residual(phi, lambda)` is the relative residual reported in the
-/// summary, `backward(phi, lambda)` the backward error converged is tested on. Fills result and
-/// summary except message and total_seconds.
+/// summary, `backward(phi, lambda)` the backward error converged is tested on. `scale`
+/// (lanczos_scale) is handed to op here. Fills result and summary except message and total_seconds.
 template <class Op, class Refine, class Residual, class Backward>
 LanczosOutcome shift_invert_lanczos(Op& op, const Eigen::SparseMatrix<double>& M, double scale, const SymmetricEigenOptions& options,
                                     SymmetricEigenResult& result, std::string& failure, Refine refine, Residual residual,
@@ -174,6 +174,7 @@ LanczosOutcome shift_invert_lanczos(Op& op, const Eigen::SparseMatrix<double>& M
   const Eigen::Index n = M.rows();
   const auto t_factor = Clock::now();
   if (options.check_mass_positive_definite) require_positive_definite(M);
+  op.set_scale(scale);
   MassOperator bop(M, scale);
   const auto [nev, ncv] = detail::krylov_sizes(options.count, options.krylov_dimension, n);
   std::optional<Spectra::SymGEigsShiftSolver<Op, MassOperator, Spectra::GEigsMode::ShiftInvert>> eigs;
@@ -267,6 +268,7 @@ class StrainFormOperator {
   Eigen::Index rows() const { return qr_.size(); }
   Eigen::Index cols() const { return qr_.size(); }
   void set_shift(double) {}  // K = B^T B was factorised once, at sigma = 0
+  void set_scale(double) {}  // its shift is 0 in any units
   void perform_op(const double* x_in, double* y_out) {
     Eigen::Map<Eigen::VectorXd>(y_out, rows()) = qr_.solve(Eigen::Map<const Eigen::VectorXd>(x_in, rows()));
     ++solves_;
@@ -294,8 +296,6 @@ SymmetricEigenResult symmetric_eigenpairs(const Eigen::SparseMatrix<double>& K, 
 
   SymmetricEigenResult result;
   ShiftInvertOperator op(K, M, options.backend, options.min_rcond);
-  const double scale = lanczos_scale(K.diagonal(), M, options.shift);
-  op.set_scale(scale);
   std::string failure;
   const auto keep = [](const Eigen::VectorXd&, double lambda) { return lambda; };
   const auto residual = [&](const Eigen::VectorXd& phi, double lambda) {
@@ -306,7 +306,8 @@ SymmetricEigenResult symmetric_eigenpairs(const Eigen::SparseMatrix<double>& K, 
   const auto backward = [&](const Eigen::VectorXd& phi, double lambda) {
     return backward_error(K * phi, abs_k * phi.cwiseAbs(), M, phi, lambda);
   };
-  const LanczosOutcome outcome = shift_invert_lanczos(op, M, scale, options, result, failure, keep, residual, backward);
+  const LanczosOutcome outcome =
+      shift_invert_lanczos(op, M, lanczos_scale(K.diagonal(), M, options.shift), options, result, failure, keep, residual, backward);
   result.summary.solves = op.stats().solves;
   const std::string backend = op.stats().cholmod_factors > 0                  ? "CHOLMOD"
                               : options.backend == FactorizationBackend::mumps ? "MUMPS"
@@ -362,8 +363,10 @@ SymmetricEigenResult symmetric_eigenpairs_strain_form(const Eigen::SparseMatrix<
   const auto backward = [&](const Eigen::VectorXd& phi, double lambda) {
     return backward_error(B.transpose() * (B * phi), abs_b.transpose() * (abs_b * phi.cwiseAbs()), M, phi, lambda);
   };
-  const LanczosOutcome outcome = shift_invert_lanczos(op, M, lanczos_scale(B.cwiseAbs2().transpose() * Eigen::VectorXd::Ones(B.rows()), M, 0.0),
-                                                     options, result, failure, rayleigh, residual, backward);
+  Eigen::VectorXd k_diagonal(n);  // K_jj = ||B e_j||^2
+  for (Eigen::Index j = 0; j < n; ++j) k_diagonal(j) = B.col(j).squaredNorm();
+  const LanczosOutcome outcome =
+      shift_invert_lanczos(op, M, lanczos_scale(k_diagonal, M, 0.0), options, result, failure, rayleigh, residual, backward);
   result.summary.factor_seconds += qr_seconds;
   result.summary.solves = op.solves();
   result.summary.message = lanczos_message(result.summary, outcome, options.count, options.tolerance,

@@ -14,6 +14,7 @@
 #include <cstddef>
 #include <span>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 namespace ssmkit::fem::detail {
@@ -29,6 +30,19 @@ struct PairTerm {
   bool conj_a = false;
   bool conj_b = false;
 };
+
+/// Calls kernel(SA, SB) with std::integral_constant<int, +-1> signs of the pair's two sides (-1:
+/// conjugated), so that a composer's kernel is compiled once per combination with the signs as
+/// constants (x 1 folds away).
+template <class Kernel>
+void with_conjugation_signs(const PairTerm& pair, Kernel&& kernel) {
+  using plus = std::integral_constant<int, 1>;
+  using minus = std::integral_constant<int, -1>;
+  if (pair.conj_a)
+    pair.conj_b ? kernel(minus{}, minus{}) : kernel(minus{}, plus{});
+  else
+    pair.conj_b ? kernel(plus{}, minus{}) : kernel(plus{}, plus{});
+}
 
 class PointSlots {
  public:
@@ -100,7 +114,6 @@ class PointSlots {
     if (slot.alias.source < 0) return {slot.data.data(), false};
     return {slots_[static_cast<std::size_t>(slot.alias.source)].data.data(), slot.alias.conjugate};
   }
-
 
   [[nodiscard]] std::size_t bytes_per_index() const { return size_ * sizeof(double); }
   [[nodiscard]] std::size_t bytes() const {

@@ -105,10 +105,7 @@ void signed_pair_kernel(const PairTerm& pair, Index points, Index p0, Index n, A
 }
 
 void pair_kernel(const PairTerm& pair, Index points, Index p0, Index n, Accumulators& acc) {
-  if (pair.conj_a)
-    pair.conj_b ? signed_pair_kernel<-1, -1>(pair, points, p0, n, acc) : signed_pair_kernel<-1, 1>(pair, points, p0, n, acc);
-  else
-    pair.conj_b ? signed_pair_kernel<1, -1>(pair, points, p0, n, acc) : signed_pair_kernel<1, 1>(pair, points, p0, n, acc);
+  detail::with_conjugation_signs(pair, [&](auto sa, auto sb) { signed_pair_kernel<decltype(sa)::value, decltype(sb)::value>(pair, points, p0, n, acc); });
 }
 
 class SolidComposer final : public ForceComposer {

@@ -141,20 +141,14 @@ void plate_pair(const PairTerm& pair, Index points, Index p0, Index n, Accumulat
   }
 }
 
-template <int SA, int SB, int R, int S>
-void signed_pair_kernel(const PairTerm& pair, Index points, Index p0, Index n, Accumulators<R, S>& acc) {
-  if constexpr (R == 1)
-    beam_pair<SA, SB>(pair, points, p0, n, acc);
-  else
-    plate_pair<SA, SB>(pair, points, p0, n, acc);
-}
-
 template <int R, int S>
 void pair_kernel(const PairTerm& pair, Index points, Index p0, Index n, Accumulators<R, S>& acc) {
-  if (pair.conj_a)
-    pair.conj_b ? signed_pair_kernel<-1, -1>(pair, points, p0, n, acc) : signed_pair_kernel<-1, 1>(pair, points, p0, n, acc);
-  else
-    pair.conj_b ? signed_pair_kernel<1, -1>(pair, points, p0, n, acc) : signed_pair_kernel<1, 1>(pair, points, p0, n, acc);
+  detail::with_conjugation_signs(pair, [&](auto sa, auto sb) {
+    if constexpr (R == 1)
+      beam_pair<decltype(sa)::value, decltype(sb)::value>(pair, points, p0, n, acc);
+    else
+      plate_pair<decltype(sa)::value, decltype(sb)::value>(pair, points, p0, n, acc);
+  });
 }
 
 // Row `row` of a compressed row-major matrix times x (complex).
